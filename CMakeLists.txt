@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(peptflow VERSION 0.1.0 DESCRIPTION "Positron Emission Particle Tracking for tumbling mills"
+        LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PEPTFLOW_BUILD_TESTS "Build the tests" ON)
+option(PEPTFLOW_BUILD_APPS "Build the peptflow command-line tool" ON)
+option(PEPTFLOW_NATIVE "Optimise for this machine's processor (-march=native)" OFF)
+
+include(GNUInstallDirs)
+
+# Every dependency is a Debian package installed by scripts/install-deps.sh.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+if(PEPTFLOW_BUILD_APPS)
+  find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+endif()
+
+# Warnings on, for our own targets only.
+add_library(peptflow_warnings INTERFACE)
+target_compile_options(peptflow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor)
+if(PEPTFLOW_NATIVE)
+  target_compile_options(peptflow_warnings INTERFACE -march=native)
+endif()
+
+add_subdirectory(lib)
+if(PEPTFLOW_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(PEPTFLOW_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,11 @@
+# The CLI: a thin shell over the library, one file per command.
+add_executable(peptflow_cli
+  main.cpp
+  cli_options.cpp
+  command_info.cpp
+  command_convert.cpp
+)
+set_target_properties(peptflow_cli PROPERTIES OUTPUT_NAME peptflow)
+target_link_libraries(peptflow_cli PRIVATE peptflow::peptflow Boost::program_options fmt::fmt
+                      peptflow_warnings)
+install(TARGETS peptflow_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,118 @@
+// peptflow info FILE... : what a recording holds.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "cli_options.hpp"
+#include "commands.hpp"
+#include "peptflow/io/reader.hpp"
+
+namespace peptflow::cli {
+
+namespace {
+
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  bool valid() const { return lo <= hi; }
+};
+
+template <class Batch>
+struct Stats {
+  std::uint64_t rows = 0;
+  Range t;
+  Range x, y, z;  // both endpoints for LoRs
+};
+
+void print_common(const io::SourceInfo& info, std::uint64_t rows, const Range& t) {
+  fmt::print("  format      {}\n", io::to_string(info.format));
+  fmt::print("  holds       {}\n", io::to_string(info.kind));
+  if (info.paths.size() > 1) {
+    fmt::print("  parts       {}\n", info.paths.size());
+    for (const auto& p : info.paths) fmt::print("                {}\n", p.string());
+  }
+  fmt::print("  columns     {}\n", fmt::join(info.columns, ","));
+  fmt::print("  rows        {}\n", rows);
+  if (t.valid()) {
+    const double span = t.hi - t.lo;
+    fmt::print("  time        {} .. {} ms (span {:.4g} s)\n", t.lo, t.hi, span / 1000.0);
+    if (span > 0)
+      fmt::print("  rate        {:.6g} {}/s\n", static_cast<double>(rows) / (span / 1000.0),
+                 info.kind == io::DataKind::lors ? "LoRs" : "locations");
+  }
+  if (info.separation_mm) fmt::print("  separation  {} mm\n", *info.separation_mm);
+}
+
+void print_range(const char* name, const Range& r) {
+  if (r.valid()) fmt::print("  {:<11} {} .. {} mm\n", name, r.lo, r.hi);
+}
+
+}  // namespace
+
+int run_info(const std::vector<std::string>& args) {
+  po::options_description visible("options");
+  std::string format = "auto";
+  visible.add_options()("format", po::value(&format)->default_value("auto"),
+                        "force the input format: auto, birmingham, csv, hdf5, adac");
+  po::options_description hidden;
+  std::vector<std::string> inputs;
+  hidden.add_options()("input", po::value(&inputs)->required(), "input files");
+  po::positional_options_description pos;
+  pos.add("input", -1);
+  parse_command_line("info", "FILE... [--format F]",
+                     "Reads each recording to its end and prints its format, rows, time span,\n"
+                     "spatial bounds, LoR rate and detector separation where known. Several\n"
+                     "parts of one ADAC recording (x.da01 x.da02 ...) are one recording.",
+                     visible, hidden, pos, args);
+  io::ReadOptions options;
+  options.format = io::format_from_string(format);
+
+  // Each argument is its own recording, except that ADAC parts come in as one.
+  for (const auto& input : inputs) {
+    const io::SourceInfo probed = io::probe(input, options);
+    if (probed.kind == io::DataKind::lors) {
+      auto reader = io::open_lors({input}, options);
+      LorBatch batch;
+      Stats<LorBatch> s;
+      while (reader->next(batch, 1 << 16)) {
+        s.rows += batch.size();
+        for (std::size_t i = 0; i < batch.size(); ++i) {
+          s.t.add(batch(i, LorBatch::t));
+          s.x.add(batch(i, LorBatch::x1)), s.x.add(batch(i, LorBatch::x2));
+          s.y.add(batch(i, LorBatch::y1)), s.y.add(batch(i, LorBatch::y2));
+          s.z.add(batch(i, LorBatch::z1)), s.z.add(batch(i, LorBatch::z2));
+        }
+      }
+      fmt::print("{}\n", input);
+      print_common(reader->info(), s.rows, s.t);
+      print_range("x", s.x), print_range("y", s.y), print_range("z", s.z);
+      for (const auto& [name, count] : reader->counters())
+        fmt::print("  {:<11} {}\n", name, count);
+    } else {
+      auto reader = io::open_locations({input}, options);
+      LocationBatch batch;
+      Stats<LocationBatch> s;
+      while (reader->next(batch, 1 << 16)) {
+        s.rows += batch.size();
+        for (std::size_t i = 0; i < batch.size(); ++i) {
+          s.t.add(batch(i, LocationBatch::t));
+          s.x.add(batch(i, LocationBatch::x));
+          s.y.add(batch(i, LocationBatch::y));
+          s.z.add(batch(i, LocationBatch::z));
+        }
+      }
+      fmt::print("{}\n", input);
+      print_common(reader->info(), s.rows, s.t);
+      print_range("x", s.x), print_range("y", s.y), print_range("z", s.z);
+    }
+  }
+  return 0;
+}
+
+}  // namespace peptflow::cli

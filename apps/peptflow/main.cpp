@@ -1,0 +1,71 @@
+// apps/peptflow/main.cpp - dispatch from sub-command name to its run function.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "cli_options.hpp"
+#include "commands.hpp"
+#include "peptflow/core/error.hpp"
+#include "peptflow/core/version.hpp"
+
+namespace {
+
+using peptflow::cli::Command;
+
+constexpr Command kCommands[] = {
+    {"info", "describe recordings: format, rows, time span, bounds, LoR rate", peptflow::cli::run_info},
+    {"convert", "convert recordings between formats (CSV, HDF5)", peptflow::cli::run_convert},
+};
+
+void print_help() {
+  fmt::print("peptflow {} - Positron Emission Particle Tracking for tumbling mills\n\n",
+             peptflow::version());
+  fmt::print("usage: peptflow <command> [options]   (peptflow <command> --help for more)\n\n");
+  fmt::print("commands:\n");
+  for (const auto& c : kCommands) fmt::print("  {:<12} {}\n", c.name, c.summary);
+  fmt::print("\noptions:\n  --help       show this help\n  --version    print the version\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    print_help();
+    return args.empty() ? 2 : 0;
+  }
+  if (args[0] == "--version") {
+    fmt::print("peptflow {}\n", peptflow::version());
+    return 0;
+  }
+  const Command* command = nullptr;
+  for (const auto& c : kCommands)
+    if (args[0] == c.name) command = &c;
+  if (!command) {
+    fmt::print(stderr, "peptflow: error: unknown command '{}' (see 'peptflow --help')\n", args[0]);
+    return 2;
+  }
+  try {
+    return command->run(std::vector<std::string>(args.begin() + 1, args.end()));
+  } catch (const peptflow::cli::HelpRequested& h) {
+    fmt::print("{}", h.text);
+    return 0;
+  } catch (const peptflow::cli::UsageError& u) {
+    fmt::print(stderr, "peptflow: error: {}\n", u.message);
+    return 2;
+  } catch (const peptflow::Error& e) {
+    fmt::print(stderr, "peptflow: error: {}\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "peptflow: error: out of memory\n");
+    return 1;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "peptflow: internal error: {}\n", e.what());
+    return 3;
+  }
+}

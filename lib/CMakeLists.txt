@@ -1,0 +1,52 @@
+configure_file(src/core/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+
+# Explicit source lists, one per pipeline module.
+set(PEPTFLOW_CORE_SOURCES
+  src/core/atomic_file.cpp
+  src/core/batch.cpp
+  src/core/error.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+)
+set(PEPTFLOW_IO_SOURCES
+  src/io/format.cpp
+  src/io/reader.cpp
+  src/io/writer.cpp
+  src/io/text_source.cpp
+  src/io/birmingham.cpp
+  src/io/csv.cpp
+)
+include(src/io/adac/sources.cmake)
+include(src/io/hdf5/sources.cmake)
+
+add_library(peptflow
+  ${PEPTFLOW_CORE_SOURCES}
+  ${PEPTFLOW_IO_SOURCES}
+)
+add_library(peptflow::peptflow ALIAS peptflow)
+set_target_properties(peptflow PROPERTIES EXPORT_NAME peptflow VERSION ${PROJECT_VERSION})
+target_include_directories(peptflow
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# Public headers use only the standard library and Eigen; the rest is private.
+target_link_libraries(peptflow
+  PUBLIC Eigen3::Eigen
+  PRIVATE fmt::fmt hdf5::hdf5 Threads::Threads $<BUILD_INTERFACE:peptflow_warnings>)
+
+# Installation: headers, library, CMake package peptflow::peptflow.
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/peptflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS peptflow EXPORT peptflowTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT peptflowTargets NAMESPACE peptflow::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/peptflow)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/peptflowConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/peptflowConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/peptflow)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/peptflowConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/peptflowConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/peptflowConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/peptflow)

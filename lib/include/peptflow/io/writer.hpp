@@ -1,0 +1,59 @@
+// peptflow/io/writer.hpp - writers of LoRs and locations (CSV, HDF5), atomic.
+//
+// A writer writes under a temporary name and renames onto the target only on commit():
+// a run that fails or is killed leaves no file, or the previous one, never a truncated one.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "peptflow/core/batch.hpp"
+#include "peptflow/io/format.hpp"
+
+namespace peptflow::io {
+
+/// Where the data came from and how they were made; stored as HDF5 attributes (CSV: none).
+struct Provenance {
+  std::vector<std::string> sources;  ///< input files
+  std::string command;               ///< the peptflow command line or stage
+  std::string options;               ///< the options that made the data, as text
+};
+
+struct WriteOptions {
+  /// Output format; automatic: by extension (.csv/.tsv/.txt -> csv, .h5/.hdf5 -> hdf5).
+  Format format = Format::automatic;
+  Provenance provenance;
+  /// Detector separation (mm) to record, if known.
+  std::optional<double> separation_mm;
+};
+
+template <class Batch>
+class BatchWriter {
+ public:
+  virtual ~BatchWriter() = default;  // without commit(): the temporary file is removed
+  /// Appends rows. The first batch fixes the extra columns; later batches must carry the
+  /// same extra columns (by name), else OptionError.
+  virtual void write(const Batch& batch) = 0;
+  /// Adds a text attribute to the output (HDF5: a root attribute; CSV: ignored).
+  virtual void set_attribute(const std::string& name, const std::string& value) = 0;
+  /// Finishes the file and renames it onto the target.
+  virtual void commit() = 0;
+};
+
+using LorWriter = BatchWriter<LorBatch>;
+using LocationWriter = BatchWriter<LocationBatch>;
+
+/// The output format for `path` under `options` (by extension when automatic);
+/// throws OptionError naming `-o` for an unknown extension.
+Format output_format(const std::filesystem::path& path, const WriteOptions& options);
+
+std::unique_ptr<LorWriter> create_lor_writer(const std::filesystem::path& path,
+                                             const WriteOptions& options = {});
+std::unique_ptr<LocationWriter> create_location_writer(const std::filesystem::path& path,
+                                                       const WriteOptions& options = {});
+
+}  // namespace peptflow::io

@@ -1,0 +1,50 @@
+#include "peptflow/core/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <system_error>
+
+#include <fmt/format.h>
+
+#include "peptflow/core/error.hpp"
+
+namespace peptflow {
+
+namespace fs = std::filesystem;
+
+AtomicOutput::AtomicOutput(fs::path target) : target_(std::move(target)) {
+  static std::atomic<unsigned> counter{0};
+  fs::path dir = target_.parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw IoError("write", target_.string(), fmt::format("directory {} does not exist", dir.string()));
+  if (fs::is_directory(target_, ec))
+    throw IoError("write", target_.string(), "it is a directory");
+  temp_ = dir / fmt::format(".{}.tmp-{}-{}", target_.filename().string(), ::getpid(),
+                            counter.fetch_add(1));
+}
+
+AtomicOutput::~AtomicOutput() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove(temp_, ec);  // best effort: a destructor never throws
+  }
+}
+
+void AtomicOutput::commit() {
+  // fsync the data before the rename so that a crash cannot leave a renamed but empty file.
+  int fd = ::open(temp_.c_str(), O_RDONLY);
+  if (fd < 0) throw IoError("commit", target_.string(), std::strerror(errno));
+  ::fsync(fd);
+  ::close(fd);
+  if (std::rename(temp_.c_str(), target_.c_str()) != 0)
+    throw IoError("rename onto", target_.string(), std::strerror(errno));
+  committed_ = true;
+}
+
+}  // namespace peptflow

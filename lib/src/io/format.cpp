@@ -1,0 +1,83 @@
+#include "peptflow/io/format.hpp"
+
+#include <array>
+#include <cstring>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "peptflow/core/error.hpp"
+#include "peptflow/io/hdf5.hpp"
+
+namespace peptflow::io {
+
+namespace {
+constexpr std::array<std::pair<Format, std::string_view>, 5> kFormatNames{{
+    {Format::automatic, "auto"},
+    {Format::birmingham, "birmingham"},
+    {Format::csv, "csv"},
+    {Format::hdf5, "hdf5"},
+    {Format::adac, "adac"},
+}};
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+}  // namespace
+
+std::string_view to_string(Format f) noexcept {
+  for (const auto& [format, name] : kFormatNames)
+    if (format == f) return name;
+  return "?";
+}
+
+Format format_from_string(std::string_view name, std::string_view option) {
+  for (const auto& [format, n] : kFormatNames)
+    if (n == name) return format;
+  throw OptionError(std::string(option),
+                    fmt::format("unknown format '{}' (expected auto, birmingham, csv, hdf5 or adac)", name));
+}
+
+std::string_view to_string(DataKind k) noexcept {
+  return k == DataKind::lors ? "lors" : "locations";
+}
+
+Format detect_format(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw IoError("open", path.string(), "no such file");
+    throw IoError("open", path.string(), std::strerror(errno));
+  }
+  if (std::filesystem::is_directory(path)) throw IoError("read", path.string(), "it is a directory");
+  std::array<char, 4096> head{};
+  in.read(head.data(), head.size());
+  const auto n = static_cast<std::size_t>(in.gcount());
+  if (n == 0) throw InputError::in_file(path.string(), "empty file");
+
+  static constexpr unsigned char kHdf5Signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  if (n >= 8 && std::memcmp(head.data(), kHdf5Signature, 8) == 0) return Format::hdf5;
+
+  const std::string ext = lower(path.extension().string());
+  // ADAC list mode: .daNN, or the 0xFACEFACE marker at byte 1008.
+  if (ext.size() == 5 && ext.rfind(".da", 0) == 0 && std::isdigit(static_cast<unsigned char>(ext[3])) &&
+      std::isdigit(static_cast<unsigned char>(ext[4])))
+    return Format::adac;
+  if (n >= 1012) {
+    std::uint32_t marker;
+    std::memcpy(&marker, head.data() + 1008, 4);
+    if (marker == 0xFACEFACEu) return Format::adac;
+  }
+
+  // Text: a Birmingham header has a "Separation=" line before the rows.
+  const std::string_view text(head.data(), n);
+  if (text.find('\0') != std::string_view::npos)
+    throw InputError::in_file(path.string(), "unrecognised binary file (use --format to force one)");
+  if (text.find("Separation=") != std::string_view::npos ||
+      text.find("separation=") != std::string_view::npos)
+    return Format::birmingham;
+  return Format::csv;
+}
+
+}  // namespace peptflow::io

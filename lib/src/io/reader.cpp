@@ -1,0 +1,177 @@
+#include "peptflow/io/reader.hpp"
+
+#include <fmt/format.h>
+
+#include "peptflow/core/error.hpp"
+#include "peptflow/io/adac.hpp"
+#include "peptflow/io/hdf5.hpp"
+#include "peptflow/io/text.hpp"
+
+namespace peptflow::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+Format resolve(const fs::path& path, const ReadOptions& options) {
+  return options.format == Format::automatic ? detect_format(path) : options.format;
+}
+
+/// Several files read one after the other as one stream. Times must keep increasing
+/// across files (a recording split over files), else InputError at the first row.
+template <class Batch>
+class ConcatReader final : public BatchReader<Batch> {
+ public:
+  using Opener = std::unique_ptr<BatchReader<Batch>> (*)(const fs::path&, const ReadOptions&);
+  ConcatReader(std::vector<fs::path> paths, const ReadOptions& options, Opener opener)
+      : paths_(std::move(paths)), options_(options), opener_(opener) {
+    current_ = opener_(paths_.front(), options_);
+    info_ = current_->info();
+    info_.paths = paths_;
+    for (std::size_t k = 1; k < paths_.size(); ++k) {
+      // Probe the others now, so that a bad file is reported before any row is used.
+      SourceInfo other = probe(paths_[k], options_);
+      if (other.kind != info_.kind)
+        throw InputError::in_file(paths_[k].string(),
+                                  fmt::format("holds {} but {} holds {}", to_string(other.kind),
+                                              paths_.front().string(), to_string(info_.kind)));
+      if (info_.declared_rows && other.declared_rows)
+        *info_.declared_rows += *other.declared_rows;
+      else
+        info_.declared_rows.reset();
+    }
+  }
+  const SourceInfo& info() const noexcept override { return info_; }
+  bool next(Batch& out, std::size_t max_rows) override {
+    while (true) {
+      if (current_->next(out, max_rows)) {
+        if (index_ > 0 && !checked_join_) {
+          checked_join_ = true;
+          if (out(0, 0) < last_time_)
+            throw InputError::in_file(
+                paths_[index_].string(),
+                fmt::format("its first time {} ms is before the last time {} ms of {}",
+                            out(0, 0), last_time_, paths_[index_ - 1].string()));
+        }
+        last_time_ = out(out.size() - 1, 0);
+        return true;
+      }
+      for (const auto& [k, v] : current_->counters()) counters_[k] += v;
+      if (++index_ >= paths_.size()) {
+        current_.reset();
+        return false;
+      }
+      current_ = opener_(paths_[index_], options_);
+      checked_join_ = false;
+    }
+  }
+  ReadCounters counters() const override {
+    ReadCounters c = counters_;
+    if (current_)
+      for (const auto& [k, v] : current_->counters()) c[k] += v;
+    return c;
+  }
+
+ private:
+  std::vector<fs::path> paths_;
+  ReadOptions options_;
+  Opener opener_;
+  std::unique_ptr<BatchReader<Batch>> current_;
+  SourceInfo info_;
+  std::size_t index_ = 0;
+  bool checked_join_ = false;
+  double last_time_ = 0;
+  ReadCounters counters_;
+};
+
+std::unique_ptr<LorReader> open_one_lor_file(const fs::path& path, const ReadOptions& options) {
+  switch (resolve(path, options)) {
+    case Format::birmingham:
+      return open_birmingham(path);
+    case Format::csv:
+      return open_csv_lors(path);
+    case Format::hdf5:
+      return open_hdf5_lors(path);
+    case Format::adac:
+      return open_adac({path});
+    case Format::automatic:
+      break;
+  }
+  throw InputError::in_file(path.string(), "unknown format");
+}
+
+std::unique_ptr<LocationReader> open_one_location_file(const fs::path& path,
+                                                       const ReadOptions& options) {
+  const Format f = resolve(path, options);
+  switch (f) {
+    case Format::csv:
+      return open_csv_locations(path);
+    case Format::hdf5:
+      return open_hdf5_locations(path);
+    default:
+      throw InputError::in_file(path.string(),
+                                fmt::format("{} files hold LoRs, not locations", to_string(f)));
+  }
+}
+
+void require_paths(const std::vector<fs::path>& paths) {
+  if (paths.empty()) throw OptionError("input", "no input file given");
+}
+
+}  // namespace
+
+SourceInfo probe(const fs::path& path, const ReadOptions& options) {
+  switch (resolve(path, options)) {
+    case Format::birmingham:
+      return probe_birmingham(path);
+    case Format::csv:
+      return probe_csv(path);
+    case Format::hdf5:
+      return probe_hdf5(path);
+    case Format::adac:
+      return open_adac(adac_parts(path))->info();
+    case Format::automatic:
+      break;
+  }
+  throw InputError::in_file(path.string(), "unknown format");
+}
+
+std::unique_ptr<LorReader> open_lors(const std::vector<fs::path>& paths, const ReadOptions& options) {
+  require_paths(paths);
+  // An ADAC recording is one reader over all its parts (time continues across them).
+  if (resolve(paths.front(), options) == Format::adac) {
+    std::vector<fs::path> parts = paths.size() == 1 ? adac_parts(paths.front()) : paths;
+    for (const auto& p : parts)
+      if (resolve(p, options) != Format::adac)
+        throw InputError::in_file(p.string(), "is not an ADAC list-mode file like the others");
+    return open_adac(parts);
+  }
+  if (paths.size() == 1) return open_one_lor_file(paths.front(), options);
+  return std::make_unique<ConcatReader<LorBatch>>(paths, options, &open_one_lor_file);
+}
+
+std::unique_ptr<LocationReader> open_locations(const std::vector<fs::path>& paths,
+                                               const ReadOptions& options) {
+  require_paths(paths);
+  if (paths.size() == 1) return open_one_location_file(paths.front(), options);
+  return std::make_unique<ConcatReader<LocationBatch>>(paths, options, &open_one_location_file);
+}
+
+namespace {
+template <class Batch, class Reader>
+Batch read_all(Reader& reader) {
+  Batch all, chunk;
+  while (reader.next(chunk, 1 << 16)) all.append(chunk);
+  return all;
+}
+}  // namespace
+
+LorBatch read_all_lors(const std::vector<fs::path>& paths, const ReadOptions& options) {
+  return read_all<LorBatch>(*open_lors(paths, options));
+}
+
+LocationBatch read_all_locations(const std::vector<fs::path>& paths, const ReadOptions& options) {
+  return read_all<LocationBatch>(*open_locations(paths, options));
+}
+
+}  // namespace peptflow::io

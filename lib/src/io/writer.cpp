@@ -1,0 +1,36 @@
+#include "peptflow/io/writer.hpp"
+
+#include <fmt/format.h>
+
+#include "peptflow/core/error.hpp"
+#include "peptflow/io/hdf5.hpp"
+#include "peptflow/io/text.hpp"
+
+namespace peptflow::io {
+
+Format output_format(const std::filesystem::path& path, const WriteOptions& options) {
+  if (options.format == Format::csv || options.format == Format::hdf5) return options.format;
+  if (options.format != Format::automatic)
+    throw OptionError("--output-format", fmt::format("cannot write {} files", to_string(options.format)));
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".csv" || ext == ".tsv" || ext == ".txt") return Format::csv;
+  if (ext == ".h5" || ext == ".hdf5") return Format::hdf5;
+  throw OptionError("-o", fmt::format("cannot tell the format of '{}' from its extension "
+                                      "(use .csv or .h5)", path.string()));
+}
+
+std::unique_ptr<LorWriter> create_lor_writer(const std::filesystem::path& path,
+                                             const WriteOptions& options) {
+  if (output_format(path, options) == Format::hdf5) return create_hdf5_lor_writer(path, options);
+  return create_csv_lor_writer(path, options);
+}
+
+std::unique_ptr<LocationWriter> create_location_writer(const std::filesystem::path& path,
+                                                       const WriteOptions& options) {
+  if (output_format(path, options) == Format::hdf5)
+    return create_hdf5_location_writer(path, options);
+  return create_csv_location_writer(path, options);
+}
+
+}  // namespace peptflow::io

@@ -1,0 +1,39 @@
+# Tests mirror lib/: one Catch2 executable per module, all registered with CTest.
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(peptflow_catch_main STATIC catch_main.cpp)
+target_link_libraries(peptflow_catch_main PUBLIC Catch2::Catch2)
+
+# Test data reach the tests as compile definitions (tests never read ../shared).
+set(PEPTFLOW_TEST_DEFINITIONS
+  PEPTFLOW_DATA_DIR="${PROJECT_SOURCE_DIR}/data-samples"
+  PEPTFLOW_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+
+function(peptflow_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE peptflow::peptflow peptflow_catch_main fmt::fmt
+                        hdf5::hdf5 peptflow_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests
+                             ${PROJECT_SOURCE_DIR}/lib/src)
+  target_compile_definitions(${name} PRIVATE ${PEPTFLOW_TEST_DEFINITIONS})
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+endfunction()
+
+peptflow_add_test(test_core
+  core/batch_test.cpp
+  core/atomic_file_test.cpp
+)
+peptflow_add_test(test_io
+  io/birmingham_test.cpp
+  io/csv_test.cpp
+  io/dispatch_test.cpp
+)
+include(io/adac/tests.cmake)
+include(io/hdf5/tests.cmake)
+
+if(PEPTFLOW_BUILD_APPS)
+  add_subdirectory(cli)
+endif()
+add_subdirectory(package)
