@@ -93,7 +93,7 @@ int run_info(const std::vector<std::string>& args) {
       print_common(reader->info(), s.rows, s.t);
       print_range("x", s.x), print_range("y", s.y), print_range("z", s.z);
       for (const auto& [name, count] : reader->counters())
-        fmt::print("  {:<11} {}\n", name, count);
+        fmt::print("  counted     {}: {}\n", name, count);
     } else {
       auto reader = io::open_locations({input}, options);
       LocationBatch batch;

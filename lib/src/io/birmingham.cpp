@@ -1,15 +1,154 @@
-// TEMPORARY placeholder, replaced by the text readers.
-#include "peptflow/io/text.hpp"
+// The Birmingham text LoR format: a free-text header with "Separation= S" (mm), then
+// rows "t x1 y1 x2 y2" (ms, mm), blank or tab separated. Face 1 is the plane z = 0,
+// face 2 the plane z = S; the reader fills z1 = 0, z2 = S.
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/io/text.hpp"
+#include "text_source.hpp"
 
 namespace peptflow::io {
-namespace { [[noreturn]] void nb(const std::filesystem::path& p) { throw InputError::in_file(p.string(), "text readers not built yet"); } }
-std::unique_ptr<LorReader> open_birmingham(const std::filesystem::path& p) { nb(p); }
-SourceInfo probe_birmingham(const std::filesystem::path& p) { nb(p); }
-SourceInfo probe_csv(const std::filesystem::path& p) { nb(p); }
-std::unique_ptr<LorReader> open_csv_lors(const std::filesystem::path& p) { nb(p); }
-std::unique_ptr<LocationReader> open_csv_locations(const std::filesystem::path& p) { nb(p); }
-std::unique_ptr<LorWriter> create_csv_lor_writer(const std::filesystem::path& p, const WriteOptions&) { nb(p); }
-std::unique_ptr<LocationWriter> create_csv_location_writer(const std::filesystem::path& p, const WriteOptions&) { nb(p); }
+
+namespace {
+
+using detail::TextSource;
+
+/// Largest detector separation accepted (mm): anything larger is a corrupt header.
+constexpr double kMaxSeparationMm = 10000.0;
+constexpr std::string_view kNames[5] = {"t", "x1", "y1", "x2", "y2"};
+
+/// Parses `line` as a data row; false if it is not five numbers (used to find the
+/// first data row when a header lacks the blank line that usually closes it).
+bool looks_like_row(std::string_view line) {
+  std::string_view f[6];
+  if (detail::split_fields(line, ' ', f, 6) != 5) return false;
+  double v;
+  for (int k = 0; k < 5; ++k)
+    if (!detail::parse_double(f[k], v)) return false;
+  return true;
+}
+
+/// Reads the header from `src`, filling `info`. Returns true if the line in `first_row`
+/// (already read) is the first data row, false if data start at the next line.
+bool read_header(TextSource& src, SourceInfo& info, std::string_view& first_row) {
+  info.format = Format::birmingham;
+  info.kind = DataKind::lors;
+  info.paths = {src.path()};
+  info.columns.assign(LorBatch::column_names.begin(), LorBatch::column_names.end());
+  std::string_view line;
+  bool have_separation = false;
+  while (src.next_line(line)) {
+    if (have_separation && detail::is_blank(line)) return false;
+    if (looks_like_row(line)) {
+      if (!have_separation)
+        throw InputError::at_line(src.path(), src.line_number(),
+                                  "LoR rows start before any 'Separation=' line in the header");
+      first_row = line;
+      return true;
+    }
+    const auto pos = line.find("eparation=");
+    if (pos != std::string_view::npos && pos > 0 && (line[pos - 1] == 'S' || line[pos - 1] == 's')) {
+      std::string_view f[2];
+      std::string_view rest = line.substr(pos + 10);
+      double s = 0;
+      if (detail::split_fields(rest, ' ', f, 2) < 1 || !detail::parse_double(f[0], s))
+        throw InputError::at_line(src.path(), src.line_number(),
+                                  fmt::format("cannot read the separation from '{}'", line));
+      if (!std::isfinite(s) || s <= 0 || s > kMaxSeparationMm)
+        throw InputError::at_line(src.path(), src.line_number(),
+                                  fmt::format("separation {} mm is not in (0, {}] mm", s, kMaxSeparationMm));
+      info.separation_mm = s;
+      have_separation = true;
+    }
+    info.header_text.append(line).push_back('\n');
+  }
+  if (!have_separation)
+    throw InputError::in_file(src.path(), "not a Birmingham LoR file: no 'Separation=' line");
+  throw InputError::in_file(src.path(), "the header is not followed by any LoR rows");
+}
+
+class BirminghamReader final : public LorReader {
+ public:
+  explicit BirminghamReader(const std::filesystem::path& path) : src_(path) {
+    pending_ = read_header(src_, info_, pending_line_);
+    separation_ = *info_.separation_mm;
+  }
+
+  const SourceInfo& info() const noexcept override { return info_; }
+
+  bool next(LorBatch& out, std::size_t max_rows) override {
+    out.clear();
+    if (max_rows == 0) max_rows = 1;
+    out.reserve(max_rows);
+    std::string_view line;
+    while (out.size() < max_rows) {
+      if (pending_) {
+        line = pending_line_;
+        pending_ = false;
+      } else if (!src_.next_line(line)) {
+        break;
+      }
+      if (detail::is_blank(line)) continue;
+      if (!parse_row(line, out)) break;
+    }
+    if (out.empty() && !any_rows_)
+      throw InputError::in_file(info_.paths.front().string(), "the header is not followed by any LoR rows");
+    return !out.empty();
+  }
+
+  ReadCounters counters() const override { return counters_; }
+
+ private:
+  /// Parses one row into `out`; false if it was a truncated last row (dropped, counted).
+  bool parse_row(std::string_view line, LorBatch& out) {
+    std::string_view f[6];
+    const std::size_t n = detail::split_fields(line, ' ', f, 6);
+    const std::uint64_t no = src_.line_number();
+    if (n != 5) {
+      // A short final row is a recording cut short (one of the real samples ends so):
+      // drop it and say so. Anywhere else a wrong field count is an error.
+      if (n < 5 && src_.rest_is_blank()) {
+        counters_["rows: truncated last row dropped"] += 1;
+        return false;
+      }
+      throw InputError::at_line(src_.path(), no,
+                                fmt::format("expected 5 fields (t x1 y1 x2 y2), found {}", n));
+    }
+    double v[5];
+    for (int k = 0; k < 5; ++k) {
+      if (!detail::parse_double(f[k], v[k])) detail::bad_number(src_.path(), no, kNames[k], f[k], false);
+    }
+    detail::check_row(src_.path(), no, v, kNames, 5, last_time_);
+    out.push_back({v[0], v[1], v[2], 0.0, v[3], v[4], separation_});
+    any_rows_ = true;
+    return true;
+  }
+
+  TextSource src_;
+  SourceInfo info_;
+  double separation_ = 0;
+  std::string_view pending_line_;
+  bool pending_ = false;
+  bool any_rows_ = false;
+  ReadCounters counters_;
+  double last_time_ = -std::numeric_limits<double>::infinity();
+};
+
+}  // namespace
+
+std::unique_ptr<LorReader> open_birmingham(const std::filesystem::path& path) {
+  return std::make_unique<BirminghamReader>(path);
+}
+
+SourceInfo probe_birmingham(const std::filesystem::path& path) {
+  TextSource src(path, 1 << 16);
+  SourceInfo info;
+  std::string_view first;
+  read_header(src, info, first);
+  return info;
+}
+
 }  // namespace peptflow::io

@@ -1,1 +1,314 @@
-// csv: placeholder
+// CSV/TSV tables of LoRs or locations with a header row naming the columns.
+//
+// Delimiter: taken from the header line (comma, else semicolon, else blanks/tabs). A header
+// may start with '#' (numpy/pept savetxt style). Columns come in any order; core columns
+// are found by name and any others are carried along as extra columns.
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "peptflow/core/atomic_file.hpp"
+#include "peptflow/core/error.hpp"
+#include "peptflow/io/text.hpp"
+#include "text_source.hpp"
+
+namespace peptflow::io {
+
+namespace {
+
+using detail::TextSource;
+
+constexpr std::size_t kMaxColumns = 256;
+
+struct CsvLayout {
+  char delim = ',';
+  std::vector<std::string> names;  // as in the file
+  DataKind kind = DataKind::lors;
+  std::uint64_t header_line = 0;
+};
+
+std::string_view trim_name(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '"' || s.front() == '\'')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '"' || s.back() == '\'')) s.remove_suffix(1);
+  return s;
+}
+
+bool has(const std::vector<std::string>& names, std::string_view n) {
+  for (const auto& s : names)
+    if (s == n) return true;
+  return false;
+}
+
+/// Reads up to and including the header row.
+CsvLayout read_layout(TextSource& src) {
+  std::string_view line;
+  while (src.next_line(line) && detail::is_blank(line)) {
+  }
+  if (detail::is_blank(line))
+    throw InputError::in_file(src.path(), "empty file: no header row");
+  CsvLayout layout;
+  layout.header_line = src.line_number();
+  while (!line.empty() && (line.front() == '#' || line.front() == ' ' || line.front() == '\t'))
+    line.remove_prefix(1);
+  layout.delim = line.find(',') != std::string_view::npos   ? ','
+                 : line.find(';') != std::string_view::npos ? ';'
+                                                             : ' ';
+  std::array<std::string_view, kMaxColumns> f;
+  const std::size_t n = detail::split_fields(line, layout.delim, f.data(), f.size());
+  if (n > kMaxColumns)
+    throw InputError::at_line(src.path(), layout.header_line,
+                              fmt::format("{} columns in the header; at most {} are supported", n, kMaxColumns));
+  for (std::size_t k = 0; k < n; ++k) {
+    std::string name(trim_name(f[k]));
+    if (name == "time") name = "t";
+    double dummy;
+    if (name.empty() || detail::parse_double(name, dummy))
+      throw InputError::at_line(src.path(), layout.header_line,
+                                fmt::format("the first row must be a header naming the columns; "
+                                            "column {} is '{}'", k + 1, name));
+    if (has(layout.names, name))
+      throw InputError::at_line(src.path(), layout.header_line, fmt::format("column '{}' appears twice", name));
+    layout.names.push_back(std::move(name));
+  }
+  auto all = [&](auto const& list) {
+    for (auto n2 : list)
+      if (!has(layout.names, n2)) return false;
+    return true;
+  };
+  if (all(LorBatch::column_names)) {
+    layout.kind = DataKind::lors;
+  } else if (all(std::array<std::string_view, 4>{"t", "x", "y", "z"})) {
+    layout.kind = DataKind::locations;
+  } else {
+    throw InputError::at_line(
+        src.path(), layout.header_line,
+        fmt::format("header '{}' names neither LoR columns (t,x1,y1,z1,x2,y2,z2) nor location "
+                    "columns (t,x,y,z)", line));
+  }
+  return layout;
+}
+
+SourceInfo make_info(const TextSource& src, const CsvLayout& layout, std::span<const std::string_view> core) {
+  SourceInfo info;
+  info.format = Format::csv;
+  info.kind = layout.kind;
+  info.paths = {src.path()};
+  info.columns.assign(core.begin(), core.end());
+  for (const auto& n : layout.names)
+    if (std::find(core.begin(), core.end(), n) == core.end()) info.columns.push_back(n);
+  return info;
+}
+
+template <class Batch>
+class CsvReader final : public BatchReader<Batch> {
+  static constexpr std::size_t N = Batch::kCoreColumns;
+
+ public:
+  explicit CsvReader(const std::filesystem::path& path) : src_(path) {
+    layout_ = read_layout(src_);
+    const DataKind want = N == 7 ? DataKind::lors : DataKind::locations;
+    if (layout_.kind != want)
+      throw InputError::in_file(src_.path(), fmt::format("holds {}, not {}", to_string(layout_.kind), to_string(want)));
+    info_ = make_info(src_, layout_, Batch::column_names);
+    // Map each file column to a core column (0..N-1) or an extra (N + k).
+    target_.resize(layout_.names.size());
+    for (std::size_t j = 0; j < layout_.names.size(); ++j) {
+      const auto& name = layout_.names[j];
+      auto it = std::find(Batch::column_names.begin(), Batch::column_names.end(), name);
+      if (it != Batch::column_names.end()) {
+        target_[j] = static_cast<std::size_t>(it - Batch::column_names.begin());
+      } else {
+        target_[j] = N + extra_names_.size();
+        extra_names_.push_back(name);
+      }
+      names_.push_back(layout_.names[j]);
+    }
+    for (std::size_t c = 0; c < N; ++c) core_present_[c] = has(layout_.names, Batch::column_names[c]);
+    per_tracer_ = has(layout_.names, "tracer");
+  }
+
+  const SourceInfo& info() const noexcept override { return info_; }
+
+  bool next(Batch& out, std::size_t max_rows) override {
+    out.clear();
+    for (const auto& e : extra_names_) out.add_extra(e);
+    if (max_rows == 0) max_rows = 1;
+    out.reserve(max_rows);
+    std::string_view line;
+    const std::size_t ncol = layout_.names.size();
+    std::array<std::string_view, kMaxColumns + 1> f;
+    std::array<double, kMaxColumns> v;
+    std::array<double, N> core{};
+    while (out.size() < max_rows && src_.next_line(line)) {
+      if (detail::is_blank(line)) continue;
+      const std::uint64_t no = src_.line_number();
+      const std::size_t n = detail::split_fields(line, layout_.delim, f.data(), ncol + 1);
+      if (n != ncol)
+        throw InputError::at_line(src_.path(), no, fmt::format("expected {} fields, found {}", ncol, n));
+      for (std::size_t j = 0; j < ncol; ++j) {
+        bool ok = detail::parse_double(f[j], v[j]);
+        if (!ok || !std::isfinite(v[j])) detail::bad_number(src_.path(), no, names_[j], f[j], ok);
+      }
+      core.fill(0.0);
+      for (std::size_t j = 0; j < ncol; ++j)
+        if (target_[j] < N) core[target_[j]] = v[j];
+      check_time(no, core[0], out, v);
+      out.push_back(core);
+      const std::size_t row = out.size() - 1;
+      for (std::size_t j = 0; j < ncol; ++j)
+        if (target_[j] >= N) out.extras()[target_[j] - N].values[row] = v[j];
+    }
+    return !out.empty();
+  }
+
+ private:
+  void check_time(std::uint64_t no, double t, const Batch&, const std::array<double, kMaxColumns>& v) {
+    double* last = &last_time_;
+    if (per_tracer_) {
+      // Several tracers in one file: each tracer's own times must not run backwards.
+      double tracer = 0;
+      for (std::size_t j = 0; j < names_.size(); ++j)
+        if (names_[j] == "tracer") tracer = v[j];
+      auto it = last_by_tracer_.try_emplace(tracer, -std::numeric_limits<double>::infinity()).first;
+      last = &it->second;
+    }
+    if (t < *last)
+      throw InputError::at_line(src_.path(), no, fmt::format("time runs backwards: {} ms after {} ms", t, *last));
+    *last = t;
+  }
+
+  TextSource src_;
+  CsvLayout layout_;
+  SourceInfo info_;
+  std::vector<std::size_t> target_;
+  std::vector<std::string> extra_names_;
+  std::vector<std::string> names_;
+  std::array<bool, N> core_present_{};
+  bool per_tracer_ = false;
+  double last_time_ = -std::numeric_limits<double>::infinity();
+  std::map<double, double> last_by_tracer_;
+};
+
+/// CSV writer: header row, core columns then extras, shortest round-trip numbers.
+template <class Batch>
+class CsvWriter final : public BatchWriter<Batch> {
+  static constexpr std::size_t N = Batch::kCoreColumns;
+
+ public:
+  explicit CsvWriter(const std::filesystem::path& path) : out_(path) {
+    file_ = std::fopen(out_.temp_path().c_str(), "wb");
+    if (!file_) throw IoError("create", out_.temp_path().string(), std::strerror(errno));
+    buf_.reserve(kFlushBytes + 4096);
+  }
+  ~CsvWriter() override {
+    if (file_) std::fclose(file_);
+  }
+
+  void write(const Batch& batch) override {
+    if (!header_written_) write_header(batch.extra_names());
+    check_extras(batch);
+    const std::size_t ne = extra_order_.size();
+    std::vector<const double*> extras(ne);
+    for (std::size_t k = 0; k < ne; ++k) extras[k] = batch.find_extra(extra_order_[k])->values.data();
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      const double* row = batch.data() + i * N;
+      for (std::size_t c = 0; c < N; ++c) {
+        if (c) buf_.push_back(',');
+        put(row[c]);
+      }
+      for (std::size_t k = 0; k < ne; ++k) {
+        buf_.push_back(',');
+        put(extras[k][i]);
+      }
+      buf_.push_back('\n');
+      if (buf_.size() >= kFlushBytes) flush();
+    }
+  }
+
+  void set_attribute(const std::string&, const std::string&) override {}
+
+  void commit() override {
+    if (!header_written_) write_header({});
+    flush();
+    const bool bad = std::fclose(file_) != 0;
+    file_ = nullptr;
+    if (bad) throw IoError("write", out_.temp_path().string(), std::strerror(errno));
+    out_.commit();
+  }
+
+ private:
+  static constexpr std::size_t kFlushBytes = 1 << 20;
+
+  void write_header(std::vector<std::string> extras) {
+    extra_order_ = std::move(extras);
+    for (std::size_t c = 0; c < N; ++c) {
+      if (c) buf_.push_back(',');
+      buf_.append(Batch::column_names[c]);
+    }
+    for (const auto& e : extra_order_) buf_.append(",").append(e);
+    buf_.push_back('\n');
+    header_written_ = true;
+  }
+
+  void check_extras(const Batch& batch) const {
+    bool same = batch.extras().size() == extra_order_.size();
+    for (std::size_t k = 0; same && k < extra_order_.size(); ++k) same = batch.find_extra(extra_order_[k]);
+    if (!same)
+      throw OptionError("columns", fmt::format("{}: a batch's extra columns ({}) differ from the first batch's ({})",
+                                               out_.target().string(), fmt::join(batch.extra_names(), ","),
+                                               fmt::join(extra_order_, ",")));
+  }
+
+  void put(double v) {
+    char tmp[32];
+    const auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
+    buf_.append(tmp, static_cast<std::size_t>(r.ptr - tmp));
+  }
+
+  void flush() {
+    if (buf_.empty()) return;
+    if (std::fwrite(buf_.data(), 1, buf_.size(), file_) != buf_.size())
+      throw IoError("write", out_.temp_path().string(), std::strerror(errno));
+    buf_.clear();
+  }
+
+  AtomicOutput out_;
+  std::FILE* file_ = nullptr;
+  std::string buf_;
+  bool header_written_ = false;
+  std::vector<std::string> extra_order_;
+};
+
+}  // namespace
+
+SourceInfo probe_csv(const std::filesystem::path& path) {
+  TextSource src(path, 1 << 16);
+  const CsvLayout layout = read_layout(src);
+  if (layout.kind == DataKind::lors) return make_info(src, layout, LorBatch::column_names);
+  return make_info(src, layout, LocationBatch::column_names);
+}
+
+std::unique_ptr<LorReader> open_csv_lors(const std::filesystem::path& path) {
+  return std::make_unique<CsvReader<LorBatch>>(path);
+}
+
+std::unique_ptr<LocationReader> open_csv_locations(const std::filesystem::path& path) {
+  return std::make_unique<CsvReader<LocationBatch>>(path);
+}
+
+std::unique_ptr<LorWriter> create_csv_lor_writer(const std::filesystem::path& path, const WriteOptions&) {
+  return std::make_unique<CsvWriter<LorBatch>>(path);
+}
+
+std::unique_ptr<LocationWriter> create_csv_location_writer(const std::filesystem::path& path,
+                                                           const WriteOptions&) {
+  return std::make_unique<CsvWriter<LocationBatch>>(path);
+}
+
+}  // namespace peptflow::io

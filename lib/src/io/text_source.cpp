@@ -1,1 +1,144 @@
-// text_source: placeholder
+#include "text_source.hpp"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+
+#include <fmt/format.h>
+
+#include "peptflow/core/error.hpp"
+
+namespace peptflow::io::detail {
+
+TextSource::TextSource(const std::filesystem::path& path, std::size_t block_bytes)
+    : path_(path.string()), buf_(block_bytes + kMaxLineBytes + 1) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IoError("read", path_, "it is a directory");
+  file_ = std::fopen(path_.c_str(), "rb");
+  if (!file_) throw IoError("open", path_, std::strerror(errno));
+}
+
+TextSource::~TextSource() {
+  if (file_) std::fclose(file_);
+}
+
+bool TextSource::refill() {
+  if (eof_) return false;
+  // Move the unread tail to the front, then fill the rest of the buffer.
+  const std::size_t tail = end_ - begin_;
+  if (tail && begin_) std::memmove(buf_.data(), buf_.data() + begin_, tail);
+  begin_ = 0;
+  end_ = tail;
+  const std::size_t room = buf_.size() - end_;
+  const std::size_t got = std::fread(buf_.data() + end_, 1, room, file_);
+  if (got < room) {
+    if (std::ferror(file_)) throw IoError("read", path_, std::strerror(errno));
+    eof_ = true;
+  }
+  end_ += got;
+  return got > 0;
+}
+
+bool TextSource::next_line(std::string_view& line) {
+  while (true) {
+    const char* start = buf_.data() + begin_;
+    const std::size_t avail = end_ - begin_;
+    const void* nl = std::memchr(start, '\n', avail);
+    if (nl || (eof_ && avail > 0)) {
+      std::size_t len = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - start) : avail;
+      begin_ += nl ? len + 1 : len;
+      ++line_no_;
+      if (len > kMaxLineBytes)
+        throw InputError::at_line(path_, line_no_, fmt::format("line longer than {} bytes", kMaxLineBytes));
+      if (len && start[len - 1] == '\r') --len;
+      if (std::memchr(start, '\0', len))
+        throw InputError::at_line(path_, line_no_, "NUL byte in a text file (binary garbage?)");
+      line = std::string_view(start, len);
+      return true;
+    }
+    if (avail > kMaxLineBytes)
+      throw InputError::at_line(path_, line_no_ + 1,
+                                fmt::format("line longer than {} bytes", kMaxLineBytes));
+    if (!refill() && end_ == begin_) return false;
+  }
+}
+
+bool TextSource::rest_is_blank() {
+  std::string_view line;
+  while (next_line(line))
+    if (!is_blank(line)) return false;
+  return true;
+}
+
+bool is_blank(std::string_view line) noexcept {
+  for (char c : line)
+    if (c != ' ' && c != '\t' && c != '\r' && c != '\f' && c != '\v') return false;
+  return true;
+}
+
+namespace {
+inline bool blank(char c) noexcept { return c == ' ' || c == '\t' || c == '\r'; }
+}  // namespace
+
+std::size_t split_fields(std::string_view line, char delim, std::string_view* fields,
+                         std::size_t max_fields) noexcept {
+  std::size_t n = 0;
+  const char* p = line.data();
+  const char* end = p + line.size();
+  if (delim == ' ') {
+    // Whitespace-separated: runs of blanks (spaces or tabs) separate fields.
+    while (true) {
+      while (p < end && blank(*p)) ++p;
+      if (p == end) break;
+      const char* s = p;
+      while (p < end && !blank(*p)) ++p;
+      if (n < max_fields) fields[n] = std::string_view(s, static_cast<std::size_t>(p - s));
+      ++n;
+    }
+    return n;
+  }
+  while (true) {
+    const char* s = p;
+    while (p < end && *p != delim) ++p;
+    const char* e = p;
+    while (s < e && blank(*s)) ++s;
+    while (e > s && blank(e[-1])) --e;
+    if (n < max_fields) fields[n] = std::string_view(s, static_cast<std::size_t>(e - s));
+    ++n;
+    if (p == end) break;
+    ++p;  // skip the delimiter
+  }
+  return n;
+}
+
+bool parse_double(std::string_view field, double& value) noexcept {
+  const char* b = field.data();
+  const char* e = b + field.size();
+  if (b != e && *b == '+') ++b;  // from_chars rejects a leading '+'
+  if (b == e) return false;
+  const auto r = std::from_chars(b, e, value);
+  return r.ec == std::errc() && r.ptr == e;
+}
+
+void bad_number(const std::string& path, std::uint64_t line, std::string_view column,
+                std::string_view text, bool parsed) {
+  std::string shown(text.substr(0, 40));
+  if (text.size() > 40) shown += "...";
+  if (parsed)
+    throw InputError::at_line(path, line, fmt::format("column {}: non-finite value '{}'", column, shown));
+  throw InputError::at_line(path, line, fmt::format("column {}: '{}' is not a number", column, shown));
+}
+
+void check_row(const std::string& path, std::uint64_t line, const double* values,
+               const std::string_view* names, std::size_t count, double& last_time) {
+  for (std::size_t k = 0; k < count; ++k)
+    if (!std::isfinite(values[k]))
+      throw InputError::at_line(path, line, fmt::format("column {}: non-finite value {}", names[k], values[k]));
+  if (values[0] < last_time)
+    throw InputError::at_line(path, line,
+                              fmt::format("time runs backwards: {} ms after {} ms", values[0], last_time));
+  last_time = values[0];
+}
+
+}  // namespace peptflow::io::detail

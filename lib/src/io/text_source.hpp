@@ -1,0 +1,76 @@
+// text_source.hpp (private) - a buffered line source for the text readers, and field parsing.
+//
+// Reads a file in fixed-size blocks and hands out one line at a time as a string_view
+// into its buffer, so memory stays bounded whatever the file size. Knows the 1-based line
+// number of the line it last returned, for error messages. Rejects lines longer than
+// kMaxLineBytes and NUL bytes (binary garbage) with an InputError naming the line.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace peptflow::io::detail {
+
+class TextSource {
+ public:
+  /// Longest line accepted; a longer one is corrupt input, not something to buffer.
+  static constexpr std::size_t kMaxLineBytes = 1 << 20;
+
+  /// Opens `path`; throws IoError if it cannot.
+  explicit TextSource(const std::filesystem::path& path, std::size_t block_bytes = 1 << 22);
+  ~TextSource();
+  TextSource(const TextSource&) = delete;
+  TextSource& operator=(const TextSource&) = delete;
+
+  /// The next line without its line terminator ("\n" or "\r\n"); false at end of file.
+  /// The view is valid until the next call.
+  bool next_line(std::string_view& line);
+
+  /// Reads the rest of the file; true if every remaining line is blank. Used to tell a
+  /// truncated last row (a recording cut short) from a malformed row in the middle.
+  bool rest_is_blank();
+
+  /// Line number (1-based) of the line last returned.
+  std::uint64_t line_number() const noexcept { return line_no_; }
+  const std::string& path() const noexcept { return path_; }
+
+ private:
+  bool refill();
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::vector<char> buf_;
+  std::size_t begin_ = 0, end_ = 0;  // unread bytes are buf_[begin_, end_)
+  bool eof_ = false;
+  std::uint64_t line_no_ = 0;
+};
+
+/// True if `line` holds only blanks.
+bool is_blank(std::string_view line) noexcept;
+
+/// Splits `line` into fields at any of `delims`; runs of blanks count as one separator
+/// when `delims` is whitespace. Leading/trailing blanks around fields are trimmed.
+/// Returns the number of fields (at most `max_fields` are stored in `fields`; the count
+/// keeps going so that too many fields can be reported).
+std::size_t split_fields(std::string_view line, char delim, std::string_view* fields,
+                         std::size_t max_fields) noexcept;
+
+/// Parses a decimal floating-point field exactly (round-trip). Returns false if the field is
+/// not entirely a number. Does NOT check finiteness (callers report NaN/Inf themselves).
+bool parse_double(std::string_view field, double& value) noexcept;
+
+/// Throws InputError at `line` of `path`: "column NAME: 'TEXT' is not a number" or
+/// "column NAME: non-finite value TEXT".
+[[noreturn]] void bad_number(const std::string& path, std::uint64_t line, std::string_view column,
+                             std::string_view text, bool parsed);
+
+/// Checks a row's values are finite and its time does not run backwards;
+/// throws InputError at `line` otherwise. `last_time` is updated.
+void check_row(const std::string& path, std::uint64_t line, const double* values,
+               const std::string_view* names, std::size_t count, double& last_time);
+
+}  // namespace peptflow::io::detail
