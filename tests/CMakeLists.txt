@@ -34,6 +34,6 @@ include(io/adac/tests.cmake)
 include(io/hdf5/tests.cmake)
 
 if(PEPTFLOW_BUILD_APPS)
-  add_subdirectory(cli)
+  include(cli/CMakeLists.txt)
 endif()
-add_subdirectory(package)
+include(package/CMakeLists.txt)

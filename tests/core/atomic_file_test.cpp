@@ -1,1 +1,41 @@
 #include <catch2/catch.hpp>
+
+#include <fstream>
+
+#include "peptflow/core/atomic_file.hpp"
+#include "peptflow/core/error.hpp"
+#include "test_util.hpp"
+
+using namespace peptflow;
+
+TEST_CASE("an uncommitted output leaves the previous file untouched", "[core][atomic]") {
+  const auto dir = test::fresh_dir("atomic_uncommitted");
+  const auto target = dir / "out.csv";
+  test::write_file(target, "previous complete output\n");
+  std::filesystem::path temp;
+  {
+    AtomicOutput out(target);
+    temp = out.temp_path();
+    test::write_file(temp, "half-writ");
+    CHECK(std::filesystem::exists(temp));
+  }  // destroyed without commit: as if the run failed
+  CHECK_FALSE(std::filesystem::exists(temp));
+  CHECK(test::read_file(target) == "previous complete output\n");
+}
+
+TEST_CASE("commit replaces the target in one rename", "[core][atomic]") {
+  const auto dir = test::fresh_dir("atomic_commit");
+  const auto target = dir / "out.csv";
+  test::write_file(target, "old\n");
+  AtomicOutput out(target);
+  test::write_file(out.temp_path(), "new\n");
+  out.commit();
+  CHECK(out.committed());
+  CHECK(test::read_file(target) == "new\n");
+  CHECK_FALSE(std::filesystem::exists(out.temp_path()));
+}
+
+TEST_CASE("an output in a missing directory is refused up front", "[core][atomic]") {
+  const auto dir = test::fresh_dir("atomic_missing");
+  CHECK_THROWS_AS(AtomicOutput(dir / "no" / "such" / "out.csv"), IoError);
+}

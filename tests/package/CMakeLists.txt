@@ -1,1 +1,11 @@
-# package test
+# Installs peptflow into a scratch prefix, then configures, builds and runs a tiny consumer
+# project that finds it with find_package(peptflow) - the way a user's project would.
+add_test(NAME package:find_package_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DPEPTFLOW_BUILD_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_SOURCE=${PROJECT_SOURCE_DIR}/tests/package/consumer
+    -DWORK_DIR=${PROJECT_BINARY_DIR}/package_test
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DSAMPLE=${PROJECT_SOURCE_DIR}/data-samples/birmingham/sample_2p_static.csv
+    -P ${PROJECT_SOURCE_DIR}/tests/package/run_package_test.cmake)
+set_tests_properties(package:find_package_consumer PROPERTIES TIMEOUT 600)

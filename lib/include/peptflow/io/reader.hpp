@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "peptflow/core/batch.hpp"
+#include "peptflow/core/error.hpp"
 #include "peptflow/io/format.hpp"
 
 namespace peptflow::io {
