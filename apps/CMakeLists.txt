@@ -1,1 +1,2 @@
 add_subdirectory(peptflow)
+add_subdirectory(bench)
