@@ -3,6 +3,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 #include "peptflow/core/version.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
@@ -15,9 +16,11 @@ template <class Batch, class Reader, class Writer>
 std::uint64_t copy_rows(Reader& reader, Writer& writer, std::size_t chunk) {
   Batch batch;
   std::uint64_t rows = 0;
+  Progress progress("convert");
   while (reader.next(batch, chunk)) {
     writer.write(batch);
     rows += batch.size();
+    progress.add(batch.size());
   }
   return rows;
 }

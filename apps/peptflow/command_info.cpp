@@ -7,6 +7,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 #include "peptflow/io/reader.hpp"
 
 namespace peptflow::cli {
@@ -80,8 +81,10 @@ int run_info(const std::vector<std::string>& args) {
       auto reader = io::open_lors({input}, options);
       LorBatch batch;
       Stats<LorBatch> s;
+      Progress progress("info");
       while (reader->next(batch, 1 << 16)) {
         s.rows += batch.size();
+        progress.add(batch.size());
         for (std::size_t i = 0; i < batch.size(); ++i) {
           s.t.add(batch(i, LorBatch::t));
           s.x.add(batch(i, LorBatch::x1)), s.x.add(batch(i, LorBatch::x2));
@@ -89,6 +92,7 @@ int run_info(const std::vector<std::string>& args) {
           s.z.add(batch(i, LorBatch::z1)), s.z.add(batch(i, LorBatch::z2));
         }
       }
+      progress.finish();
       fmt::print("{}\n", input);
       print_common(reader->info(), s.rows, s.t);
       print_range("x", s.x), print_range("y", s.y), print_range("z", s.z);
