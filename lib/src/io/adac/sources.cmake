@@ -1,1 +1,1 @@
-list(APPEND PEPTFLOW_IO_SOURCES src/io/adac/adac.cpp)
+list(APPEND PEPTFLOW_IO_SOURCES src/io/adac/adac.cpp src/io/adac/adac_encode.cpp)
