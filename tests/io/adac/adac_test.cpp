@@ -172,30 +172,31 @@ TEST_CASE("ADAC hand-built recording decodes to hand-computed LoRs", "[io][adac]
 TEST_CASE("ADAC glitch increments are counted and do not advance time or make LoRs",
           "[io][adac]") {
   const fs::path dir = test::fresh_dir("adac_glitch");
-  // Event 1 at tag 10 (tick 0). Then a word with neither X nor Y at tag 9: increment
-  // (9 - 10) mod 256 = 255 >= 130, a glitch: ignored. Event 2 at tag 20: increment from the
-  // glitch word's tag, 20 - 9 = 11 ticks. Then another glitch: tag 20 -> 20 + 130 = 150
-  // inside event 3 (its head-B Y word), ignored: event 3 completes at tick 11.
-  // Buffers: CPU 0 at tick 0, CPU 11 at tick 11 -> 1 tick per ms.
+  // Buffer at CPU 0 (tick 0). Event 1 at tag 10 (tick 0); a filler (bits 7 and 9 set) at
+  // tag 15 (tick 5); buffer at CPU 5: the two buffers fix 1 tick per ms before any glitch.
+  // Then a filler at tag 9: increment (9 - 15) mod 256 = 250 >= 130, a glitch, ignored.
+  // Event 2 at tag 20: increment from the glitch word's tag, 20 - 9 = 11 -> tick 16.
+  // Event 3: its last word (head B Y) has tag 20 + 130 = 150: a glitch, ignored: tick 16.
   const fs::path path = write_words(dir / "g.da01", {kMarker, 0,                        //
                                                      0x0AA46600u, 0x0A800080u,          //
                                                      0x0A6D7E00u, 0x0A246480u,          //
+                                                     0x0F000280u,                       //
+                                                     kMarker, 5,                        //
                                                      0x09000280u,                       //
                                                      0x142D5F00u, 0x14295D80u,          //
                                                      0x14ED7F00u, 0x14AD5D80u,          //
-                                                     kMarker, 11,                       //
                                                      0x14A46600u, 0x14800080u,          //
                                                      0x146D7E00u, 0x96246480u});
   auto reader = open_adac({path});
   const LorBatch lors = read_all(*reader);
   REQUIRE(lors.size() == 3);
   CHECK(lors(0, 0) == Approx(0.0).margin(1e-9));
-  CHECK(lors(1, 0) == Approx(11.0).margin(1e-9));
-  CHECK(lors(2, 0) == Approx(11.0).margin(1e-9));  // the glitch did not move it to 141
+  CHECK(lors(1, 0) == Approx(16.0).margin(1e-9));
+  CHECK(lors(2, 0) == Approx(16.0).margin(1e-9));  // the glitch did not move it to 146
   const ReadCounters c = reader->counters();
   CHECK(c.at("words: glitch increments (time not advanced)") == 2);
-  CHECK(c.at("words: neither X nor Y") == 1);
-  CHECK(c.at("words: data") == 13);
+  CHECK(c.at("words: neither X nor Y") == 2);
+  CHECK(c.at("words: data") == 14);
   CHECK(c.at("words: in LoRs") == 12);
 }
 
