@@ -382,6 +382,28 @@ TEST_CASE("ADAC chunked reads give the same rows for any chunk size", "[io][adac
   }
 }
 
+TEST_CASE("ADAC probe reads the headers only; the text fills all 1000 bytes", "[io][adac]") {
+  const fs::path dir = test::fresh_dir("adac_probe");
+  LorBatch one;
+  one.push_back({0.0, 10, 10, 0, 10, 10, 480});
+  AdacEncodeOptions o;
+  o.separation_mm = 480;
+  o.gantry_angle = -3;
+  o.header_text = std::string(999, 'a') + "z";  // no NUL: the text is exactly 1000 bytes
+  write_adac(dir / "p.da01", one, o);
+  const SourceInfo info = probe_adac({dir / "p.da01"});
+  CHECK(info.format == Format::adac);
+  CHECK(*info.separation_mm == 480.0);
+  CHECK(info.header_text == o.header_text);
+  CHECK(info.attributes.at("adac_gantry_angle") == "-3");
+  CHECK(info.attributes.count("adac_ticks_per_ms") == 0);
+  auto reader = open_adac({dir / "p.da01"});
+  CHECK(reader->info().header_text == o.header_text);
+  CHECK(reader->info().attributes.at("adac_gantry_angle") == "-3");
+  const fs::path bad = write_words(dir / "bad.da01", {0x1u, 0}, 480);
+  expect_byte_error([&] { probe_adac({bad}); }, bad, 1008, "0xFACEFACE");
+}
+
 TEST_CASE("ADAC parts: x.da01 brings the consecutive parts, anything else is alone",
           "[io][adac]") {
   const fs::path dir = test::fresh_dir("adac_partnames");

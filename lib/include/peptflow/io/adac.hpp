@@ -42,6 +42,12 @@ std::vector<std::filesystem::path> adac_parts(const std::filesystem::path& first
 /// data word (see docs/formats-adac.md). Throws IoError if a part cannot be read.
 std::unique_ptr<LorReader> open_adac(const std::vector<std::filesystem::path>& parts);
 
+/// What open_adac(parts)->info() would say, from the headers alone (no pass over the
+/// words, so no "adac_ticks_per_ms"/"adac_buffers" attributes): cheap for a 10 GB
+/// recording. Checks every part's header as open_adac does (short file, partial word,
+/// separation, marker at byte 1008, same separation in every part).
+SourceInfo probe_adac(const std::vector<std::filesystem::path>& parts);
+
 /// How encode_adac() lays out LoRs.
 struct AdacEncodeOptions {
   /// Written as the head separation (int32, mm): a whole number in (0, 10000]. The LoRs

@@ -25,12 +25,16 @@ namespace fs = std::filesystem;
 
 namespace adac {
 
-std::uint32_t decode_value(std::uint32_t word) noexcept {
+namespace {
+constexpr std::uint32_t decode_bits(std::uint32_t word) noexcept {
   std::uint32_t v = 0;
   for (std::size_t k = 0; k < kValueBit.size(); ++k)
     if (((word >> kValueBit[k]) & 1u) == 0) v |= 1u << k;  // the stored bit is inverted
   return v;
 }
+}  // namespace
+
+std::uint32_t decode_value(std::uint32_t word) noexcept { return decode_bits(word); }
 
 }  // namespace adac
 
@@ -39,6 +43,24 @@ namespace {
 using namespace adac;
 
 constexpr std::size_t kBlockBytes = std::size_t{1} << 20;
+
+/// The value bits all lie in word bits 8..21: a 16384-entry table of decode_value() over
+/// those 14 bits (32 KiB, built at compile time) replaces the ten bit tests per word.
+constexpr unsigned kLutShift = 8;
+constexpr std::uint32_t kLutMask = 0x3FFFu;
+static_assert([] {
+  for (unsigned b : kValueBit)
+    if (b < kLutShift || b > kLutShift + 13) return false;
+  return true;
+}());
+using ValueLut = std::array<std::uint16_t, kLutMask + 1>;
+constexpr ValueLut make_value_lut() {
+  ValueLut lut{};
+  for (std::uint32_t i = 0; i <= kLutMask; ++i)
+    lut[i] = static_cast<std::uint16_t>(decode_bits(i << kLutShift));
+  return lut;
+}
+constexpr ValueLut kValueLut = make_value_lut();
 
 std::uint32_t le32(const unsigned char* p) noexcept {
   return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
@@ -248,6 +270,19 @@ std::pair<double, std::uint64_t> calibrate(const std::vector<fs::path>& parts) {
   return {slope, fit.n};
 }
 
+/// The SourceInfo that the headers give (the reader adds the calibration attributes).
+SourceInfo header_info(const std::vector<fs::path>& parts, const std::vector<PartHeader>& headers) {
+  SourceInfo info;
+  info.format = Format::adac;
+  info.kind = DataKind::lors;
+  info.paths = parts;
+  info.separation_mm = static_cast<double>(headers.front().separation_mm);
+  info.header_text = headers.front().text;
+  for (auto c : LorBatch::column_names) info.columns.emplace_back(c);
+  info.attributes["adac_gantry_angle"] = fmt::format("{}", headers.front().gantry_angle);
+  return info;
+}
+
 /// One half-built event: which coordinates (10-bit values) and X words it has so far.
 struct Event {
   std::uint32_t xa = 0, ya = 0, xb = 0, yb = 0;
@@ -265,15 +300,9 @@ class AdacReader final : public LorReader {
              std::uint64_t buffers)
       : parts_(std::move(parts)), headers_(std::move(headers)), ticks_per_ms_(ticks_per_ms) {
     separation_ = static_cast<double>(headers_.front().separation_mm);
-    info_.format = Format::adac;
-    info_.kind = DataKind::lors;
-    info_.paths = parts_;
-    info_.separation_mm = separation_;
-    info_.header_text = headers_.front().text;
-    for (auto c : LorBatch::column_names) info_.columns.emplace_back(c);
+    info_ = header_info(parts_, headers_);
     info_.attributes["adac_ticks_per_ms"] = fmt::format("{:.17g}", ticks_per_ms);
     info_.attributes["adac_buffers"] = fmt::format("{}", buffers);
-    info_.attributes["adac_gantry_angle"] = fmt::format("{}", headers_.front().gantry_angle);
   }
 
   const SourceInfo& info() const noexcept override { return info_; }
@@ -341,7 +370,7 @@ class AdacReader final : public LorReader {
       return;
     }
     if (is_x && is_y) ++both_;
-    const std::uint32_t v = decode_value(w);
+    const std::uint32_t v = kValueLut[(w >> kLutShift) & kLutMask];  // == decode_value(w)
     const bool head_a = ((w >> kHeadABit) & 1u) != 0;
     if (is_x) {
       if (((w >> kPairBit) & 1u) != 0) {
@@ -407,7 +436,8 @@ std::vector<fs::path> adac_parts(const fs::path& first) {
   return parts;
 }
 
-std::unique_ptr<LorReader> open_adac(const std::vector<fs::path>& parts) {
+namespace {
+std::vector<PartHeader> read_headers(const std::vector<fs::path>& parts) {
   if (parts.empty()) throw OptionError("input", "no ADAC file given");
   std::vector<PartHeader> headers;
   headers.reserve(parts.size());
@@ -419,6 +449,16 @@ std::unique_ptr<LorReader> open_adac(const std::vector<fs::path>& parts) {
           fmt::format("head separation {} mm differs from {} mm in {}", headers.back().separation_mm,
                       headers.front().separation_mm, parts.front().string()));
   }
+  return headers;
+}
+}  // namespace
+
+SourceInfo probe_adac(const std::vector<fs::path>& parts) {
+  return header_info(parts, read_headers(parts));
+}
+
+std::unique_ptr<LorReader> open_adac(const std::vector<fs::path>& parts) {
+  std::vector<PartHeader> headers = read_headers(parts);
   const auto [ticks_per_ms, buffers] = calibrate(parts);
   return std::make_unique<AdacReader>(parts, std::move(headers), ticks_per_ms, buffers);
 }
