@@ -351,8 +351,7 @@ TEST_CASE("ADAC recording split over 3 parts reads as one, with continuous time"
   for (std::size_t i = 0; i < in.size(); ++i)
     REQUIRE(std::abs(from_parts(i, 0) - in(i, 0)) <= 1.0 / 1000);
 
-  // The second and third parts alone start later in time: each part continues the clock.
-  // And the generic entry point brings in the parts from x.da01 alone.
+  // The generic entry point brings in the parts from x.da01 alone.
   const LorBatch via_dispatch = read_all_lors({dir / "run.da01"});
   CHECK(via_dispatch == from_whole);
 }

@@ -56,7 +56,7 @@ std::uint32_t quantise(double mm, std::size_t row, std::string_view column, bool
                                 : std::nearbyint(units);
   if (!std::isfinite(mm) || stored < 0 || stored > 1023)
     throw Error(fmt::format(
-        "encode_adac: row {}: {} = {} mm is outside the layout's range ({} .. {} mm in {} mm units)",
+        "encode_adac: row {}: {} = {} mm is outside the layout's range ({:.2f} .. {:.2f} mm in {} mm units)",
         row, column, mm, flipped ? kMmPerUnit : 0.0, kMmPerUnit * (flipped ? 1024 : 1023),
         kMmPerUnit));
   return static_cast<std::uint32_t>(stored);
