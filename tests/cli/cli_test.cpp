@@ -2,6 +2,7 @@
 
 #include "cli/cli_test.hpp"
 #include "peptflow/core/version.hpp"
+#include "peptflow/io/adac.hpp"
 #include "peptflow/io/reader.hpp"
 #include "test_util.hpp"
 
@@ -85,4 +86,45 @@ TEST_CASE("bad input: one line naming the file, non-zero exit, no output left", 
   std::size_t files = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++files;
   CHECK(files == 3);
+}
+
+TEST_CASE("peptflow reads a multi-part ADAC recording as one, and reports a truncated part", "[cli][adac]") {
+  const auto dir = test::fresh_dir("cli_adac");
+  // The real 42 rpm LoRs, re-encoded in the ADAC layout over three parts.
+  const LorBatch lors = io::read_all_lors({sample("sample_2p_42rpm.csv")});
+  io::AdacEncodeOptions opts;
+  opts.separation_mm = 712;
+  const auto parts = io::write_adac(dir / "run.da01", lors, opts, 3);
+  REQUIRE(parts.size() == 3);
+
+  auto r = test::run_cli("info '" + (dir / "run.da01").string() + "'", dir);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("format      adac"));
+  CHECK_THAT(r.out, Catch::Contains("parts       3"));
+  CHECK_THAT(r.out, Catch::Contains("rows        80000"));
+  CHECK_THAT(r.out, Catch::Contains("separation  712 mm"));
+
+  r = test::run_cli("convert '" + (dir / "run.da01").string() + "' -o '" + (dir / "run.csv").string() + "'", dir);
+  REQUIRE(r.exit_code == 0);
+  const LorBatch back = io::read_all_lors({dir / "run.csv"});
+  REQUIRE(back.size() == lors.size());
+  // Exact to the format's resolution: 0.59 mm units (half a unit), time within one tick
+  // (the default clock is 1000 ticks per ms), for every LoR of the real recording.
+  double worst_xy = 0, worst_t = 0;
+  for (std::size_t i = 0; i < lors.size(); ++i) {
+    for (auto c : {LorBatch::x1, LorBatch::y1, LorBatch::x2, LorBatch::y2})
+      worst_xy = std::max(worst_xy, std::abs(back(i, c) - lors(i, c)));
+    worst_t = std::max(worst_t, std::abs(back(i, LorBatch::t) - lors(i, LorBatch::t)));
+    REQUIRE(back(i, LorBatch::z2) == 712.0);
+  }
+  CHECK(worst_xy <= 0.59 / 2 + 1e-9);
+  CHECK(worst_t <= 1e-3 + 1e-9);
+
+  // Cut the second part mid-word: the error names the file and the byte offset.
+  const auto size = std::filesystem::file_size(parts[1]);
+  std::filesystem::resize_file(parts[1], size - 2);
+  r = test::run_cli("convert '" + (dir / "run.da01").string() + "' -o '" + (dir / "cut.csv").string() + "'", dir);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.err, Catch::Contains("run.da02: byte ") && Catch::Contains(std::to_string(size - 4)));
+  CHECK_FALSE(std::filesystem::exists(dir / "cut.csv"));
 }

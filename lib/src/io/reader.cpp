@@ -129,7 +129,7 @@ SourceInfo probe(const fs::path& path, const ReadOptions& options) {
     case Format::hdf5:
       return probe_hdf5(path);
     case Format::adac:
-      return open_adac(adac_parts(path))->info();
+      return probe_adac(adac_parts(path));
     case Format::automatic:
       break;
   }
