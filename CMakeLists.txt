@@ -28,7 +28,8 @@ endif()
 # Warnings on, for our own targets only.
 add_library(peptflow_warnings INTERFACE)
 target_compile_options(peptflow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-                       -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor)
+                       -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
+                       -Wno-missing-field-initializers)  # designated initializers may omit defaulted members
 if(PEPTFLOW_NATIVE)
   target_compile_options(peptflow_warnings INTERFACE -march=native)
 endif()

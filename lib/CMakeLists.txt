@@ -15,12 +15,17 @@ set(PEPTFLOW_IO_SOURCES
   src/io/birmingham.cpp
   src/io/csv.cpp
 )
+set(PEPTFLOW_REPORT_SOURCES
+  src/report/json.cpp
+  src/report/svg.cpp
+)
 include(src/io/adac/sources.cmake)
 include(src/io/hdf5/sources.cmake)
 
 add_library(peptflow
   ${PEPTFLOW_CORE_SOURCES}
   ${PEPTFLOW_IO_SOURCES}
+  ${PEPTFLOW_REPORT_SOURCES}
 )
 add_library(peptflow::peptflow ALIAS peptflow)
 set_target_properties(peptflow PROPERTIES EXPORT_NAME peptflow VERSION ${PROJECT_VERSION})

@@ -37,3 +37,6 @@ if(PEPTFLOW_BUILD_APPS)
   include(cli/CMakeLists.txt)
 endif()
 include(package/CMakeLists.txt)
+peptflow_add_test(test_report
+  report/report_test.cpp
+)
