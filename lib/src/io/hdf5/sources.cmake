@@ -1,1 +1,6 @@
-list(APPEND PEPTFLOW_IO_SOURCES src/io/hdf5/hdf5.cpp)
+# The HDF5 schema (peptflow-1): private RAII handles, schema/attributes, reader, writer.
+list(APPEND PEPTFLOW_IO_SOURCES
+  src/io/hdf5/hdf5_schema.cpp
+  src/io/hdf5/hdf5_reader.cpp
+  src/io/hdf5/hdf5_writer.cpp
+)

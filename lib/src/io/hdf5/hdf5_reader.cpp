@@ -1,0 +1,190 @@
+// The streaming HDF5 reader: hyperslabs of rows straight into a batch.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "io/hdf5/hdf5_schema.hpp"
+#include "peptflow/core/error.hpp"
+#include "peptflow/io/hdf5.hpp"
+
+namespace peptflow::io {
+
+namespace {
+
+using hdf5::Dataspace;
+using hdf5::Table;
+
+/// Rows per read when a file's columns must be rearranged (other order or extras): the
+/// block is read into a scratch buffer of this many rows and scattered into the batch.
+/// 16384 rows x 7 columns x 8 bytes = 0.9 MiB, which stays in the L2/L3 cache.
+constexpr std::size_t kScratchRows = std::size_t{1} << 14;
+
+std::string describe(double v) {
+  if (std::isnan(v)) return "NaN";
+  return v > 0 ? "+Inf" : "-Inf";
+}
+
+template <class Batch>
+class Hdf5Reader final : public BatchReader<Batch> {
+  static constexpr std::size_t N = Batch::kCoreColumns;
+
+ public:
+  explicit Hdf5Reader(Table table) : t_(std::move(table)), path_(t_.info.paths.front().string()) {
+    file_space_ = Dataspace(H5Dget_space(t_.dataset.get()));
+    if (!file_space_) read_failed(0, 0);
+    for (std::size_t k = 0; k < N; ++k) core_source_[k] = t_.core_source[k];
+    time_column_ = static_cast<std::size_t>(t_.core_source[0]);
+    for (std::size_t j : t_.extra_source) extra_names_.push_back(t_.file_columns[j]);
+    if (!t_.direct) scratch_.resize(kScratchRows * t_.width);
+  }
+
+  const SourceInfo& info() const noexcept override { return t_.info; }
+
+  bool next(Batch& out, std::size_t max_rows) override {
+    if (max_rows == 0) throw OptionError("max_rows", "must be at least 1");
+    set_extras(out);
+    if (pos_ >= t_.rows) {
+      out.clear();
+      return false;
+    }
+    const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(max_rows, t_.rows - pos_));
+    out.resize(n);
+    if (t_.direct) {
+      // The file's columns are the batch's core columns in order: no copy at all.
+      read_rows(pos_, n, out.data());
+      check(out.data(), n, pos_);
+    } else {
+      for (std::size_t done = 0; done < n;) {
+        const std::size_t m = std::min(kScratchRows, n - done);
+        read_rows(pos_ + done, m, scratch_.data());
+        check(scratch_.data(), m, pos_ + done);
+        scatter(out, done, m);
+        done += m;
+      }
+    }
+    pos_ += n;
+    return true;
+  }
+
+ private:
+  /// Gives `out` exactly this file's extra columns (keeping their storage if they match).
+  void set_extras(Batch& out) const {
+    auto& extras = out.extras();
+    bool same = extras.size() == extra_names_.size();
+    for (std::size_t e = 0; same && e < extras.size(); ++e) same = extras[e].name == extra_names_[e];
+    if (same) return;
+    out.clear();
+    extras.clear();
+    for (const auto& name : extra_names_) extras.push_back(ExtraColumn{name, {}});
+  }
+
+  [[noreturn]] void read_failed(std::uint64_t first, std::size_t count) const {
+    throw InputError::in_file(path_, fmt::format("{}: cannot read rows {}..{}: {}", t_.label, first,
+                                                 first + count, hdf5::error_text()));
+  }
+
+  /// Rows [first, first + count), all columns, row-major into `buffer`.
+  void read_rows(std::uint64_t first, std::size_t count, double* buffer) {
+    const hsize_t start[2] = {first, 0};
+    const hsize_t shape[2] = {count, t_.width};
+    if (H5Sselect_hyperslab(file_space_.get(), H5S_SELECT_SET, start, nullptr, shape, nullptr) < 0)
+      read_failed(first, count);
+    if (count != memory_rows_) {
+      memory_space_ = Dataspace(H5Screate_simple(2, shape, nullptr));
+      memory_rows_ = count;
+    }
+    if (!memory_space_ || H5Dread(t_.dataset.get(), H5T_NATIVE_DOUBLE, memory_space_.get(),
+                                  file_space_.get(), H5P_DEFAULT, buffer) < 0)
+      read_failed(first, count);
+  }
+
+  /// Every value finite, times non-decreasing (also across calls). `block` holds `n` rows
+  /// in file layout; `first` is the file row of its first row (for the message).
+  void check(const double* block, std::size_t n, std::uint64_t first) {
+    const std::size_t w = t_.width;
+    // Inf and NaN are the doubles whose exponent bits are all ones. Testing the bits
+    // keeps the loop branch-free, so the compiler vectorises it.
+    constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
+    std::uint64_t bad = 0;
+    for (std::size_t i = 0; i < n * w; ++i) {
+      std::uint64_t bits;
+      std::memcpy(&bits, block + i, sizeof bits);
+      bad |= static_cast<std::uint64_t>((bits & kExponent) == kExponent);
+    }
+    if (bad) {
+      for (std::size_t i = 0; i < n * w; ++i)
+        if (!std::isfinite(block[i]))
+          throw InputError::in_file(
+              path_, fmt::format("{} row {}, column {}: value is {}", t_.label, first + i / w,
+                                 t_.file_columns[i % w], describe(block[i])));
+    }
+    const double* t = block + time_column_;
+    bool backwards = t[0] < last_time_;
+    for (std::size_t i = 1; i < n; ++i) backwards |= t[i * w] < t[(i - 1) * w];
+    if (backwards) {
+      double previous = last_time_;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (t[i * w] < previous)
+          throw InputError::in_file(
+              path_, fmt::format("{} row {}: time {} ms is before the previous row's {} ms "
+                                 "(times must not decrease)",
+                                 t_.label, first + i, t[i * w], previous));
+        previous = t[i * w];
+      }
+    }
+    last_time_ = t[(n - 1) * w];
+  }
+
+  /// Scratch rows [0, m) (file layout) -> rows [at, at + m) of `out`.
+  void scatter(Batch& out, std::size_t at, std::size_t m) {
+    const std::size_t w = t_.width;
+    const double* src = scratch_.data();
+    double* dst = out.data() + at * N;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double* s = src + i * w;
+      double* d = dst + i * N;
+      for (std::size_t k = 0; k < N; ++k) d[k] = core_source_[k] >= 0 ? s[core_source_[k]] : 0.0;
+    }
+    auto& extras = out.extras();
+    for (std::size_t e = 0; e < extras.size(); ++e) {
+      const std::size_t j = t_.extra_source[e];
+      double* v = extras[e].values.data() + at;
+      for (std::size_t i = 0; i < m; ++i) v[i] = src[i * w + j];
+    }
+  }
+
+  Table t_;
+  std::string path_;
+  Dataspace file_space_;
+  Dataspace memory_space_;
+  std::size_t memory_rows_ = 0;
+  std::array<int, N> core_source_{};
+  std::size_t time_column_ = 0;
+  std::vector<std::string> extra_names_;
+  std::vector<double> scratch_;
+  std::uint64_t pos_ = 0;
+  double last_time_ = -std::numeric_limits<double>::infinity();
+};
+
+}  // namespace
+
+std::unique_ptr<LorReader> open_hdf5_lors(const std::filesystem::path& path) {
+  return std::make_unique<Hdf5Reader<LorBatch>>(hdf5::open_table(path, DataKind::lors));
+}
+
+std::unique_ptr<LocationReader> open_hdf5_locations(const std::filesystem::path& path) {
+  return std::make_unique<Hdf5Reader<LocationBatch>>(hdf5::open_table(path, DataKind::locations));
+}
+
+SourceInfo probe_hdf5(const std::filesystem::path& path) {
+  return hdf5::open_table(path, std::nullopt).info;
+}
+
+bool is_hdf5_file(const std::filesystem::path& path) { return hdf5::has_hdf5_signature(path); }
+
+}  // namespace peptflow::io
