@@ -19,10 +19,11 @@ namespace {
 using hdf5::Dataspace;
 using hdf5::Table;
 
-/// Rows per read when a file's columns must be rearranged (other order or extras): the
-/// block is read into a scratch buffer of this many rows and scattered into the batch.
-/// 16384 rows x 7 columns x 8 bytes = 0.9 MiB, which stays in the L2/L3 cache.
-constexpr std::size_t kScratchRows = std::size_t{1} << 14;
+/// Rows per HDF5 read. A piece is checked right after it is read, while it is still in the
+/// cache (16384 rows x 7 columns x 8 bytes = 0.9 MiB); when a file's columns must be
+/// rearranged (other order, extras) it is read into a scratch buffer of this many rows and
+/// scattered into the batch. Reading a 2^18-row batch in one piece was 1.5x slower.
+constexpr std::size_t kPieceRows = std::size_t{1} << 14;
 
 std::string describe(double v) {
   if (std::isnan(v)) return "NaN";
@@ -40,7 +41,7 @@ class Hdf5Reader final : public BatchReader<Batch> {
     for (std::size_t k = 0; k < N; ++k) core_source_[k] = t_.core_source[k];
     time_column_ = static_cast<std::size_t>(t_.core_source[0]);
     for (std::size_t j : t_.extra_source) extra_names_.push_back(t_.file_columns[j]);
-    if (!t_.direct) scratch_.resize(kScratchRows * t_.width);
+    if (!t_.direct) scratch_.resize(kPieceRows * t_.width);
   }
 
   const SourceInfo& info() const noexcept override { return t_.info; }
@@ -55,12 +56,18 @@ class Hdf5Reader final : public BatchReader<Batch> {
     const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(max_rows, t_.rows - pos_));
     out.resize(n);
     if (t_.direct) {
-      // The file's columns are the batch's core columns in order: no copy at all.
-      read_rows(pos_, n, out.data());
-      check(out.data(), n, pos_);
+      // The file's columns are the batch's core columns in order: read straight into the
+      // batch, in cache-sized pieces that are checked while they are still in the cache.
+      for (std::size_t done = 0; done < n;) {
+        const std::size_t m = std::min(kPieceRows, n - done);
+        double* piece = out.data() + done * N;
+        read_rows(pos_ + done, m, piece);
+        check(piece, m, pos_ + done);
+        done += m;
+      }
     } else {
       for (std::size_t done = 0; done < n;) {
-        const std::size_t m = std::min(kScratchRows, n - done);
+        const std::size_t m = std::min(kPieceRows, n - done);
         read_rows(pos_ + done, m, scratch_.data());
         check(scratch_.data(), m, pos_ + done);
         scatter(out, done, m);
@@ -107,15 +114,18 @@ class Hdf5Reader final : public BatchReader<Batch> {
   /// in file layout; `first` is the file row of its first row (for the message).
   void check(const double* block, std::size_t n, std::uint64_t first) {
     const std::size_t w = t_.width;
-    // Inf and NaN are the doubles whose exponent bits are all ones. Testing the bits
-    // keeps the loop branch-free, so the compiler vectorises it.
+    // Inf and NaN are the doubles whose exponent bits are all ones: for them, and only for
+    // them, (bits & exponent) + 2^52 carries into the sign bit. OR-ing these sums keeps the
+    // loop free of branches and 64-bit compares, so that it vectorises even with SSE2.
     constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
-    std::uint64_t bad = 0;
+    constexpr std::uint64_t kCarry = 0x0010000000000000ULL;
+    std::uint64_t flags = 0;
     for (std::size_t i = 0; i < n * w; ++i) {
       std::uint64_t bits;
       std::memcpy(&bits, block + i, sizeof bits);
-      bad |= static_cast<std::uint64_t>((bits & kExponent) == kExponent);
+      flags |= (bits & kExponent) + kCarry;
     }
+    const bool bad = (flags >> 63) != 0;
     if (bad) {
       for (std::size_t i = 0; i < n * w; ++i)
         if (!std::isfinite(block[i]))
