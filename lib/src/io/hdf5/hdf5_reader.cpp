@@ -38,7 +38,11 @@ class Hdf5Reader final : public BatchReader<Batch> {
   explicit Hdf5Reader(Table table) : t_(std::move(table)), path_(t_.info.paths.front().string()) {
     file_space_ = Dataspace(H5Dget_space(t_.dataset.get()));
     if (!file_space_) read_failed(0, 0);
-    for (std::size_t k = 0; k < N; ++k) core_source_[k] = t_.core_source[k];
+    core_first_ = true;
+    for (std::size_t k = 0; k < N; ++k) {
+      core_source_[k] = t_.core_source[k];
+      core_first_ = core_first_ && core_source_[k] == static_cast<int>(k);
+    }
     time_column_ = static_cast<std::size_t>(t_.core_source[0]);
     for (std::size_t j : t_.extra_source) extra_names_.push_back(t_.file_columns[j]);
     if (!t_.direct) scratch_.resize(kPieceRows * t_.width);
@@ -155,10 +159,15 @@ class Hdf5Reader final : public BatchReader<Batch> {
     const std::size_t w = t_.width;
     const double* src = scratch_.data();
     double* dst = out.data() + at * N;
-    for (std::size_t i = 0; i < m; ++i) {
-      const double* s = src + i * w;
-      double* d = dst + i * N;
-      for (std::size_t k = 0; k < N; ++k) d[k] = core_source_[k] >= 0 ? s[core_source_[k]] : 0.0;
+    if (core_first_) {
+      // peptflow's own files with extras: the core columns lead each row, in order.
+      for (std::size_t i = 0; i < m; ++i) std::copy_n(src + i * w, N, dst + i * N);
+    } else {
+      for (std::size_t i = 0; i < m; ++i) {
+        const double* s = src + i * w;
+        double* d = dst + i * N;
+        for (std::size_t k = 0; k < N; ++k) d[k] = core_source_[k] >= 0 ? s[core_source_[k]] : 0.0;
+      }
     }
     auto& extras = out.extras();
     for (std::size_t e = 0; e < extras.size(); ++e) {
@@ -174,6 +183,7 @@ class Hdf5Reader final : public BatchReader<Batch> {
   Dataspace memory_space_;
   std::size_t memory_rows_ = 0;
   std::array<int, N> core_source_{};
+  bool core_first_ = false;  // core_source_ is 0, 1, ..., N-1
   std::size_t time_column_ = 0;
   std::vector<std::string> extra_names_;
   std::vector<double> scratch_;
