@@ -246,19 +246,7 @@ TEST_CASE("hdf5: every chunk size gives the same rows", "[hdf5]") {
     for (std::size_t max_rows : {std::size_t{1}, std::size_t{7}, std::size_t{65536}, lors.size(),
                                  std::size_t{1} << 20}) {
       CAPTURE(max_rows);
-      if (max_rows == 1) {  // one row at a time over the whole file is slow: check a prefix
-        auto r = open_hdf5_lors(dir / "c.h5");
-        LorBatch one, all;
-        for (int i = 0; i < 3000 && r->next(one, 1); ++i) {
-          REQUIRE(one.size() == 1);
-          all.append(one);
-        }
-        LorBatch expected;
-        expected.append(lors, 0, 3000);
-        require_identical(expected, all);
-      } else {
-        require_identical(lors, read_lors(dir / "c.h5", max_rows));
-      }
+      require_identical(lors, read_lors(dir / "c.h5", max_rows));
     }
   }
 }
