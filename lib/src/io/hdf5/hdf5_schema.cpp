@@ -448,12 +448,13 @@ Table open_table(const fs::path& path, std::optional<DataKind> want) {
 
   // A compressed chunk must stay in the chunk cache while several next() calls read parts
   // of it, or it is decompressed again for each part: hold two chunks (at most 64 MiB).
-  // Uncompressed chunks larger than the cache are read by HDF5 straight from the file into
-  // our buffer, which is the fastest path, so they keep the default cache.
-  if (t.filtered && t.chunk_bytes > 0) {
+  // Uncompressed chunks are best read by HDF5 straight from the file into our buffer: a
+  // chunk that fits the default 1 MiB cache would otherwise be copied twice (16384-row
+  // chunks read at 76 instead of 133 million LoRs/s), so the cache is turned off for them.
+  if (t.chunk_bytes > 0) {
     PropertyList dapl(H5Pcreate(H5P_DATASET_ACCESS));
-    const std::size_t bytes = std::clamp(2 * t.chunk_bytes, kMiB, 64 * kMiB);
-    if (!dapl || H5Pset_chunk_cache(dapl.get(), 521, bytes, 1.0) < 0)
+    const std::size_t bytes = t.filtered ? std::clamp(2 * t.chunk_bytes, kMiB, 64 * kMiB) : 0;
+    if (!dapl || H5Pset_chunk_cache(dapl.get(), t.filtered ? 521 : 0, bytes, 1.0) < 0)
       read_failed(p, "chunk cache");
     t.dataset.reset();
     t.dataset = Dataset(H5Dopen2(file, name.c_str(), dapl.get()));
