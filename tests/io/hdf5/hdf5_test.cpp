@@ -613,3 +613,65 @@ TEST_CASE("hdf5: writer is atomic and checks its batches", "[hdf5]") {
   // The target directory must exist.
   REQUIRE_THROWS_AS(create_hdf5_lor_writer(dir / "no" / "such.h5", {}), IoError);
 }
+
+TEST_CASE("hdf5: schema corners: user block, string arrays, versions, bad names", "[hdf5]") {
+  const fs::path dir = test::fresh_dir("hdf5_corners");
+
+  // A file with a 512-byte user block: the signature is at byte 512.
+  {
+    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+    H5Pset_userblock(fcpl, 512);
+    hid_t file = H5Fcreate((dir / "ub.h5").c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+    const hsize_t dims[2] = {2, 7};
+    hid_t space = H5Screate_simple(2, dims, nullptr);
+    hid_t ds = H5Dcreate2(file, "lors", H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const double v[14] = {1, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7, 8};
+    H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+    // `columns` as a 1-D array of variable-length strings, as h5py writes a list of str.
+    const char* names[7] = {"t", "x1", "y1", "z1", "x2", "y2", "z2"};
+    hid_t str = H5Tcopy(H5T_C_S1);
+    H5Tset_size(str, H5T_VARIABLE);
+    const hsize_t n[1] = {7};
+    hid_t aspace = H5Screate_simple(1, n, nullptr);
+    hid_t attr = H5Acreate2(ds, "columns", str, aspace, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(attr, str, names);
+    H5Aclose(attr);
+    H5Sclose(aspace);
+    H5Tclose(str);
+    H5Dclose(ds);
+    H5Sclose(space);
+    H5Fclose(file);
+    H5Pclose(fcpl);
+  }
+  REQUIRE(is_hdf5_file(dir / "ub.h5"));
+  const LorBatch ub = read_lors(dir / "ub.h5");
+  REQUIRE(ub.size() == 2);
+  REQUIRE(ub(1, LorBatch::z2) == 8.0);
+
+  // A newer peptflow schema is refused rather than half-understood.
+  {
+    RawTable t = raw_lors(2);
+    write_raw(dir / "v2.h5", t);
+    hid_t file = H5Fopen((dir / "v2.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    set_string(file, "schema", "peptflow-2");
+    H5Fclose(file);
+  }
+  REQUIRE_THAT(input_error_of([&] { probe_hdf5(dir / "v2.h5"); }), Contains("peptflow-2"));
+
+  // Writer options and names that cannot make a valid file.
+  LorBatch comma;
+  comma.add_extra("a,b");
+  comma.push_back({0, 1, 2, 3, 4, 5, 6});
+  REQUIRE_THROWS_AS(create_hdf5_lor_writer(dir / "w.h5", {})->write(comma), OptionError);
+  LocationBatch core_named;
+  core_named.push_back({0, 1, 2, 3, 4, 5});
+  core_named.extras().push_back(ExtraColumn{"t", {1.0}});
+  REQUIRE_THROWS_AS(create_hdf5_location_writer(dir / "w.h5", {})->write(core_named), OptionError);
+  WriteOptions bad_separation;
+  bad_separation.separation_mm = -1.0;
+  REQUIRE_THROWS_AS(create_hdf5_lor_writer(dir / "w.h5", bad_separation), OptionError);
+  REQUIRE_FALSE(fs::exists(dir / "w.h5"));
+  std::size_t files = 0;  // and no temporary files left behind by the failed writers
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++files;
+  REQUIRE(files == 2);
+}
