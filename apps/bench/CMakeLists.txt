@@ -1,3 +1,4 @@
 # Benchmark programs: they print tables (throughput, memory, error); they are not tests.
 add_executable(peptflow_bench_io bench_io.cpp)
 target_link_libraries(peptflow_bench_io PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)
+include(hdf5.cmake)

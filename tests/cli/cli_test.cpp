@@ -54,6 +54,18 @@ TEST_CASE("peptflow convert text to CSV and back is exact", "[cli]") {
   REQUIRE(r.exit_code == 0);
   CHECK(test::read_file(dir / "a.csv") == test::read_file(dir / "b.csv"));
   CHECK(io::read_all_lors({dir / "b.csv"}) == io::read_all_lors({sample("sample_2p_42rpm.csv")}));
+
+  // CSV -> HDF5 -> CSV gives the same bytes; the HDF5 file keeps the separation.
+  r = test::run_cli("convert '" + (dir / "a.csv").string() + "' -o '" + (dir / "c.h5").string() + "'", dir);
+  REQUIRE(r.exit_code == 0);
+  r = test::run_cli("convert '" + (dir / "c.h5").string() + "' -o '" + (dir / "d.csv").string() + "'", dir);
+  REQUIRE(r.exit_code == 0);
+  CHECK(test::read_file(dir / "a.csv") == test::read_file(dir / "d.csv"));
+  r = test::run_cli("convert '" + sample("sample_2p_42rpm.csv") + "' -o '" + (dir / "e.h5").string() + "'", dir);
+  REQUIRE(r.exit_code == 0);
+  r = test::run_cli("info '" + (dir / "e.h5").string() + "'", dir);
+  CHECK_THAT(r.out, Catch::Contains("format      hdf5") && Catch::Contains("rows        80000") &&
+                        Catch::Contains("separation  712 mm"));
 }
 
 TEST_CASE("bad input: one line naming the file, non-zero exit, no output left", "[cli]") {

@@ -56,8 +56,8 @@ Format detect_format(const std::filesystem::path& path) {
   const auto n = static_cast<std::size_t>(in.gcount());
   if (n == 0) throw InputError::in_file(path.string(), "empty file");
 
-  static constexpr unsigned char kHdf5Signature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
-  if (n >= 8 && std::memcmp(head.data(), kHdf5Signature, 8) == 0) return Format::hdf5;
+  // HDF5: the signature at byte 0 or after a user block (is_hdf5_file knows where to look).
+  if (is_hdf5_file(path)) return Format::hdf5;
 
   const std::string ext = lower(path.extension().string());
   // ADAC list mode: .daNN, or the 0xFACEFACE marker at byte 1008.
