@@ -5,7 +5,8 @@
 // Writes an N-LoR recording in each format into DIR (default: a scratch folder under /tmp,
 // removed afterwards), then reads each file to the end in a fresh child process (so that
 // the child's peak RSS is the reader's alone) and prints a table: format, file size,
-// seconds, million LoRs/s, MB/s, peak RSS. Files are read from the page cache (just
+// wall and CPU seconds, million LoRs/s by each, MB/s, peak RSS (CPU time is the steadier
+// figure on a loaded machine). Files are read from the page cache (just
 // written), which is what repeated analyses of one recording see.
 #include <sys/resource.h>
 #include <unistd.h>
@@ -78,7 +79,7 @@ void write_with_writer(const fs::path& path, std::size_t rows) {
   w->commit();
 }
 
-/// Child mode: read `path` to the end; print "rows seconds maxrss_kB".
+/// Child mode: read `path` to the end; print "rows wall_s cpu_s maxrss_kB checksum".
 int read_child(const char* path, std::size_t chunk) {
   const auto start = std::chrono::steady_clock::now();
   auto reader = io::open_lors({path});
@@ -92,7 +93,9 @@ int read_child(const char* path, std::size_t chunk) {
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
-  std::printf("%zu %.6f %ld %g\n", rows, s, ru.ru_maxrss, checksum);
+  const double cpu = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                     static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+  std::printf("%zu %.6f %.6f %ld %g\n", rows, s, cpu, ru.ru_maxrss, checksum);
   return 0;
 }
 
@@ -131,8 +134,8 @@ int main(int argc, char** argv) {
 
   fmt::print("peptflow_bench_io: {} LoRs per file, chunk {} rows, {} hardware threads\n\n", rows, chunk,
              std::thread::hardware_concurrency());
-  fmt::print("| format | file MB | read s | M LoRs/s | MB/s | peak RSS MB |\n");
-  fmt::print("|---|---:|---:|---:|---:|---:|\n");
+  fmt::print("| format | file MB | wall s | CPU s | M LoRs/s (wall) | M LoRs/s (CPU) | MB/s (wall) | peak RSS MB |\n");
+  fmt::print("|---|---:|---:|---:|---:|---:|---:|---:|\n");
   std::size_t start = 0;
   while (start <= formats.size()) {
     std::size_t end = formats.find(',', start);
@@ -163,15 +166,16 @@ int main(int argc, char** argv) {
     const std::string cmd = fmt::format("'{}' --read '{}' {}", self, path.string(), chunk);
     std::FILE* p = popen(cmd.c_str(), "r");
     std::size_t got = 0;
-    double s = 0, checksum = 0;
+    double s = 0, cpu = 0, checksum = 0;
     long rss_kb = 0;
-    const bool ok = p && std::fscanf(p, "%zu %lf %ld %lf", &got, &s, &rss_kb, &checksum) == 4;
+    const bool ok = p && std::fscanf(p, "%zu %lf %lf %ld %lf", &got, &s, &cpu, &rss_kb, &checksum) == 5;
     const int status = p ? pclose(p) : -1;
     if (!ok || status != 0 || got != rows) {
       fmt::print("| {} | {:.0f} | read failed (status {}, rows {}) |\n", format, mb, status, got);
     } else {
-      fmt::print("| {} | {:.0f} | {:.3f} | {:.2f} | {:.0f} | {:.1f} |\n", format, mb, s,
-                 static_cast<double>(rows) / s / 1e6, mb / s, static_cast<double>(rss_kb) / 1024.0);
+      const double n = static_cast<double>(rows);
+      fmt::print("| {} | {:.0f} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {:.0f} | {:.1f} |\n", format, mb, s, cpu,
+                 n / s / 1e6, n / cpu / 1e6, mb / s, static_cast<double>(rss_kb) / 1024.0);
     }
     std::fflush(stdout);
     fs::remove(path);
