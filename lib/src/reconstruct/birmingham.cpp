@@ -1,0 +1,259 @@
+// Options, summary, sample planning, the threaded runner and the in-memory driver.
+#include "peptflow/reconstruct/birmingham.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "peptflow/core/error.hpp"
+#include "reconstruct/engine.hpp"
+
+namespace peptflow::reconstruct {
+
+std::string_view to_string(Method m) noexcept {
+  switch (m) {
+    case Method::birmingham: return "birmingham";
+    case Method::robust: return "robust";
+  }
+  return "?";
+}
+
+Method method_from_string(std::string_view name, std::string_view option) {
+  if (name == "birmingham" || name == "classic") return Method::birmingham;
+  if (name == "robust") return Method::robust;
+  throw OptionError(std::string(option),
+                    fmt::format("unknown method '{}' (expected birmingham or robust)", name));
+}
+
+std::string_view to_string(RejectReason r) noexcept {
+  switch (r) {
+    case RejectReason::too_few_lines: return "too_few_lines";
+    case RejectReason::non_finite_input: return "non_finite_input";
+    case RejectReason::ill_conditioned: return "ill_conditioned";
+    case RejectReason::near_parallel: return "near_parallel";
+  }
+  return "?";
+}
+
+void BirminghamOptions::validate() const {
+  if (time_window_ms == 0.0) {
+    if (sample_size < 2) throw OptionError("sample_size", "must be at least 2");
+    if (overlap >= sample_size)
+      throw OptionError("overlap", fmt::format("must be less than sample_size ({}), got {}",
+                                               sample_size, overlap));
+  } else {
+    if (!(time_window_ms > 0.0) || !std::isfinite(time_window_ms))
+      throw OptionError("time_window_ms", "must be a positive number of milliseconds");
+    if (!(time_overlap_ms >= 0.0) || !(time_overlap_ms < time_window_ms))
+      throw OptionError("time_overlap_ms", "must be >= 0 and less than time_window_ms");
+  }
+  if (!(fopt > 0.0 && fopt <= 1.0)) throw OptionError("fopt", "must be in (0, 1]");
+  if (!(drop_factor > 0.0) || !std::isfinite(drop_factor))
+    throw OptionError("drop_factor", "must be a positive number");
+  if (min_used < 2) throw OptionError("min_used", "must be at least 2");
+  if (!(min_eigen_ratio > 0.0 && min_eigen_ratio < 1.0))
+    throw OptionError("min_eigen_ratio", "must be in (0, 1)");
+  if (!(min_lor_length_mm >= 0.0) || !std::isfinite(min_lor_length_mm))
+    throw OptionError("min_lor_length_mm", "must be >= 0");
+  if (!(tukey_c > 0.0) || !std::isfinite(tukey_c))
+    throw OptionError("tukey_c", "must be a positive number");
+  if (!(robust_sigma_mm >= 0.0) || !std::isfinite(robust_sigma_mm))
+    throw OptionError("robust_sigma_mm", "must be >= 0 (0: estimate per sample)");
+  if (robust_iterations < 1) throw OptionError("robust_iterations", "must be at least 1");
+  if (!(robust_tolerance_mm > 0.0)) throw OptionError("robust_tolerance_mm", "must be > 0");
+  if (chunk_rows < 1) throw OptionError("chunk_rows", "must be at least 1");
+  if (threads > 4096) throw OptionError("threads", "must be at most 4096");
+}
+
+std::string BirminghamOptions::to_string() const {
+  std::string s = fmt::format("method={}", reconstruct::to_string(method));
+  if (time_window_ms > 0.0)
+    s += fmt::format(" time_window_ms={} time_overlap_ms={}", time_window_ms, time_overlap_ms);
+  else
+    s += fmt::format(" sample_size={} overlap={}", sample_size, overlap);
+  s += fmt::format(" fopt={} drop_factor={} min_used={} min_eigen_ratio={} min_lor_length_mm={}",
+                   fopt, drop_factor, min_used, min_eigen_ratio, min_lor_length_mm);
+  if (method == Method::robust)
+    s += fmt::format(" tukey_c={} robust_sigma_mm={} robust_iterations={}", tukey_c,
+                     robust_sigma_mm, robust_iterations);
+  return s;
+}
+
+std::uint64_t ReconstructSummary::rejected_total() const noexcept {
+  std::uint64_t n = 0;
+  for (auto r : rejected) n += r;
+  return n;
+}
+
+std::string ReconstructSummary::brief() const {
+  std::string rej;
+  for (std::size_t k = 0; k < kRejectReasonCount; ++k)
+    if (rejected[k] > 0)
+      rej += fmt::format("{}{} {}", rej.empty() ? "" : ", ", rejected[k],
+                         to_string(static_cast<RejectReason>(k)));
+  std::string s = fmt::format("{} LoRs -> {} samples -> {} locations ({} rejected{}{}{})",
+                              lors_read, samples, locations, rejected_total(),
+                              rej.empty() ? "" : ": ", rej, "");
+  if (zero_length_lors > 0) s += fmt::format(", {} zero-length LoRs dropped", zero_length_lors);
+  if (seconds > 0.0)
+    s += fmt::format(" in {:.3f} s ({:.3g} LoRs/s)", seconds,
+                     static_cast<double>(lors_read) / seconds);
+  return s;
+}
+
+void ReconstructSummary::merge(const ReconstructSummary& o) noexcept {
+  lors_read += o.lors_read;
+  samples += o.samples;
+  locations += o.locations;
+  zero_length_lors += o.zero_length_lors;
+  unsampled_lors += o.unsampled_lors;
+  for (std::size_t k = 0; k < kRejectReasonCount; ++k) rejected[k] += o.rejected[k];
+  seconds += o.seconds;
+}
+
+namespace detail {
+
+namespace {
+/// First row in [from, n) with time >= t (rows sorted by time).
+std::size_t lower_bound_time(const double* rows, std::size_t from, std::size_t n, double t) {
+  std::size_t lo = from, hi = n;
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (rows[7 * mid] < t)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+}  // namespace
+
+std::size_t Sampler::plan(const double* rows, std::size_t n, bool final,
+                          std::vector<SampleRange>& out, std::uint64_t first_row_number) {
+  if (o_.time_window_ms <= 0.0) {
+    const std::size_t size = o_.sample_size, step = o_.sample_size - o_.overlap;
+    std::size_t s = 0;
+    while (n >= size && s <= n - size) {
+      out.push_back({s, s + size});
+      s += step;
+    }
+    return std::min(s, n);
+  }
+  // Time windows: the rows must be in time order, with finite times.
+  for (std::size_t i = checked_; i < n; ++i) {
+    const double t = rows[7 * i];
+    if (!std::isfinite(t))
+      throw InputError::in_file("LoR stream",
+                                fmt::format("LoR {}: time is not finite", first_row_number + i));
+    if ((have_t0_ || i > 0) && t < last_t_)
+      throw InputError::in_file(
+          "LoR stream", fmt::format("LoR {}: time {} ms is before the previous LoR's {} ms",
+                                    first_row_number + i, t, last_t_));
+    last_t_ = t;
+    if (!have_t0_) {
+      have_t0_ = true;
+      t0_ = t;
+      k_ = 0;
+    }
+  }
+  checked_ = n;
+  if (n == 0) return 0;
+  const double w = o_.time_window_ms, step = o_.time_window_ms - o_.time_overlap_ms;
+  for (;;) {
+    const double start = t0_ + static_cast<double>(k_) * step;
+    const double stop = start + w;
+    const std::size_t b = lower_bound_time(rows, 0, n, start);
+    const std::size_t e = lower_bound_time(rows, b, n, stop);
+    if (e == n && !final) break;  // the window may still grow
+    if (b == e) {                 // empty window: jump to the next one holding a row
+      if (b == n) break;
+      const double tb = rows[7 * b];
+      const double kk = std::floor((tb - t0_ - w) / step) + 1.0;
+      const auto jump = kk > 0.0 ? static_cast<std::uint64_t>(kk) : std::uint64_t{0};
+      k_ = std::max(k_ + 1, jump);
+      continue;
+    }
+    out.push_back({b, e});
+    ++k_;
+  }
+  const std::size_t keep = lower_bound_time(rows, 0, n, t0_ + static_cast<double>(k_) * step);
+  checked_ -= keep;
+  return keep;
+}
+
+Runner::Runner(const BirminghamOptions& options) : o_(options) {
+  threads_ = options.threads;
+  if (threads_ == 0) threads_ = std::max(1u, std::thread::hardware_concurrency());
+  workspaces_.resize(threads_);
+}
+
+void Runner::run(const double* rows, const std::vector<SampleRange>& ranges, LocationBatch& out,
+                 ReconstructSummary& summary) {
+  const std::size_t count = ranges.size();
+  results_.resize(count);
+  // Blocks of samples handed out through an atomic counter; each result goes to its own
+  // slot, so the order of completion does not matter.
+  constexpr std::size_t kBlock = 32;
+  const std::size_t blocks = (count + kBlock - 1) / kBlock;
+  std::atomic<std::size_t> next{0};
+  auto work = [&](std::size_t wsi) {
+    SampleWorkspace& ws = workspaces_[wsi];
+    for (;;) {
+      const std::size_t blk = next.fetch_add(1, std::memory_order_relaxed);
+      if (blk >= blocks) return;
+      const std::size_t end = std::min(count, (blk + 1) * kBlock);
+      for (std::size_t s = blk * kBlock; s < end; ++s)
+        results_[s] = locate_sample(rows + 7 * ranges[s].begin, ranges[s].end - ranges[s].begin,
+                                    o_, ws);
+    }
+  };
+  const std::size_t nthreads = std::min(threads_, blocks);
+  if (nthreads <= 1) {
+    work(0);
+  } else {
+    std::vector<std::thread> pool;
+    pool.reserve(nthreads - 1);
+    for (std::size_t k = 1; k < nthreads; ++k) pool.emplace_back(work, k);
+    work(0);
+    for (auto& th : pool) th.join();
+  }
+  out.reserve(out.size() + count);
+  for (const SampleResult& r : results_) {
+    ++summary.samples;
+    summary.zero_length_lors += r.zero_length;
+    if (r.valid) {
+      out.push_back({r.t, r.x, r.y, r.z, r.error, static_cast<double>(r.n_used)});
+      ++summary.locations;
+    } else {
+      ++summary.rejected[static_cast<std::size_t>(r.reason)];
+    }
+  }
+}
+
+}  // namespace detail
+
+LocationBatch birmingham(const LorBatch& lors, const BirminghamOptions& options,
+                         ReconstructSummary* summary) {
+  options.validate();
+  const auto t_start = std::chrono::steady_clock::now();
+  ReconstructSummary s;
+  s.lors_read = lors.size();
+  detail::Sampler sampler(options);
+  std::vector<detail::SampleRange> ranges;
+  const std::size_t keep = sampler.plan(lors.data(), lors.size(), true, ranges, 0);
+  (void)keep;
+  if (options.time_window_ms <= 0.0)
+    s.unsampled_lors = ranges.empty() ? lors.size() : lors.size() - ranges.back().end;
+  LocationBatch out;
+  detail::Runner runner(options);
+  runner.run(lors.data(), ranges, out, s);
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  if (summary) *summary = s;
+  return out;
+}
+
+}  // namespace peptflow::reconstruct

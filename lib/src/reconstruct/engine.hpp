@@ -1,0 +1,60 @@
+// Private: sample planning and the multi-threaded sample runner shared by birmingham()
+// (in memory) and reconstruct_stream(), so that both form exactly the same samples.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "peptflow/reconstruct/birmingham.hpp"
+
+namespace peptflow::reconstruct::detail {
+
+/// A sample: rows [begin, end) of the current buffer.
+struct SampleRange {
+  std::size_t begin = 0;
+  std::size_t end = 0;
+};
+
+/// Splits a growing buffer of LoRs (row-major, 7 doubles a row) into samples.
+///
+/// plan() is called with the buffer after new rows were appended. It appends the samples
+/// that are complete to `out` and returns the index of the first row still needed by a
+/// later sample; the caller drops the rows before it and calls plan() again with more
+/// rows. With `final` set, windows cut short by the end of the data are complete (time
+/// windows); count-based samples cut short are never reconstructed.
+class Sampler {
+ public:
+  explicit Sampler(const BirminghamOptions& options) : o_(options) {}
+
+  std::size_t plan(const double* rows, std::size_t n, bool final, std::vector<SampleRange>& out,
+                   std::uint64_t first_row_number);
+
+ private:
+  const BirminghamOptions& o_;
+  // Time windows: window k starts at t0_ + k * step.
+  bool have_t0_ = false;
+  double t0_ = 0.0;
+  std::uint64_t k_ = 0;
+  double last_t_ = 0.0;
+  std::size_t checked_ = 0;  // rows of the buffer already checked for time order
+};
+
+/// Runs locate_sample over many samples on `threads` threads, in sample order.
+class Runner {
+ public:
+  explicit Runner(const BirminghamOptions& options);
+
+  /// Locates every sample of `ranges` over `rows` and appends valid results to `out`,
+  /// counting samples and rejections in `summary`.
+  void run(const double* rows, const std::vector<SampleRange>& ranges, LocationBatch& out,
+           ReconstructSummary& summary);
+
+ private:
+  const BirminghamOptions& o_;
+  std::size_t threads_;
+  std::vector<SampleWorkspace> workspaces_;
+  std::vector<SampleResult> results_;
+};
+
+}  // namespace peptflow::reconstruct::detail

@@ -1,0 +1,65 @@
+// The streaming driver: chunks in, locations out, a tail kept between chunks.
+#include "peptflow/reconstruct/stream.hpp"
+
+#include <chrono>
+
+#include <fmt/format.h>
+
+#include "reconstruct/engine.hpp"
+
+namespace peptflow::reconstruct {
+
+ReconstructSummary reconstruct_stream(io::LorReader& reader, io::LocationWriter& writer,
+                                      const BirminghamOptions& options) {
+  options.validate();
+  const auto t_start = std::chrono::steady_clock::now();
+  ReconstructSummary s;
+  detail::Sampler sampler(options);
+  detail::Runner runner(options);
+  std::vector<detail::SampleRange> ranges;
+  std::vector<double> buffer;     // row-major LoRs not yet consumed (the tail + new rows)
+  std::uint64_t buffer_first = 0;  // LoR number of buffer's first row
+  LorBatch chunk;
+  LocationBatch located;
+  bool more = true;
+  std::size_t last_end = 0;  // end of the last sample within the buffer (count mode)
+  bool any_sample = false;
+  while (more) {
+    more = reader.next(chunk, options.chunk_rows);
+    if (more) {
+      s.lors_read += chunk.size();
+      buffer.insert(buffer.end(), chunk.storage().begin(), chunk.storage().end());
+    }
+    const std::size_t n = buffer.size() / 7;
+    ranges.clear();
+    const std::size_t keep = sampler.plan(buffer.data(), n, !more, ranges, buffer_first);
+    if (!ranges.empty()) {
+      located.clear();
+      runner.run(buffer.data(), ranges, located, s);
+      if (!located.empty()) writer.write(located);
+      last_end = ranges.back().end;
+      any_sample = true;
+    }
+    if (!more && options.time_window_ms <= 0.0) {
+      s.unsampled_lors = n - (any_sample ? std::min(last_end, n) : 0);
+    }
+    buffer.erase(buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(7 * keep));
+    buffer_first += keep;
+    last_end = last_end >= keep ? last_end - keep : 0;
+  }
+  s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  writer.set_attribute("reconstruct_method", std::string(to_string(options.method)));
+  writer.set_attribute("reconstruct_options", options.to_string());
+  writer.set_attribute("reconstruct_lors", std::to_string(s.lors_read));
+  writer.set_attribute("reconstruct_samples", std::to_string(s.samples));
+  writer.set_attribute("reconstruct_locations", std::to_string(s.locations));
+  writer.set_attribute("reconstruct_zero_length_lors", std::to_string(s.zero_length_lors));
+  for (std::size_t k = 0; k < kRejectReasonCount; ++k)
+    writer.set_attribute(
+        fmt::format("reconstruct_rejected_{}", to_string(static_cast<RejectReason>(k))),
+        std::to_string(s.rejected[k]));
+  return s;
+}
+
+}  // namespace peptflow::reconstruct

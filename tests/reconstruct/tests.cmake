@@ -1,0 +1,4 @@
+peptflow_add_test(test_reconstruct
+  reconstruct/birmingham_test.cpp
+  reconstruct/stream_test.cpp
+)
