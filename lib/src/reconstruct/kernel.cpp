@@ -21,11 +21,19 @@
 
 #include "peptflow/reconstruct/birmingham.hpp"
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
-#define PEPTFLOW_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+// The vector helpers are internal and always inlined: their ABI never matters.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+// The whole per-sample computation is one always-inlined body instantiated in up to three
+// entry points compiled for x86-64-v4 (AVX-512), x86-64-v3 (AVX2 + FMA) and the baseline;
+// locate_sample picks the best one the processor supports. Results may differ between
+// processors in the last bits (FMA), never between threads or runs on one machine.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define PEPTFLOW_DISPATCH 1
 #else
-#define PEPTFLOW_CLONES
+#define PEPTFLOW_DISPATCH 0
 #endif
+#define PEPTFLOW_HOT inline __attribute__((always_inline))
 
 namespace peptflow::reconstruct {
 
@@ -58,95 +66,121 @@ struct Normal {
   double n;
 };
 
-/// Accumulates the normal equations with weights m over npad (multiple of kLanes) lines.
-inline Normal accumulate(const Lines& L, std::size_t npad) {
-  double s[10][kLanes] = {};
-  for (std::size_t i = 0; i < npad; i += kLanes) {
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      const double w = L.m[i + l];
-      s[0][l] += w * L.pxx[i + l];
-      s[1][l] += w * L.pxy[i + l];
-      s[2][l] += w * L.pxz[i + l];
-      s[3][l] += w * L.pyy[i + l];
-      s[4][l] += w * L.pyz[i + l];
-      s[5][l] += w * L.pzz[i + l];
-      s[6][l] += w * L.ax[i + l];
-      s[7][l] += w * L.ay[i + l];
-      s[8][l] += w * L.az[i + l];
-      s[9][l] += w;
-    }
-  }
-  double r[10];
-  for (int k = 0; k < 10; ++k) {
-    double acc = 0;
-    for (std::size_t l = 0; l < kLanes; ++l) acc += s[k][l];
-    r[k] = acc;
-  }
-  return Normal{{r[0], r[1], r[2], r[3], r[4], r[5]}, {r[6], r[7], r[8]}, r[9]};
-}
-
-/// Squared distances of all npad lines to p into L.dev; returns sum m_i dev_i.
-inline double distances(const Lines& L, std::size_t npad, const double p[3]) {
-  double e[kLanes] = {};
-  const double px = p[0], py = p[1], pz = p[2];
-  for (std::size_t i = 0; i < npad; i += kLanes) {
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      const std::size_t j = i + l;
-      const double vx = px - L.ax[j], vy = py - L.ay[j], vz = pz - L.az[j];
-      const double s = vx * L.dx[j] + vy * L.dy[j] + vz * L.dz[j];
-      const double wx = vx - s * L.dx[j], wy = vy - s * L.dy[j], wz = vz - s * L.dz[j];
-      const double d2 = wx * wx + wy * wy + wz * wz;
-      L.dev[j] = d2;
-      e[l] += L.m[j] * d2;
-    }
-  }
+// kLanes-wide vectors (GCC/Clang vector extensions): the compiler maps them onto whatever
+// the entry point's target has (one AVX-512 register, two AVX2, four SSE2).
+using Vec = double __attribute__((vector_size(kLanes * sizeof(double))));
+using VecU = double __attribute__((vector_size(kLanes * sizeof(double)), aligned(8)));
+PEPTFLOW_HOT Vec load(const double* p) { return *reinterpret_cast<const VecU*>(p); }
+PEPTFLOW_HOT void store(double* p, Vec v) { *reinterpret_cast<VecU*>(p) = v; }
+PEPTFLOW_HOT Vec splat(double x) { return Vec{} + x; }
+PEPTFLOW_HOT double hsum(Vec v) {  // fixed order: deterministic
   double acc = 0;
-  for (std::size_t l = 0; l < kLanes; ++l) acc += e[l];
+  for (std::size_t l = 0; l < kLanes; ++l) acc += v[l];
   return acc;
 }
 
-/// m_i = [dev_i <= thr2] and the normal equations of the new set, in one pass.
-inline Normal select_and_accumulate(const Lines& L, std::size_t npad, double thr2) {
-  double s[10][kLanes] = {};
+PEPTFLOW_HOT Normal reduce(const Vec s[10]) {
+  return Normal{{hsum(s[0]), hsum(s[1]), hsum(s[2]), hsum(s[3]), hsum(s[4]), hsum(s[5])},
+                {hsum(s[6]), hsum(s[7]), hsum(s[8])},
+                hsum(s[9])};
+}
+
+PEPTFLOW_HOT void add_line(Vec s[10], const Lines& L, std::size_t i, Vec w) {
+  s[0] += w * load(L.pxx + i);
+  s[1] += w * load(L.pxy + i);
+  s[2] += w * load(L.pxz + i);
+  s[3] += w * load(L.pyy + i);
+  s[4] += w * load(L.pyz + i);
+  s[5] += w * load(L.pzz + i);
+  s[6] += w * load(L.ax + i);
+  s[7] += w * load(L.ay + i);
+  s[8] += w * load(L.az + i);
+  s[9] += w;
+}
+
+/// Accumulates the normal equations with weights m over npad (multiple of kLanes) lines.
+PEPTFLOW_HOT Normal accumulate(const Lines& L, std::size_t npad) {
+  Vec s[10] = {};
+  for (std::size_t i = 0; i < npad; i += kLanes) add_line(s, L, i, load(L.m + i));
+  return reduce(s);
+}
+
+/// What a distance pass found besides the distances.
+struct DistanceStats {
+  double err = 0;                // sum m_i dev_i
+  double max_used = -1.0;        // largest dev among m_i > 0 (-1 if none)
+  std::size_t arg_max_used = 0;  // its lowest index
+  double min_unused = std::numeric_limits<double>::infinity();  // smallest dev, m_i = 0
+};
+
+/// Squared distances of all npad lines to p into L.dev, with their sum over the set and
+/// the extremes that decide whether the set changes. Padding lines sit at 1e150 mm, so
+/// their distance is huge (finite) and they are never the closest unused line.
+PEPTFLOW_HOT DistanceStats distances(const Lines& L, std::size_t npad, const double p[3]) {
+  const double inf = std::numeric_limits<double>::infinity();
+  Vec e = {}, mx = splat(-1.0), mi = {}, mn = splat(inf), idx;
+  for (std::size_t l = 0; l < kLanes; ++l) idx[l] = static_cast<double>(l);
+  const Vec px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
+  const Vec step = splat(static_cast<double>(kLanes)), minus1 = splat(-1.0), vinf = splat(inf);
   for (std::size_t i = 0; i < npad; i += kLanes) {
-    for (std::size_t l = 0; l < kLanes; ++l) {
-      const std::size_t j = i + l;
-      const double w = L.dev[j] <= thr2 ? 1.0 : 0.0;
-      L.m[j] = w;
-      s[0][l] += w * L.pxx[j];
-      s[1][l] += w * L.pxy[j];
-      s[2][l] += w * L.pxz[j];
-      s[3][l] += w * L.pyy[j];
-      s[4][l] += w * L.pyz[j];
-      s[5][l] += w * L.pzz[j];
-      s[6][l] += w * L.ax[j];
-      s[7][l] += w * L.ay[j];
-      s[8][l] += w * L.az[j];
-      s[9][l] += w;
+    const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
+    const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
+    const Vec s = vx * dx + vy * dy + vz * dz;
+    const Vec wx = vx - s * dx, wy = vy - s * dy, wz = vz - s * dz;
+    const Vec d2 = wx * wx + wy * wy + wz * wz;
+    store(L.dev + i, d2);
+    const Vec w = load(L.m + i);
+    e += w * d2;
+    const auto used = w > 0.0;
+    const Vec du = used ? d2 : minus1;
+    const auto bigger = du > mx;
+    mx = bigger ? du : mx;
+    mi = bigger ? idx : mi;
+    const Vec dn = used ? vinf : d2;
+    mn = dn < mn ? dn : mn;
+    idx += step;
+  }
+  DistanceStats st;
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    const auto li = static_cast<std::size_t>(mi[l]);
+    if (mx[l] > st.max_used || (mx[l] == st.max_used && li < st.arg_max_used)) {
+      st.max_used = mx[l];
+      st.arg_max_used = li;
     }
+    st.min_unused = std::min(st.min_unused, mn[l]);
   }
-  double r[10];
-  for (int k = 0; k < 10; ++k) {
-    double acc = 0;
-    for (std::size_t l = 0; l < kLanes; ++l) acc += s[k][l];
-    r[k] = acc;
+  st.err = hsum(e);
+  return st;
+}
+
+/// m_i = [dev_i <= thr2] and the normal equations of the new set, in one pass.
+PEPTFLOW_HOT Normal select_and_accumulate(const Lines& L, std::size_t npad, double thr2) {
+  Vec s[10] = {};
+  const Vec thr = splat(thr2), one = splat(1.0), zero = {};
+  for (std::size_t i = 0; i < npad; i += kLanes) {
+    const Vec w = load(L.dev + i) <= thr ? one : zero;
+    store(L.m + i, w);
+    add_line(s, L, i, w);
   }
-  return Normal{{r[0], r[1], r[2], r[3], r[4], r[5]}, {r[6], r[7], r[8]}, r[9]};
+  return reduce(s);
 }
 
 /// Tukey biweight m_i = (1 - dev_i / cut2)^2 for dev_i < cut2, else 0; then accumulate.
-inline Normal tukey_accumulate(const Lines& L, std::size_t npad, double cut2) {
-  const double inv = 1.0 / cut2;
-  for (std::size_t j = 0; j < npad; ++j) {
-    const double u = 1.0 - L.dev[j] * inv;
-    L.m[j] = u > 0.0 ? u * u : 0.0;
+PEPTFLOW_HOT Normal tukey_accumulate(const Lines& L, std::size_t npad, double cut2) {
+  Vec s[10] = {};
+  const Vec inv = splat(1.0 / cut2), one = splat(1.0), zero = {};
+  for (std::size_t i = 0; i < npad; i += kLanes) {
+    const Vec u = one - load(L.dev + i) * inv;
+    const Vec w = u > zero ? u * u : zero;
+    store(L.m + i, w);
+    add_line(s, L, i, w);
   }
-  return accumulate(L, npad);
+  return reduce(s);
 }
 
 /// Solves the 3x3 symmetric positive (semi)definite system by LDL^T. Returns false when
 /// a pivot is not clearly positive relative to the trace (singular to working precision).
-inline bool solve3(const Normal& N, double p[3]) {
+PEPTFLOW_HOT bool solve3(const Normal& N, double p[3]) {
   const double a00 = N.a[0], a01 = N.a[1], a02 = N.a[2], a11 = N.a[3], a12 = N.a[4],
                a22 = N.a[5];
   const double tol = kPivotTolerance * (a00 + a11 + a22);
@@ -181,28 +215,55 @@ double eigen_ratio(const Normal& N) {
   return ev[0] / ev[2];
 }
 
-/// Index among lines [0, n) with flag m == want, ordered by (dev, index) ascending
-/// (want == 0) or (dev descending, index ascending) (want == 1): moves the first k of
-/// that order to the front of idx.
-void select_extremes(const Lines& L, std::size_t n, double want, std::size_t k,
-                     std::vector<std::uint32_t>& idx, std::size_t& count) {
-  count = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (L.m[i] == want) idx[count++] = static_cast<std::uint32_t>(i);
-  if (k >= count) return;
-  const double* dev = L.dev;
-  if (want == 0.0)
-    std::nth_element(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(k),
-                     idx.begin() + static_cast<std::ptrdiff_t>(count),
-                     [dev](std::uint32_t a, std::uint32_t b) {
-                       return dev[a] < dev[b] || (dev[a] == dev[b] && a < b);
-                     });
-  else
-    std::nth_element(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(k),
-                     idx.begin() + static_cast<std::ptrdiff_t>(count),
-                     [dev](std::uint32_t a, std::uint32_t b) {
-                       return dev[a] > dev[b] || (dev[a] == dev[b] && a < b);
-                     });
+/// Makes the set (m = 1) the `keep` lines of [0, n) with the smallest distance, ties
+/// broken by lower index (uses L.tmp). After the threshold step the set is always a
+/// distance-prefix of all lines, so pept's "restore the closest unused line until nfin"
+/// and "remove the furthest used line until fewer than before" both end in this set.
+void keep_smallest(const Lines& L, std::size_t n, std::size_t keep) {
+  std::copy(L.dev, L.dev + n, L.tmp);
+  std::nth_element(L.tmp, L.tmp + (keep - 1), L.tmp + n);
+  const double v = L.tmp[keep - 1];
+  std::size_t below = 0;
+  for (std::size_t i = 0; i < n; ++i) below += L.dev[i] < v ? 1 : 0;
+  std::size_t ties = keep - below;  // lines at exactly v to keep, lowest index first
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = L.dev[i];
+    bool in = d < v;
+    if (d == v && ties > 0) {
+      in = true;
+      --ties;
+    }
+    L.m[i] = in ? 1.0 : 0.0;
+  }
+}
+
+/// The lowest-index line with the largest distance in the set (want_used) or the
+/// smallest distance outside it (!want_used), by one vectorised scan.
+PEPTFLOW_HOT std::size_t arg_extreme(const Lines& L, std::size_t npad, bool want_used) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double sign = want_used ? 1.0 : -1.0;  // search the max of sign * dev
+  const Vec vs = splat(sign), low = splat(-inf), step = splat(static_cast<double>(kLanes));
+  Vec best = low, bi = {}, idx;
+  for (std::size_t l = 0; l < kLanes; ++l) idx[l] = static_cast<double>(l);
+  for (std::size_t i = 0; i < npad; i += kLanes) {
+    const auto in = load(L.m + i) > 0.0;
+    const Vec d = vs * load(L.dev + i);
+    const Vec v = want_used ? (in ? d : low) : (in ? low : d);
+    const auto bigger = v > best;
+    best = bigger ? v : best;
+    bi = bigger ? idx : bi;
+    idx += step;
+  }
+  double bv = -inf;
+  std::size_t arg = 0;
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    const auto li = static_cast<std::size_t>(bi[l]);
+    if (best[l] > bv || (best[l] == bv && li < arg)) {
+      bv = best[l];
+      arg = li;
+    }
+  }
+  return arg;
 }
 
 /// Lower median of dev over lines [0, n) with m > 0 (uses L.tmp). 0 if none.
@@ -218,8 +279,7 @@ double median_dev(const Lines& L, std::size_t n) {
 
 /// Copies, centres and reduces the sample into SoA form. Returns the number of usable
 /// lines (zero-length ones dropped) and sets `finite` false on any NaN/Inf.
-PEPTFLOW_CLONES
-std::size_t prepare(const double* rows, std::size_t count, double min_len2, const Lines& L,
+PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double min_len2, const Lines& L,
                     double centre[3], bool& finite) {
   // x - x is 0 for finite x and NaN for NaN/Inf; the sum is 0 only if all are finite.
   double probe = 0.0;
@@ -275,9 +335,8 @@ enum class Status { ok, ill, parallel };
 
 /// The classic Birmingham iteration (pept's rule). On return p is the final point,
 /// L.m the final set (0/1), L.dev the distances to p, err2 the mean dev of the set.
-PEPTFLOW_CLONES
-Status classic(const Lines& L, std::size_t n, std::size_t npad, std::size_t nfin, double factor2,
-               std::vector<std::uint32_t>& idx, double p[3], double& err2, std::size_t& used,
+PEPTFLOW_HOT Status classic(const Lines& L, std::size_t n, std::size_t npad, std::size_t nfin, double factor2,
+               double p[3], double& err2, std::size_t& used,
                std::size_t& iterations, Normal& N) {
   N = accumulate(L, npad);
   used = n;
@@ -285,36 +344,54 @@ Status classic(const Lines& L, std::size_t n, std::size_t npad, std::size_t nfin
   for (;;) {
     ++iterations;
     if (!solve3(N, p)) return Status::ill;
-    err2 = distances(L, npad, p) / static_cast<double>(used);
+    const DistanceStats ds = distances(L, npad, p);
+    err2 = ds.err / static_cast<double>(used);
     if (used == nfin) return Status::ok;
     const std::size_t nprev = used;
-    // Padding lines have m = 0 and must stay 0: give them an infinite distance.
-    for (std::size_t j = n; j < npad; ++j) L.dev[j] = std::numeric_limits<double>::infinity();
-    N = select_and_accumulate(L, npad, factor2 * err2);
+    const double thr2 = factor2 * err2;
+    if (ds.max_used <= thr2 && ds.min_unused > thr2) {
+      // The threshold keeps exactly the current set, so pept drops the furthest line
+      // (lowest index among equals): update the sums by that one line.
+      const std::size_t j = ds.arg_max_used;
+      L.m[j] = 0.0;
+      N.a[0] -= L.pxx[j];
+      N.a[1] -= L.pxy[j];
+      N.a[2] -= L.pxz[j];
+      N.a[3] -= L.pyy[j];
+      N.a[4] -= L.pyz[j];
+      N.a[5] -= L.pzz[j];
+      N.b[0] -= L.ax[j];
+      N.b[1] -= L.ay[j];
+      N.b[2] -= L.az[j];
+      N.n -= 1.0;
+      --used;
+      continue;
+    }
+    N = select_and_accumulate(L, npad, thr2);
     used = static_cast<std::size_t>(N.n);
-    bool adjusted = false;
-    std::size_t count = 0;
-    if (used < nfin) {  // too many dropped: restore the closest unused lines
-      const std::size_t k = nfin - used;
-      select_extremes(L, n, 0.0, k, idx, count);
-      for (std::size_t q = 0; q < k && q < count; ++q) L.m[idx[q]] = 1.0;
-      used += std::min(k, count);
-      adjusted = true;
+    // Too many dropped: restore the closest unused lines up to nfin. None dropped: drop
+    // the furthest until fewer than before. Either way the set becomes the `keep` closest.
+    std::size_t keep = 0;
+    if (used < nfin)
+      keep = nfin;
+    else if (used >= nprev)
+      keep = nprev - 1;
+    if (keep > 0) {
+      const std::size_t change = keep > used ? keep - used : used - keep;
+      if (change <= 8) {  // a few scans beat a selection
+        for (std::size_t q = 0; q < change; ++q)
+          L.m[arg_extreme(L, npad, keep < used)] = keep < used ? 0.0 : 1.0;
+      } else {
+        keep_smallest(L, n, keep);
+      }
+      used = keep;
+      N = accumulate(L, npad);
     }
-    if (used >= nprev) {  // none dropped: drop the furthest lines
-      const std::size_t k = used - nprev + 1;
-      select_extremes(L, n, 1.0, k, idx, count);
-      for (std::size_t q = 0; q < k && q < count; ++q) L.m[idx[q]] = 0.0;
-      used -= std::min(k, count);
-      adjusted = true;
-    }
-    if (adjusted) N = accumulate(L, npad);
   }
 }
 
 /// Tukey-biweight IRLS from the classic point (robust method).
-PEPTFLOW_CLONES
-Status robust(const Lines& L, std::size_t n, std::size_t npad, const BirminghamOptions& o,
+PEPTFLOW_HOT Status robust(const Lines& L, std::size_t n, std::size_t npad, const BirminghamOptions& o,
               double p[3], std::size_t& iterations, Normal& N) {
   const double c2 = o.tukey_c * o.tukey_c;
   // Scale: the median distance of the classic set (L.m is its 0/1 mask).
@@ -329,7 +406,6 @@ Status robust(const Lines& L, std::size_t n, std::size_t npad, const BirminghamO
     for (std::size_t it = 0; it < o.robust_iterations; ++it) {
       ++iterations;
       N = tukey_accumulate(L, npad, cut2);
-      for (std::size_t j = n; j < npad; ++j) L.m[j] = 0.0;
       double q[3];
       if (!solve3(N, q)) return Status::ill;
       const double step2 = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) +
@@ -343,7 +419,6 @@ Status robust(const Lines& L, std::size_t n, std::size_t npad, const BirminghamO
     if (o.robust_sigma_mm > 0.0) break;
   }
   N = tukey_accumulate(L, npad, c2 * sigma * sigma);
-  for (std::size_t j = n; j < npad; ++j) L.m[j] = 0.0;
   return Status::ok;
 }
 
@@ -357,10 +432,11 @@ void SampleWorkspace::reserve(std::size_t lines) {
   capacity = cap;
 }
 
-SampleResult locate_sample(const double* rows, std::size_t count, const BirminghamOptions& o,
-                           SampleWorkspace& ws) {
+namespace {
+
+PEPTFLOW_HOT SampleResult locate_body(const double* rows, std::size_t count,
+                                      const BirminghamOptions& o, SampleWorkspace& ws) {
   SampleResult res;
-  ws.reserve(count);
   const Lines L = lines_of(ws);
   double centre[3] = {0, 0, 0};
   bool finite = true;
@@ -379,7 +455,8 @@ SampleResult locate_sample(const double* rows, std::size_t count, const Birmingh
   // Inert padding up to a multiple of kLanes: zero weight, zero geometry.
   const std::size_t npad = (n + kLanes - 1) / kLanes * kLanes;
   for (std::size_t j = n; j < npad; ++j) {
-    L.ax[j] = L.ay[j] = L.az[j] = L.dx[j] = L.dy[j] = L.dz[j] = 0.0;
+    L.ax[j] = L.ay[j] = L.az[j] = 1e150;  // far away (distance^2 ~ 3e300, finite): never selected
+    L.dx[j] = L.dy[j] = L.dz[j] = 0.0;
     L.pxx[j] = L.pxy[j] = L.pxz[j] = L.pyy[j] = L.pyz[j] = L.pzz[j] = 0.0;
     L.t[j] = 0.0;
     L.m[j] = 0.0;
@@ -389,7 +466,7 @@ SampleResult locate_sample(const double* rows, std::size_t count, const Birmingh
   double err2 = 0;
   std::size_t used = 0;
   Normal N{};
-  Status st = classic(L, n, npad, nfin, o.drop_factor * o.drop_factor, ws.index, p, err2, used,
+  Status st = classic(L, n, npad, nfin, o.drop_factor * o.drop_factor, p, err2, used,
                       res.iterations, N);
   if (st == Status::ok && o.method == Method::robust) st = robust(L, n, npad, o, p, res.iterations, N);
   if (st == Status::ill) {
@@ -427,6 +504,33 @@ SampleResult locate_sample(const double* rows, std::size_t count, const Birmingh
   }
   res.valid = true;
   return res;
+}
+
+SampleResult locate_baseline(const double* rows, std::size_t count, const BirminghamOptions& o,
+                             SampleWorkspace& ws) {
+  return locate_body(rows, count, o, ws);
+}
+#if PEPTFLOW_DISPATCH
+__attribute__((target("arch=x86-64-v3"))) SampleResult locate_v3(
+    const double* rows, std::size_t count, const BirminghamOptions& o, SampleWorkspace& ws) {
+  return locate_body(rows, count, o, ws);
+}
+__attribute__((target("arch=x86-64-v4"))) SampleResult locate_v4(
+    const double* rows, std::size_t count, const BirminghamOptions& o, SampleWorkspace& ws) {
+  return locate_body(rows, count, o, ws);
+}
+#endif
+
+}  // namespace
+
+SampleResult locate_sample(const double* rows, std::size_t count, const BirminghamOptions& o,
+                           SampleWorkspace& ws) {
+  ws.reserve(count);
+#if PEPTFLOW_DISPATCH
+  if (__builtin_cpu_supports("x86-64-v4")) return locate_v4(rows, count, o, ws);
+  if (__builtin_cpu_supports("x86-64-v3")) return locate_v3(rows, count, o, ws);
+#endif
+  return locate_baseline(rows, count, o, ws);
 }
 
 SampleResult locate_sample(const LorBatch& lors, std::size_t first, std::size_t count,
