@@ -20,6 +20,7 @@ using peptflow::cli::Command;
 constexpr Command kCommands[] = {
     {"info", "describe recordings: format, rows, time span, bounds, LoR rate", peptflow::cli::run_info},
     {"convert", "convert recordings between formats (CSV, HDF5)", peptflow::cli::run_convert},
+    {"reconstruct", "tracer locations from LoRs (Birmingham method)", peptflow::cli::run_reconstruct},
 };
 
 void print_help() {

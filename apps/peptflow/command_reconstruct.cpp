@@ -1,0 +1,102 @@
+// peptflow reconstruct IN... -o OUT : tracer locations from LoRs (Birmingham method).
+#include <fmt/format.h>
+
+#include <map>
+
+#include "cli_options.hpp"
+#include "commands.hpp"
+#include "peptflow/core/error.hpp"
+#include "peptflow/io/reader.hpp"
+#include "peptflow/io/writer.hpp"
+#include "peptflow/reconstruct/stream.hpp"
+
+namespace peptflow::cli {
+
+namespace {
+
+/// The CLI flag of a BirminghamOptions field, for error messages.
+std::string flag_of(const std::string& option) {
+  static const std::map<std::string, std::string> flags{
+      {"sample_size", "--sample-size"}, {"overlap", "--overlap"},
+      {"time_window_ms", "--time-window"}, {"time_overlap_ms", "--time-overlap"},
+      {"fopt", "--fopt"}, {"threads", "--threads"}, {"chunk_rows", "--chunk"},
+      {"robust_sigma_mm", "--robust-sigma"}};
+  const auto it = flags.find(option);
+  return it == flags.end() ? option : it->second;
+}
+
+}  // namespace
+
+int run_reconstruct(const std::vector<std::string>& args) {
+  reconstruct::BirminghamOptions o;
+  po::options_description visible("options");
+  std::string output, format = "auto", method = "birmingham";
+  visible.add_options()
+      ("output,o", po::value(&output)->required(), "output location file: .csv or .h5")
+      ("sample-size", po::value(&o.sample_size)->default_value(o.sample_size),
+       "LoRs per sample")
+      ("overlap", po::value(&o.overlap)->default_value(o.overlap),
+       "LoRs shared by consecutive samples (< sample size)")
+      ("time-window", po::value(&o.time_window_ms)->default_value(o.time_window_ms),
+       "> 0: samples are time windows of this many ms instead of LoR counts")
+      ("time-overlap", po::value(&o.time_overlap_ms)->default_value(o.time_overlap_ms),
+       "overlap of consecutive time windows, ms")
+      ("fopt", po::value(&o.fopt)->default_value(o.fopt),
+       "fraction of each sample's LoRs kept for the final fit")
+      ("method", po::value(&method)->default_value(method),
+       "birmingham (classic, as pept) or robust (for heavily corrupted data)")
+      ("robust-sigma", po::value(&o.robust_sigma_mm)->default_value(o.robust_sigma_mm),
+       "robust: per-axis blur scale in mm (0: estimate per sample)")
+      ("threads", po::value(&o.threads)->default_value(o.threads), "worker threads (0: all cores)")
+      ("chunk", po::value(&o.chunk_rows)->default_value(o.chunk_rows), "LoRs read per chunk")
+      ("format", po::value(&format)->default_value(format),
+       "force the input format: auto, birmingham, csv, hdf5, adac");
+  po::options_description hidden;
+  std::vector<std::string> inputs;
+  hidden.add_options()("input", po::value(&inputs)->required(), "input files");
+  po::positional_options_description pos;
+  pos.add("input", -1);
+  parse_command_line(
+      "reconstruct", "IN... -o OUT [options]",
+      "Locates the tracer in every sample of LoRs with the Birmingham method (Parker et\n"
+      "al. 1993, as pept), streaming: several inputs are one recording, in order. Rows\n"
+      "t, x, y, z, error, n_used (ms, mm). Samples that give no trustworthy point are\n"
+      "counted by reason, never written. The output appears only when complete.",
+      visible, hidden, pos, args);
+  o.method = reconstruct::method_from_string(method, "--method");
+  try {
+    o.validate();
+  } catch (const OptionError& e) {
+    // e.what() is "option 'NAME': WHAT"; keep WHAT, name the flag instead.
+    const std::string what = e.what();
+    const auto colon = what.find("': ");
+    throw OptionError(flag_of(e.option()),
+                      colon == std::string::npos ? what : what.substr(colon + 3));
+  }
+
+  io::ReadOptions ropts;
+  ropts.format = io::format_from_string(format);
+  const std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
+  io::WriteOptions wopts;
+  wopts.provenance.sources = inputs;
+  wopts.provenance.command = "peptflow reconstruct";
+  wopts.provenance.options = o.to_string();
+  io::output_format(output, wopts);  // reject a bad extension before reading anything
+
+  auto reader = io::open_lors(paths, ropts);
+  wopts.separation_mm = reader->info().separation_mm;
+  auto writer = io::create_location_writer(output, wopts);
+  const reconstruct::ReconstructSummary s = reconstruct::reconstruct_stream(*reader, *writer, o);
+  writer->commit();
+
+  fmt::print("{}\n", s.brief());
+  for (std::size_t k = 0; k < reconstruct::kRejectReasonCount; ++k)
+    fmt::print("  rejected {:<18} {}\n",
+               reconstruct::to_string(static_cast<reconstruct::RejectReason>(k)), s.rejected[k]);
+  if (s.unsampled_lors > 0)
+    fmt::print("  {} LoRs after the last complete sample were not used\n", s.unsampled_lors);
+  fmt::print("wrote {} locations to {}\n", s.locations, output);
+  return 0;
+}
+
+}  // namespace peptflow::cli
