@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <thread>
 #include <vector>
@@ -45,23 +46,35 @@ Errors errors_vs_truth(const LocationBatch& loc) {
   return e;
 }
 
-/// Best-of-`reps` wall time of birmingham() in seconds, and its output.
-double time_run(const LorBatch& lors, const BirminghamOptions& o, LocationBatch& out, int reps) {
-  double best = 1e300;
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// Best-of-`reps` wall time of birmingham() in seconds, and its output; `cpu` gets the
+/// best CPU time of the calling thread (= the whole run when threads == 1), which does not
+/// depend on how busy the machine is.
+double time_run(const LorBatch& lors, const BirminghamOptions& o, LocationBatch& out, int reps,
+                double* cpu = nullptr) {
+  double best = 1e300, best_cpu = 1e300;
   for (int r = 0; r < reps; ++r) {
+    const double c0 = thread_cpu_seconds();
     const auto t0 = std::chrono::steady_clock::now();
     out = birmingham(lors, o);
     best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    best_cpu = std::min(best_cpu, thread_cpu_seconds() - c0);
   }
+  if (cpu) *cpu = best_cpu;
   return best;
 }
 
-void row(const char* method, double corrupt, std::size_t n, double fopt, double one, double all,
-         double locs_per_s, const Errors& e, std::size_t rejected) {
-  fmt::print("| {:<10} | {:>4.0f}% | {:>5} | {:>4.2f} | {:>9.2f} | {:>9.2f} | {:>9.0f} | {:>6.3f} | "
-             "{:>6.3f} | {:>6.3f} | {:>6.3f} | {:>4} |\n",
-             method, 100 * corrupt, n, fopt, one / 1e6, all / 1e6, locs_per_s, e.x, e.y, e.z, e.r,
-             rejected);
+void row(const char* method, double corrupt, std::size_t n, double fopt, double cpu, double one,
+         double all, double locs_per_s, const Errors& e, std::size_t rejected) {
+  fmt::print("| {:<10} | {:>4.0f}% | {:>5} | {:>4.2f} | {:>7.2f} | {:>7.2f} | {:>7.2f} | {:>9.0f} | "
+             "{:>6.3f} | {:>6.3f} | {:>6.3f} | {:>6.3f} | {:>4} |\n",
+             method, 100 * corrupt, n, fopt, cpu / 1e6, one / 1e6, all / 1e6, locs_per_s, e.x, e.y,
+             e.z, e.r, rejected);
   std::fflush(stdout);
 }
 
@@ -72,12 +85,13 @@ int main(int argc, char** argv) {
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
   const test::Camera cam;
   const int reps = 3;
-  fmt::print("Birmingham method, standard scene, {} LoRs per scene, {} cores; LoRs/s in millions\n\n",
-             lors, cores);
-  fmt::print("| method     | corr. |     N | fopt | 1 thread  | {} threads | locs/s 1t | rms x  | rms y  "
-             "| rms z  | rms 3D | rej. |\n", cores);
-  fmt::print("|------------|-------|-------|------|-----------|-----------|-----------|--------|--------"
-             "|--------|--------|------|\n");
+  fmt::print("Birmingham method, standard scene, {} LoRs per scene, {} cores\n", lors, cores);
+  fmt::print("LoRs/s in millions: per CPU-second of one thread (1t cpu), wall clock with 1 and {} "
+             "threads; locs/s per CPU-second of one thread; rms: mm against the truth\n\n", cores);
+  fmt::print("| method     | corr. |     N | fopt | 1t cpu  | 1t wall | {}t wall | locs/s    | rms x  | "
+             "rms y  | rms z  | rms 3D | rej. |\n", cores);
+  fmt::print("|------------|-------|-------|------|---------|---------|---------|-----------|--------|"
+             "--------|--------|--------|------|\n");
 
   for (double corrupt : {0.2, 0.5, 0.6}) {
     const auto scene = test::make_scene(cam, test::standard_circle, lors, 20.0, corrupt, 2024);
@@ -100,7 +114,7 @@ int main(int argc, char** argv) {
           const SampleResult r = locate_sample(rows.data(), rows.size() / 7, o, ws);
           if (r.valid) oracle.push_back({r.t, r.x, r.y, r.z, r.error, double(r.n_used)});
         }
-        row("oracle", corrupt, n, 1.0, 0, 0, 0, errors_vs_truth(oracle), 0);
+        row("oracle", corrupt, n, 1.0, 0, 0, 0, 0, errors_vs_truth(oracle), 0);
       }
       for (Method m : {Method::birmingham, Method::robust}) {
         for (double fopt : {0.3, 0.5, 0.7}) {
@@ -111,15 +125,16 @@ int main(int argc, char** argv) {
           o.fopt = fopt;
           LocationBatch out;
           o.threads = 1;
-          const double t1 = time_run(scene.lors, o, out, reps);
+          double cpu = 0;
+          const double t1 = time_run(scene.lors, o, out, reps, &cpu);
           o.threads = cores;
           LocationBatch out_all;
           const double ta = time_run(scene.lors, o, out_all, reps);
           if (!(out_all == out)) fmt::print("ERROR: results differ between thread counts\n");
           const std::size_t samples = scene.lors.size() / n;
-          row(std::string(to_string(m)).c_str(), corrupt, n, fopt, double(lors) / t1,
-              double(lors) / ta, double(out.size()) / t1, errors_vs_truth(out),
-              samples - out.size());
+          row(std::string(to_string(m)).c_str(), corrupt, n, fopt, double(lors) / cpu,
+              double(lors) / t1, double(lors) / ta, double(out.size()) / cpu,
+              errors_vs_truth(out), samples - out.size());
         }
       }
     }

@@ -101,9 +101,10 @@ struct BirminghamOptions {
   /// median of a 2-D Gaussian radius).
   double robust_sigma_mm = 0.0;
   /// Method::robust: maximum IRLS iterations per scale estimate (two scale estimates).
-  std::size_t robust_iterations = 20;
-  /// Method::robust: IRLS stops when the point moves less than this (mm).
-  double robust_tolerance_mm = 1e-7;
+  std::size_t robust_iterations = 10;
+  /// Method::robust: IRLS stops when the point moves less than this (mm); 0.1 um is far
+  /// below any PEPT precision.
+  double robust_tolerance_mm = 1e-4;
 
   /// Worker threads; 0 = all cores (std::thread::hardware_concurrency()).
   std::size_t threads = 0;
