@@ -95,9 +95,9 @@ std::string ReconstructSummary::brief() const {
     if (rejected[k] > 0)
       rej += fmt::format("{}{} {}", rej.empty() ? "" : ", ", rejected[k],
                          to_string(static_cast<RejectReason>(k)));
-  std::string s = fmt::format("{} LoRs -> {} samples -> {} locations ({} rejected{}{}{})",
+  std::string s = fmt::format("{} LoRs -> {} samples -> {} locations ({} rejected{}{})",
                               lors_read, samples, locations, rejected_total(),
-                              rej.empty() ? "" : ": ", rej, "");
+                              rej.empty() ? "" : ": ", rej);
   if (zero_length_lors > 0) s += fmt::format(", {} zero-length LoRs dropped", zero_length_lors);
   if (seconds > 0.0)
     s += fmt::format(" in {:.3f} s ({:.3g} LoRs/s)", seconds,

@@ -428,7 +428,6 @@ void SampleWorkspace::reserve(std::size_t lines) {
   const std::size_t cap = (lines + kLanes - 1) / kLanes * kLanes + kLanes;
   if (cap <= capacity) return;
   soa.assign(kArrays * cap, 0.0);
-  index.assign(cap, 0);
   capacity = cap;
 }
 

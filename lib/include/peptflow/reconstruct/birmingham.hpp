@@ -159,7 +159,6 @@ class SampleWorkspace {
 
   // Structure-of-arrays scratch (internal; layout may change).
   std::vector<double> soa;
-  std::vector<std::uint32_t> index;
   std::size_t capacity = 0;
 };
 
