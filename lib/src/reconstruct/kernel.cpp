@@ -204,6 +204,12 @@ PEPTFLOW_HOT bool solve3(const Normal& N, double p[3]) {
   return std::isfinite(x0) && std::isfinite(x1) && std::isfinite(x2);
 }
 
+/// lambda_min / lambda_max >= ratio for the normal matrix? Cheap sufficient test first:
+/// lambda_max <= trace and lambda_mid * lambda_max <= (trace / 2)^2 give
+/// lambda_min / lambda_max >= 4 det / trace^3; only when that bound is not clearly above
+/// `ratio` are the eigenvalues computed (closed form). The decision is the exact one.
+bool well_conditioned(const Normal& N, double ratio);
+
 /// Smallest / largest eigenvalue of the normal matrix (closed form for 3x3).
 double eigen_ratio(const Normal& N) {
   Eigen::Matrix3d A;
@@ -213,6 +219,16 @@ double eigen_ratio(const Normal& N) {
   const Eigen::Vector3d ev = es.eigenvalues();  // ascending
   if (!(ev[2] > 0.0)) return 0.0;
   return ev[0] / ev[2];
+}
+
+bool well_conditioned(const Normal& N, double ratio) {
+  const double a00 = N.a[0], a01 = N.a[1], a02 = N.a[2], a11 = N.a[3], a12 = N.a[4],
+               a22 = N.a[5];
+  const double tr = a00 + a11 + a22;
+  const double det = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) +
+                     a02 * (a01 * a12 - a11 * a02);
+  if (tr > 0.0 && 4.0 * det >= 2.0 * ratio * tr * tr * tr) return true;
+  return eigen_ratio(N) >= ratio;
 }
 
 /// Makes the set (m = 1) the `keep` lines of [0, n) with the smallest distance, ties
@@ -279,52 +295,90 @@ double median_dev(const Lines& L, std::size_t n) {
 
 /// Copies, centres and reduces the sample into SoA form. Returns the number of usable
 /// lines (zero-length ones dropped) and sets `finite` false on any NaN/Inf.
-PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double min_len2, const Lines& L,
-                    double centre[3], bool& finite) {
-  // x - x is 0 for finite x and NaN for NaN/Inf; the sum is 0 only if all are finite.
-  double probe = 0.0;
-  double cx = 0, cy = 0, cz = 0;
+PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double min_len2,
+                                 const Lines& L, double centre[3], bool& finite) {
+  if (count == 0) {
+    finite = true;
+    return 0;
+  }
+  // 1. Transpose to columns (raw x1, y1, z1 -> ax, ay, az; x2, y2, z2 -> dx, dy, dz), padded
+  //    with unit lines (0,0,-0.5)-(0,0,0.5) that add nothing to the centroid sums.
+  const std::size_t cpad = (count + kLanes - 1) / kLanes * kLanes;
   for (std::size_t i = 0; i < count; ++i) {
     const double* r = rows + 7 * i;
-    for (int c = 0; c < 7; ++c) probe += r[c] - r[c];
-    cx += r[1] + r[4];
-    cy += r[2] + r[5];
-    cz += r[3] + r[6];
+    L.t[i] = r[0];
+    L.ax[i] = r[1];
+    L.ay[i] = r[2];
+    L.az[i] = r[3];
+    L.dx[i] = r[4];
+    L.dy[i] = r[5];
+    L.dz[i] = r[6];
   }
-  finite = (probe == 0.0);
-  if (!finite || count == 0) return 0;
+  for (std::size_t i = count; i < cpad; ++i) {
+    L.t[i] = L.ax[i] = L.ay[i] = L.dx[i] = L.dy[i] = 0.0;
+    L.az[i] = -0.5;
+    L.dz[i] = 0.5;
+  }
+  // 2. Finiteness and centroid. x - x is 0 for finite x and NaN for NaN/Inf, so the sum
+  //    of them is 0 only if every value is finite.
+  Vec probe = {}, sx = {}, sy = {}, sz = {};
+  for (std::size_t i = 0; i < cpad; i += kLanes) {
+    const Vec t = load(L.t + i), x1 = load(L.ax + i), y1 = load(L.ay + i), z1 = load(L.az + i),
+              x2 = load(L.dx + i), y2 = load(L.dy + i), z2 = load(L.dz + i);
+    probe += (t - t) + (x1 - x1) + (y1 - y1) + (z1 - z1) + (x2 - x2) + (y2 - y2) + (z2 - z2);
+    sx += x1 + x2;
+    sy += y1 + y2;
+    sz += z1 + z2;
+  }
+  finite = (hsum(probe) == 0.0);
+  if (!finite) return 0;
   const double inv2n = 0.5 / static_cast<double>(count);
-  cx *= inv2n;
-  cy *= inv2n;
-  cz *= inv2n;
+  const double cx = hsum(sx) * inv2n, cy = hsum(sy) * inv2n, cz = hsum(sz) * inv2n;
   centre[0] = cx;
   centre[1] = cy;
   centre[2] = cz;
+  // 3. Geometry, in place: direction from the raw coordinates (one rounding), midpoint
+  //    relative to the centre, its part across the direction, the projector I - d d^T.
+  const Vec vcx = splat(cx), vcy = splat(cy), vcz = splat(cz), half = splat(0.5), one = splat(1.0),
+            zero = {}, minl = splat(min_len2);
+  Vec zeros = {};
+  for (std::size_t i = 0; i < cpad; i += kLanes) {
+    const Vec x1 = load(L.ax + i), y1 = load(L.ay + i), z1 = load(L.az + i), x2 = load(L.dx + i),
+              y2 = load(L.dy + i), z2 = load(L.dz + i);
+    const Vec ux = x2 - x1, uy = y2 - y1, uz = z2 - z1;
+    const Vec len2 = ux * ux + uy * uy + uz * uz;
+    const auto ok = len2 > minl;
+    const Vec usable = ok ? one : zero;
+    zeros += one - usable;
+    Vec inv = one / (ok ? len2 : one);
+    for (std::size_t l = 0; l < kLanes; ++l) inv[l] = std::sqrt(inv[l]);
+    const Vec dx = ux * inv, dy = uy * inv, dz = uz * inv;
+    const Vec ex = half * (x1 + x2) - vcx, ey = half * (y1 + y2) - vcy, ez = half * (z1 + z2) - vcz;
+    const Vec s = ex * dx + ey * dy + ez * dz;
+    store(L.ax + i, ex - s * dx);
+    store(L.ay + i, ey - s * dy);
+    store(L.az + i, ez - s * dz);
+    store(L.dx + i, dx);
+    store(L.dy + i, dy);
+    store(L.dz + i, dz);
+    store(L.pxx + i, dy * dy + dz * dz);
+    store(L.pyy + i, dx * dx + dz * dz);
+    store(L.pzz + i, dx * dx + dy * dy);
+    store(L.pxy + i, -(dx * dy));
+    store(L.pxz + i, -(dx * dz));
+    store(L.pyz + i, -(dy * dz));
+    store(L.m + i, usable);
+  }
+  const auto dropped = static_cast<std::size_t>(hsum(zeros)) - (cpad - count);
+  if (dropped == 0) return count;
+  // 4. Rare: zero-length LoRs present; compact the usable ones to the front, in order.
+  double* arrays[] = {L.ax, L.ay, L.az, L.dx, L.dy, L.dz, L.pxx, L.pxy, L.pxz,
+                      L.pyy, L.pyz, L.pzz, L.t};
   std::size_t k = 0;
   for (std::size_t i = 0; i < count; ++i) {
-    const double* r = rows + 7 * i;
-    // Direction from the raw coordinates (one rounding), midpoint relative to the centre.
-    const double ux = r[4] - r[1], uy = r[5] - r[2], uz = r[6] - r[3];
-    const double len2 = ux * ux + uy * uy + uz * uz;
-    if (!(len2 > min_len2)) continue;
-    const double inv = 1.0 / std::sqrt(len2);
-    const double dx = ux * inv, dy = uy * inv, dz = uz * inv;
-    const double ex = 0.5 * (r[1] + r[4]) - cx, ey = 0.5 * (r[2] + r[5]) - cy,
-                 ez = 0.5 * (r[3] + r[6]) - cz;
-    const double s = ex * dx + ey * dy + ez * dz;
-    L.ax[k] = ex - s * dx;
-    L.ay[k] = ey - s * dy;
-    L.az[k] = ez - s * dz;
-    L.dx[k] = dx;
-    L.dy[k] = dy;
-    L.dz[k] = dz;
-    L.pxx[k] = dy * dy + dz * dz;
-    L.pyy[k] = dx * dx + dz * dz;
-    L.pzz[k] = dx * dx + dy * dy;
-    L.pxy[k] = -dx * dy;
-    L.pxz[k] = -dx * dz;
-    L.pyz[k] = -dy * dz;
-    L.t[k] = r[0];
+    if (L.m[i] == 0.0) continue;
+    if (k != i)
+      for (double* a : arrays) a[k] = a[i];
     L.m[k] = 1.0;
     ++k;
   }
@@ -472,20 +526,21 @@ PEPTFLOW_HOT SampleResult locate_body(const double* rows, std::size_t count,
     res.reason = RejectReason::ill_conditioned;
     return res;
   }
-  if (!(eigen_ratio(N) >= o.min_eigen_ratio)) {
+  if (!well_conditioned(N, o.min_eigen_ratio)) {
     res.reason = RejectReason::near_parallel;
     return res;
   }
-  // Time, error and count over the lines of the final fit (m > 0).
-  double tsum = 0, dsum = 0;
-  std::size_t k = 0;
-  for (std::size_t j = 0; j < n; ++j) {
-    if (L.m[j] > 0.0) {
-      tsum += L.t[j];
-      dsum += L.dev[j];
-      ++k;
-    }
+  // Time, error and count over the lines of the final fit (m > 0); padding has m = 0.
+  Vec vt = {}, vd = {}, vk = {};
+  const Vec zero = {}, one = splat(1.0);
+  for (std::size_t j = 0; j < npad; j += kLanes) {
+    const auto in = load(L.m + j) > 0.0;
+    vt += in ? load(L.t + j) : zero;
+    vd += in ? load(L.dev + j) : zero;
+    vk += in ? one : zero;
   }
+  const double tsum = hsum(vt), dsum = hsum(vd);
+  const auto k = static_cast<std::size_t>(hsum(vk));
   if (k < o.min_used || k < 2) {
     res.reason = RejectReason::too_few_lines;
     return res;

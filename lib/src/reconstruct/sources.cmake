@@ -3,3 +3,6 @@ list(APPEND PEPTFLOW_RECONSTRUCT_SOURCES
   src/reconstruct/kernel.cpp
   src/reconstruct/stream.cpp
 )
+# sqrt never sets errno for the kernel's (positive) arguments; without errno the compiler
+# can use vector square roots. Results are unchanged (sqrt is correctly rounded either way).
+set_source_files_properties(src/reconstruct/kernel.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
