@@ -165,12 +165,21 @@ PEPTFLOW_HOT Normal select_and_accumulate(const Lines& L, std::size_t npad, doub
   return reduce(s);
 }
 
-/// Tukey biweight m_i = (1 - dev_i / cut2)^2 for dev_i < cut2, else 0; then accumulate.
-PEPTFLOW_HOT Normal tukey_accumulate(const Lines& L, std::size_t npad, double cut2) {
+/// One IRLS pass: distances to p (into L.dev), Tukey biweights
+/// m_i = (1 - dev_i / cut2)^2 for dev_i < cut2 else 0 (into L.m), and the weighted normal
+/// equations, all in one sweep.
+PEPTFLOW_HOT Normal tukey_pass(const Lines& L, std::size_t npad, const double p[3], double cut2) {
   Vec s[10] = {};
   const Vec inv = splat(1.0 / cut2), one = splat(1.0), zero = {};
+  const Vec px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
   for (std::size_t i = 0; i < npad; i += kLanes) {
-    const Vec u = one - load(L.dev + i) * inv;
+    const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
+    const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
+    const Vec sp = vx * dx + vy * dy + vz * dz;
+    const Vec wx = vx - sp * dx, wy = vy - sp * dy, wz = vz - sp * dz;
+    const Vec d2 = wx * wx + wy * wy + wz * wz;
+    store(L.dev + i, d2);
+    const Vec u = one - d2 * inv;
     const Vec w = u > zero ? u * u : zero;
     store(L.m + i, w);
     add_line(s, L, i, w);
@@ -459,7 +468,7 @@ PEPTFLOW_HOT Status robust(const Lines& L, std::size_t n, std::size_t npad, cons
     const double cut2 = c2 * sigma * sigma;
     for (std::size_t it = 0; it < o.robust_iterations; ++it) {
       ++iterations;
-      N = tukey_accumulate(L, npad, cut2);
+      N = tukey_pass(L, npad, p, cut2);
       double q[3];
       if (!solve3(N, q)) return Status::ill;
       const double step2 = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) +
@@ -467,12 +476,11 @@ PEPTFLOW_HOT Status robust(const Lines& L, std::size_t n, std::size_t npad, cons
       p[0] = q[0];
       p[1] = q[1];
       p[2] = q[2];
-      distances(L, npad, p);
       if (step2 < o.robust_tolerance_mm * o.robust_tolerance_mm) break;
     }
     if (o.robust_sigma_mm > 0.0) break;
   }
-  N = tukey_accumulate(L, npad, c2 * sigma * sigma);
+  N = tukey_pass(L, npad, p, c2 * sigma * sigma);  // distances and weights at the final p
   return Status::ok;
 }
 
