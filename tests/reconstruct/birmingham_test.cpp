@@ -93,8 +93,9 @@ TEST_CASE("fast kernel matches the long-double reference of pept's algorithm", "
 TEST_CASE("standard scene: precision as the physics predicts", "[reconstruct]") {
   // Blur sigma = 4 mm per endpoint: a line's position at mid-depth has sigma 4/sqrt(2) =
   // 2.83 mm per transverse axis; fopt*N = 100 lines average it to ~0.28 mm, and keeping
-  // the closest lines makes it smaller still. Depth (z) is worse: the lines' angles to
-  // the face normal are small. pept reports 0.875 mm 3-D on this scene.
+  // the closest lines makes it smaller, while the tilt of the lines couples the poorer
+  // depth (z) error into x and y: within a factor 2 either way. Depth is worse: the
+  // lines' angles to the face normal are small. pept reports 0.875 mm 3-D on this scene.
   const Camera cam;
   const auto scene = make_scene(cam, test::standard_circle, 200 * 500, 20.0, 0.2, 5);
   ReconstructSummary sum;
@@ -104,9 +105,10 @@ TEST_CASE("standard scene: precision as the physics predicts", "[reconstruct]") 
   CHECK(sum.rejected_total() == 0);
   const Rms e = rms_vs_circle(loc);
   const double transverse = 4.0 / std::sqrt(2.0) / std::sqrt(100.0);
-  CHECK(e.x < 1.5 * transverse);
-  CHECK(e.y < 1.5 * transverse);
-  CHECK(e.x > 0.3 * transverse);  // not suspiciously good either
+  CHECK(e.x < 2.0 * transverse);
+  CHECK(e.y < 2.0 * transverse);
+  CHECK(e.x > 0.5 * transverse);  // not suspiciously good either
+  CHECK(e.y > 0.5 * transverse);
   CHECK(e.z > e.x);
   CHECK(e.r > 0.5);
   CHECK(e.r < 1.2);
