@@ -10,8 +10,7 @@
 //
 // Every reduction keeps kLanes independent partial sums combined in a fixed order, so the
 // compiler can vectorise it without reassociating (no -ffast-math) and the result does
-// not depend on anything but the sample. The hot loops are compiled for several x86-64
-// levels (target_clones) and the best one for the processor is chosen at load time.
+// not depend on anything but the sample (see PEPTFLOW_DISPATCH below for the ISA levels).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -394,7 +393,7 @@ PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double m
   return k;
 }
 
-enum class Status { ok, ill, parallel };
+enum class Status { ok, ill };
 
 /// The classic Birmingham iteration (pept's rule). On return p is the final point,
 /// L.m the final set (0/1), L.dev the distances to p, err2 the mean dev of the set.
