@@ -21,10 +21,12 @@ set(PEPTFLOW_REPORT_SOURCES
 )
 include(src/io/adac/sources.cmake)
 include(src/io/hdf5/sources.cmake)
+include(src/reconstruct/sources.cmake)
 
 add_library(peptflow
   ${PEPTFLOW_CORE_SOURCES}
   ${PEPTFLOW_IO_SOURCES}
+  ${PEPTFLOW_RECONSTRUCT_SOURCES}
   ${PEPTFLOW_REPORT_SOURCES}
 )
 add_library(peptflow::peptflow ALIAS peptflow)

@@ -1,0 +1,604 @@
+// The per-sample kernel of the Birmingham method (classic and robust).
+//
+// Layout: each sample's lines are copied once into structure-of-arrays scratch (the
+// workspace), centred on the sample's mean endpoint and reduced to
+//   a_i  the point of line i closest to the centre (so a_i . d_i = 0),
+//   d_i  its unit direction,
+//   P_i  = I - d_i d_i^T (6 entries, each computed without cancellation: P_xx = dy^2+dz^2),
+// padded with inert lines to a multiple of kLanes. The normal equations of
+// min_p sum_i m_i |(I - d_i d_i^T)(p - a_i)|^2 are (sum m_i P_i) p = sum m_i a_i.
+//
+// Every reduction keeps kLanes independent partial sums combined in a fixed order, so the
+// compiler can vectorise it without reassociating (no -ffast-math) and the result does
+// not depend on anything but the sample (see PEPTFLOW_DISPATCH below for the ISA levels).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
+
+#include "peptflow/reconstruct/birmingham.hpp"
+
+// The vector helpers are internal and always inlined: their ABI never matters.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+// The whole per-sample computation is one always-inlined body instantiated in up to three
+// entry points compiled for x86-64-v4 (AVX-512), x86-64-v3 (AVX2 + FMA) and the baseline;
+// locate_sample picks the best one the processor supports. Results may differ between
+// processors in the last bits (FMA), never between threads or runs on one machine.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define PEPTFLOW_DISPATCH 1
+#else
+#define PEPTFLOW_DISPATCH 0
+#endif
+#define PEPTFLOW_HOT inline __attribute__((always_inline))
+
+namespace peptflow::reconstruct {
+
+namespace {
+
+constexpr std::size_t kLanes = 8;
+constexpr std::size_t kArrays = 16;
+/// Relative pivot threshold of the 3x3 LDL^T solve (against the trace): below it the
+/// system is singular to working precision.
+constexpr double kPivotTolerance = 1e-13;
+/// Median of the radius of a 2-D standard Gaussian: sqrt(2 ln 2).
+constexpr double kRayleighMedian = 1.1774100225154747;
+
+struct Lines {
+  double *ax, *ay, *az, *dx, *dy, *dz, *pxx, *pxy, *pxz, *pyy, *pyz, *pzz, *t, *dev, *m, *tmp;
+};
+
+Lines lines_of(SampleWorkspace& ws) {
+  double* b = ws.soa.data();
+  const std::size_t c = ws.capacity;
+  return Lines{b,          b + c,      b + 2 * c,  b + 3 * c,  b + 4 * c,  b + 5 * c,
+               b + 6 * c,  b + 7 * c,  b + 8 * c,  b + 9 * c,  b + 10 * c, b + 11 * c,
+               b + 12 * c, b + 13 * c, b + 14 * c, b + 15 * c};
+}
+
+/// sum m_i P_i (6), sum m_i a_i (3), sum m_i.
+struct Normal {
+  double a[6];  // xx, xy, xz, yy, yz, zz
+  double b[3];
+  double n;
+};
+
+// kLanes-wide vectors (GCC/Clang vector extensions): the compiler maps them onto whatever
+// the entry point's target has (one AVX-512 register, two AVX2, four SSE2).
+using Vec = double __attribute__((vector_size(kLanes * sizeof(double))));
+using VecU = double __attribute__((vector_size(kLanes * sizeof(double)), aligned(8)));
+PEPTFLOW_HOT Vec load(const double* p) { return *reinterpret_cast<const VecU*>(p); }
+PEPTFLOW_HOT void store(double* p, Vec v) { *reinterpret_cast<VecU*>(p) = v; }
+PEPTFLOW_HOT Vec splat(double x) { return Vec{} + x; }
+PEPTFLOW_HOT double hsum(Vec v) {  // fixed order: deterministic
+  double acc = 0;
+  for (std::size_t l = 0; l < kLanes; ++l) acc += v[l];
+  return acc;
+}
+
+PEPTFLOW_HOT Normal reduce(const Vec s[10]) {
+  return Normal{{hsum(s[0]), hsum(s[1]), hsum(s[2]), hsum(s[3]), hsum(s[4]), hsum(s[5])},
+                {hsum(s[6]), hsum(s[7]), hsum(s[8])},
+                hsum(s[9])};
+}
+
+PEPTFLOW_HOT void add_line(Vec s[10], const Lines& L, std::size_t i, Vec w) {
+  s[0] += w * load(L.pxx + i);
+  s[1] += w * load(L.pxy + i);
+  s[2] += w * load(L.pxz + i);
+  s[3] += w * load(L.pyy + i);
+  s[4] += w * load(L.pyz + i);
+  s[5] += w * load(L.pzz + i);
+  s[6] += w * load(L.ax + i);
+  s[7] += w * load(L.ay + i);
+  s[8] += w * load(L.az + i);
+  s[9] += w;
+}
+
+/// Accumulates the normal equations with weights m over npad (multiple of kLanes) lines.
+PEPTFLOW_HOT Normal accumulate(const Lines& L, std::size_t npad) {
+  Vec s[10] = {};
+  for (std::size_t i = 0; i < npad; i += kLanes) add_line(s, L, i, load(L.m + i));
+  return reduce(s);
+}
+
+/// What a distance pass found besides the distances.
+struct DistanceStats {
+  double err = 0;                // sum m_i dev_i
+  double max_used = -1.0;        // largest dev among m_i > 0 (-1 if none)
+  std::size_t arg_max_used = 0;  // its lowest index
+  double min_unused = std::numeric_limits<double>::infinity();  // smallest dev, m_i = 0
+};
+
+/// Squared distances of all npad lines to p into L.dev, with their sum over the set and
+/// the extremes that decide whether the set changes. Padding lines sit at 1e150 mm, so
+/// their distance is huge (finite) and they are never the closest unused line.
+PEPTFLOW_HOT DistanceStats distances(const Lines& L, std::size_t npad, const double p[3]) {
+  const double inf = std::numeric_limits<double>::infinity();
+  Vec e = {}, mx = splat(-1.0), mi = {}, mn = splat(inf), idx;
+  for (std::size_t l = 0; l < kLanes; ++l) idx[l] = static_cast<double>(l);
+  const Vec px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
+  const Vec step = splat(static_cast<double>(kLanes)), minus1 = splat(-1.0), vinf = splat(inf);
+  for (std::size_t i = 0; i < npad; i += kLanes) {
+    const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
+    const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
+    const Vec s = vx * dx + vy * dy + vz * dz;
+    const Vec wx = vx - s * dx, wy = vy - s * dy, wz = vz - s * dz;
+    const Vec d2 = wx * wx + wy * wy + wz * wz;
+    store(L.dev + i, d2);
+    const Vec w = load(L.m + i);
+    e += w * d2;
+    const auto used = w > 0.0;
+    const Vec du = used ? d2 : minus1;
+    const auto bigger = du > mx;
+    mx = bigger ? du : mx;
+    mi = bigger ? idx : mi;
+    const Vec dn = used ? vinf : d2;
+    mn = dn < mn ? dn : mn;
+    idx += step;
+  }
+  DistanceStats st;
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    const auto li = static_cast<std::size_t>(mi[l]);
+    if (mx[l] > st.max_used || (mx[l] == st.max_used && li < st.arg_max_used)) {
+      st.max_used = mx[l];
+      st.arg_max_used = li;
+    }
+    st.min_unused = std::min(st.min_unused, mn[l]);
+  }
+  st.err = hsum(e);
+  return st;
+}
+
+/// m_i = [dev_i <= thr2] and the normal equations of the new set, in one pass.
+PEPTFLOW_HOT Normal select_and_accumulate(const Lines& L, std::size_t npad, double thr2) {
+  Vec s[10] = {};
+  const Vec thr = splat(thr2), one = splat(1.0), zero = {};
+  for (std::size_t i = 0; i < npad; i += kLanes) {
+    const Vec w = load(L.dev + i) <= thr ? one : zero;
+    store(L.m + i, w);
+    add_line(s, L, i, w);
+  }
+  return reduce(s);
+}
+
+/// One IRLS pass: distances to p (into L.dev), Tukey biweights
+/// m_i = (1 - dev_i / cut2)^2 for dev_i < cut2 else 0 (into L.m), and the weighted normal
+/// equations, all in one sweep.
+PEPTFLOW_HOT Normal tukey_pass(const Lines& L, std::size_t npad, const double p[3], double cut2) {
+  Vec s[10] = {};
+  const Vec inv = splat(1.0 / cut2), one = splat(1.0), zero = {};
+  const Vec px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
+  for (std::size_t i = 0; i < npad; i += kLanes) {
+    const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
+    const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
+    const Vec sp = vx * dx + vy * dy + vz * dz;
+    const Vec wx = vx - sp * dx, wy = vy - sp * dy, wz = vz - sp * dz;
+    const Vec d2 = wx * wx + wy * wy + wz * wz;
+    store(L.dev + i, d2);
+    const Vec u = one - d2 * inv;
+    const Vec w = u > zero ? u * u : zero;
+    store(L.m + i, w);
+    add_line(s, L, i, w);
+  }
+  return reduce(s);
+}
+
+/// Solves the 3x3 symmetric positive (semi)definite system by LDL^T. Returns false when
+/// a pivot is not clearly positive relative to the trace (singular to working precision).
+PEPTFLOW_HOT bool solve3(const Normal& N, double p[3]) {
+  const double a00 = N.a[0], a01 = N.a[1], a02 = N.a[2], a11 = N.a[3], a12 = N.a[4],
+               a22 = N.a[5];
+  const double tol = kPivotTolerance * (a00 + a11 + a22);
+  const double d0 = a00;
+  if (!(d0 > tol)) return false;
+  const double l10 = a01 / d0, l20 = a02 / d0;
+  const double d1 = a11 - l10 * a01;
+  if (!(d1 > tol)) return false;
+  const double l21 = (a12 - l20 * a01) / d1;
+  const double d2 = a22 - l20 * a02 - l21 * l21 * d1;
+  if (!(d2 > tol)) return false;
+  const double y0 = N.b[0];
+  const double y1 = N.b[1] - l10 * y0;
+  const double y2 = N.b[2] - l20 * y0 - l21 * y1;
+  const double x2 = y2 / d2;
+  const double x1 = y1 / d1 - l21 * x2;
+  const double x0 = y0 / d0 - l10 * x1 - l20 * x2;
+  p[0] = x0;
+  p[1] = x1;
+  p[2] = x2;
+  return std::isfinite(x0) && std::isfinite(x1) && std::isfinite(x2);
+}
+
+/// lambda_min / lambda_max >= ratio for the normal matrix? Cheap sufficient test first:
+/// lambda_max <= trace and lambda_mid * lambda_max <= (trace / 2)^2 give
+/// lambda_min / lambda_max >= 4 det / trace^3; only when that bound is not clearly above
+/// `ratio` are the eigenvalues computed (closed form). The decision is the exact one.
+bool well_conditioned(const Normal& N, double ratio);
+
+/// Smallest / largest eigenvalue of the normal matrix (closed form for 3x3).
+double eigen_ratio(const Normal& N) {
+  Eigen::Matrix3d A;
+  A << N.a[0], N.a[1], N.a[2], N.a[1], N.a[3], N.a[4], N.a[2], N.a[4], N.a[5];
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(A, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+  if (!(ev[2] > 0.0)) return 0.0;
+  return ev[0] / ev[2];
+}
+
+bool well_conditioned(const Normal& N, double ratio) {
+  const double a00 = N.a[0], a01 = N.a[1], a02 = N.a[2], a11 = N.a[3], a12 = N.a[4],
+               a22 = N.a[5];
+  const double tr = a00 + a11 + a22;
+  const double det = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) +
+                     a02 * (a01 * a12 - a11 * a02);
+  if (tr > 0.0 && 4.0 * det >= 2.0 * ratio * tr * tr * tr) return true;
+  return eigen_ratio(N) >= ratio;
+}
+
+/// Makes the set (m = 1) the `keep` lines of [0, n) with the smallest distance, ties
+/// broken by lower index (uses L.tmp). After the threshold step the set is always a
+/// distance-prefix of all lines, so pept's "restore the closest unused line until nfin"
+/// and "remove the furthest used line until fewer than before" both end in this set.
+void keep_smallest(const Lines& L, std::size_t n, std::size_t keep) {
+  std::copy(L.dev, L.dev + n, L.tmp);
+  std::nth_element(L.tmp, L.tmp + (keep - 1), L.tmp + n);
+  const double v = L.tmp[keep - 1];
+  std::size_t below = 0;
+  for (std::size_t i = 0; i < n; ++i) below += L.dev[i] < v ? 1 : 0;
+  std::size_t ties = keep - below;  // lines at exactly v to keep, lowest index first
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = L.dev[i];
+    bool in = d < v;
+    if (d == v && ties > 0) {
+      in = true;
+      --ties;
+    }
+    L.m[i] = in ? 1.0 : 0.0;
+  }
+}
+
+/// The lowest-index line with the largest distance in the set (want_used) or the
+/// smallest distance outside it (!want_used), by one vectorised scan.
+PEPTFLOW_HOT std::size_t arg_extreme(const Lines& L, std::size_t npad, bool want_used) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double sign = want_used ? 1.0 : -1.0;  // search the max of sign * dev
+  const Vec vs = splat(sign), low = splat(-inf), step = splat(static_cast<double>(kLanes));
+  Vec best = low, bi = {}, idx;
+  for (std::size_t l = 0; l < kLanes; ++l) idx[l] = static_cast<double>(l);
+  for (std::size_t i = 0; i < npad; i += kLanes) {
+    const auto in = load(L.m + i) > 0.0;
+    const Vec d = vs * load(L.dev + i);
+    const Vec v = want_used ? (in ? d : low) : (in ? low : d);
+    const auto bigger = v > best;
+    best = bigger ? v : best;
+    bi = bigger ? idx : bi;
+    idx += step;
+  }
+  double bv = -inf;
+  std::size_t arg = 0;
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    const auto li = static_cast<std::size_t>(bi[l]);
+    if (best[l] > bv || (best[l] == bv && li < arg)) {
+      bv = best[l];
+      arg = li;
+    }
+  }
+  return arg;
+}
+
+/// Lower median of dev over lines [0, n) with m > 0 (uses L.tmp). 0 if none.
+double median_dev(const Lines& L, std::size_t n) {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (L.m[i] > 0.0) L.tmp[k++] = L.dev[i];
+  if (k == 0) return 0.0;
+  const std::size_t mid = (k - 1) / 2;
+  std::nth_element(L.tmp, L.tmp + mid, L.tmp + k);
+  return L.tmp[mid];
+}
+
+/// Copies, centres and reduces the sample into SoA form. Returns the number of usable
+/// lines (zero-length ones dropped) and sets `finite` false on any NaN/Inf.
+PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double min_len2,
+                                 const Lines& L, double centre[3], bool& finite) {
+  if (count == 0) {
+    finite = true;
+    return 0;
+  }
+  // 1. Transpose to columns (raw x1, y1, z1 -> ax, ay, az; x2, y2, z2 -> dx, dy, dz), padded
+  //    with unit lines (0,0,-0.5)-(0,0,0.5) that add nothing to the centroid sums.
+  const std::size_t cpad = (count + kLanes - 1) / kLanes * kLanes;
+  for (std::size_t i = 0; i < count; ++i) {
+    const double* r = rows + 7 * i;
+    L.t[i] = r[0];
+    L.ax[i] = r[1];
+    L.ay[i] = r[2];
+    L.az[i] = r[3];
+    L.dx[i] = r[4];
+    L.dy[i] = r[5];
+    L.dz[i] = r[6];
+  }
+  for (std::size_t i = count; i < cpad; ++i) {
+    L.t[i] = L.ax[i] = L.ay[i] = L.dx[i] = L.dy[i] = 0.0;
+    L.az[i] = -0.5;
+    L.dz[i] = 0.5;
+  }
+  // 2. Finiteness and centroid. x - x is 0 for finite x and NaN for NaN/Inf, so the sum
+  //    of them is 0 only if every value is finite.
+  Vec probe = {}, sx = {}, sy = {}, sz = {};
+  for (std::size_t i = 0; i < cpad; i += kLanes) {
+    const Vec t = load(L.t + i), x1 = load(L.ax + i), y1 = load(L.ay + i), z1 = load(L.az + i),
+              x2 = load(L.dx + i), y2 = load(L.dy + i), z2 = load(L.dz + i);
+    probe += (t - t) + (x1 - x1) + (y1 - y1) + (z1 - z1) + (x2 - x2) + (y2 - y2) + (z2 - z2);
+    sx += x1 + x2;
+    sy += y1 + y2;
+    sz += z1 + z2;
+  }
+  finite = (hsum(probe) == 0.0);
+  if (!finite) return 0;
+  const double inv2n = 0.5 / static_cast<double>(count);
+  const double cx = hsum(sx) * inv2n, cy = hsum(sy) * inv2n, cz = hsum(sz) * inv2n;
+  centre[0] = cx;
+  centre[1] = cy;
+  centre[2] = cz;
+  // 3. Geometry, in place: direction from the raw coordinates (one rounding), midpoint
+  //    relative to the centre, its part across the direction, the projector I - d d^T.
+  const Vec vcx = splat(cx), vcy = splat(cy), vcz = splat(cz), half = splat(0.5), one = splat(1.0),
+            zero = {}, minl = splat(min_len2);
+  Vec zeros = {};
+  for (std::size_t i = 0; i < cpad; i += kLanes) {
+    const Vec x1 = load(L.ax + i), y1 = load(L.ay + i), z1 = load(L.az + i), x2 = load(L.dx + i),
+              y2 = load(L.dy + i), z2 = load(L.dz + i);
+    const Vec ux = x2 - x1, uy = y2 - y1, uz = z2 - z1;
+    const Vec len2 = ux * ux + uy * uy + uz * uz;
+    const auto ok = len2 > minl;
+    const Vec usable = ok ? one : zero;
+    zeros += one - usable;
+    Vec inv = one / (ok ? len2 : one);
+    for (std::size_t l = 0; l < kLanes; ++l) inv[l] = std::sqrt(inv[l]);
+    const Vec dx = ux * inv, dy = uy * inv, dz = uz * inv;
+    const Vec ex = half * (x1 + x2) - vcx, ey = half * (y1 + y2) - vcy, ez = half * (z1 + z2) - vcz;
+    const Vec s = ex * dx + ey * dy + ez * dz;
+    store(L.ax + i, ex - s * dx);
+    store(L.ay + i, ey - s * dy);
+    store(L.az + i, ez - s * dz);
+    store(L.dx + i, dx);
+    store(L.dy + i, dy);
+    store(L.dz + i, dz);
+    store(L.pxx + i, dy * dy + dz * dz);
+    store(L.pyy + i, dx * dx + dz * dz);
+    store(L.pzz + i, dx * dx + dy * dy);
+    store(L.pxy + i, -(dx * dy));
+    store(L.pxz + i, -(dx * dz));
+    store(L.pyz + i, -(dy * dz));
+    store(L.m + i, usable);
+  }
+  const auto dropped = static_cast<std::size_t>(hsum(zeros)) - (cpad - count);
+  if (dropped == 0) return count;
+  // 4. Rare: zero-length LoRs present; compact the usable ones to the front, in order.
+  double* arrays[] = {L.ax, L.ay, L.az, L.dx, L.dy, L.dz, L.pxx, L.pxy, L.pxz,
+                      L.pyy, L.pyz, L.pzz, L.t};
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (L.m[i] == 0.0) continue;
+    if (k != i)
+      for (double* a : arrays) a[k] = a[i];
+    L.m[k] = 1.0;
+    ++k;
+  }
+  return k;
+}
+
+enum class Status { ok, ill };
+
+/// The classic Birmingham iteration (pept's rule). On return p is the final point,
+/// L.m the final set (0/1), L.dev the distances to p, err2 the mean dev of the set.
+PEPTFLOW_HOT Status classic(const Lines& L, std::size_t n, std::size_t npad, std::size_t nfin, double factor2,
+               double p[3], double& err2, std::size_t& used,
+               std::size_t& iterations, Normal& N) {
+  N = accumulate(L, npad);
+  used = n;
+  iterations = 0;
+  for (;;) {
+    ++iterations;
+    if (!solve3(N, p)) return Status::ill;
+    const DistanceStats ds = distances(L, npad, p);
+    err2 = ds.err / static_cast<double>(used);
+    if (used == nfin) return Status::ok;
+    const std::size_t nprev = used;
+    const double thr2 = factor2 * err2;
+    if (ds.max_used <= thr2 && ds.min_unused > thr2) {
+      // The threshold keeps exactly the current set, so pept drops the furthest line
+      // (lowest index among equals): update the sums by that one line.
+      const std::size_t j = ds.arg_max_used;
+      L.m[j] = 0.0;
+      N.a[0] -= L.pxx[j];
+      N.a[1] -= L.pxy[j];
+      N.a[2] -= L.pxz[j];
+      N.a[3] -= L.pyy[j];
+      N.a[4] -= L.pyz[j];
+      N.a[5] -= L.pzz[j];
+      N.b[0] -= L.ax[j];
+      N.b[1] -= L.ay[j];
+      N.b[2] -= L.az[j];
+      N.n -= 1.0;
+      --used;
+      continue;
+    }
+    N = select_and_accumulate(L, npad, thr2);
+    used = static_cast<std::size_t>(N.n);
+    // Too many dropped: restore the closest unused lines up to nfin. None dropped: drop
+    // the furthest until fewer than before. Either way the set becomes the `keep` closest.
+    std::size_t keep = 0;
+    if (used < nfin)
+      keep = nfin;
+    else if (used >= nprev)
+      keep = nprev - 1;
+    if (keep > 0) {
+      const std::size_t change = keep > used ? keep - used : used - keep;
+      if (change <= 8) {  // a few scans beat a selection
+        for (std::size_t q = 0; q < change; ++q)
+          L.m[arg_extreme(L, npad, keep < used)] = keep < used ? 0.0 : 1.0;
+      } else {
+        keep_smallest(L, n, keep);
+      }
+      used = keep;
+      N = accumulate(L, npad);
+    }
+  }
+}
+
+/// Tukey-biweight IRLS from the classic point (robust method).
+PEPTFLOW_HOT Status robust(const Lines& L, std::size_t n, std::size_t npad, const BirminghamOptions& o,
+              double p[3], std::size_t& iterations, Normal& N) {
+  const double c2 = o.tukey_c * o.tukey_c;
+  // Scale: the median distance of the classic set (L.m is its 0/1 mask).
+  double sigma = o.robust_sigma_mm;
+  for (int round = 0; round < 2; ++round) {
+    if (round == 1 || sigma <= 0.0) {
+      const double med2 = median_dev(L, n);
+      if (o.robust_sigma_mm <= 0.0) sigma = std::sqrt(med2) / kRayleighMedian;
+    }
+    if (!(sigma > 0.0)) return Status::ok;  // lines meet exactly: nothing to refine
+    const double cut2 = c2 * sigma * sigma;
+    for (std::size_t it = 0; it < o.robust_iterations; ++it) {
+      ++iterations;
+      N = tukey_pass(L, npad, p, cut2);
+      double q[3];
+      if (!solve3(N, q)) return Status::ill;
+      const double step2 = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) +
+                           (q[2] - p[2]) * (q[2] - p[2]);
+      p[0] = q[0];
+      p[1] = q[1];
+      p[2] = q[2];
+      if (step2 < o.robust_tolerance_mm * o.robust_tolerance_mm) break;
+    }
+    if (o.robust_sigma_mm > 0.0) break;
+  }
+  N = tukey_pass(L, npad, p, c2 * sigma * sigma);  // distances and weights at the final p
+  return Status::ok;
+}
+
+}  // namespace
+
+void SampleWorkspace::reserve(std::size_t lines) {
+  const std::size_t cap = (lines + kLanes - 1) / kLanes * kLanes + kLanes;
+  if (cap <= capacity) return;
+  soa.assign(kArrays * cap, 0.0);
+  capacity = cap;
+}
+
+namespace {
+
+PEPTFLOW_HOT SampleResult locate_body(const double* rows, std::size_t count,
+                                      const BirminghamOptions& o, SampleWorkspace& ws) {
+  SampleResult res;
+  const Lines L = lines_of(ws);
+  double centre[3] = {0, 0, 0};
+  bool finite = true;
+  const std::size_t n =
+      prepare(rows, count, o.min_lor_length_mm * o.min_lor_length_mm, L, centre, finite);
+  if (!finite) {
+    res.reason = RejectReason::non_finite_input;
+    return res;
+  }
+  res.zero_length = count - n;
+  const auto nfin = static_cast<std::size_t>(static_cast<double>(n) * o.fopt);
+  if (nfin < o.min_used || nfin < 2) {
+    res.reason = RejectReason::too_few_lines;
+    return res;
+  }
+  // Inert padding up to a multiple of kLanes: zero weight, zero geometry.
+  const std::size_t npad = (n + kLanes - 1) / kLanes * kLanes;
+  for (std::size_t j = n; j < npad; ++j) {
+    L.ax[j] = L.ay[j] = L.az[j] = 1e150;  // far away (distance^2 ~ 3e300, finite): never selected
+    L.dx[j] = L.dy[j] = L.dz[j] = 0.0;
+    L.pxx[j] = L.pxy[j] = L.pxz[j] = L.pyy[j] = L.pyz[j] = L.pzz[j] = 0.0;
+    L.t[j] = 0.0;
+    L.m[j] = 0.0;
+  }
+
+  double p[3] = {0, 0, 0};
+  double err2 = 0;
+  std::size_t used = 0;
+  Normal N{};
+  Status st = classic(L, n, npad, nfin, o.drop_factor * o.drop_factor, p, err2, used,
+                      res.iterations, N);
+  if (st == Status::ok && o.method == Method::robust) st = robust(L, n, npad, o, p, res.iterations, N);
+  if (st == Status::ill) {
+    res.reason = RejectReason::ill_conditioned;
+    return res;
+  }
+  if (!well_conditioned(N, o.min_eigen_ratio)) {
+    res.reason = RejectReason::near_parallel;
+    return res;
+  }
+  // Time, error and count over the lines of the final fit (m > 0); padding has m = 0.
+  Vec vt = {}, vd = {}, vk = {};
+  const Vec zero = {}, one = splat(1.0);
+  for (std::size_t j = 0; j < npad; j += kLanes) {
+    const auto in = load(L.m + j) > 0.0;
+    vt += in ? load(L.t + j) : zero;
+    vd += in ? load(L.dev + j) : zero;
+    vk += in ? one : zero;
+  }
+  const double tsum = hsum(vt), dsum = hsum(vd);
+  const auto k = static_cast<std::size_t>(hsum(vk));
+  if (k < o.min_used || k < 2) {
+    res.reason = RejectReason::too_few_lines;
+    return res;
+  }
+  res.t = tsum / static_cast<double>(k);
+  res.x = p[0] + centre[0];
+  res.y = p[1] + centre[1];
+  res.z = p[2] + centre[2];
+  res.error = std::sqrt(dsum / static_cast<double>(k));
+  res.n_used = k;
+  if (!(std::isfinite(res.t) && std::isfinite(res.x) && std::isfinite(res.y) &&
+        std::isfinite(res.z) && std::isfinite(res.error))) {
+    res.reason = RejectReason::ill_conditioned;
+    return res;
+  }
+  res.valid = true;
+  return res;
+}
+
+SampleResult locate_baseline(const double* rows, std::size_t count, const BirminghamOptions& o,
+                             SampleWorkspace& ws) {
+  return locate_body(rows, count, o, ws);
+}
+#if PEPTFLOW_DISPATCH
+__attribute__((target("arch=x86-64-v3"))) SampleResult locate_v3(
+    const double* rows, std::size_t count, const BirminghamOptions& o, SampleWorkspace& ws) {
+  return locate_body(rows, count, o, ws);
+}
+__attribute__((target("arch=x86-64-v4"))) SampleResult locate_v4(
+    const double* rows, std::size_t count, const BirminghamOptions& o, SampleWorkspace& ws) {
+  return locate_body(rows, count, o, ws);
+}
+#endif
+
+}  // namespace
+
+SampleResult locate_sample(const double* rows, std::size_t count, const BirminghamOptions& o,
+                           SampleWorkspace& ws) {
+  ws.reserve(count);
+#if PEPTFLOW_DISPATCH
+  if (__builtin_cpu_supports("x86-64-v4")) return locate_v4(rows, count, o, ws);
+  if (__builtin_cpu_supports("x86-64-v3")) return locate_v3(rows, count, o, ws);
+#endif
+  return locate_baseline(rows, count, o, ws);
+}
+
+SampleResult locate_sample(const LorBatch& lors, std::size_t first, std::size_t count,
+                           const BirminghamOptions& options) {
+  SampleWorkspace ws;
+  if (first > lors.size() || count > lors.size() - first) count = 0;
+  return locate_sample(lors.data() + 7 * first, count, options, ws);
+}
+
+}  // namespace peptflow::reconstruct
