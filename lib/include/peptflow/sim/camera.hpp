@@ -1,0 +1,94 @@
+// peptflow/sim/camera.hpp - the synthetic positron camera: two parallel detector faces.
+//
+// Camera frame (millimetres), the frame of the Birmingham text format: face 1 is the
+// rectangle [0, face_width_mm] x [0, face_height_mm] of the plane z = 0, face 2 the same
+// rectangle of the plane z = separation_mm. A LoR's first endpoint (x1, y1, z1 = 0) is on
+// face 1, its second (x2, y2, z2 = separation) on face 2. The field of view is the box
+// between the faces; its centre is (width / 2, height / 2, separation / 2).
+//
+// What the model contains (and nothing more; each part can be switched off):
+// - Emission: a positron annihilates into two back-to-back 511 keV photons in an isotropic
+//   direction. A pair is recorded only if both photons hit their faces: the acceptance
+//   is geometric, so a tracer near the edge of the field of view yields fewer LoRs (see
+//   acceptance()). No attenuation, no dead time, no acollinearity.
+// - Detector blur: each recorded endpoint is the true hit plus a Gaussian error on x and y
+//   of the face (standard deviation sigma = FWHM / 2.3548), truncated to the face (a
+//   detector reports positions on its crystals only: a draw that falls outside is
+//   redrawn, which biases positions within about a sigma of the edges slightly inward).
+// - Scattered LoRs: one of the two photons (each with probability 1/2) is Compton
+//   scattered once on its way, at a point uniformly distributed along its straight path
+//   from the annihilation point to its face, by a polar angle from the Klein-Nishina
+//   distribution at 511 keV restricted to angles up to scatter_max_angle_deg (the energy
+//   window rejects photons that lost more energy: 90 deg leaves 256 keV), with a uniform
+//   azimuth. The scattered photon must still reach its own face; the LoR then misses the
+//   annihilation point.
+// - Random coincidences: two unrelated photons, i.e. two points uniform on the two faces.
+// - Positron range (optional): the annihilation point is the tracer position plus an
+//   isotropic displacement whose length is exponential with mean positron_range_mm. Its
+//   projection on any axis has the cusp-shaped, long-tailed profile measured for
+//   positrons in matter (e.g. F-18 in water: mean range about 0.6 mm).
+//
+// Rates and fractions are defined at a reference state: every tracer at the centre of the
+// field of view (positron range off). There the camera records lor_rate_per_s LoRs per
+// second (Poisson), of which the fractions scatter_fraction are scattered and
+// random_fraction are randoms, the rest true. Elsewhere the true and scattered rates of a
+// tracer scale with acceptance(position) / acceptance(centre) (the tracer's activity is
+// fixed, the camera sees less of it), while the random rate stays constant.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace peptflow::sim {
+
+/// Standard deviation of a Gaussian of full width at half maximum 1 (1 / 2.3548...).
+inline constexpr double kSigmaPerFwhm = 0.42466090014400953;  // 1 / (2 sqrt(2 ln 2))
+
+/// Geometry and response of the synthetic camera. Defaults: the standard scene of
+/// DESIGN.md (faces 600 x 500 mm, 600 mm apart, blur sigma = 4 mm, 20,000 LoRs/s, 20 %
+/// corrupt LoRs: 10 % scattered, 10 % random).
+struct CameraOptions {
+  /// Distance between the faces (mm): face 2 is the plane z = separation_mm.
+  double separation_mm = 600.0;
+  /// Extent of each face along x (mm): the face covers x in [0, face_width_mm].
+  double face_width_mm = 600.0;
+  /// Extent of each face along y (mm): the face covers y in [0, face_height_mm].
+  double face_height_mm = 500.0;
+  /// Full width at half maximum of the Gaussian blur of each endpoint's x and y (mm);
+  /// 0 = perfect detector. Default: sigma = 4 mm.
+  double blur_fwhm_mm = 4.0 / kSigmaPerFwhm;
+  /// Recorded LoRs per second (true + scattered + random) with the tracers at the centre
+  /// of the field of view.
+  double lor_rate_per_s = 20000.0;
+  /// Fraction of the recorded LoRs that are scattered (at the reference state).
+  double scatter_fraction = 0.1;
+  /// Fraction of the recorded LoRs that are random coincidences (at the reference state).
+  double random_fraction = 0.1;
+  /// Largest Compton scattering angle (degrees) the energy window lets through, (0, 180].
+  double scatter_max_angle_deg = 90.0;
+  /// Mean 3-D positron range (mm); 0 = annihilation at the tracer.
+  double positron_range_mm = 0.0;
+
+  /// Throws OptionError naming the first invalid field (not finite, not positive where a
+  /// length or rate must be, fractions outside [0, 1] or summing above 1, blur not smaller
+  /// than the faces).
+  void validate() const;
+
+  /// sigma of the endpoint blur (mm).
+  double blur_sigma_mm() const noexcept { return blur_fwhm_mm * kSigmaPerFwhm; }
+  /// Centre of the field of view (mm, camera frame).
+  Eigen::Vector3d centre() const noexcept {
+    return {0.5 * face_width_mm, 0.5 * face_height_mm, 0.5 * separation_mm};
+  }
+  /// True if `p` lies inside the field of view (the closed box between the faces with
+  /// 0 < z < separation).
+  bool in_field_of_view(const Eigen::Vector3d& p) const noexcept;
+
+  /// Geometric acceptance at `p`: the probability that an isotropic back-to-back photon
+  /// pair emitted at `p` hits both faces (their rectangles). Exact (closed form: the
+  /// accepted lines are those through a rectangle of face 2, whose solid angle is a sum of
+  /// four arctangents). 0 outside the slab 0 < z < separation. About 0.30 at the centre of
+  /// the default camera.
+  double acceptance(const Eigen::Vector3d& p) const noexcept;
+};
+
+}  // namespace peptflow::sim

@@ -1,0 +1,5 @@
+list(APPEND PEPTFLOW_SIM_SOURCES
+  src/sim/camera.cpp
+  src/sim/scene.cpp
+  src/sim/simulator.cpp
+)
