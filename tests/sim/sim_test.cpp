@@ -102,6 +102,37 @@ TEST_CASE("Rng: reproducible streams with the right moments", "[sim]") {
   CHECK(std::abs(se / n - 1.0) < 5 / std::sqrt(double(n)));
 }
 
+TEST_CASE("Rng: normal and exponential tails have the right probabilities", "[sim]") {
+  // Tail probabilities across the ziggurat's layers and beyond its base (r = 3.65 for the
+  // normal, 7.70 for the exponential), each checked as a binomial count.
+  const int n = 4'000'000;
+  Rng g(9, 3);
+  int z1 = 0, z2 = 0, z4 = 0, zneg = 0, e1 = 0, e3 = 0, e9 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double z = g.normal();
+    z1 += std::abs(z) > 1.0;
+    z2 += std::abs(z) > 2.0;
+    z4 += std::abs(z) > 4.0;
+    zneg += z < 0.0;
+    const double e = g.exponential();
+    REQUIRE(e >= 0.0);
+    e1 += e > 1.0;
+    e3 += e > 3.0;
+    e9 += e > 9.0;
+  }
+  auto check_p = [n](int count, double p) {
+    INFO("count " << count << " expected " << n * p);
+    CHECK(std::abs(count - n * p) <= 5 * std::sqrt(n * p * (1 - p)));
+  };
+  check_p(z1, std::erfc(1.0 / std::sqrt(2.0)));
+  check_p(z2, std::erfc(2.0 / std::sqrt(2.0)));
+  check_p(z4, std::erfc(4.0 / std::sqrt(2.0)));
+  check_p(zneg, 0.5);
+  check_p(e1, std::exp(-1.0));
+  check_p(e3, std::exp(-3.0));
+  check_p(e9, std::exp(-9.0));
+}
+
 TEST_CASE("Camera: acceptance formula matches direct isotropic sampling", "[sim]") {
   CameraOptions cam;
   // Closed form at the centre: solid angle of a 600 x 500 face at 300 mm, over 2 pi.

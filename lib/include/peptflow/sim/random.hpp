@@ -3,7 +3,7 @@
 // Why not <random>: the standard engines are reproducible but the standard distributions
 // (std::normal_distribution, ...) are not specified bit for bit and differ between library
 // implementations, and some cache state between calls. The simulator promises "same seed,
-// same bytes" on every platform, so it uses this generator and its own samplers.
+// same bytes", so it uses this generator and its own samplers.
 //
 // Rng is xoshiro256** (Blackman & Vigna 2018; period 2^256 - 1, passes BigCrush) whose
 // 256-bit state is derived from (seed, stream) by the SplitMix64 mixer. Different streams
@@ -11,13 +11,56 @@
 // gives every time slice its own stream, so slices can be generated in any order (or in
 // parallel) and give the same numbers.
 //
+// Normal and exponential variates use the ziggurat method (Marsaglia & Tsang 2000) with
+// 256 layers: one 64-bit draw and a comparison for about 99 % of the variates, so the
+// detector blur costs little. The layer tables are computed once (an immutable table,
+// not mutable global state). Bit-for-bit reproducibility holds for a given standard math
+// library (the tables and the rare tail draws use exp and log).
+//
 // Thread safety: an Rng is a plain value; use one per thread.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 
 namespace peptflow::sim {
+
+namespace detail {
+
+/// Ziggurat layer tables for a decreasing density f on [0, inf): x[0] = v / f(r) (the
+/// base layer with its tail, as a virtual rectangle), x[1] = r, ..., x[256] = 0, and
+/// f[i] = f(x[i]). Each layer has area v.
+struct ZigguratTables {
+  std::array<double, 257> x;
+  std::array<double, 257> f;
+};
+
+inline ZigguratTables make_ziggurat(bool normal) {
+  // r and v for 256 layers (Marsaglia & Tsang 2000).
+  const double r = normal ? 3.6541528853610088 : 7.69711747013104972;
+  const double v = normal ? 0.00492867323399 : 0.0039496598225815571993;
+  auto f = [normal](double x) { return normal ? std::exp(-0.5 * x * x) : std::exp(-x); };
+  auto f_inverse = [normal](double y) { return normal ? std::sqrt(-2.0 * std::log(y)) : -std::log(y); };
+  ZigguratTables t{};
+  t.x[0] = v / f(r);
+  t.x[1] = r;
+  for (int i = 1; i < 255; ++i) t.x[i + 1] = f_inverse(v / t.x[i] + f(t.x[i]));
+  t.x[256] = 0.0;
+  for (int i = 0; i < 257; ++i) t.f[i] = f(t.x[i]);
+  return t;
+}
+
+inline const ZigguratTables& normal_tables() {
+  static const ZigguratTables tables = make_ziggurat(true);
+  return tables;
+}
+inline const ZigguratTables& exponential_tables() {
+  static const ZigguratTables tables = make_ziggurat(false);
+  return tables;
+}
+
+}  // namespace detail
 
 /// SplitMix64 finaliser: a bijective 64-bit mixer (Steele, Lea & Flood 2014).
 constexpr std::uint64_t mix64(std::uint64_t z) noexcept {
@@ -60,27 +103,43 @@ class Rng {
     return static_cast<double>((next_u64() >> 11) + 1) * 0x1.0p-53;
   }
 
-  /// Exponential with mean 1.
-  double exponential() noexcept { return -std::log(uniform_positive()); }
-
-  /// Standard normal (mean 0, sd 1) by Marsaglia's polar method. The method makes two
-  /// values at a time; the second is kept for the next call (part of this Rng's state, so
-  /// the sequence is still fully determined by (seed, stream)).
-  double normal() noexcept {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
+  /// Exponential with mean 1 (ziggurat; the tail beyond r by memorylessness).
+  double exponential() noexcept {
+    const detail::ZigguratTables& z = detail::exponential_tables();
+    double offset = 0.0;
+    for (;;) {
+      const std::uint64_t bits = next_u64();
+      const unsigned i = static_cast<unsigned>(bits & 0xFF);
+      const double x = static_cast<double>(bits >> 11) * 0x1.0p-53 * z.x[i];
+      if (x < z.x[i + 1]) return offset + x;  // inside the layer's core rectangle
+      if (i == 0) {                            // the tail beyond r is r + Exp(1)
+        offset += z.x[1];
+        continue;
+      }
+      if (z.f[i] + uniform() * (z.f[i + 1] - z.f[i]) < std::exp(-x)) return offset + x;
     }
-    double u, v, s;
-    do {
-      u = 2.0 * uniform() - 1.0;
-      v = 2.0 * uniform() - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double m = std::sqrt(-2.0 * std::log(s) / s);
-    spare_ = v * m;
-    has_spare_ = true;
-    return u * m;
+  }
+
+  /// Standard normal (mean 0, sd 1) by the ziggurat (Marsaglia's tail method beyond r).
+  double normal() noexcept {
+    const detail::ZigguratTables& z = detail::normal_tables();
+    for (;;) {
+      const std::uint64_t bits = next_u64();
+      const unsigned i = static_cast<unsigned>(bits & 0xFF);
+      const double sign = (bits & 0x100) ? -1.0 : 1.0;
+      const double x = static_cast<double>(bits >> 11) * 0x1.0p-53 * z.x[i];
+      if (x < z.x[i + 1]) return sign * x;
+      if (i == 0) {
+        const double r = z.x[1];
+        double a, b;
+        do {
+          a = -std::log(uniform_positive()) / r;
+          b = -std::log(uniform_positive());
+        } while (b + b < a * a);
+        return sign * (r + a);
+      }
+      if (z.f[i] + uniform() * (z.f[i + 1] - z.f[i]) < std::exp(-0.5 * x * x)) return sign * x;
+    }
   }
 
   /// A uniformly distributed point on the unit circle, as (cos phi, sin phi), without
@@ -101,8 +160,6 @@ class Rng {
     return (x << k) | (x >> (64 - k));
   }
   std::uint64_t s_[4];
-  double spare_ = 0.0;
-  bool has_spare_ = false;
 };
 
 }  // namespace peptflow::sim

@@ -17,7 +17,7 @@
 // draws its numbers from Rng(seed, s) and starts its own Poisson process at its start
 // (exact, because the process is memoryless). Consequences:
 //   - same options and seed -> the same rows, bit for bit, whatever chunk sizes next()
-//     is called with (and on every platform: no std:: distributions are used);
+//     is called with (no std:: distributions are used, see random.hpp);
 //   - memory stays bounded: 10^9 LoRs are generated on the fly;
 //   - the first N rows of a stream do not depend on max_lors or duration_ms.
 //
