@@ -20,6 +20,7 @@ using peptflow::cli::Command;
 constexpr Command kCommands[] = {
     {"info", "describe recordings: format, rows, time span, bounds, LoR rate", peptflow::cli::run_info},
     {"convert", "convert recordings between formats (CSV, HDF5)", peptflow::cli::run_convert},
+    {"simulate", "synthetic LoRs and ground truth of tracer scenes", peptflow::cli::run_simulate},
 };
 
 void print_help() {
