@@ -34,6 +34,7 @@ const std::map<std::string, std::string>& flag_names() {
       {"duration_ms", "--duration-ms"},
       {"max_lors", "--lors"},
       {"interval_ms", "--truth-interval-ms"},
+      {"threads", "--threads"},
   };
   return names;
 }
@@ -56,7 +57,7 @@ const std::map<std::string, std::string>& flag_names() {
   std::string what = e.what();
   const std::string prefix = fmt::format("option '{}': ", e.option());
   if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
-  if (single_scene && e.option().rfind("tracer ", 0) == 0) what = e.option() + ": " + what;
+  if (single_scene && e.option().ends_with(" trajectory")) what = e.option() + ": " + what;
   throw OptionError(flag, what);
 }
 
@@ -144,7 +145,9 @@ int run_simulate(const std::vector<std::string>& args) {
       ("seed", po::value(&options.seed)->default_value(options.seed), "random seed (same seed, same output)")
       ("truth-interval-ms", po::value(&truth_interval)->default_value(truth_interval),
        "interval of the ground-truth samples (ms)")
-      ("chunk", po::value(&chunk)->default_value(chunk), "LoRs per chunk while streaming");
+      ("chunk", po::value(&chunk)->default_value(chunk), "LoRs per chunk while streaming")
+      ("threads", po::value(&options.threads)->default_value(options.threads),
+       "threads generating LoRs (the output does not depend on it)");
   visible.add(scene_opts).add(camera_opts);
   const po::variables_map vm = parse_command_line(
       "simulate", "[options] [-o LORS] [--truth TRUTH]",

@@ -199,6 +199,9 @@ TEST_CASE("Options: validation names the option", "[sim]") {
   o.duration_ms.reset();
   o.max_lors = 0;
   CHECK(option_error_name([&] { o.validate(); }) == "max_lors");
+  o.max_lors.reset();
+  o.threads = 0;
+  CHECK(option_error_name([&] { o.validate(); }) == "threads");
 
   const CameraOptions cam;
   CHECK(option_error_name([&] { Scene{}.validate(cam); }) == "tracers");
@@ -336,6 +339,26 @@ TEST_CASE("Determinism: same seed same rows for any chunk size; seeds differ", "
   const LorBatch more = generate_all(scene, longer, 4096);
   prefix.append(more, 0, 5'000);
   CHECK(prefix == all);
+
+  // Parallel slice generation gives the same rows, with either limit.
+  for (unsigned threads : {2u, 3u}) {
+    SimulationOptions par = o;
+    par.threads = threads;
+    CHECK(generate_all(scene, par, 999) == all);
+    SimulationOptions timed = o;
+    timed.max_lors.reset();
+    timed.duration_ms = 1234.5;
+    timed.camera.lor_rate_per_s = 200'000;  // about 80 slices: several parallel rounds
+    const LorBatch serial_timed = generate_all(scene, timed, 500);
+    REQUIRE(serial_timed.size() > 150'000);
+    timed.threads = threads;
+    Simulator sim(scene, timed);
+    LorBatch par_timed, part;
+    while (sim.next(part, 1 << 12)) par_timed.append(part);
+    CHECK(par_timed == serial_timed);
+    CHECK(sim.summary().lors() == serial_timed.size());
+    CHECK(sim.summary().time_ms == 1234.5);
+  }
 
   SimulationOptions other = o;
   other.seed = 2025;

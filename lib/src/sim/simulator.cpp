@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
+#include <exception>
 #include <numbers>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -27,275 +30,480 @@ void SimulationOptions::validate() const {
   if (duration_ms && (!std::isfinite(*duration_ms) || !(*duration_ms > 0.0)))
     throw OptionError("duration_ms", fmt::format("must be > 0, not {}", *duration_ms));
   if (max_lors && *max_lors == 0) throw OptionError("max_lors", "must be at least 1");
+  if (threads == 0) throw OptionError("threads", "must be at least 1");
 }
 
-Simulator::Simulator(Scene scene, SimulationOptions options)
-    : scene_(std::move(scene)), options_(std::move(options)) {
-  options_.validate();
-  scene_.validate(options_.camera);
-  const CameraOptions& cam = options_.camera;
-  sep_ = cam.separation_mm;
-  width_ = cam.face_width_mm;
-  height_ = cam.face_height_mm;
-  sigma_ = cam.blur_sigma_mm();
+namespace {
+
+/// Per tracer: what position(t) needs, precomputed.
+struct Motor {
+  int kind = 0;                              // 0 static, 1 circle, 2 trajectory
+  Eigen::Vector3d point, e1, e2;             // static position / circle centre and basis
+  double radius = 0, omega = 0, phase = 0;   // circle: mm, rad/ms, rad
+  const Trajectory* trajectory = nullptr;
+  std::size_t hint = 0;                      // trajectory segment of the last call
+};
+
+/// One generated LoR.
+struct Row {
+  double v[7];
+  double origin;
+};
+
+/// The constants of a simulation, shared read-only by all generators.
+struct Model {
+  double sep = 0, width = 0, height = 0, sigma = 0, positron_range = 0;
+  double cone_cos = 0;           // sampling cone: cos(theta) >= cone_cos about the z axis
+  double emission_rate = 0;      // pairs per ms, all directions
+  double candidate_rate = 0;     // emissions in the cone + randoms, per ms
+  double random_rate = 0;        // per ms
+  double random_share = 0;       // random_rate / candidate_rate
+  double scatter_given_hit = 0;  // P(scattered | the unscattered pair hits both faces)
+  double scatter_cos_min = 0;
+  double slice_ms = 0;
+  std::vector<double> cumulative_activity;  // normalised to end at 1
+};
+
+/// Generates candidates with one Rng and its own trajectory hints (one per thread).
+class Generator {
+ public:
+  Generator(const Model& m, std::vector<Motor> motors) : m_(m), motors_(std::move(motors)) {}
+  Rng rng;
+
+  Eigen::Vector3d tracer_position(std::size_t k, double t) {
+    Motor& mo = motors_[k];
+    if (mo.kind == 0) return mo.point;
+    if (mo.kind == 1) {
+      const double a = mo.omega * t + mo.phase;
+      return mo.point + mo.radius * (std::cos(a) * mo.e1 + std::sin(a) * mo.e2);
+    }
+    const Trajectory& tr = *mo.trajectory;
+    const auto& times = tr.times_ms;
+    if (times.size() == 1 || t <= times.front()) return tr.positions.front();
+    if (t >= times.back()) return tr.positions.back();
+    std::size_t h = std::min(mo.hint, times.size() - 2);
+    if (!(times[h] <= t && t < times[h + 1])) {
+      if (h + 2 < times.size() && times[h + 1] <= t && t < times[h + 2]) {
+        ++h;
+      } else {
+        auto it = std::upper_bound(times.begin(), times.end(), t);
+        h = static_cast<std::size_t>(it - times.begin()) - 1;
+      }
+    }
+    mo.hint = h;
+    const double w = (t - times[h]) / (times[h + 1] - times[h]);
+    return tr.positions[h] + w * (tr.positions[h + 1] - tr.positions[h]);
+  }
+
+  double blur(double value, double upper) {
+    if (m_.sigma == 0.0) return value;
+    // Truncated to the face [0, upper]: redraw outside (the face's crystals are all there is).
+    for (;;) {
+      const double b = value + m_.sigma * rng.normal();
+      if (b >= 0.0 && b <= upper) return b;
+    }
+  }
+
+  /// Scatters the photon leaving `from` along unit `direction` towards face 2 (or 1);
+  /// true with its hit on that face's rectangle, false if it misses (caller redraws).
+  bool scatter_photon(const Eigen::Vector3d& from, const Eigen::Vector3d& direction,
+                      bool to_face2, Eigen::Vector3d& hit) {
+    // Polar angle: Klein-Nishina at 511 keV (E / m c^2 = 1), truncated to theta_max; drawn
+    // by rejection from uniform cos(theta) (uniform in solid angle) under the bound at
+    // theta = 0 (dsigma/dOmega ~ P^2 (P + 1/P - sin^2), P = E'/E = 1 / (2 - cos), max 2).
+    double c;
+    for (;;) {
+      c = m_.scatter_cos_min + (1.0 - m_.scatter_cos_min) * rng.uniform();
+      const double p = 1.0 / (2.0 - c);
+      const double kn = p * p * (p + 1.0 / p - (1.0 - c * c));
+      if (2.0 * rng.uniform() < kn) break;
+    }
+    const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
+    double cp, sp;
+    rng.unit_circle(cp, sp);
+    const Eigen::Vector3d ref =
+        std::abs(direction.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d e1 = (ref - ref.dot(direction) * direction).normalized();
+    const Eigen::Vector3d e2 = direction.cross(e1);
+    const Eigen::Vector3d d = c * direction + s * (cp * e1 + sp * e2);
+    const double plane = to_face2 ? m_.sep : 0.0;
+    if (to_face2 ? !(d.z() > 0.0) : !(d.z() < 0.0)) return false;  // away from its face
+    hit = from + ((plane - from.z()) / d.z()) * d;
+    hit.z() = plane;
+    return hit.x() >= 0.0 && hit.x() <= m_.width && hit.y() >= 0.0 && hit.y() <= m_.height;
+  }
+
+  /// One candidate emission at time t: true if it gives a recorded LoR (in `row`).
+  bool candidate(double t, Row& row) {
+    Rng& g = rng;
+    row.v[0] = t;
+    if (g.uniform() < m_.random_share) {
+      // Random coincidence: two unrelated photons, uniform on the two faces.
+      row.v[1] = m_.width * g.uniform();
+      row.v[2] = m_.height * g.uniform();
+      row.v[3] = 0.0;
+      row.v[4] = m_.width * g.uniform();
+      row.v[5] = m_.height * g.uniform();
+      row.v[6] = m_.sep;
+      row.origin = 0.0;
+      return true;
+    }
+    std::size_t k = 0;
+    if (motors_.size() > 1) {
+      const double u = g.uniform();
+      while (k + 1 < motors_.size() && u >= m_.cumulative_activity[k]) ++k;
+    }
+    Eigen::Vector3d p = tracer_position(k, t);
+    if (m_.positron_range > 0.0) {
+      // Isotropic displacement, length exponential with mean positron_range.
+      const double r = m_.positron_range * g.exponential();
+      const double uz = 2.0 * g.uniform() - 1.0;
+      const double ur = std::sqrt(std::max(0.0, 1.0 - uz * uz));
+      double cp, sp;
+      g.unit_circle(cp, sp);
+      p += r * Eigen::Vector3d(ur * cp, ur * sp, uz);
+    }
+    const double up = m_.sep - p.z(), down = p.z();
+    // Line direction uniform in the cone cos(theta) >= cone_cos about +z (the photon to
+    // face 2 goes along +d, its partner to face 1 along -d).
+    const double c = m_.cone_cos + (1.0 - m_.cone_cos) * g.uniform();
+    const double tan_theta = std::sqrt(std::max(0.0, 1.0 - c * c)) / c;
+    double cp, sp;
+    g.unit_circle(cp, sp);
+    if (!(up > 0.0 && down > 0.0)) return false;
+    const double tx = tan_theta * cp, ty = tan_theta * sp;  // dx/dz, dy/dz
+    const double x2 = p.x() + up * tx, y2 = p.y() + up * ty;
+    if (!(x2 >= 0.0 && x2 <= m_.width && y2 >= 0.0 && y2 <= m_.height)) return false;
+    const double x1 = p.x() - down * tx, y1 = p.y() - down * ty;
+    if (!(x1 >= 0.0 && x1 <= m_.width && y1 >= 0.0 && y1 <= m_.height)) return false;
+
+    Eigen::Vector3d h1(x1, y1, 0.0), h2(x2, y2, m_.sep);
+    row.origin = static_cast<double>(k + 1);
+    if (m_.scatter_given_hit > 0.0 && g.uniform() < m_.scatter_given_hit) {
+      // One photon (either, with probability 1/2) scatters once on its way to its face,
+      // at a point uniform along its path.
+      const bool second = g.uniform() < 0.5;
+      const Eigen::Vector3d d = Eigen::Vector3d(tx * c, ty * c, c).normalized();
+      const Eigen::Vector3d& target = second ? h2 : h1;
+      const Eigen::Vector3d dir = second ? d : Eigen::Vector3d(-d);
+      Eigen::Vector3d hit;
+      bool ok = false;
+      for (int attempt = 0; attempt < 1000 && !ok; ++attempt) {
+        const Eigen::Vector3d at = p + g.uniform() * (target - p);
+        ok = scatter_photon(at, dir, second, hit);
+      }
+      if (!ok) return candidate(t, row);  // practically never: draw a new emission
+      (second ? h2 : h1) = hit;
+      row.origin = -static_cast<double>(k + 1);
+    }
+    row.v[1] = blur(h1.x(), m_.width);
+    row.v[2] = blur(h1.y(), m_.height);
+    row.v[3] = 0.0;
+    row.v[4] = blur(h2.x(), m_.width);
+    row.v[5] = blur(h2.y(), m_.height);
+    row.v[6] = m_.sep;
+    return true;
+  }
+
+ private:
+  const Model& m_;
+  std::vector<Motor> motors_;
+};
+
+/// All LoRs of one time slice (threaded mode).
+struct SliceRows {
+  std::vector<double> core;             // 7 per row
+  std::vector<double> origin;
+  std::vector<std::uint32_t> tried;     // candidates of the slice up to and including row
+  std::uint32_t candidates = 0;         // in the whole slice
+  double slice_start = 0;
+};
+
+}  // namespace
+
+struct Simulator::Impl {
+  Scene scene;
+  SimulationOptions options;
+  SimulationSummary summary;
+  Model model;
+  std::vector<Motor> motors;
+  std::unique_ptr<Generator> gen;  // streaming (single-thread) state
+  std::uint64_t slice = 0;
+  double slice_end = 0;
+  double t = 0;
+  std::uint64_t misses_in_a_row = 0;
+  bool done = false;
+  // Threaded mode: generated slices waiting to be handed out, and the read position.
+  std::deque<SliceRows> ready;
+  std::size_t ready_row = 0;
+  std::uint64_t next_slice = 0;
+
+  void start_slice(std::uint64_t s) {
+    slice = s;
+    gen->rng = Rng(options.seed, s);
+    t = static_cast<double>(s) * model.slice_ms;
+    slice_end = static_cast<double>(s + 1) * model.slice_ms;
+  }
+
+  void count(double origin) {
+    if (origin > 0.0)
+      ++summary.true_lors;
+    else if (origin < 0.0)
+      ++summary.scattered_lors;
+    else
+      ++summary.random_lors;
+  }
+
+  void generate_slice(Generator& g, std::uint64_t s, SliceRows& out) const {
+    g.rng = Rng(options.seed, s);
+    out.slice_start = static_cast<double>(s) * model.slice_ms;
+    const double end = static_cast<double>(s + 1) * model.slice_ms;
+    const double inv_rate = 1.0 / model.candidate_rate;
+    double time = out.slice_start;
+    Row row;
+    std::uint32_t tried = 0;
+    for (;;) {
+      time += g.rng.exponential() * inv_rate;
+      if (time >= end) break;
+      ++tried;
+      if (!g.candidate(time, row)) continue;
+      out.core.insert(out.core.end(), row.v, row.v + 7);
+      out.origin.push_back(row.origin);
+      out.tried.push_back(tried);
+    }
+    out.candidates = tried;
+  }
+
+  /// Generates the next threads x kSlicesPerThread slices in parallel into `ready`.
+  void fill_round() {
+    constexpr std::uint64_t kSlicesPerThread = 8;
+    const unsigned n = options.threads;
+    std::vector<SliceRows> slices(n * kSlicesPerThread);
+    std::vector<std::exception_ptr> errors(n);
+    auto work = [&](unsigned j) {
+      try {
+        Generator g(model, motors);
+        for (std::uint64_t i = 0; i < kSlicesPerThread; ++i)
+          generate_slice(g, next_slice + j * kSlicesPerThread + i, slices[j * kSlicesPerThread + i]);
+      } catch (...) {
+        errors[j] = std::current_exception();
+      }
+    };
+    std::vector<std::thread> workers;
+    for (unsigned j = 1; j < n; ++j) workers.emplace_back(work, j);
+    work(0);
+    for (auto& w : workers) w.join();
+    for (auto& e : errors)
+      if (e) std::rethrow_exception(e);
+    next_slice += n * kSlicesPerThread;
+    for (auto& s : slices) ready.push_back(std::move(s));
+  }
+
+  bool next_threaded(LorBatch& out, std::size_t want) {
+    std::vector<double>& core = out.storage();
+    std::vector<double>& origin = out.extras()[0].values;
+    const bool timed = options.duration_ms.has_value();
+    const double end = timed ? *options.duration_ms : 0.0;
+    std::size_t made = 0;
+    while (made < want) {
+      if (ready.empty()) {
+        if (timed && static_cast<double>(next_slice) * model.slice_ms >= end) {
+          done = true;
+          break;
+        }
+        fill_round();
+      }
+      SliceRows& s = ready.front();
+      const std::size_t rows = s.origin.size();
+      if (ready_row == 0 && rows == 0) {
+        summary.candidates += s.candidates;
+        if (!timed && (misses_in_a_row += s.candidates) >= kMaxMissesInARow) throw_no_lor();
+        summary.time_ms = s.slice_start + model.slice_ms;
+        ready.pop_front();
+        continue;
+      }
+      if (ready_row < rows) {
+        const double time = s.core[ready_row * 7];
+        if (timed && time >= end) {
+          done = true;
+          break;
+        }
+        misses_in_a_row = 0;
+        core.insert(core.end(), s.core.begin() + static_cast<std::ptrdiff_t>(ready_row * 7),
+                    s.core.begin() + static_cast<std::ptrdiff_t>(ready_row * 7 + 7));
+        origin.push_back(s.origin[ready_row]);
+        count(s.origin[ready_row]);
+        summary.candidates += s.tried[ready_row] - (ready_row ? s.tried[ready_row - 1] : 0);
+        summary.time_ms = time;
+        ++ready_row;
+        ++made;
+      }
+      if (ready_row == rows) {
+        // The slice's trailing candidates that gave no LoR.
+        const std::uint32_t tail = s.candidates - (rows ? s.tried[rows - 1] : 0);
+        summary.candidates += tail;
+        if (!timed && (misses_in_a_row += tail) >= kMaxMissesInARow) throw_no_lor();
+        summary.time_ms = s.slice_start + model.slice_ms;
+        ready.pop_front();
+        ready_row = 0;
+      }
+    }
+    if (timed && done) summary.time_ms = end;
+    return made > 0;
+  }
+
+  [[noreturn]] void throw_no_lor() const {
+    throw Error(fmt::format("simulate: {} emissions in a row gave no LoR before t = {} ms: the "
+                            "tracers are outside the field of view and there are no randoms",
+                            misses_in_a_row, summary.time_ms));
+  }
+
+  bool next_streaming(LorBatch& out, std::size_t want) {
+    std::vector<double>& core = out.storage();
+    std::vector<double>& origin = out.extras()[0].values;
+    const double inv_rate = 1.0 / model.candidate_rate;
+    const bool timed = options.duration_ms.has_value();
+    const double end = timed ? *options.duration_ms : 0.0;
+    Row row;
+    std::size_t made = 0;
+    while (made < want) {
+      t += gen->rng.exponential() * inv_rate;
+      if (t >= slice_end) {
+        start_slice(slice + 1);
+        continue;
+      }
+      if (timed && t >= end) {
+        done = true;
+        break;
+      }
+      ++summary.candidates;
+      if (!gen->candidate(t, row)) {
+        if (!timed && ++misses_in_a_row >= kMaxMissesInARow) {
+          summary.time_ms = t;
+          throw_no_lor();
+        }
+        continue;
+      }
+      misses_in_a_row = 0;
+      core.insert(core.end(), row.v, row.v + 7);
+      origin.push_back(row.origin);
+      count(row.origin);
+      ++made;
+    }
+    summary.time_ms = timed && done ? end : t;
+    return made > 0;
+  }
+};
+
+Simulator::Simulator(Scene scene, SimulationOptions options) : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.scene = std::move(scene);
+  s.options = std::move(options);
+  s.options.validate();
+  s.scene.validate(s.options.camera);
+  const CameraOptions& cam = s.options.camera;
+  Model& m = s.model;
+  m.sep = cam.separation_mm;
+  m.width = cam.face_width_mm;
+  m.height = cam.face_height_mm;
+  m.sigma = cam.blur_sigma_mm();
+  m.positron_range = cam.positron_range_mm;
 
   // Every line that hits both faces has tan(theta) <= face diagonal / separation about
   // the z axis: directions are drawn uniformly in that cone (exact rejection sampling of
   // the isotropic distribution restricted to the cone), which wastes fewer draws.
-  const double diagonal = std::hypot(width_, height_);
-  cone_cos_ = sep_ / std::hypot(sep_, diagonal);
+  m.cone_cos = m.sep / std::hypot(m.sep, std::hypot(m.width, m.height));
 
   // Reference state: all tracers at the centre. There the true + scattered rate is
   // (1 - random_fraction) R = emission rate x acceptance(centre).
   const double rate_per_ms = cam.lor_rate_per_s / 1000.0;
-  random_rate_ = cam.random_fraction * rate_per_ms;
+  m.random_rate = cam.random_fraction * rate_per_ms;
   const double hit_rate = (1.0 - cam.random_fraction) * rate_per_ms;
-  emission_rate_ = hit_rate / cam.acceptance(cam.centre());
-  // A back-to-back pair's line is in the cone with probability 1 - cone_cos_.
-  candidate_rate_ = emission_rate_ * (1.0 - cone_cos_) + random_rate_;
-  random_share_ = random_rate_ / candidate_rate_;
-  scatter_given_hit_ = cam.random_fraction < 1.0 ? cam.scatter_fraction / (1.0 - cam.random_fraction) : 0.0;
-  scatter_cos_min_ = std::cos(cam.scatter_max_angle_deg * std::numbers::pi / 180.0);
-  slice_ms_ = kCandidatesPerSlice / candidate_rate_;
+  m.emission_rate = hit_rate / cam.acceptance(cam.centre());
+  // A back-to-back pair's line is in the cone with probability 1 - cone_cos.
+  m.candidate_rate = m.emission_rate * (1.0 - m.cone_cos) + m.random_rate;
+  m.random_share = m.random_rate / m.candidate_rate;
+  m.scatter_given_hit =
+      cam.random_fraction < 1.0 ? cam.scatter_fraction / (1.0 - cam.random_fraction) : 0.0;
+  m.scatter_cos_min = std::cos(cam.scatter_max_angle_deg * std::numbers::pi / 180.0);
+  m.slice_ms = kCandidatesPerSlice / m.candidate_rate;
 
   double total = 0.0;
-  for (const auto& tr : scene_.tracers) total += tr.activity;
+  for (const auto& tr : s.scene.tracers) total += tr.activity;
   double running = 0.0;
-  for (const auto& tr : scene_.tracers) {
+  for (const auto& tr : s.scene.tracers) {
     running += tr.activity;
-    cumulative_activity_.push_back(running / total);
+    m.cumulative_activity.push_back(running / total);
   }
-  cumulative_activity_.back() = 1.0;
+  m.cumulative_activity.back() = 1.0;
 
-  for (const auto& tr : scene_.tracers) {
-    Motor m;
-    if (const auto* s = std::get_if<StaticPoint>(&tr.motion)) {
-      m.kind = 0;
-      m.point = s->position;
+  for (const auto& tr : s.scene.tracers) {
+    Motor mo;
+    if (const auto* st = std::get_if<StaticPoint>(&tr.motion)) {
+      mo.kind = 0;
+      mo.point = st->position;
     } else if (const auto* c = std::get_if<Circle>(&tr.motion)) {
-      m.kind = 1;
-      m.point = c->centre;
-      circle_basis(*c, m.e1, m.e2);
-      m.radius = c->radius_mm;
-      m.omega = 2.0 * std::numbers::pi * c->rev_per_s / 1000.0;
-      m.phase = c->phase_rad;
+      mo.kind = 1;
+      mo.point = c->centre;
+      circle_basis(*c, mo.e1, mo.e2);
+      mo.radius = c->radius_mm;
+      mo.omega = 2.0 * std::numbers::pi * c->rev_per_s / 1000.0;
+      mo.phase = c->phase_rad;
     } else {
-      m.kind = 2;
-      m.trajectory = &std::get<Trajectory>(tr.motion);
+      mo.kind = 2;
+      mo.trajectory = &std::get<Trajectory>(tr.motion);
     }
-    motors_.push_back(m);
+    s.motors.push_back(mo);
   }
-  start_slice(0);
+  s.gen = std::make_unique<Generator>(s.model, s.motors);
+  s.start_slice(0);
 }
 
-void Simulator::start_slice(std::uint64_t slice) {
-  slice_ = slice;
-  rng_ = Rng(options_.seed, slice);
-  t_ = static_cast<double>(slice) * slice_ms_;
-  slice_end_ = static_cast<double>(slice + 1) * slice_ms_;
-}
+Simulator::~Simulator() = default;
+Simulator::Simulator(Simulator&&) noexcept = default;
+Simulator& Simulator::operator=(Simulator&&) noexcept = default;
+
+const SimulationSummary& Simulator::summary() const noexcept { return impl_->summary; }
+const Scene& Simulator::scene() const noexcept { return impl_->scene; }
+const SimulationOptions& Simulator::options() const noexcept { return impl_->options; }
+double Simulator::emission_rate_per_ms() const noexcept { return impl_->model.emission_rate; }
+double Simulator::random_rate_per_ms() const noexcept { return impl_->model.random_rate; }
 
 double Simulator::expected_rate_per_ms(const std::vector<Eigen::Vector3d>& positions) const {
-  if (positions.size() != scene_.tracers.size())
+  const Impl& s = *impl_;
+  if (positions.size() != s.scene.tracers.size())
     throw OptionError("positions", fmt::format("need one position per tracer ({}), got {}",
-                                               scene_.tracers.size(), positions.size()));
-  double rate = random_rate_, previous = 0.0;
+                                               s.scene.tracers.size(), positions.size()));
+  double rate = s.model.random_rate, previous = 0.0;
   for (std::size_t k = 0; k < positions.size(); ++k) {
-    const double share = cumulative_activity_[k] - previous;
-    previous = cumulative_activity_[k];
-    rate += emission_rate_ * share * options_.camera.acceptance(positions[k]);
+    const double share = s.model.cumulative_activity[k] - previous;
+    previous = s.model.cumulative_activity[k];
+    rate += s.model.emission_rate * share * s.options.camera.acceptance(positions[k]);
   }
   return rate;
 }
 
-Eigen::Vector3d Simulator::tracer_position(std::size_t k, double t) {
-  Motor& m = motors_[k];
-  if (m.kind == 0) return m.point;
-  if (m.kind == 1) {
-    const double a = m.omega * t + m.phase;
-    return m.point + m.radius * (std::cos(a) * m.e1 + std::sin(a) * m.e2);
-  }
-  const Trajectory& tr = *m.trajectory;
-  const auto& times = tr.times_ms;
-  if (times.size() == 1 || t <= times.front()) return tr.positions.front();
-  if (t >= times.back()) return tr.positions.back();
-  std::size_t h = std::min(m.hint, times.size() - 2);
-  if (!(times[h] <= t && t < times[h + 1])) {
-    if (h + 2 < times.size() && times[h + 1] <= t && t < times[h + 2]) {
-      ++h;
-    } else {
-      auto it = std::upper_bound(times.begin(), times.end(), t);
-      h = static_cast<std::size_t>(it - times.begin()) - 1;
-    }
-  }
-  m.hint = h;
-  const double w = (t - times[h]) / (times[h + 1] - times[h]);
-  return tr.positions[h] + w * (tr.positions[h + 1] - tr.positions[h]);
-}
-
-double Simulator::blur(double value, double upper) {
-  if (sigma_ == 0.0) return value;
-  // Truncated to the face [0, upper]: redraw outside (the face's crystals are all there is).
-  for (;;) {
-    const double b = value + sigma_ * rng_.normal();
-    if (b >= 0.0 && b <= upper) return b;
-  }
-}
-
-bool Simulator::scatter_photon(const Eigen::Vector3d& from, const Eigen::Vector3d& direction,
-                               bool to_face2, Eigen::Vector3d& hit) {
-  // `from` is the scatter point, `direction` the photon's unit direction before it.
-  // Polar angle: Klein-Nishina at 511 keV (E / m c^2 = 1), truncated to theta_max; drawn by
-  // rejection from uniform cos(theta) (uniform in solid angle) with the bound at theta = 0.
-  double c;
-  for (;;) {
-    c = scatter_cos_min_ + (1.0 - scatter_cos_min_) * rng_.uniform();
-    const double p = 1.0 / (2.0 - c);  // E' / E
-    const double kn = p * p * (p + 1.0 / p - (1.0 - c * c));
-    if (2.0 * rng_.uniform() < kn) break;
-  }
-  const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
-  double cp, sp;
-  rng_.unit_circle(cp, sp);
-  const Eigen::Vector3d ref =
-      std::abs(direction.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d e1 = (ref - ref.dot(direction) * direction).normalized();
-  const Eigen::Vector3d e2 = direction.cross(e1);
-  const Eigen::Vector3d d = c * direction + s * (cp * e1 + sp * e2);
-  const double plane = to_face2 ? sep_ : 0.0;
-  if (to_face2 ? !(d.z() > 0.0) : !(d.z() < 0.0)) return false;  // away from its face
-  const double lambda = (plane - from.z()) / d.z();
-  hit = from + lambda * d;
-  hit.z() = plane;
-  return hit.x() >= 0.0 && hit.x() <= width_ && hit.y() >= 0.0 && hit.y() <= height_;
-}
-
-bool Simulator::candidate(double t, Row& row) {
-  Rng& g = rng_;
-  row.v[0] = t;
-  if (g.uniform() < random_share_) {
-    // Random coincidence: two unrelated photons, uniform on the two faces.
-    row.v[1] = width_ * g.uniform();
-    row.v[2] = height_ * g.uniform();
-    row.v[3] = 0.0;
-    row.v[4] = width_ * g.uniform();
-    row.v[5] = height_ * g.uniform();
-    row.v[6] = sep_;
-    row.origin = 0.0;
-    return true;
-  }
-  std::size_t k = 0;
-  if (motors_.size() > 1) {
-    const double u = g.uniform();
-    while (k + 1 < motors_.size() && u >= cumulative_activity_[k]) ++k;
-  }
-  Eigen::Vector3d p = tracer_position(k, t);
-  if (options_.camera.positron_range_mm > 0.0) {
-    const double r = options_.camera.positron_range_mm * g.exponential();
-    const double uz = 2.0 * g.uniform() - 1.0;
-    const double ur = std::sqrt(std::max(0.0, 1.0 - uz * uz));
-    double cp, sp;
-    g.unit_circle(cp, sp);
-    p += r * Eigen::Vector3d(ur * cp, ur * sp, uz);
-  }
-  // Line direction uniform in the cone cos(theta) >= cone_cos_ about +z (the photon to
-  // face 2 goes along +d, its partner to face 1 along -d).
-  const double c = cone_cos_ + (1.0 - cone_cos_) * g.uniform();
-  const double tan_theta = std::sqrt(std::max(0.0, 1.0 - c * c)) / c;
-  double cp, sp;
-  g.unit_circle(cp, sp);
-  const double tx = tan_theta * cp, ty = tan_theta * sp;  // dx/dz, dy/dz
-  const double up = sep_ - p.z(), down = p.z();
-  if (!(up > 0.0 && down > 0.0)) return false;
-  const double x2 = p.x() + up * tx, y2 = p.y() + up * ty;
-  if (!(x2 >= 0.0 && x2 <= width_ && y2 >= 0.0 && y2 <= height_)) return false;
-  const double x1 = p.x() - down * tx, y1 = p.y() - down * ty;
-  if (!(x1 >= 0.0 && x1 <= width_ && y1 >= 0.0 && y1 <= height_)) return false;
-
-  Eigen::Vector3d h1(x1, y1, 0.0), h2(x2, y2, sep_);
-  row.origin = static_cast<double>(k + 1);
-  if (scatter_given_hit_ > 0.0 && g.uniform() < scatter_given_hit_) {
-    // One photon (either, with probability 1/2) scatters once on its way to its face.
-    const bool second = g.uniform() < 0.5;
-    const Eigen::Vector3d d = Eigen::Vector3d(tx * c, ty * c, c).normalized();
-    const Eigen::Vector3d& target = second ? h2 : h1;
-    const Eigen::Vector3d dir = second ? d : Eigen::Vector3d(-d);
-    Eigen::Vector3d hit;
-    bool ok = false;
-    for (int attempt = 0; attempt < 1000 && !ok; ++attempt) {
-      const Eigen::Vector3d at = p + g.uniform() * (target - p);
-      ok = scatter_photon(at, dir, second, hit);
-    }
-    if (!ok) return candidate(t, row);  // practically never: draw a new emission
-    (second ? h2 : h1) = hit;
-    row.origin = -static_cast<double>(k + 1);
-  }
-  row.v[1] = blur(h1.x(), width_);
-  row.v[2] = blur(h1.y(), height_);
-  row.v[3] = 0.0;
-  row.v[4] = blur(h2.x(), width_);
-  row.v[5] = blur(h2.y(), height_);
-  row.v[6] = sep_;
-  return true;
-}
-
 bool Simulator::next(LorBatch& out, std::size_t max_rows) {
   if (max_rows == 0) throw OptionError("max_rows", "must be at least 1");
+  Impl& s = *impl_;
   out.clear();
   if (out.extras().size() != 1 || out.extras()[0].name != kOriginColumn) {
     out.extras().clear();
     out.add_extra(kOriginColumn);
   }
   std::size_t want = max_rows;
-  if (options_.max_lors) {
-    const std::uint64_t left = *options_.max_lors - summary_.lors();
+  if (s.options.max_lors) {
+    const std::uint64_t left = *s.options.max_lors - s.summary.lors();
     if (left < want) want = static_cast<std::size_t>(left);
   }
-  if (done_ || want == 0) {
-    done_ = true;
+  if (s.done || want == 0) {
+    s.done = true;
     return false;
   }
   out.reserve(std::min<std::size_t>(want, 1 << 16));
-  std::vector<double>& core = out.storage();
-  std::vector<double>& origin = out.extras()[0].values;
-  const double inv_rate = 1.0 / candidate_rate_;
-  const bool timed = options_.duration_ms.has_value();
-  const double end = timed ? *options_.duration_ms : 0.0;
-  Row row;
-  std::size_t made = 0;
-  while (made < want) {
-    t_ += rng_.exponential() * inv_rate;
-    if (t_ >= slice_end_) {
-      start_slice(slice_ + 1);
-      continue;
-    }
-    if (timed && t_ >= end) {
-      done_ = true;
-      break;
-    }
-    ++summary_.candidates;
-    if (!candidate(t_, row)) {
-      if (!timed && ++misses_in_a_row_ >= kMaxMissesInARow)
-        throw Error(fmt::format("simulate: {} emissions in a row gave no LoR at t = {} ms: the "
-                                "tracers are outside the field of view and there are no randoms",
-                                misses_in_a_row_, t_));
-      continue;
-    }
-    misses_in_a_row_ = 0;
-    core.insert(core.end(), row.v, row.v + 7);
-    origin.push_back(row.origin);
-    if (row.origin > 0.0)
-      ++summary_.true_lors;
-    else if (row.origin < 0.0)
-      ++summary_.scattered_lors;
-    else
-      ++summary_.random_lors;
-    ++made;
-  }
-  summary_.time_ms = t_;
-  if (timed && done_) summary_.time_ms = end;
-  if (options_.max_lors && summary_.lors() >= *options_.max_lors) done_ = true;
-  return made > 0;
+  const bool any = s.options.threads > 1 ? s.next_threaded(out, want) : s.next_streaming(out, want);
+  if (s.options.max_lors && s.summary.lors() >= *s.options.max_lors) s.done = true;
+  return any;
 }
 
 void TruthOptions::validate() const {

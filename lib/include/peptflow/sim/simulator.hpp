@@ -19,13 +19,16 @@
 //   - same options and seed -> the same rows, bit for bit, whatever chunk sizes next()
 //     is called with (no std:: distributions are used, see random.hpp);
 //   - memory stays bounded: 10^9 LoRs are generated on the fly;
-//   - the first N rows of a stream do not depend on max_lors or duration_ms.
+//   - the first N rows of a stream do not depend on max_lors or duration_ms;
+//   - with threads > 1 the slices are generated in parallel, giving the same rows.
 //
-// Thread safety: a Simulator is used by one thread at a time.
+// Thread safety: a Simulator is used by one thread at a time (it runs its own worker
+// threads inside next() when options.threads > 1).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -49,6 +52,8 @@ struct SimulationOptions {
   /// Stop after this many LoRs. Unset: no count limit. With neither limit the stream is
   /// endless (the caller stops reading).
   std::optional<std::uint64_t> max_lors;
+  /// Threads that generate time slices in parallel (>= 1). The rows do not depend on it.
+  unsigned threads = 1;
 
   /// Validates the camera and the limits; throws OptionError naming the option.
   void validate() const;
@@ -69,10 +74,9 @@ class Simulator {
  public:
   /// Validates `scene` (against the camera) and `options`; throws OptionError.
   Simulator(Scene scene, SimulationOptions options);
-  Simulator(const Simulator&) = delete;  // holds pointers into its own scene
-  Simulator& operator=(const Simulator&) = delete;
-  Simulator(Simulator&&) noexcept = default;
-  Simulator& operator=(Simulator&&) noexcept = default;
+  ~Simulator();
+  Simulator(Simulator&&) noexcept;
+  Simulator& operator=(Simulator&&) noexcept;
 
   /// Replaces `out` with the next LoRs (at most max_rows >= 1, columns t..z2 and
   /// `origin`). Returns false, with `out` empty, when a limit is reached. Throws Error if
@@ -80,60 +84,22 @@ class Simulator {
   /// the field of view for good and there are no randoms).
   bool next(LorBatch& out, std::size_t max_rows);
 
-  const SimulationSummary& summary() const noexcept { return summary_; }
-  const Scene& scene() const noexcept { return scene_; }
-  const SimulationOptions& options() const noexcept { return options_; }
+  const SimulationSummary& summary() const noexcept;
+  const Scene& scene() const noexcept;
+  const SimulationOptions& options() const noexcept;
 
   /// Emission rate (pairs per ms, all directions) of all tracers together that gives the
   /// configured rate at the reference state.
-  double emission_rate_per_ms() const noexcept { return emission_rate_; }
+  double emission_rate_per_ms() const noexcept;
   /// Rate of random coincidences (per ms).
-  double random_rate_per_ms() const noexcept { return random_rate_; }
+  double random_rate_per_ms() const noexcept;
   /// Expected recorded rate (LoRs per ms) with the tracers at these positions (one per
   /// tracer): randoms + sum of each tracer's share x acceptance. Ignores positron range.
   double expected_rate_per_ms(const std::vector<Eigen::Vector3d>& positions) const;
 
  private:
-  struct Row {
-    double v[7];
-    double origin;
-  };
-  void start_slice(std::uint64_t slice);
-  bool candidate(double t, Row& row);
-  bool scatter_photon(const Eigen::Vector3d& from, const Eigen::Vector3d& direction,
-                      bool to_face2, Eigen::Vector3d& hit);
-  double blur(double value, double upper);
-  Eigen::Vector3d tracer_position(std::size_t k, double t);
-
-  Scene scene_;
-  SimulationOptions options_;
-  SimulationSummary summary_;
-  // Derived constants.
-  double sep_ = 0, width_ = 0, height_ = 0, sigma_ = 0;
-  double cone_cos_ = 0;           // sampling cone: cos(theta) >= cone_cos_ about the z axis
-  double emission_rate_ = 0;      // pairs per ms, all directions
-  double candidate_rate_ = 0;     // emissions in the cone + randoms, per ms
-  double random_rate_ = 0;        // per ms
-  double random_share_ = 0;       // random_rate_ / candidate_rate_
-  double scatter_given_hit_ = 0;  // P(scattered | the unscattered pair hits both faces)
-  double scatter_cos_min_ = 0;
-  double slice_ms_ = 0;
-  std::vector<double> cumulative_activity_;  // normalised to end at 1
-  struct Motor {  // per tracer: what position(t) needs, precomputed
-    int kind = 0;  // 0 static, 1 circle, 2 trajectory
-    Eigen::Vector3d point, e1, e2;  // static position / circle centre and basis
-    double radius = 0, omega = 0, phase = 0;  // circle: mm, rad/ms, rad
-    const Trajectory* trajectory = nullptr;
-    std::size_t hint = 0;  // trajectory segment of the last call
-  };
-  std::vector<Motor> motors_;
-  // Stream state.
-  Rng rng_;
-  std::uint64_t slice_ = 0;
-  double slice_end_ = 0;
-  double t_ = 0;
-  std::uint64_t misses_in_a_row_ = 0;
-  bool done_ = false;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 /// How densely to sample the ground truth.
