@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <exception>
 #include <numbers>
 #include <thread>
@@ -233,8 +232,10 @@ struct Simulator::Impl {
   double t = 0;
   std::uint64_t misses_in_a_row = 0;
   bool done = false;
-  // Threaded mode: generated slices waiting to be handed out, and the read position.
-  std::deque<SliceRows> ready;
+  // Threaded mode: the slices of the current round (buffers reused from round to round,
+  // so their memory is allocated once), the one being handed out and the row in it.
+  std::vector<SliceRows> round;
+  std::size_t ready = 0;
   std::size_t ready_row = 0;
   std::uint64_t next_slice = 0;
 
@@ -255,6 +256,9 @@ struct Simulator::Impl {
   }
 
   void generate_slice(Generator& g, std::uint64_t s, SliceRows& out) const {
+    out.core.clear();
+    out.origin.clear();
+    out.tried.clear();
     g.rng = Rng(options.seed, s);
     out.slice_start = static_cast<double>(s) * model.slice_ms;
     const double end = static_cast<double>(s + 1) * model.slice_ms;
@@ -274,11 +278,12 @@ struct Simulator::Impl {
     out.candidates = tried;
   }
 
-  /// Generates the next threads x kSlicesPerThread slices in parallel into `ready`.
+  /// Generates the next threads x kSlicesPerThread slices in parallel into `round`.
   void fill_round() {
     constexpr std::uint64_t kSlicesPerThread = 8;
     const unsigned n = options.threads;
-    std::vector<SliceRows> slices(n * kSlicesPerThread);
+    std::vector<SliceRows>& slices = round;
+    slices.resize(n * kSlicesPerThread);
     std::vector<std::exception_ptr> errors(n);
     auto work = [&](unsigned j) {
       try {
@@ -296,7 +301,8 @@ struct Simulator::Impl {
     for (auto& e : errors)
       if (e) std::rethrow_exception(e);
     next_slice += n * kSlicesPerThread;
-    for (auto& s : slices) ready.push_back(std::move(s));
+    ready = 0;
+    ready_row = 0;
   }
 
   bool next_threaded(LorBatch& out, std::size_t want) {
@@ -306,37 +312,44 @@ struct Simulator::Impl {
     const double end = timed ? *options.duration_ms : 0.0;
     std::size_t made = 0;
     while (made < want) {
-      if (ready.empty()) {
+      if (ready == round.size()) {
         if (timed && static_cast<double>(next_slice) * model.slice_ms >= end) {
           done = true;
           break;
         }
         fill_round();
       }
-      SliceRows& s = ready.front();
+      SliceRows& s = round[ready];
       const std::size_t rows = s.origin.size();
       if (ready_row == 0 && rows == 0) {
         summary.candidates += s.candidates;
         if (!timed && (misses_in_a_row += s.candidates) >= kMaxMissesInARow) throw_no_lor();
         summary.time_ms = s.slice_start + model.slice_ms;
-        ready.pop_front();
+        ++ready;
         continue;
       }
       if (ready_row < rows) {
-        const double time = s.core[ready_row * 7];
-        if (timed && time >= end) {
+        // Hand out a block of rows: up to the count wanted, and before the time limit.
+        std::size_t take = std::min(want - made, rows - ready_row);
+        if (timed && s.core[(ready_row + take - 1) * 7] >= end) {
+          std::size_t k = 0;
+          while (k < take && s.core[(ready_row + k) * 7] < end) ++k;
+          take = k;
           done = true;
-          break;
         }
-        misses_in_a_row = 0;
-        core.insert(core.end(), s.core.begin() + static_cast<std::ptrdiff_t>(ready_row * 7),
-                    s.core.begin() + static_cast<std::ptrdiff_t>(ready_row * 7 + 7));
-        origin.push_back(s.origin[ready_row]);
-        count(s.origin[ready_row]);
-        summary.candidates += s.tried[ready_row] - (ready_row ? s.tried[ready_row - 1] : 0);
-        summary.time_ms = time;
-        ++ready_row;
-        ++made;
+        if (take > 0) {
+          misses_in_a_row = 0;
+          const auto first = static_cast<std::ptrdiff_t>(ready_row);
+          const auto last = static_cast<std::ptrdiff_t>(ready_row + take);
+          core.insert(core.end(), s.core.begin() + first * 7, s.core.begin() + last * 7);
+          origin.insert(origin.end(), s.origin.begin() + first, s.origin.begin() + last);
+          for (std::size_t r = ready_row; r < ready_row + take; ++r) count(s.origin[r]);
+          summary.candidates += s.tried[ready_row + take - 1] - (ready_row ? s.tried[ready_row - 1] : 0);
+          summary.time_ms = s.core[(ready_row + take - 1) * 7];
+          ready_row += take;
+          made += take;
+        }
+        if (done) break;
       }
       if (ready_row == rows) {
         // The slice's trailing candidates that gave no LoR.
@@ -344,7 +357,7 @@ struct Simulator::Impl {
         summary.candidates += tail;
         if (!timed && (misses_in_a_row += tail) >= kMaxMissesInARow) throw_no_lor();
         summary.time_ms = s.slice_start + model.slice_ms;
-        ready.pop_front();
+        ++ready;
         ready_row = 0;
       }
     }
