@@ -41,6 +41,10 @@ struct Motor {
   double radius = 0, omega = 0, phase = 0;   // circle: mm, rad/ms, rad
   const Trajectory* trajectory = nullptr;
   std::size_t hint = 0;                      // trajectory segment of the last call
+  // Circle: cos and sin of the angle of the last call (valid within a slice), advanced by
+  // a rotation through the small angle step instead of calling sin and cos again.
+  bool trig_valid = false;
+  double last_angle = 0, cos_a = 1, sin_a = 0;
 };
 
 /// One generated LoR.
@@ -69,12 +73,35 @@ class Generator {
   Generator(const Model& m, std::vector<Motor> motors) : m_(m), motors_(std::move(motors)) {}
   Rng rng;
 
+  /// Starts time slice `slice`: its own random stream, no state carried from before (so a
+  /// slice gives the same rows whoever generates it).
+  void begin_slice(std::uint64_t seed, std::uint64_t slice) {
+    rng = Rng(seed, slice);
+    for (auto& mo : motors_) mo.trig_valid = false;
+  }
+
   Eigen::Vector3d tracer_position(std::size_t k, double t) {
     Motor& mo = motors_[k];
     if (mo.kind == 0) return mo.point;
     if (mo.kind == 1) {
       const double a = mo.omega * t + mo.phase;
-      return mo.point + mo.radius * (std::cos(a) * mo.e1 + std::sin(a) * mo.e2);
+      const double da = a - mo.last_angle;
+      if (mo.trig_valid && std::abs(da) < 0.01) {
+        // Rotate by da: Taylor series to da^8 (error < 1e-22 for |da| < 0.01); the
+        // rounding drift over a slice (a few thousand steps) stays below 1e-12.
+        const double d2 = da * da;
+        const double s = da * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+        const double c = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0)));
+        const double ca = mo.cos_a * c - mo.sin_a * s;
+        mo.sin_a = mo.sin_a * c + mo.cos_a * s;
+        mo.cos_a = ca;
+      } else {
+        mo.cos_a = std::cos(a);
+        mo.sin_a = std::sin(a);
+        mo.trig_valid = true;
+      }
+      mo.last_angle = a;
+      return mo.point + mo.radius * (mo.cos_a * mo.e1 + mo.sin_a * mo.e2);
     }
     const Trajectory& tr = *mo.trajectory;
     const auto& times = tr.times_ms;
@@ -241,7 +268,7 @@ struct Simulator::Impl {
 
   void start_slice(std::uint64_t s) {
     slice = s;
-    gen->rng = Rng(options.seed, s);
+    gen->begin_slice(options.seed, s);
     t = static_cast<double>(s) * model.slice_ms;
     slice_end = static_cast<double>(s + 1) * model.slice_ms;
   }
@@ -259,7 +286,7 @@ struct Simulator::Impl {
     out.core.clear();
     out.origin.clear();
     out.tried.clear();
-    g.rng = Rng(options.seed, s);
+    g.begin_slice(options.seed, s);
     out.slice_start = static_cast<double>(s) * model.slice_ms;
     const double end = static_cast<double>(s + 1) * model.slice_ms;
     const double inv_rate = 1.0 / model.candidate_rate;

@@ -61,7 +61,9 @@ struct SimulationOptions {
 
 /// What the simulation has produced so far.
 struct SimulationSummary {
-  std::uint64_t candidates = 0;  ///< emissions tried (in the sampling cone) + randoms
+  /// Emissions tried (lines in the sampling cone) + randoms, up to the last LoR handed out
+  /// (with threads > 1, candidates after the last LoR before a limit are not counted).
+  std::uint64_t candidates = 0;
   std::uint64_t true_lors = 0;
   std::uint64_t scattered_lors = 0;
   std::uint64_t random_lors = 0;
