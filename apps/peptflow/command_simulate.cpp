@@ -1,12 +1,12 @@
 // peptflow simulate : synthetic LoRs of tracer scenes seen by a two-face camera, plus the
 // ground truth (library module peptflow::sim).
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <map>
 #include <numbers>
 #include <optional>
-
-#include <fmt/format.h>
 
 #include "cli_options.hpp"
 #include "commands.hpp"
@@ -68,8 +68,7 @@ std::string describe(const sim::SimulationOptions& o, const sim::Scene& scene) {
       "scatter_fraction={} random_fraction={} scatter_max_angle_deg={} positron_range_mm={} "
       "seed={}",
       c.separation_mm, c.face_width_mm, c.face_height_mm, c.blur_fwhm_mm, c.lor_rate_per_s,
-      c.scatter_fraction, c.random_fraction, c.scatter_max_angle_deg, c.positron_range_mm,
-      o.seed);
+      c.scatter_fraction, c.random_fraction, c.scatter_max_angle_deg, c.positron_range_mm, o.seed);
   if (o.duration_ms) text += fmt::format(" duration_ms={}", *o.duration_ms);
   if (o.max_lors) text += fmt::format(" max_lors={}", *o.max_lors);
   for (std::size_t k = 0; k < scene.tracers.size(); ++k) {
@@ -79,12 +78,13 @@ std::string describe(const sim::SimulationOptions& o, const sim::Scene& scene) {
       text += fmt::format("static position={},{},{}", s->position.x(), s->position.y(),
                           s->position.z());
     else if (const auto* ci = std::get_if<sim::Circle>(&tr.motion))
-      text += fmt::format("circle centre={},{},{} radius={} rev_per_s={} axis={},{},{} phase_rad={}",
-                          ci->centre.x(), ci->centre.y(), ci->centre.z(), ci->radius_mm,
-                          ci->rev_per_s, ci->axis.x(), ci->axis.y(), ci->axis.z(), ci->phase_rad);
+      text +=
+          fmt::format("circle centre={},{},{} radius={} rev_per_s={} axis={},{},{} phase_rad={}",
+                      ci->centre.x(), ci->centre.y(), ci->centre.z(), ci->radius_mm, ci->rev_per_s,
+                      ci->axis.x(), ci->axis.y(), ci->axis.z(), ci->phase_rad);
     else
-      text += fmt::format("trajectory points={}",
-                          std::get<sim::Trajectory>(tr.motion).times_ms.size());
+      text +=
+          fmt::format("trajectory points={}", std::get<sim::Trajectory>(tr.motion).times_ms.size());
   }
   return text;
 }
@@ -103,6 +103,7 @@ int run_simulate(const std::vector<std::string>& args) {
   double duration = 0.0;
   std::size_t chunk = 1 << 16;
 
+  // clang-format off
   po::options_description visible("options");
   po::options_description scene_opts("scene (one tracer; or --tracer, repeatable)");
   scene_opts.add_options()
@@ -149,6 +150,7 @@ int run_simulate(const std::vector<std::string>& args) {
       ("threads", po::value(&options.threads)->default_value(options.threads),
        "threads generating LoRs (the output does not depend on it)");
   visible.add(scene_opts).add(camera_opts);
+  // clang-format on
   const po::variables_map vm = parse_command_line(
       "simulate", "[options] [-o LORS] [--truth TRUTH]",
       "Simulates the LoRs a two-face positron camera records from tracers (static, on a\n"
@@ -160,7 +162,8 @@ int run_simulate(const std::vector<std::string>& args) {
   if (chunk == 0) throw UsageError{"simulate: option '--chunk' must be at least 1"};
 
   if (vm.count("blur-sigma")) {
-    if (!vm["blur-fwhm"].defaulted()) throw OptionError("--blur-sigma", "give --blur-fwhm or --blur-sigma, not both");
+    if (!vm["blur-fwhm"].defaulted())
+      throw OptionError("--blur-sigma", "give --blur-fwhm or --blur-sigma, not both");
     cam.blur_fwhm_mm = blur_sigma / sim::kSigmaPerFwhm;
   }
   if (vm.count("duration-ms")) options.duration_ms = duration;
@@ -169,8 +172,10 @@ int run_simulate(const std::vector<std::string>& args) {
   sim::Scene scene;
   const Eigen::Vector3d fov_centre = cam.centre();
   if (!tracer_specs.empty()) {
-    if (!vm["scene"].defaulted()) throw OptionError("--tracer", "give --scene or --tracer, not both");
-    for (const auto& spec : tracer_specs) scene.tracers.push_back(sim::parse_tracer(spec, "--tracer"));
+    if (!vm["scene"].defaulted())
+      throw OptionError("--tracer", "give --scene or --tracer, not both");
+    for (const auto& spec : tracer_specs)
+      scene.tracers.push_back(sim::parse_tracer(spec, "--tracer"));
   } else if (scene_kind == "static") {
     sim::StaticPoint s;
     s.position = position.empty() ? fov_centre : sim::parse_vector3(position, "--position");
@@ -181,19 +186,22 @@ int run_simulate(const std::vector<std::string>& args) {
     c.radius_mm = radius;
     c.rev_per_s = rev_per_s;
     if (vm.count("rpm")) {
-      if (!vm["rev-per-s"].defaulted()) throw OptionError("--rpm", "give --rpm or --rev-per-s, not both");
+      if (!vm["rev-per-s"].defaulted())
+        throw OptionError("--rpm", "give --rpm or --rev-per-s, not both");
       c.rev_per_s = vm["rpm"].as<double>() / 60.0;
     }
     c.axis = sim::parse_vector3(axis, "--axis");
     c.phase_rad = phase_deg * std::numbers::pi / 180.0;
     scene.tracers.push_back({c, 1.0});
   } else if (scene_kind == "trajectory") {
-    if (trajectory.empty()) throw OptionError("--trajectory", "the trajectory scene needs a location file");
+    if (trajectory.empty())
+      throw OptionError("--trajectory", "the trajectory scene needs a location file");
     const LocationBatch locations = io::read_all_locations({std::filesystem::path(trajectory)});
     for (auto& t : sim::trajectories_from_locations(locations, "--trajectory"))
       scene.tracers.push_back({std::move(t), 1.0});
   } else {
-    throw OptionError("--scene", fmt::format("unknown scene '{}' (static, circle, trajectory)", scene_kind));
+    throw OptionError("--scene",
+                      fmt::format("unknown scene '{}' (static, circle, trajectory)", scene_kind));
   }
   if (!options.duration_ms && !options.max_lors) {
     // A trajectory defines its own length; other scenes need a limit.
@@ -239,10 +247,11 @@ int run_simulate(const std::vector<std::string>& args) {
   if (writer) writer->commit();
 
   const sim::SimulationSummary& s = simulator->summary();
-  fmt::print("simulated {} LoRs ({} true, {} scattered, {} random) over {:.6g} ms in {:.3f} s "
-             "({:.3g} LoRs/s)\n",
-             s.lors(), s.true_lors, s.scattered_lors, s.random_lors, s.time_ms, seconds,
-             seconds > 0 ? static_cast<double>(s.lors()) / seconds : 0.0);
+  fmt::print(
+      "simulated {} LoRs ({} true, {} scattered, {} random) over {:.6g} ms in {:.3f} s "
+      "({:.3g} LoRs/s)\n",
+      s.lors(), s.true_lors, s.scattered_lors, s.random_lors, s.time_ms, seconds,
+      seconds > 0 ? static_cast<double>(s.lors()) / seconds : 0.0);
   if (writer) fmt::print("wrote {} LoRs to {}\n", s.lors(), output);
 
   if (!truth.empty()) {

@@ -4,10 +4,8 @@
 // |n - m| < 5 sqrt(var); means of N samples pass within 5 standard errors (plus, where
 // stated, a documented model allowance). A wrong factor (FWHM taken as sigma, a rate in
 // s instead of ms, a fraction of the wrong total) fails by many standard errors.
-#include <catch2/catch.hpp>
-
 #include <Eigen/Geometry>
-
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -136,7 +134,8 @@ TEST_CASE("Rng: normal and exponential tails have the right probabilities", "[si
 TEST_CASE("Camera: acceptance formula matches direct isotropic sampling", "[sim]") {
   CameraOptions cam;
   // Closed form at the centre: solid angle of a 600 x 500 face at 300 mm, over 2 pi.
-  const double omega = 4.0 * std::atan(300.0 * 250.0 / (300.0 * std::sqrt(300.0 * 300 + 250.0 * 250 + 300.0 * 300)));
+  const double omega =
+      4.0 * std::atan(300.0 * 250.0 / (300.0 * std::sqrt(300.0 * 300 + 250.0 * 250 + 300.0 * 300)));
   CHECK(cam.acceptance(cam.centre()) == Approx(omega / (2 * std::numbers::pi)).epsilon(1e-12));
   CHECK(cam.acceptance({300, 250, 0}) == 0.0);
   CHECK(cam.acceptance({300, 250, 600}) == 0.0);
@@ -149,7 +148,7 @@ TEST_CASE("Camera: acceptance formula matches direct isotropic sampling", "[sim]
   // simulator's cone): an independent path to the same number.
   Rng g(5, 0);
   for (const Vector3d& p : {Vector3d(300, 250, 300), Vector3d(50, 400, 120), Vector3d(10, 490, 20),
-                           Vector3d(590, 10, 580)}) {
+                            Vector3d(590, 10, 580)}) {
     const int n = 400'000;
     int hits = 0;
     for (int i = 0; i < n; ++i) {
@@ -186,8 +185,10 @@ TEST_CASE("Options: validation names the option", "[sim]") {
   CHECK(bad_camera([](CameraOptions& c) { c.lor_rate_per_s = 0; }) == "lor_rate_per_s");
   CHECK(bad_camera([](CameraOptions& c) { c.scatter_fraction = 1.5; }) == "scatter_fraction");
   CHECK(bad_camera([](CameraOptions& c) { c.random_fraction = -0.1; }) == "random_fraction");
-  CHECK(bad_camera([](CameraOptions& c) { c.random_fraction = 0.6; c.scatter_fraction = 0.6; }) ==
-        "scatter_fraction");
+  CHECK(bad_camera([](CameraOptions& c) {
+          c.random_fraction = 0.6;
+          c.scatter_fraction = 0.6;
+        }) == "scatter_fraction");
   CHECK(bad_camera([](CameraOptions& c) { c.scatter_max_angle_deg = 200; }) ==
         "scatter_max_angle_deg");
   CHECK(bad_camera([](CameraOptions& c) { c.positron_range_mm = -1; }) == "positron_range_mm");
@@ -205,12 +206,14 @@ TEST_CASE("Options: validation names the option", "[sim]") {
 
   const CameraOptions cam;
   CHECK(option_error_name([&] { Scene{}.validate(cam); }) == "tracers");
-  CHECK(option_error_name([&] { static_scene({300, 250, 650}).validate(cam); }) ==
-        "tracer 1 position");
+  CHECK(option_error_name([&] {
+          static_scene({300, 250, 650}).validate(cam);
+        }) == "tracer 1 position");
   Circle big;
   big.radius_mm = 280;  // leaves the 500 mm height
-  CHECK(option_error_name([&] { Scene{{Tracer{Circle{}}, Tracer{big}}}.validate(cam); }) ==
-        "tracer 2 radius");
+  CHECK(option_error_name([&] {
+          Scene{{Tracer{Circle{}}, Tracer{big}}}.validate(cam);
+        }) == "tracer 2 radius");
   Circle flat;
   flat.axis = {1, 0, 0};
   flat.radius_mm = 280;  // in the y-z plane: 280 > 250 in y
@@ -218,16 +221,18 @@ TEST_CASE("Options: validation names the option", "[sim]") {
   Circle zero_axis;
   zero_axis.axis = Vector3d::Zero();
   CHECK(option_error_name([&] { Scene{{Tracer{zero_axis}}}.validate(cam); }) == "tracer 1 axis");
-  CHECK(option_error_name([&] { Scene{{Tracer{StaticPoint{}, 0.0}}}.validate(cam); }) ==
-        "tracer 1 activity");
+  CHECK(option_error_name([&] {
+          Scene{{Tracer{StaticPoint{}, 0.0}}}.validate(cam);
+        }) == "tracer 1 activity");
   Trajectory backwards{{0.0, 10.0, 5.0}, {Vector3d(1, 1, 1), Vector3d(2, 2, 2), Vector3d(3, 3, 3)}};
   CHECK(option_error_name([&] { Scene{{Tracer{backwards}}}.validate(cam); }) ==
         "tracer 1 trajectory");
   // The simulator validates on construction.
   SimulationOptions bad;
   bad.camera.lor_rate_per_s = -5;
-  CHECK(option_error_name([&] { Simulator(static_scene({300, 250, 300}), bad); }) ==
-        "lor_rate_per_s");
+  CHECK(option_error_name([&] {
+          Simulator(static_scene({300, 250, 300}), bad);
+        }) == "lor_rate_per_s");
 }
 
 TEST_CASE("Static point: rate, fractions, faces and blur match the model", "[sim]") {
@@ -282,8 +287,10 @@ TEST_CASE("Static point: rate, fractions, faces and blur match the model", "[sim
       ++n_random;
     }
   }
-  check_count(n_scatter, n * cam.scatter_fraction, n * cam.scatter_fraction * (1 - cam.scatter_fraction));
-  check_count(n_random, n * cam.random_fraction, n * cam.random_fraction * (1 - cam.random_fraction));
+  check_count(n_scatter, n * cam.scatter_fraction,
+              n * cam.scatter_fraction * (1 - cam.scatter_fraction));
+  check_count(n_random, n * cam.random_fraction,
+              n * cam.random_fraction * (1 - cam.random_fraction));
   // Mean squared distance: the squared distance of a 2-D Gaussian offset has sd about its
   // mean, so the standard error is mean / sqrt(n_true); allow 5 of them plus 1.5 % for the
   // truncation of the blur at the face edges (about 3 % of the hits lie within a sigma of
@@ -302,7 +309,8 @@ TEST_CASE("Static point: the true rate follows the geometric acceptance", "[sim]
   o.camera.lor_rate_per_s = 50'000;
   o.duration_ms = 4'000.0;
   o.seed = 3;
-  for (const Vector3d& p : {Vector3d(300, 250, 300), Vector3d(40, 420, 100), Vector3d(590, 5, 550)}) {
+  for (const Vector3d& p :
+       {Vector3d(300, 250, 300), Vector3d(40, 420, 100), Vector3d(590, 5, 550)}) {
     const Scene scene = static_scene(p);
     Simulator sim(scene, o);
     const double mean = sim.expected_rate_per_ms({p}) * *o.duration_ms;
@@ -365,7 +373,8 @@ TEST_CASE("Determinism: same seed same rows for any chunk size; seeds differ", "
   const LorBatch different = generate_all(scene, other);
   REQUIRE(different.size() == all.size());
   std::size_t same = 0;
-  for (std::size_t i = 0; i < all.size(); ++i) same += all(i, LorBatch::x1) == different(i, LorBatch::x1);
+  for (std::size_t i = 0; i < all.size(); ++i)
+    same += all(i, LorBatch::x1) == different(i, LorBatch::x1);
   CHECK(same == 0);
 }
 
@@ -556,7 +565,8 @@ TEST_CASE("parse_tracer: specs and their errors", "[sim]") {
   REQUIRE(std::holds_alternative<StaticPoint>(s.motion));
   CHECK(std::get<StaticPoint>(s.motion).position.isApprox(Vector3d(10, 20, 30)));
   CHECK(s.activity == 2.0);
-  const Tracer c = parse_tracer("circle;centre=300,250,300;radius=50;rpm=42;axis=1,0,0;phase_deg=90");
+  const Tracer c =
+      parse_tracer("circle;centre=300,250,300;radius=50;rpm=42;axis=1,0,0;phase_deg=90");
   const Circle& circle = std::get<Circle>(c.motion);
   CHECK(circle.radius_mm == 50.0);
   CHECK(circle.rev_per_s == Approx(0.7));

@@ -1,10 +1,10 @@
 #include "peptflow/sim/camera.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 
@@ -47,8 +47,8 @@ void CameraOptions::validate() const {
     throw OptionError("blur_fwhm_mm", fmt::format("must be >= 0, not {}", blur_fwhm_mm));
   if (blur_fwhm_mm >= std::min(face_width_mm, face_height_mm))
     throw OptionError("blur_fwhm_mm",
-                      fmt::format("{} mm is not smaller than the faces ({} x {} mm)",
-                                  blur_fwhm_mm, face_width_mm, face_height_mm));
+                      fmt::format("{} mm is not smaller than the faces ({} x {} mm)", blur_fwhm_mm,
+                                  face_width_mm, face_height_mm));
   require_positive(lor_rate_per_s, "lor_rate_per_s");
   require_fraction(scatter_fraction, "scatter_fraction");
   require_fraction(random_fraction, "random_fraction");
@@ -83,8 +83,8 @@ double CameraOptions::acceptance(const Eigen::Vector3d& p) const noexcept {
   const double ay0 = std::max(0.0, p.y() - (face_height_mm - p.y()) * k);
   const double ay1 = std::min(face_height_mm, p.y() + p.y() * k);
   if (!(ax1 > ax0 && ay1 > ay0)) return 0.0;
-  const double omega = rectangle_solid_angle(ax0 - p.x(), ax1 - p.x(), ay0 - p.y(),
-                                             ay1 - p.y(), s - z);
+  const double omega =
+      rectangle_solid_angle(ax0 - p.x(), ax1 - p.x(), ay0 - p.y(), ay1 - p.y(), s - z);
   // The photon going towards face 2 must lie in solid angle omega; it is either photon,
   // so the probability is 2 omega / (4 pi).
   return omega / (2.0 * std::numbers::pi);

@@ -1,15 +1,14 @@
 #include "peptflow/sim/scene.hpp"
 
-#include <Eigen/Geometry>
+#include <fmt/format.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <map>
 #include <numbers>
 #include <optional>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/reader.hpp"
@@ -58,7 +57,8 @@ Eigen::Vector3d parse_vector3(std::string_view text, std::string_view option) {
     if ((i < 2) != (comma != std::string_view::npos))
       throw OptionError(std::string(option),
                         fmt::format("expected three numbers 'x,y,z', not '{}'", text));
-    const std::string_view part = text.substr(start, i < 2 ? comma - start : std::string_view::npos);
+    const std::string_view part =
+        text.substr(start, i < 2 ? comma - start : std::string_view::npos);
     v[i] = parse_number(part, option, text);
     start = comma + 1;
   }
@@ -108,16 +108,16 @@ void Scene::validate(const CameraOptions& camera) const {
       throw OptionError(name + " activity", fmt::format("must be > 0, not {}", tr.activity));
     if (const auto* s = std::get_if<StaticPoint>(&tr.motion)) {
       if (!finite3(s->position) || !camera.in_field_of_view(s->position))
-        throw OptionError(name + " position",
-                          fmt::format("{} is outside the field of view [0, {}] x [0, {}] x (0, {}) mm",
-                                      fmt3(s->position), camera.face_width_mm,
-                                      camera.face_height_mm, camera.separation_mm));
+        throw OptionError(
+            name + " position",
+            fmt::format("{} is outside the field of view [0, {}] x [0, {}] x (0, {}) mm",
+                        fmt3(s->position), camera.face_width_mm, camera.face_height_mm,
+                        camera.separation_mm));
     } else if (const auto* c = std::get_if<Circle>(&tr.motion)) {
       if (!finite3(c->centre)) throw OptionError(name + " centre", "must be finite");
       if (!std::isfinite(c->radius_mm) || !(c->radius_mm > 0.0))
         throw OptionError(name + " radius", fmt::format("must be > 0, not {}", c->radius_mm));
-      if (!std::isfinite(c->rev_per_s))
-        throw OptionError(name + " speed", "must be finite");
+      if (!std::isfinite(c->rev_per_s)) throw OptionError(name + " speed", "must be finite");
       if (!std::isfinite(c->phase_rad)) throw OptionError(name + " phase", "must be finite");
       if (!finite3(c->axis) || !(c->axis.norm() > 0.0))
         throw OptionError(name + " axis", "must be a finite non-zero vector");
@@ -239,17 +239,17 @@ Tracer parse_tracer(std::string_view spec, std::string_view option) {
     } else {
       auto all = trajectories_from_locations(locations, opt);
       if (all.size() != 1)
-        throw OptionError(opt, fmt::format("{} holds {} tracers: pick one with tracer=ID",
-                                           *file, all.size()));
+        throw OptionError(
+            opt, fmt::format("{} holds {} tracers: pick one with tracer=ID", *file, all.size()));
       tracer.motion = std::move(all.front());
     }
   } else {
-    throw OptionError(opt, fmt::format("unknown tracer kind '{}' (static, circle, trajectory)",
-                                       kind));
+    throw OptionError(opt,
+                      fmt::format("unknown tracer kind '{}' (static, circle, trajectory)", kind));
   }
   if (!fields.empty())
-    throw OptionError(opt, fmt::format("unknown field '{}' for a {} tracer",
-                                       fields.begin()->first, kind));
+    throw OptionError(
+        opt, fmt::format("unknown field '{}' for a {} tracer", fields.begin()->first, kind));
   return tracer;
 }
 

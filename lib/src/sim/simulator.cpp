@@ -1,14 +1,13 @@
 #include "peptflow/sim/simulator.hpp"
 
-#include <Eigen/Geometry>
+#include <fmt/format.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <exception>
 #include <numbers>
 #include <thread>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 
@@ -36,11 +35,11 @@ namespace {
 
 /// Per tracer: what position(t) needs, precomputed.
 struct Motor {
-  int kind = 0;                              // 0 static, 1 circle, 2 trajectory
-  Eigen::Vector3d point, e1, e2;             // static position / circle centre and basis
-  double radius = 0, omega = 0, phase = 0;   // circle: mm, rad/ms, rad
+  int kind = 0;                             // 0 static, 1 circle, 2 trajectory
+  Eigen::Vector3d point, e1, e2;            // static position / circle centre and basis
+  double radius = 0, omega = 0, phase = 0;  // circle: mm, rad/ms, rad
   const Trajectory* trajectory = nullptr;
-  std::size_t hint = 0;                      // trajectory segment of the last call
+  std::size_t hint = 0;  // trajectory segment of the last call
   // Circle: cos and sin of the angle of the last call (valid within a slice), advanced by
   // a rotation through the small angle step instead of calling sin and cos again.
   bool trig_valid = false;
@@ -132,8 +131,8 @@ class Generator {
 
   /// Scatters the photon leaving `from` along unit `direction` towards face 2 (or 1);
   /// true with its hit on that face's rectangle, false if it misses (caller redraws).
-  bool scatter_photon(const Eigen::Vector3d& from, const Eigen::Vector3d& direction,
-                      bool to_face2, Eigen::Vector3d& hit) {
+  bool scatter_photon(const Eigen::Vector3d& from, const Eigen::Vector3d& direction, bool to_face2,
+                      Eigen::Vector3d& hit) {
     // Polar angle: Klein-Nishina at 511 keV (E / m c^2 = 1), truncated to theta_max; drawn
     // by rejection from uniform cos(theta) (uniform in solid angle) under the bound at
     // theta = 0 (dsigma/dOmega ~ P^2 (P + 1/P - sin^2), P = E'/E = 1 / (2 - cos), max 2).
@@ -238,10 +237,10 @@ class Generator {
 
 /// All LoRs of one time slice (threaded mode).
 struct SliceRows {
-  std::vector<double> core;             // 7 per row
+  std::vector<double> core;  // 7 per row
   std::vector<double> origin;
-  std::vector<std::uint32_t> tried;     // candidates of the slice up to and including row
-  std::uint32_t candidates = 0;         // in the whole slice
+  std::vector<std::uint32_t> tried;  // candidates of the slice up to and including row
+  std::uint32_t candidates = 0;      // in the whole slice
   double slice_start = 0;
 };
 
@@ -316,7 +315,8 @@ struct Simulator::Impl {
       try {
         Generator g(model, motors);
         for (std::uint64_t i = 0; i < kSlicesPerThread; ++i)
-          generate_slice(g, next_slice + j * kSlicesPerThread + i, slices[j * kSlicesPerThread + i]);
+          generate_slice(g, next_slice + j * kSlicesPerThread + i,
+                         slices[j * kSlicesPerThread + i]);
       } catch (...) {
         errors[j] = std::current_exception();
       }
@@ -371,7 +371,8 @@ struct Simulator::Impl {
           core.insert(core.end(), s.core.begin() + first * 7, s.core.begin() + last * 7);
           origin.insert(origin.end(), s.origin.begin() + first, s.origin.begin() + last);
           for (std::size_t r = ready_row; r < ready_row + take; ++r) count(s.origin[r]);
-          summary.candidates += s.tried[ready_row + take - 1] - (ready_row ? s.tried[ready_row - 1] : 0);
+          summary.candidates +=
+              s.tried[ready_row + take - 1] - (ready_row ? s.tried[ready_row - 1] : 0);
           summary.time_ms = s.core[(ready_row + take - 1) * 7];
           ready_row += take;
           made += take;
@@ -393,9 +394,10 @@ struct Simulator::Impl {
   }
 
   [[noreturn]] void throw_no_lor() const {
-    throw Error(fmt::format("simulate: {} emissions in a row gave no LoR before t = {} ms: the "
-                            "tracers are outside the field of view and there are no randoms",
-                            misses_in_a_row, summary.time_ms));
+    throw Error(
+        fmt::format("simulate: {} emissions in a row gave no LoR before t = {} ms: the "
+                    "tracers are outside the field of view and there are no randoms",
+                    misses_in_a_row, summary.time_ms));
   }
 
   bool next_streaming(LorBatch& out, std::size_t want) {

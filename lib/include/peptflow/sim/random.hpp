@@ -41,7 +41,9 @@ inline ZigguratTables make_ziggurat(bool normal) {
   const double r = normal ? 3.6541528853610088 : 7.69711747013104972;
   const double v = normal ? 0.00492867323399 : 0.0039496598225815571993;
   auto f = [normal](double x) { return normal ? std::exp(-0.5 * x * x) : std::exp(-x); };
-  auto f_inverse = [normal](double y) { return normal ? std::sqrt(-2.0 * std::log(y)) : -std::log(y); };
+  auto f_inverse = [normal](double y) {
+    return normal ? std::sqrt(-2.0 * std::log(y)) : -std::log(y);
+  };
   ZigguratTables t{};
   t.x[0] = v / f(r);
   t.x[1] = r;
@@ -77,8 +79,7 @@ class Rng {
   explicit Rng(std::uint64_t seed = 0, std::uint64_t stream = 0) noexcept {
     constexpr std::uint64_t golden = 0x9E3779B97F4A7C15ULL;
     const std::uint64_t key = mix64(seed + golden) ^ mix64((stream + 1) * 0xD1B54A32D192ED03ULL);
-    for (int i = 0; i < 4; ++i)
-      s_[i] = mix64(key + static_cast<std::uint64_t>(i + 1) * golden);
+    for (int i = 0; i < 4; ++i) s_[i] = mix64(key + static_cast<std::uint64_t>(i + 1) * golden);
     if ((s_[0] | s_[1] | s_[2] | s_[3]) == 0) s_[0] = golden;  // the one forbidden state
   }
 
@@ -112,7 +113,7 @@ class Rng {
       const unsigned i = static_cast<unsigned>(bits & 0xFF);
       const double x = static_cast<double>(bits >> 11) * 0x1.0p-53 * z.x[i];
       if (x < z.x[i + 1]) return offset + x;  // inside the layer's core rectangle
-      if (i == 0) {                            // the tail beyond r is r + Exp(1)
+      if (i == 0) {                           // the tail beyond r is r + Exp(1)
         offset += z.x[1];
         continue;
       }

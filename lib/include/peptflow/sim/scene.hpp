@@ -8,7 +8,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstddef>
 #include <string>
 #include <string_view>
@@ -34,16 +33,16 @@ struct StaticPoint {
 struct Circle {
   Eigen::Vector3d centre{300.0, 250.0, 300.0};  ///< mm
   double radius_mm = 60.0;
-  double rev_per_s = 1.0;                      ///< revolutions per second (rpm / 60)
-  Eigen::Vector3d axis{0.0, 0.0, 1.0};          ///< normal of the circle's plane; any length > 0
-  double phase_rad = 0.0;                       ///< angle at t = 0
+  double rev_per_s = 1.0;               ///< revolutions per second (rpm / 60)
+  Eigen::Vector3d axis{0.0, 0.0, 1.0};  ///< normal of the circle's plane; any length > 0
+  double phase_rad = 0.0;               ///< angle at t = 0
 };
 
 /// Motion through given points, linearly interpolated in time; before the first time the
 /// tracer rests at the first point, after the last at the last point.
 struct Trajectory {
-  std::vector<double> times_ms;              ///< strictly increasing
-  std::vector<Eigen::Vector3d> positions;    ///< mm, one per time
+  std::vector<double> times_ms;            ///< strictly increasing
+  std::vector<Eigen::Vector3d> positions;  ///< mm, one per time
 };
 
 using Motion = std::variant<StaticPoint, Circle, Trajectory>;

@@ -67,7 +67,7 @@ struct SimulationSummary {
   std::uint64_t true_lors = 0;
   std::uint64_t scattered_lors = 0;
   std::uint64_t random_lors = 0;
-  double time_ms = 0.0;          ///< time the stream has reached
+  double time_ms = 0.0;  ///< time the stream has reached
   std::uint64_t lors() const noexcept { return true_lors + scattered_lors + random_lors; }
 };
 
