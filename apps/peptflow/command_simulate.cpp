@@ -65,10 +65,11 @@ std::string describe(const sim::SimulationOptions& o, const sim::Scene& scene) {
   const auto& c = o.camera;
   std::string text = fmt::format(
       "separation_mm={} face_width_mm={} face_height_mm={} blur_fwhm_mm={} lor_rate_per_s={} "
-      "scatter_fraction={} random_fraction={} scatter_max_angle_deg={} positron_range_mm={} "
-      "seed={}",
+      "rate_model={} scatter_fraction={} random_fraction={} scatter_max_angle_deg={} "
+      "positron_range_mm={} seed={}",
       c.separation_mm, c.face_width_mm, c.face_height_mm, c.blur_fwhm_mm, c.lor_rate_per_s,
-      c.scatter_fraction, c.random_fraction, c.scatter_max_angle_deg, c.positron_range_mm, o.seed);
+      sim::to_string(c.rate_model), c.scatter_fraction, c.random_fraction, c.scatter_max_angle_deg,
+      c.positron_range_mm, o.seed);
   if (o.duration_ms) text += fmt::format(" duration_ms={}", *o.duration_ms);
   if (o.max_lors) text += fmt::format(" max_lors={}", *o.max_lors);
   for (std::size_t k = 0; k < scene.tracers.size(); ++k) {
@@ -97,6 +98,7 @@ int run_simulate(const std::vector<std::string>& args) {
   sim::CameraOptions& cam = options.camera;
   std::string scene_kind = "circle", position, centre, axis = "0,0,1", trajectory, output, truth;
   std::vector<std::string> tracer_specs;
+  std::string rate_model = "geometric";
   double radius = 60.0, rev_per_s = 1.0, phase_deg = 0.0, truth_interval = 1.0;
   double blur_sigma = 0.0;
   std::uint64_t lors = 0;
@@ -130,6 +132,9 @@ int run_simulate(const std::vector<std::string>& args) {
       ("blur-sigma", po::value(&blur_sigma), "endpoint blur as sigma (mm), instead of --blur-fwhm")
       ("rate", po::value(&cam.lor_rate_per_s)->default_value(defaults.lor_rate_per_s),
        "recorded LoRs/s with the tracers at the centre of the field of view")
+      ("rate-model", po::value(&rate_model)->default_value(rate_model),
+       "geometric: the rate follows the acceptance at the tracers (--rate at the centre); "
+       "constant: always --rate, with exactly the given fractions")
       ("scatter-fraction", po::value(&cam.scatter_fraction)->default_value(defaults.scatter_fraction, "0.1"),
        "fraction of recorded LoRs with one photon scattered")
       ("random-fraction", po::value(&cam.random_fraction)->default_value(defaults.random_fraction, "0.1"),
@@ -166,6 +171,7 @@ int run_simulate(const std::vector<std::string>& args) {
       throw OptionError("--blur-sigma", "give --blur-fwhm or --blur-sigma, not both");
     cam.blur_fwhm_mm = blur_sigma / sim::kSigmaPerFwhm;
   }
+  cam.rate_model = sim::rate_model_from_string(rate_model.c_str(), "--rate-model");
   if (vm.count("duration-ms")) options.duration_ms = duration;
   if (vm.count("lors")) options.max_lors = lors;
 

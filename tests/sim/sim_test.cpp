@@ -326,6 +326,44 @@ TEST_CASE("Static point: the true rate follows the geometric acceptance", "[sim]
   }
 }
 
+TEST_CASE("Constant rate model: fixed rate and fractions wherever the tracers are", "[sim]") {
+  SimulationOptions o;
+  o.camera.rate_model = RateModel::constant;
+  o.camera.scatter_fraction = 0.15;
+  o.camera.random_fraction = 0.05;
+  o.duration_ms = 5'000.0;
+  o.seed = 8;
+  // Off-centre tracers of unequal activity: the geometric model would give fewer LoRs.
+  const Vector3d a(360, 250, 300), b(80, 60, 500);
+  const Scene scene{{Tracer{StaticPoint{a}, 1.0}, Tracer{StaticPoint{b}, 3.0}}};
+  Simulator sim(scene, o);
+  CHECK(sim.expected_rate_per_ms({a, b}) == Approx(20.0));
+  LorBatch chunk;
+  double n1 = 0, n2 = 0, ns = 0, nr = 0, n = 0;
+  while (sim.next(chunk, 10'000)) {
+    const auto& origin = chunk.find_extra("origin")->values;
+    for (std::size_t i = 0; i < chunk.size(); ++i) {
+      n += 1;
+      n1 += origin[i] == 1.0;
+      n2 += origin[i] == 2.0;
+      ns += origin[i] < 0.0;
+      nr += origin[i] == 0.0;
+      if (origin[i] == 1.0 || origin[i] == 2.0)
+        REQUIRE(distance_to_line(origin[i] == 1.0 ? a : b, endpoint1(chunk, i),
+                                 endpoint2(chunk, i)) < 6 * 4.0);
+    }
+  }
+  const double expected = 20.0 * 5'000.0;
+  check_count(n, expected, expected);
+  check_count(nr, n * 0.05, n * 0.05 * 0.95);
+  check_count(ns, n * 0.15, n * 0.15 * 0.85);
+  // True LoRs split by activity share alone: 1 : 3.
+  check_count(n1, (n1 + n2) * 0.25, (n1 + n2) * 0.25 * 0.75);
+  CHECK(option_error_name([] { rate_model_from_string("flat", "--rate-model"); }) ==
+        "--rate-model");
+  CHECK(rate_model_from_string(to_string(RateModel::constant)) == RateModel::constant);
+}
+
 TEST_CASE("Determinism: same seed same rows for any chunk size; seeds differ", "[sim]") {
   Circle c;
   c.rev_per_s = 3.0;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "peptflow/core/error.hpp"
 
@@ -38,6 +39,17 @@ double rectangle_solid_angle(double x0, double x1, double y0, double y1, double 
 
 }  // namespace
 
+const char* to_string(RateModel model) noexcept {
+  return model == RateModel::constant ? "constant" : "geometric";
+}
+
+RateModel rate_model_from_string(const char* name, const char* option) {
+  const std::string n = name;
+  if (n == "geometric") return RateModel::geometric;
+  if (n == "constant") return RateModel::constant;
+  throw OptionError(option, fmt::format("unknown rate model '{}' (geometric, constant)", n));
+}
+
 void CameraOptions::validate() const {
   require_positive(separation_mm, "separation_mm");
   require_positive(face_width_mm, "face_width_mm");
@@ -50,6 +62,8 @@ void CameraOptions::validate() const {
                       fmt::format("{} mm is not smaller than the faces ({} x {} mm)", blur_fwhm_mm,
                                   face_width_mm, face_height_mm));
   require_positive(lor_rate_per_s, "lor_rate_per_s");
+  if (rate_model != RateModel::geometric && rate_model != RateModel::constant)
+    throw OptionError("rate_model", "unknown rate model");
   require_fraction(scatter_fraction, "scatter_fraction");
   require_fraction(random_fraction, "random_fraction");
   if (scatter_fraction + random_fraction > 1.0)

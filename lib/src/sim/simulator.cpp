@@ -63,8 +63,13 @@ struct Model {
   double scatter_given_hit = 0;  // P(scattered | the unscattered pair hits both faces)
   double scatter_cos_min = 0;
   double slice_ms = 0;
+  bool constant_rate = false;               // RateModel::constant: redraw directions until both hit
   std::vector<double> cumulative_activity;  // normalised to end at 1
 };
+
+/// RateModel::constant: direction draws per LoR before giving up on a tracer that the
+/// camera cannot see (acceptance 0); the event is then lost.
+constexpr int kMaxDirectionDraws = 1'000'000;
 
 /// Generates candidates with one Rng and its own trajectory hints (one per thread).
 class Generator {
@@ -190,17 +195,27 @@ class Generator {
     }
     const double up = m_.sep - p.z(), down = p.z();
     // Line direction uniform in the cone cos(theta) >= cone_cos about +z (the photon to
-    // face 2 goes along +d, its partner to face 1 along -d).
-    const double c = m_.cone_cos + (1.0 - m_.cone_cos) * g.uniform();
-    const double tan_theta = std::sqrt(std::max(0.0, 1.0 - c * c)) / c;
-    double cp, sp;
-    g.unit_circle(cp, sp);
-    if (!(up > 0.0 && down > 0.0)) return false;
-    const double tx = tan_theta * cp, ty = tan_theta * sp;  // dx/dz, dy/dz
-    const double x2 = p.x() + up * tx, y2 = p.y() + up * ty;
-    if (!(x2 >= 0.0 && x2 <= m_.width && y2 >= 0.0 && y2 <= m_.height)) return false;
-    const double x1 = p.x() - down * tx, y1 = p.y() - down * ty;
-    if (!(x1 >= 0.0 && x1 <= m_.width && y1 >= 0.0 && y1 <= m_.height)) return false;
+    // face 2 goes along +d, its partner to face 1 along -d). Geometric rate model: one
+    // draw, a miss is a lost emission; constant model: redraw until both photons hit.
+    double c, tx, ty, x1, y1, x2, y2;
+    for (int draw = 0;; ++draw) {
+      if (draw == kMaxDirectionDraws) return false;
+      c = m_.cone_cos + (1.0 - m_.cone_cos) * g.uniform();
+      const double tan_theta = std::sqrt(std::max(0.0, 1.0 - c * c)) / c;
+      double cp, sp;
+      g.unit_circle(cp, sp);
+      if (!(up > 0.0 && down > 0.0)) return false;
+      tx = tan_theta * cp;  // dx/dz
+      ty = tan_theta * sp;  // dy/dz
+      x2 = p.x() + up * tx;
+      y2 = p.y() + up * ty;
+      x1 = p.x() - down * tx;
+      y1 = p.y() - down * ty;
+      if (x2 >= 0.0 && x2 <= m_.width && y2 >= 0.0 && y2 <= m_.height && x1 >= 0.0 &&
+          x1 <= m_.width && y1 >= 0.0 && y1 <= m_.height)
+        break;
+      if (!m_.constant_rate) return false;
+    }
 
     Eigen::Vector3d h1(x1, y1, 0.0), h2(x2, y2, m_.sep);
     row.origin = static_cast<double>(k + 1);
@@ -468,6 +483,13 @@ Simulator::Simulator(Scene scene, SimulationOptions options) : impl_(std::make_u
   m.scatter_given_hit =
       cam.random_fraction < 1.0 ? cam.scatter_fraction / (1.0 - cam.random_fraction) : 0.0;
   m.scatter_cos_min = std::cos(cam.scatter_max_angle_deg * std::numbers::pi / 180.0);
+  if (cam.rate_model == RateModel::constant) {
+    // Every candidate is a recorded LoR: randoms with probability random_fraction, the
+    // others a tracer's LoR (scattered with the conditional probability above).
+    m.constant_rate = true;
+    m.candidate_rate = rate_per_ms;
+    m.random_share = cam.random_fraction;
+  }
   m.slice_ms = kCandidatesPerSlice / m.candidate_rate;
 
   double total = 0.0;
@@ -516,6 +538,7 @@ double Simulator::expected_rate_per_ms(const std::vector<Eigen::Vector3d>& posit
   if (positions.size() != s.scene.tracers.size())
     throw OptionError("positions", fmt::format("need one position per tracer ({}), got {}",
                                                s.scene.tracers.size(), positions.size()));
+  if (s.model.constant_rate) return s.model.candidate_rate;
   double rate = s.model.random_rate, previous = 0.0;
   for (std::size_t k = 0; k < positions.size(); ++k) {
     const double share = s.model.cumulative_activity[k] - previous;

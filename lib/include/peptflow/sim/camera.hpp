@@ -28,12 +28,20 @@
 //   projection on any axis has the cusp-shaped, long-tailed profile measured for
 //   positrons in matter (e.g. F-18 in water: mean range about 0.6 mm).
 //
-// Rates and fractions are defined at a reference state: every tracer at the centre of the
-// field of view (positron range off). There the camera records lor_rate_per_s LoRs per
-// second (Poisson), of which the fractions scatter_fraction are scattered and
-// random_fraction are randoms, the rest true. Elsewhere the true and scattered rates of a
-// tracer scale with acceptance(position) / acceptance(centre) (the tracer's activity is
-// fixed, the camera sees less of it), while the random rate stays constant.
+// Rates (RateModel):
+// - geometric (default, physical): rates and fractions are defined at a reference state,
+//   every tracer at the centre of the field of view (positron range off). There the camera
+//   records lor_rate_per_s LoRs per second (Poisson), of which the fractions
+//   scatter_fraction are scattered and random_fraction are randoms, the rest true.
+//   Elsewhere the true and scattered rates of a tracer scale with
+//   acceptance(position) / acceptance(centre) (the tracer's activity is fixed, the camera
+//   sees less of it), while the random rate stays constant. A tracer on a 60 mm circle
+//   about the centre thus gives about 17,000 LoRs/s at the default 20,000.
+// - constant: the camera records exactly lor_rate_per_s LoRs per second (Poisson) with
+//   exactly these fractions wherever the tracers are; each LoR's tracer is drawn by
+//   activity share and its direction by rejection until both photons hit. Not physical
+//   (sensitivity does not vary), but it reproduces benchmark set-ups that fix the rate
+//   and the corrupt fraction (the standard scene of DESIGN.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -42,6 +50,14 @@ namespace peptflow::sim {
 
 /// Standard deviation of a Gaussian of full width at half maximum 1 (1 / 2.3548...).
 inline constexpr double kSigmaPerFwhm = 0.42466090014400953;  // 1 / (2 sqrt(2 ln 2))
+
+/// How the recorded rate depends on where the tracers are (see the file comment).
+enum class RateModel { geometric, constant };
+
+/// "geometric", "constant".
+const char* to_string(RateModel model) noexcept;
+/// Inverse of to_string; throws OptionError naming `option`.
+RateModel rate_model_from_string(const char* name, const char* option = "rate_model");
 
 /// Geometry and response of the synthetic camera. Defaults: the standard scene of
 /// DESIGN.md (faces 600 x 500 mm, 600 mm apart, blur sigma = 4 mm, 20,000 LoRs/s, 20 %
@@ -56,9 +72,11 @@ struct CameraOptions {
   /// Full width at half maximum of the Gaussian blur of each endpoint's x and y (mm);
   /// 0 = perfect detector. Default: sigma = 4 mm.
   double blur_fwhm_mm = 4.0 / kSigmaPerFwhm;
-  /// Recorded LoRs per second (true + scattered + random) with the tracers at the centre
-  /// of the field of view.
+  /// Recorded LoRs per second (true + scattered + random): with the tracers at the
+  /// centre of the field of view (geometric rate model) or always (constant).
   double lor_rate_per_s = 20000.0;
+  /// Whether the rate follows the geometric acceptance at the tracers' positions.
+  RateModel rate_model = RateModel::geometric;
   /// Fraction of the recorded LoRs that are scattered (at the reference state).
   double scatter_fraction = 0.1;
   /// Fraction of the recorded LoRs that are random coincidences (at the reference state).

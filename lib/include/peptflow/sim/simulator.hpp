@@ -96,7 +96,8 @@ class Simulator {
   /// Rate of random coincidences (per ms).
   double random_rate_per_ms() const noexcept;
   /// Expected recorded rate (LoRs per ms) with the tracers at these positions (one per
-  /// tracer): randoms + sum of each tracer's share x acceptance. Ignores positron range.
+  /// tracer): randoms + sum of each tracer's share x acceptance (geometric rate model;
+  /// ignores positron range), or the configured rate (constant rate model).
   double expected_rate_per_ms(const std::vector<Eigen::Vector3d>& positions) const;
 
  private:
