@@ -80,7 +80,8 @@ void CameraOptions::validate() const {
 }
 
 bool CameraOptions::in_field_of_view(const Eigen::Vector3d& p) const noexcept {
-  return p.x() >= 0.0 && p.x() <= face_width_mm && p.y() >= 0.0 && p.y() <= face_height_mm &&
+  // Open box: on its boundary the acceptance is 0 (only lines parallel to that side).
+  return p.x() > 0.0 && p.x() < face_width_mm && p.y() > 0.0 && p.y() < face_height_mm &&
          p.z() > 0.0 && p.z() < separation_mm;
 }
 

@@ -110,7 +110,7 @@ void Scene::validate(const CameraOptions& camera) const {
       if (!finite3(s->position) || !camera.in_field_of_view(s->position))
         throw OptionError(
             name + " position",
-            fmt::format("{} is outside the field of view [0, {}] x [0, {}] x (0, {}) mm",
+            fmt::format("{} is outside the field of view (0, {}) x (0, {}) x (0, {}) mm",
                         fmt3(s->position), camera.face_width_mm, camera.face_height_mm,
                         camera.separation_mm));
     } else if (const auto* c = std::get_if<Circle>(&tr.motion)) {
@@ -126,11 +126,11 @@ void Scene::validate(const CameraOptions& camera) const {
       const Eigen::Vector3d half =
           c->radius_mm * (Eigen::Vector3d::Ones() - n.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
       const Eigen::Vector3d lo = c->centre - half, hi = c->centre + half;
-      if (lo.x() < 0.0 || lo.y() < 0.0 || !(lo.z() > 0.0) || hi.x() > camera.face_width_mm ||
-          hi.y() > camera.face_height_mm || !(hi.z() < camera.separation_mm))
+      if (!(lo.x() > 0.0 && lo.y() > 0.0 && lo.z() > 0.0 && hi.x() < camera.face_width_mm &&
+            hi.y() < camera.face_height_mm && hi.z() < camera.separation_mm))
         throw OptionError(name + " radius",
                           fmt::format("the circle (centre {}, radius {} mm) leaves the field of "
-                                      "view [0, {}] x [0, {}] x (0, {}) mm",
+                                      "view (0, {}) x (0, {}) x (0, {}) mm",
                                       fmt3(c->centre), c->radius_mm, camera.face_width_mm,
                                       camera.face_height_mm, camera.separation_mm));
     } else {

@@ -97,8 +97,8 @@ struct CameraOptions {
   Eigen::Vector3d centre() const noexcept {
     return {0.5 * face_width_mm, 0.5 * face_height_mm, 0.5 * separation_mm};
   }
-  /// True if `p` lies inside the field of view (the closed box between the faces with
-  /// 0 < z < separation).
+  /// True if `p` lies inside the field of view: the open box 0 < x < width,
+  /// 0 < y < height, 0 < z < separation (acceptance(p) > 0 exactly there).
   bool in_field_of_view(const Eigen::Vector3d& p) const noexcept;
 
   /// Geometric acceptance at `p`: the probability that an isotropic back-to-back photon
