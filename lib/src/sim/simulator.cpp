@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/sim/random.hpp"
 
 namespace peptflow::sim {
 

@@ -34,7 +34,6 @@
 
 #include "peptflow/core/batch.hpp"
 #include "peptflow/sim/camera.hpp"
-#include "peptflow/sim/random.hpp"
 #include "peptflow/sim/scene.hpp"
 
 namespace peptflow::sim {
