@@ -1,0 +1,126 @@
+// peptflow/power/estimators.hpp - mill power from the Eulerian fields of each size class.
+//
+// Inputs: per size class k its binned grid (grid::bin_class, mill frame) and its mass M_k
+// in the mill (kg); the mill speed Omega (rad/s); g. Cell mass m_ki = M_k f_ki. All
+// positions in the mill frame (converted mm -> m), velocities in m/s; the shell turns with
+// +Omega about +Z, so the charge's centre of mass is at X > 0 and every power is positive
+// when the shell does work on the charge. docs/power.md derives each estimator.
+//
+//   cellwise (seed paper):  P = sum_{i in S} sum_k m_ki g X_i omega_ki
+//       with X_i the cell's time-weighted mean X and omega_ki the class's time-weighted mean
+//       angular velocity (X Vy - Y Vx)/r^2 in the cell. S = CellSet:
+//         all      every cell;
+//         rising   cells where the charge's mean vertical velocity Vy > rising_min_vy;
+//         en_masse cells where the charge's mean angular velocity is within
+//                  en_masse_tolerance * Omega of Omega (moving with the shell).
+//       The region is decided on the whole charge (mass-weighted over classes) so every
+//       class is summed over the same cells.
+//   lever_arm:  P = Omega g sum_i sum_k m_ki X_i = Omega g M X_cm (exact in steady state:
+//       the shell supplies the charge's mean gravity torque). Needs no velocities.
+//   energy:     P = sum_{i in rising} m_i g Vy_i (rate of potential-energy gain of the rising
+//       charge) + the net outflow of kinetic energy from the rising region through its
+//       boundary faces (upwind mass flux x mean specific kinetic energy of the donor cell):
+//       the kinetic energy the rising charge is given between toe and shoulder.
+//
+// Standard errors: every estimator is also evaluated on each time block's grids (region
+// re-decided per block); stderr = sd(block values) / sqrt(B) (sd with B - 1). Totals are
+// the sum over classes with standard errors combined in quadrature.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "peptflow/grid/eulerian.hpp"
+
+namespace peptflow::power {
+
+/// rpm -> rad/s.
+constexpr double rpm_to_rad_s(double rpm) noexcept { return rpm * 0.10471975511965977; }
+
+enum class CellSet { all, rising, en_masse };
+std::string_view to_string(CellSet s) noexcept;
+
+enum class Estimator { cellwise_all, cellwise_rising, cellwise_en_masse, lever_arm, energy };
+inline constexpr std::array<Estimator, 5> kEstimators{Estimator::cellwise_all, Estimator::cellwise_rising,
+                                                      Estimator::cellwise_en_masse, Estimator::lever_arm,
+                                                      Estimator::energy};
+/// "cellwise_all", "cellwise_rising", "cellwise_en_masse", "lever_arm", "energy".
+std::string_view to_string(Estimator e) noexcept;
+
+struct PowerOptions {
+  double mill_speed_rad_s = 0.0;     ///< Omega (rad/s), > 0; see rpm_to_rad_s
+  double g = 9.81;                   ///< gravity (m/s^2), > 0
+  double en_masse_tolerance = 0.15;  ///< en masse: |omega_i - Omega| <= tol * Omega, in (0, 1]
+  double rising_min_vy = 0.0;        ///< rising: charge mean Vy > this (m/s), >= 0
+  /// Throws OptionError naming "power.mill_speed_rad_s", "power.g", ...
+  void validate() const;
+};
+
+/// One size class: its name, mass in the mill, and binned grids (not owned; must outlive
+/// the call).
+struct SizeClass {
+  std::string name;
+  double mass_kg = 0.0;
+  const grid::BinnedClass* grid = nullptr;
+};
+
+/// A power and its standard error (W).
+struct Estimate {
+  double value_w = 0.0;
+  double stderr_w = 0.0;
+  std::vector<double> block_values_w;  ///< per block (empty for combined totals)
+};
+
+/// The two parts of the energy estimator (W).
+struct EnergyTerms {
+  double potential_w = 0.0;
+  double kinetic_w = 0.0;
+  double total() const noexcept { return potential_w + kinetic_w; }
+};
+
+struct ClassPower {
+  std::string name;
+  double mass_kg = 0.0;
+  std::array<Estimate, 5> estimates;  ///< indexed like kEstimators
+  EnergyTerms energy_terms;           ///< from the whole-time-line grid
+  const Estimate& operator[](Estimator e) const noexcept { return estimates[static_cast<std::size_t>(e)]; }
+};
+
+struct PowerResult {
+  std::vector<ClassPower> classes;
+  std::array<Estimate, 5> total;  ///< sum over classes; stderr in quadrature
+  EnergyTerms energy_terms;       ///< summed over classes
+  std::size_t blocks = 0;
+  const Estimate& operator[](Estimator e) const noexcept { return total[static_cast<std::size_t>(e)]; }
+};
+
+/// Cells of `set`, decided on `charge` (a grid whose means are the charge's, e.g.
+/// grid::charge_grid). Throws Error if a velocity-based set is asked of a grid without
+/// velocities.
+std::vector<char> cell_set(const grid::ClassGrid& charge, CellSet set, const PowerOptions& options);
+
+/// Cell-wise power of one class grid over the cells where `mask` is non-zero (W).
+double cellwise_power(const grid::ClassGrid& g, double mass_kg, std::span<const char> mask,
+                      const PowerOptions& options);
+/// Lever-arm power of one class grid: Omega g M_k sum_i f_ki X_i (W).
+double lever_arm_power(const grid::ClassGrid& g, double mass_kg, const PowerOptions& options);
+/// Energy power of one class grid over the rising cells `rising` (W).
+EnergyTerms energy_power(const grid::ClassGrid& g, double mass_kg, std::span<const char> rising,
+                         const PowerOptions& options);
+
+/// Every estimator for every class, with block standard errors. All classes must have the
+/// same grid layout and the same number of blocks (block b of each class forms the
+/// charge of block b). Throws OptionError for bad options or masses, Error otherwise.
+PowerResult estimate_power(std::span<const SizeClass> classes, const PowerOptions& options);
+
+/// sd(values) / sqrt(n), sd with n - 1; 0 for fewer than 2 values.
+double block_stderr(std::span<const double> values) noexcept;
+
+/// |p1 - p2| < 2 sqrt(se1^2 + se2^2).
+bool in_agreement(double p1_w, double se1_w, double p2_w, double se2_w) noexcept;
+
+}  // namespace peptflow::power

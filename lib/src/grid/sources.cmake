@@ -1,0 +1,5 @@
+list(APPEND PEPTFLOW_MILL_SOURCES
+  src/grid/mill_frame.cpp
+  src/grid/eulerian.cpp
+  src/grid/descriptors.cpp
+)
