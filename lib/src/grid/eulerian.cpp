@@ -180,11 +180,12 @@ std::vector<CellFace> ClassGrid::faces() const {
       for (std::size_t it = 0; it < nt; ++it) {
         // Face between sector it and it+1 (at theta1 of it): normal = tangential direction.
         const double th = -kPi + dth * static_cast<double>(it + 1);
-        out.push_back({index(ir, it), index(ir, (it + 1) % nt), -std::sin(th), std::cos(th), dr});
+        out.push_back({CellFace::Kind::tangential, index(ir, it), index(ir, (it + 1) % nt), -std::sin(th),
+                       std::cos(th), dr});
         // Face between ring ir and ir+1 (at r1 of ir): normal = radial direction.
         if (ir + 1 < nr) {
           const double tc = -kPi + dth * (static_cast<double>(it) + 0.5);
-          out.push_back({index(ir, it), index(ir + 1, it), std::cos(tc), std::sin(tc),
+          out.push_back({CellFace::Kind::radial, index(ir, it), index(ir + 1, it), std::cos(tc), std::sin(tc),
                          dr * static_cast<double>(ir + 1) * dth});
         }
       }
@@ -194,8 +195,8 @@ std::vector<CellFace> ClassGrid::faces() const {
     const double dy = 2 * R / static_cast<double>(ny);
     for (std::size_t iy = 0; iy < ny; ++iy)
       for (std::size_t ix = 0; ix < nx; ++ix) {
-        if (ix + 1 < nx) out.push_back({index(ix, iy), index(ix + 1, iy), 1.0, 0.0, dy});
-        if (iy + 1 < ny) out.push_back({index(ix, iy), index(ix, iy + 1), 0.0, 1.0, dx});
+        if (ix + 1 < nx) out.push_back({CellFace::Kind::x, index(ix, iy), index(ix + 1, iy), 1.0, 0.0, dy});
+        if (iy + 1 < ny) out.push_back({CellFace::Kind::y, index(ix, iy), index(ix, iy + 1), 0.0, 1.0, dx});
       }
   }
   return out;

@@ -112,8 +112,16 @@ EnergyTerms energy_power(const grid::ClassGrid& g, double mass_kg, std::span<con
     const grid::CellField& a = f[face.a];
     const grid::CellField& b = f[face.b];
     if (!a.occupied && !b.occupied) continue;
-    const double vna = a.vx * face.nx + a.vy * face.ny;
-    const double vnb = b.vx * face.nx + b.vy * face.ny;
+    // Normal velocity: on polar faces the cell's mean Vt or Vr (exact for flow along
+    // circles, where the mean Cartesian vector of a sector is shortened and turned).
+    auto normal = [&](const grid::CellField& c) {
+      switch (face.kind) {
+        case grid::CellFace::Kind::tangential: return c.vt;
+        case grid::CellFace::Kind::radial: return c.vr;
+        default: return c.vx * face.nx + c.vy * face.ny;
+      }
+    };
+    const double vna = normal(a), vnb = normal(b);
     const double vn = a.occupied && b.occupied ? 0.5 * (vna + vnb) : (a.occupied ? vna : vnb);
     const std::size_t donor = vn > 0.0 ? face.a : face.b;
     const grid::CellField& d = f[donor];
@@ -214,6 +222,7 @@ PowerResult estimate_power(std::span<const SizeClass> classes, const PowerOption
 
   PowerResult r;
   r.blocks = nb;
+  for (const SizeClass& c : classes) r.has_velocity = r.has_velocity && c.grid->total.has_velocity();
   for (std::size_t k = 0; k < classes.size(); ++k) {
     ClassPower cp;
     cp.name = classes[k].name;

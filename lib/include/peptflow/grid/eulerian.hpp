@@ -117,7 +117,12 @@ struct CellGeometry {
 };
 
 /// A face between two neighbouring cells: `normal` points from cell a to cell b.
+/// Polar faces are `tangential` (between sectors: the normal is the direction of
+/// increasing theta, so the normal velocity is Vt) or `radial` (between rings: Vr);
+/// cartesian faces are `x` or `y`.
 struct CellFace {
+  enum class Kind { tangential, radial, x, y };
+  Kind kind = Kind::x;
   std::size_t a = 0, b = 0;
   double nx = 0.0, ny = 0.0;  ///< unit normal (a -> b) at the face centre
   double length_mm = 0.0;

@@ -95,6 +95,9 @@ struct PowerResult {
   std::array<Estimate, 5> total;  ///< sum over classes; stderr in quadrature
   EnergyTerms energy_terms;       ///< summed over classes
   std::size_t blocks = 0;
+  /// False if some class has no velocities: then only lever_arm is computed and the
+  /// velocity-based estimators are left at 0 (callers must not report them).
+  bool has_velocity = true;
   const Estimate& operator[](Estimator e) const noexcept { return total[static_cast<std::size_t>(e)]; }
 };
 
