@@ -214,3 +214,35 @@ TEST_CASE("power: helpers and options", "[power][estimators]") {
   }
   CHECK(to_string(Estimator::cellwise_en_masse) == "cellwise_en_masse");
 }
+
+TEST_CASE("power: cell sets select the documented cells", "[power][estimators]") {
+  // Three tracers, each held in one cell for 0.5, 0.3, 0.2 s (by_time weighting) with a
+  // prescribed velocity: A rises with the shell (X = +50 mm, omega = Omega), B descends with
+  // the shell near the toe (X = -30 mm, omega = Omega), C cascades (X = +20 mm, omega = -2 Omega).
+  const double Omega = 4.0, M = 10.0;
+  LocationBatch b = test::empty_trajectories();
+  struct Cell { double x, y, omega, seconds; };
+  const Cell cells[] = {{50.0, -40.0, Omega, 0.5}, {-30.0, -60.0, Omega, 0.3}, {20.0, 10.0, -2 * Omega, 0.2}};
+  double t0 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const Cell& c = cells[k];
+    // v = omega z x p (m/s): Vy = omega X.
+    const double vx = -c.omega * c.y * 1e-3, vy = c.omega * c.x * 1e-3;
+    for (int s = 0; s <= static_cast<int>(c.seconds * 1000); ++s)
+      test::push(b, t0 + s, c.x, c.y, 0.0, k, vx, vy, 0.0);
+    t0 += 10000.0;
+  }
+  GridOptions o = polar();
+  o.weighting = grid::TracerWeighting::by_time;
+  const BinnedClass bc = grid::bin_class(b, o, nblocks(1));
+  const SizeClass cls{"mix", M, &bc};
+  const PowerResult r = estimate_power(std::span(&cls, 1), at_speed(Omega));
+  auto term = [&](const Cell& c) { return M * c.seconds * kG * c.x * 1e-3 * c.omega; };
+  CHECK(r[Estimator::cellwise_all].value_w == Approx(term(cells[0]) + term(cells[1]) + term(cells[2])));
+  CHECK(r[Estimator::cellwise_rising].value_w == Approx(term(cells[0])));
+  CHECK(r[Estimator::cellwise_en_masse].value_w == Approx(term(cells[0]) + term(cells[1])));
+  CHECK(r[Estimator::lever_arm].value_w ==
+        Approx(Omega * kG * M * (0.5 * 0.050 - 0.3 * 0.030 + 0.2 * 0.020)));
+  // Rising cells: only A has Vy > 0; potential term M f g Vy.
+  CHECK(r.energy_terms.potential_w == Approx(M * 0.5 * kG * Omega * 0.050));
+}
