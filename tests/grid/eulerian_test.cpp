@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "grid/scenes.hpp"
 #include "peptflow/core/error.hpp"
@@ -305,4 +306,21 @@ TEST_CASE("grid: bad input and options are reported", "[grid][eulerian]") {
   BlockOptions bo;
   bo.count = 0;
   CHECK_THROWS_AS(bo.validate(), OptionError);
+}
+
+TEST_CASE("grid: row order does not matter (interleaved tracers, shuffled rows)", "[grid][eulerian]") {
+  const test::Segment seg;
+  const LocationBatch sorted = test::rigid_segment(seg, 2 * std::numbers::pi, 8.0, 24, 2);
+  std::vector<std::size_t> perm(sorted.size());
+  for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = i;
+  std::mt19937_64 rng(7);
+  std::shuffle(perm.begin(), perm.end(), rng);
+  LocationBatch shuffled = test::empty_trajectories();
+  for (std::size_t i : perm) shuffled.append(sorted, i, 1);
+  const ClassGrid a = bin_class(sorted, polar()).total;
+  const ClassGrid b = bin_class(shuffled, polar()).total;
+  for (std::size_t i = 0; i < a.cell_count(); ++i) {
+    CHECK(b.sums()[i].w == Approx(a.sums()[i].w).margin(1e-12));
+    CHECK(b.sums()[i].passes == a.sums()[i].passes);
+  }
 }

@@ -306,11 +306,15 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options, con
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
   auto tr = [&](std::size_t i) { return tracer ? (*tracer)[i] : 0.0; };
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+  auto before = [&](std::size_t a, std::size_t b) {
     const double ta = tr(a), tb = tr(b);
     if (ta != tb) return ta < tb;
     return locs(a, LocationBatch::t) < locs(b, LocationBatch::t);
-  });
+  };
+  // Trajectory files are usually already ordered by tracer and time: skip the sort then.
+  bool sorted = true;
+  for (std::size_t i = 1; i < n && sorted; ++i) sorted = !before(i, i - 1);
+  if (!sorted) std::stable_sort(order.begin(), order.end(), before);
 
   // The time line and its blocks.
   double t0 = std::numeric_limits<double>::infinity(), t1 = -t0;
@@ -342,86 +346,97 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options, con
   out.blocks.assign(nb, ClassGrid(options));
   out.total = ClassGrid(options);
 
-  const double R = options.radius_mm, halfL = 0.5 * options.length_mm, gap = options.max_gap_ms;
-  const double r2_min = 1e-18 * R * R;  // a sample exactly on the axis has no direction
-  struct Sample {
-    std::size_t row;
-    double w_ms;
-    std::size_t block;
-    std::optional<std::size_t> cell;  // nullopt: outside the mill
-    bool enters;                      // first sample of a pass into `cell`
-  };
-  std::vector<Sample> run;
+  const double halfL = 0.5 * options.length_mm, gap = options.max_gap_ms;
+  const double r2_min = 1e-18 * options.radius_mm * options.radius_mm;  // on the axis: no direction
   std::vector<double> block_w(nb), block_out(nb);
+  std::vector<CellSums*> block_sums(nb);
+  for (std::size_t k = 0; k < nb; ++k) block_sums[k] = out.blocks[k].sums().data();
+
+  // Time weight (ms) of the k-th sample of the tracer occupying order[first, last), and
+  // whether the interval before it is a gap. Intervals longer than max_gap count nothing.
+  auto weight = [&](std::size_t k, std::size_t first, std::size_t last, bool& after_gap) {
+    const double t = locs(order[k], LocationBatch::t);
+    const double dp = k > first ? t - locs(order[k - 1], LocationBatch::t) : gap + 1.0;
+    const double dn = k + 1 < last ? locs(order[k + 1], LocationBatch::t) - t : gap + 1.0;
+    after_gap = !(dp <= gap);
+    return 0.5 * (dp <= gap ? dp : 0.0) + 0.5 * (dn <= gap ? dn : 0.0);
+  };
+  auto block_of = [&](double t) {
+    return std::min(static_cast<std::size_t>((t - t0) / bl), nb - 1);
+  };
 
   std::size_t first = 0;
   while (first < n) {
     std::size_t last = first;
     while (last < n && tr(order[last]) == tr(order[first])) ++last;
     ++out.tracers;
-    run.clear();
-    std::optional<std::size_t> prev_cell;
-    bool prev_valid = false;
+    // Pass 1: the tracer's time per block (for equal weighting and the block totals).
+    std::fill(block_w.begin(), block_w.end(), 0.0);
+    double tracer_ms = 0.0;
     for (std::size_t k = first; k < last; ++k) {
-      const std::size_t i = order[k];
-      const double t = locs(i, LocationBatch::t);
-      const double dp = k > first ? t - locs(order[k - 1], LocationBatch::t) : gap + 1.0;
-      const double dn = k + 1 < last ? locs(order[k + 1], LocationBatch::t) - t : gap + 1.0;
-      const double w = 0.5 * (dp <= gap ? dp : 0.0) + 0.5 * (dn <= gap ? dn : 0.0);
-      const bool after_gap = !(dp <= gap);
+      bool after_gap;
+      const double w = weight(k, first, last, after_gap);
+      const double t = locs(order[k], LocationBatch::t);
       if (!(w > 0.0) || t < t0 || t > t_end) {
         ++out.samples_ignored;
-        prev_valid = false;
         continue;
       }
       ++out.samples_used;
-      auto b = static_cast<std::size_t>((t - t0) / bl);
-      b = std::min(b, nb - 1);
-      std::optional<std::size_t> cell;
-      const double z = locs(i, LocationBatch::z);
-      if (std::abs(z) <= halfL) cell = out.total.cell_index(locs(i, LocationBatch::x), locs(i, LocationBatch::y));
-      const bool enters = cell && (after_gap || !prev_valid || prev_cell != cell);
-      run.push_back({i, w, b, cell, enters});
-      prev_cell = cell;
-      prev_valid = true;
-    }
-    // Equal tracer weighting: divide by the tracer's whole time in this call, so the total
-    // grid is the plain average over tracers of their time fractions and each block holds
-    // its share of it.
-    std::fill(block_w.begin(), block_w.end(), 0.0);
-    double tracer_ms = 0.0;
-    for (const Sample& s : run) {
-      block_w[s.block] += s.w_ms;
-      tracer_ms += s.w_ms;
+      block_w[block_of(t)] += w;
+      tracer_ms += w;
     }
     if (!(tracer_ms > 0.0)) {
       first = last;
       continue;
     }
+    // Equal tracer weighting: divide by the tracer's whole time in this call, so the total
+    // grid is the plain average over tracers of their time fractions and each block holds
+    // its share of it.
     const double unit = options.weighting == TracerWeighting::equal ? 1.0 / tracer_ms : 1e-3;
     std::fill(block_out.begin(), block_out.end(), 0.0);
-    for (const Sample& s : run) {
-      const double w = s.w_ms * unit;
-      if (!s.cell) {
-        block_out[s.block] += w;
+    // Pass 2: accumulate.
+    std::size_t prev_cell = 0;
+    bool prev_inside = false, prev_valid = false;
+    for (std::size_t k = first; k < last; ++k) {
+      bool after_gap;
+      const double wms = weight(k, first, last, after_gap);
+      const std::size_t row = order[k];
+      const double t = locs(row, LocationBatch::t);
+      if (!(wms > 0.0) || t < t0 || t > t_end) {
+        prev_valid = false;
         continue;
       }
-      CellSums& c = out.blocks[s.block].sums()[*s.cell];
-      const double X = locs(s.row, LocationBatch::x), Y = locs(s.row, LocationBatch::y);
+      const double w = wms * unit;
+      const std::size_t blk = block_of(t);
+      const double X = locs(row, LocationBatch::x), Y = locs(row, LocationBatch::y);
+      std::optional<std::size_t> cell;
+      if (std::abs(locs(row, LocationBatch::z)) <= halfL) cell = out.total.cell_index(X, Y);
+      if (!cell) {
+        block_out[blk] += w;
+        prev_inside = false;
+        prev_valid = true;
+        continue;
+      }
+      const bool enters = after_gap || !prev_valid || !prev_inside || prev_cell != *cell;
+      prev_cell = *cell;
+      prev_inside = true;
+      prev_valid = true;
+      CellSums& c = block_sums[blk][*cell];
       c.w += w;
       c.x += w * X;
       c.y += w * Y;
       ++c.samples;
-      if (s.enters) ++c.passes;
+      if (enters) ++c.passes;
       if (velocity) {
-        const double vx = (*vxc)[s.row], vy = (*vyc)[s.row], vz = (*vzc)[s.row];
+        const double vx = (*vxc)[row], vy = (*vyc)[row], vz = (*vzc)[row];
         const double r2 = X * X + Y * Y;
         double vt = 0.0, vr = 0.0, om = 0.0;
         if (r2 > r2_min) {
-          const double r = std::sqrt(r2);
-          vt = (X * vy - Y * vx) / r;
-          vr = (X * vx + Y * vy) / r;
-          om = (X * vy - Y * vx) / r2 * 1e3;  // (mm/ms)/mm = 1/ms -> rad/s
+          const double inv_r = 1.0 / std::sqrt(r2);
+          const double cross = X * vy - Y * vx;
+          vt = cross * inv_r;
+          vr = (X * vx + Y * vy) * inv_r;
+          om = cross * inv_r * inv_r * 1e3;  // (mm/ms)/mm = 1/ms -> rad/s
         }
         const double v2 = vx * vx + vy * vy + vz * vz;
         const double sp = std::sqrt(v2);
@@ -441,9 +456,9 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options, con
         c.ke += w * 0.5 * v2;
       }
     }
-    for (std::size_t b = 0; b < nb; ++b) {
-      if (!(block_w[b] > 0.0)) continue;
-      out.blocks[b].add_totals(block_w[b] * unit, block_out[b], block_w[b] * 1e-3, velocity);
+    for (std::size_t k = 0; k < nb; ++k) {
+      if (!(block_w[k] > 0.0)) continue;
+      out.blocks[k].add_totals(block_w[k] * unit, block_out[k], block_w[k] * 1e-3, velocity);
     }
     first = last;
   }
