@@ -97,6 +97,7 @@ TEST_CASE("measured: block standard error from whole-revolution blocks", "[power
   // Block means are 2 pi (10 +- 1) up to the one sample straddling each change (0.01 s of 10 s).
   const double sd = 2 * kPi * std::sqrt(4.0 / 3.0);
   CHECK(m.stderr_w == Approx(sd / 2.0).epsilon(0.01));
+  CHECK(m.net_torque_stderr_nm == Approx(std::sqrt(4.0 / 3.0) / 2.0).epsilon(0.01));
   MeasuredOptions o;
   o.empty_torque_stderr_nm = 0.5;
   const MeasuredPower e = measured_power(log, Signal::of(60.0), Signal::of(0.0), o);

@@ -185,14 +185,18 @@ MeasuredPower measured_power(const TimeSeries& T, const Signal& speed, const Sig
   std::size_t B = K / options.revolutions_per_block;
   if (B < 2) B = K;
   m.blocks = B;
+  std::vector<double> block_torque;
   for (std::size_t b = 0; b < B; ++b) {
-    double bp = 0, bd = 0;
+    double bp = 0, bq = 0, bd = 0;
     for (std::size_t k = b * K / B; k < (b + 1) * K / B; ++k) {
       bp += rev[k].p;
+      bq += rev[k].q;
       bd += rev[k].dt;
     }
     m.block_power_w.push_back(bp / bd);
+    block_torque.push_back(bq / bd);
   }
+  m.net_torque_stderr_nm = block_stderr(block_torque);
   const double se_blocks = block_stderr(m.block_power_w);
   const double se_empty = c * m.mean_speed_rpm * options.empty_torque_stderr_nm;
   m.stderr_w = std::sqrt(se_blocks * se_blocks + se_empty * se_empty);

@@ -66,6 +66,7 @@ struct MeasuredPower {
   double net_power_w = 0.0;         ///< time average over whole revolutions
   double stderr_w = 0.0;            ///< block standard error (and T_empty's, in quadrature)
   double mean_net_torque_nm = 0.0;  ///< time average of T_loaded - T_empty, same span
+  double net_torque_stderr_nm = 0.0;  ///< block standard error of that torque
   double mean_speed_rpm = 0.0;      ///< time average of N, same span
   std::size_t revolutions = 0;      ///< whole revolutions averaged
   std::size_t blocks = 0;
@@ -76,6 +77,10 @@ struct MeasuredPower {
 };
 
 /// Net power from a loaded-mill torque log, the speed (rpm) and the empty-mill torque.
+/// For an empty-mill run logged separately, call measured_power(empty_log, speed,
+/// Signal::of(0.0)) first: its mean_net_torque_nm and net_torque_stderr_nm are the
+/// whole-revolution T_empty and its standard error, to pass as a constant and as
+/// MeasuredOptions::empty_torque_stderr_nm.
 /// Throws Error if the logs hold no whole revolution or the speed/empty logs do not cover
 /// the torque log.
 MeasuredPower measured_power(const TimeSeries& loaded_torque_nm, const Signal& speed_rpm,
