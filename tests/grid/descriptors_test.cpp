@@ -1,12 +1,12 @@
 // Charge descriptors on flows whose shoulder, toe and equilibrium surface are known.
-#include <catch2/catch.hpp>
+#include "peptflow/grid/descriptors.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
 
 #include "grid/scenes.hpp"
 #include "peptflow/core/error.hpp"
-#include "peptflow/grid/descriptors.hpp"
 
 using namespace peptflow;
 using namespace peptflow::grid;

@@ -1,14 +1,14 @@
 // Eulerian grid: time weighting, occupancy, passes, merging, frames, validation.
-#include <catch2/catch.hpp>
+#include "peptflow/grid/eulerian.hpp"
 
 #include <Eigen/Geometry>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
 #include <random>
 
 #include "grid/scenes.hpp"
 #include "peptflow/core/error.hpp"
-#include "peptflow/grid/eulerian.hpp"
 
 using namespace peptflow;
 using namespace peptflow::grid;
@@ -114,7 +114,8 @@ TEST_CASE("grid: gaps do not count as time, isolated samples are ignored", "[gri
   CHECK(bin_class(r, o).total.sums()[a].passes == 2);
 }
 
-TEST_CASE("grid: outside the mill is reported, occupancy inside sums to 1 - outside", "[grid][eulerian]") {
+TEST_CASE("grid: outside the mill is reported, occupancy inside sums to 1 - outside",
+          "[grid][eulerian]") {
   LocationBatch b = test::empty_trajectories();
   for (int k = 0; k < 400; ++k) {
     const double t = k * 1.0;
@@ -182,9 +183,11 @@ TEST_CASE("grid: time blocks and separately binned tracer sets add up", "[grid][
   CHECK_THROWS_AS(a.add(c), Error);
 }
 
-TEST_CASE("grid: a mill axis off the camera axes and the origin gives the same fields", "[grid][eulerian]") {
+TEST_CASE("grid: a mill axis off the camera axes and the origin gives the same fields",
+          "[grid][eulerian]") {
   // Build the camera scene independently of MillFrame: mill axes are Q e_x, Q e_y, Q e_z.
-  const Eigen::Matrix3d Q = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d Q =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   const Eigen::Vector3d c(120.0, -40.0, 310.0);
   const test::Segment seg;
   LocationBatch m = test::rigid_segment(seg, 2 * std::numbers::pi, 10.0, 20, 2);
@@ -197,7 +200,8 @@ TEST_CASE("grid: a mill axis off the camera axes and the origin gives the same f
   for (std::size_t i = 0; i < cam.size(); ++i) {
     const Eigen::Vector3d p = c + Q * Eigen::Vector3d(m(i, 1), m(i, 2), m(i, 3));
     const Eigen::Vector3d v =
-        Q * Eigen::Vector3d(m.find_extra("vx")->values[i], m.find_extra("vy")->values[i], m.find_extra("vz")->values[i]);
+        Q * Eigen::Vector3d(m.find_extra("vx")->values[i], m.find_extra("vy")->values[i],
+                            m.find_extra("vz")->values[i]);
     cam(i, 1) = p.x();
     cam(i, 2) = p.y();
     cam(i, 3) = p.z();
@@ -228,7 +232,8 @@ TEST_CASE("grid: a mill axis off the camera axes and the origin gives the same f
   }
 }
 
-TEST_CASE("grid: occupancy moments equal the samples' mean, polar or cartesian", "[grid][eulerian]") {
+TEST_CASE("grid: occupancy moments equal the samples' mean, polar or cartesian",
+          "[grid][eulerian]") {
   const test::Segment seg;
   test::SceneTruth truth;
   const LocationBatch b = test::rigid_segment(seg, 2 * std::numbers::pi, 2.5, 24, 1, &truth);
@@ -242,13 +247,15 @@ TEST_CASE("grid: occupancy moments equal the samples' mean, polar or cartesian",
   const ClassGrid cg = bin_class(b, o).total;
   CHECK(moment_x(cg) == Approx(truth.x_mean).epsilon(1e-9));
   for (std::size_t i = 0; i < cg.cell_count(); ++i)
-    if (cg.field(i).occupied) CHECK(cg.field(i).omega == Approx(2 * std::numbers::pi).epsilon(1e-9));
+    if (cg.field(i).occupied)
+      CHECK(cg.field(i).omega == Approx(2 * std::numbers::pi).epsilon(1e-9));
 }
 
 TEST_CASE("grid: time-weighted variance", "[grid][eulerian]") {
   LocationBatch b = test::empty_trajectories();
   // Alternating vx = +1, -1 m/s with equal weights (1 ms steps); 3:1 time split for vy.
-  for (int k = 0; k <= 1000; ++k) push(b, k, 30.0, 5.0, 0.0, 0.0, k % 2 ? 1.0 : -1.0, k % 4 == 0 ? 4.0 : 0.0, 0.0);
+  for (int k = 0; k <= 1000; ++k)
+    push(b, k, 30.0, 5.0, 0.0, 0.0, k % 2 ? 1.0 : -1.0, k % 4 == 0 ? 4.0 : 0.0, 0.0);
   const ClassGrid g = bin_class(b, polar()).total;
   const CellField f = g.field(*g.cell_index(30.0, 5.0));
   CHECK(f.vx == Approx(0.0).margin(2e-3));
@@ -308,7 +315,8 @@ TEST_CASE("grid: bad input and options are reported", "[grid][eulerian]") {
   CHECK_THROWS_AS(bo.validate(), OptionError);
 }
 
-TEST_CASE("grid: row order does not matter (interleaved tracers, shuffled rows)", "[grid][eulerian]") {
+TEST_CASE("grid: row order does not matter (interleaved tracers, shuffled rows)",
+          "[grid][eulerian]") {
   const test::Segment seg;
   const LocationBatch sorted = test::rigid_segment(seg, 2 * std::numbers::pi, 8.0, 24, 2);
   std::vector<std::size_t> perm(sorted.size());

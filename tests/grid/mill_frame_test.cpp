@@ -1,10 +1,10 @@
 // Mill frame: axes, signs for both rotation senses, validation.
-#include <catch2/catch.hpp>
+#include "peptflow/grid/mill_frame.hpp"
 
 #include <Eigen/Geometry>
+#include <catch2/catch.hpp>
 
 #include "peptflow/core/error.hpp"
-#include "peptflow/grid/mill_frame.hpp"
 
 using namespace peptflow;
 using namespace peptflow::grid;
@@ -24,7 +24,8 @@ MillGeometry skewed_mill(Rotation rot) {
 
 }  // namespace
 
-TEST_CASE("mill frame: shell turns +Omega about +Z and rises on +X, for ccw and cw", "[grid][frame]") {
+TEST_CASE("mill frame: shell turns +Omega about +Z and rises on +X, for ccw and cw",
+          "[grid][frame]") {
   for (Rotation rot : {Rotation::ccw, Rotation::cw}) {
     for (bool skewed : {false, true}) {
       MillGeometry g = skewed ? skewed_mill(rot) : MillGeometry{};

@@ -1,4 +1,5 @@
-// tests/grid/scenes.hpp - synthetic mill-frame charges with known answers, for grid and power tests.
+// tests/grid/scenes.hpp - synthetic mill-frame charges with known answers, for grid and power
+// tests.
 #pragma once
 
 #include <algorithm>
@@ -30,14 +31,15 @@ inline LocationBatch empty_trajectories() {
 /// A circular segment of the mill's cross-section, {|p| <= R, p.n >= d} with
 /// n = (sin beta, -cos beta): the charge lies low, tilted towards +X by beta.
 struct Segment {
-  double R = 100.0;    // mm
-  double d = -20.0;    // mm, chord distance from the axis along n (negative: more than half full)
-  double beta = 0.6;   // rad
+  double R = 100.0;   // mm
+  double d = -20.0;   // mm, chord distance from the axis along n (negative: more than half full)
+  double beta = 0.6;  // rad
   double half_angle() const { return std::acos(std::clamp(d / R, -1.0, 1.0)); }
   /// Analytic X of the segment's centroid: 4 R sin^3(a) / (3 (2a - sin 2a)) along n.
   double x_cm() const {
     const double a = half_angle();
-    return 4.0 * R * std::pow(std::sin(a), 3) / (3.0 * (2.0 * a - std::sin(2.0 * a))) * std::sin(beta);
+    return 4.0 * R * std::pow(std::sin(a), 3) / (3.0 * (2.0 * a - std::sin(2.0 * a))) *
+           std::sin(beta);
   }
 };
 
@@ -55,8 +57,8 @@ struct SceneTruth {
 /// traversals of `per_arc` equally spaced samples (constant time step), plus one closing
 /// sample at the first sample's phase so that, with the grid's half-interval weights,
 /// every phase of the arc gets exactly the same time. Z = 0.
-inline LocationBatch rigid_segment(const Segment& seg, double omega, double h, int per_arc, int laps,
-                                   SceneTruth* truth = nullptr) {
+inline LocationBatch rigid_segment(const Segment& seg, double omega, double h, int per_arc,
+                                   int laps, SceneTruth* truth = nullptr) {
   LocationBatch b = empty_trajectories();
   const double psi = std::atan2(-std::cos(seg.beta), std::sin(seg.beta));
   int id = 0;

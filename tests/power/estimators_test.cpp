@@ -1,14 +1,14 @@
 // Power estimators against analytic answers: a rigid segment, several classes, kinetic
 // energy fluxes on a ring, and block standard errors under AR(1) correlated noise.
-#include <catch2/catch.hpp>
+#include "peptflow/power/estimators.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
 #include <random>
 
 #include "grid/scenes.hpp"
 #include "peptflow/core/error.hpp"
-#include "peptflow/power/estimators.hpp"
 
 using namespace peptflow;
 using namespace peptflow::power;
@@ -62,7 +62,8 @@ TEST_CASE("power: rigid segment turning with the shell", "[power][estimators]") 
   const double lever_analytic = Omega * kG * M * seg.x_cm() * 1e-3;
   CHECK(r[Estimator::lever_arm].value_w == Approx(lever_scene).epsilon(1e-9));
   CHECK(r[Estimator::lever_arm].value_w == Approx(lever_analytic).epsilon(3e-3));
-  CHECK(r[Estimator::lever_arm].value_w == Approx(rpm_to_rad_s(60.0) * kG * M * seg.x_cm() * 1e-3).epsilon(3e-3));
+  CHECK(r[Estimator::lever_arm].value_w ==
+        Approx(rpm_to_rad_s(60.0) * kG * M * seg.x_cm() * 1e-3).epsilon(3e-3));
   // Every cell turns at Omega: cell-wise over all cells = over the en-masse cells = lever arm.
   CHECK(r[Estimator::cellwise_all].value_w == Approx(lever_scene).epsilon(1e-9));
   CHECK(r[Estimator::cellwise_en_masse].value_w == Approx(lever_scene).epsilon(1e-9));
@@ -86,8 +87,10 @@ TEST_CASE("power: several classes with different masses add up", "[power][estima
   s2.d = 10.0;
   s2.beta = 0.3;
   test::SceneTruth t1, t2;
-  const BinnedClass g1 = grid::bin_class(test::rigid_segment(s1, Omega, 4.0, 48, 1, &t1), polar(), nblocks(4));
-  const BinnedClass g2 = grid::bin_class(test::rigid_segment(s2, Omega, 4.0, 48, 1, &t2), polar(), nblocks(4));
+  const BinnedClass g1 =
+      grid::bin_class(test::rigid_segment(s1, Omega, 4.0, 48, 1, &t1), polar(), nblocks(4));
+  const BinnedClass g2 =
+      grid::bin_class(test::rigid_segment(s2, Omega, 4.0, 48, 1, &t2), polar(), nblocks(4));
   const std::vector<SizeClass> classes{{"coarse", 3.0, &g1}, {"fine", 7.0, &g2}};
   const PowerResult r = estimate_power(classes, at_speed(Omega));
   const double p1 = Omega * kG * 3.0 * t1.x_mean * 1e-3, p2 = Omega * kG * 7.0 * t2.x_mean * 1e-3;
@@ -105,14 +108,16 @@ TEST_CASE("power: several classes with different masses add up", "[power][estima
   const PowerResult h = estimate_power(heavier, at_speed(Omega));
   CHECK(h[Estimator::lever_arm].value_w == Approx(2 * p1 + p2).epsilon(1e-9));
   // Mismatched block counts are refused.
-  const BinnedClass g3 = grid::bin_class(test::rigid_segment(s2, Omega, 8.0, 48, 1), polar(), nblocks(3));
+  const BinnedClass g3 =
+      grid::bin_class(test::rigid_segment(s2, Omega, 8.0, 48, 1), polar(), nblocks(3));
   const std::vector<SizeClass> bad{{"coarse", 3.0, &g1}, {"odd", 1.0, &g3}};
   CHECK_THROWS_AS(estimate_power(bad, at_speed(Omega)), Error);
   const std::vector<SizeClass> no_mass{{"coarse", 0.0, &g1}};
   CHECK_THROWS_AS(estimate_power(no_mass, at_speed(Omega)), OptionError);
 }
 
-TEST_CASE("power: energy route on a ring: potential and kinetic energy fluxes", "[power][estimators]") {
+TEST_CASE("power: energy route on a ring: potential and kinetic energy fluxes",
+          "[power][estimators]") {
   // One class on the circle r = 45 mm (the middle of ring 4), moving counter-clockwise at
   // v1 on the lower half (Y < 0) and v2 on the upper half. The rising region is X > 0.
   // Mass flux round the ring: M / T_lap. It rises 2r: P_pot = g (M / T) 2r. It enters the
@@ -199,7 +204,7 @@ TEST_CASE("power: helpers and options", "[power][estimators]") {
   const std::vector<double> v{1.0, 2.0, 3.0, 4.0};
   CHECK(block_stderr(v) == Approx(std::sqrt(5.0 / 3.0 / 4.0)));
   CHECK(block_stderr(std::vector<double>{1.0}) == 0.0);
-  CHECK(in_agreement(10.0, 1.0, 12.0, 1.0));       // 2 < 2 sqrt(2)
+  CHECK(in_agreement(10.0, 1.0, 12.0, 1.0));        // 2 < 2 sqrt(2)
   CHECK_FALSE(in_agreement(10.0, 1.0, 13.0, 1.0));  // 3 > 2.83
   PowerOptions o;
   CHECK_THROWS_AS(o.validate(), OptionError);  // no speed
@@ -221,8 +226,11 @@ TEST_CASE("power: cell sets select the documented cells", "[power][estimators]")
   // the shell near the toe (X = -30 mm, omega = Omega), C cascades (X = +20 mm, omega = -2 Omega).
   const double Omega = 4.0, M = 10.0;
   LocationBatch b = test::empty_trajectories();
-  struct Cell { double x, y, omega, seconds; };
-  const Cell cells[] = {{50.0, -40.0, Omega, 0.5}, {-30.0, -60.0, Omega, 0.3}, {20.0, 10.0, -2 * Omega, 0.2}};
+  struct Cell {
+    double x, y, omega, seconds;
+  };
+  const Cell cells[] = {
+      {50.0, -40.0, Omega, 0.5}, {-30.0, -60.0, Omega, 0.3}, {20.0, 10.0, -2 * Omega, 0.2}};
   double t0 = 0.0;
   for (int k = 0; k < 3; ++k) {
     const Cell& c = cells[k];
@@ -238,7 +246,8 @@ TEST_CASE("power: cell sets select the documented cells", "[power][estimators]")
   const SizeClass cls{"mix", M, &bc};
   const PowerResult r = estimate_power(std::span(&cls, 1), at_speed(Omega));
   auto term = [&](const Cell& c) { return M * c.seconds * kG * c.x * 1e-3 * c.omega; };
-  CHECK(r[Estimator::cellwise_all].value_w == Approx(term(cells[0]) + term(cells[1]) + term(cells[2])));
+  CHECK(r[Estimator::cellwise_all].value_w ==
+        Approx(term(cells[0]) + term(cells[1]) + term(cells[2])));
   CHECK(r[Estimator::cellwise_rising].value_w == Approx(term(cells[0])));
   CHECK(r[Estimator::cellwise_en_masse].value_w == Approx(term(cells[0]) + term(cells[1])));
   CHECK(r[Estimator::lever_arm].value_w ==

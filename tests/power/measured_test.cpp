@@ -1,13 +1,13 @@
 // Measured net power: whole revolutions only, exact answers for piecewise-linear logs.
-#include <catch2/catch.hpp>
-
-#include <cmath>
-#include <numbers>
+#include "peptflow/power/measured.hpp"
 
 #include <fmt/format.h>
 
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <numbers>
+
 #include "peptflow/core/error.hpp"
-#include "peptflow/power/measured.hpp"
 #include "test_util.hpp"
 
 using namespace peptflow;

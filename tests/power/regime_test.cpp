@@ -1,11 +1,11 @@
 // Operating regime: critical speed, Froude number, filling degree, Mellmann regimes.
-#include <catch2/catch.hpp>
+#include "peptflow/power/regime.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <numbers>
 
 #include "peptflow/core/error.hpp"
-#include "peptflow/power/regime.hpp"
 
 using namespace peptflow;
 using namespace peptflow::power;
@@ -13,7 +13,8 @@ using namespace peptflow::power;
 TEST_CASE("regime: critical speed, both forms agree", "[power][regime]") {
   // 42.3 / sqrt(D - d) and (60 / 2 pi) sqrt(g / R) for d = 0.
   CHECK(critical_speed_rpm(0.5) == Approx(42.3 / std::sqrt(0.5)).epsilon(1e-3));
-  CHECK(critical_speed_rpm(0.5) == Approx(60 / (2 * std::numbers::pi) * std::sqrt(9.81 / 0.25)).epsilon(1e-12));
+  CHECK(critical_speed_rpm(0.5) ==
+        Approx(60 / (2 * std::numbers::pi) * std::sqrt(9.81 / 0.25)).epsilon(1e-12));
   CHECK(critical_speed_rpm(0.5, 0.02) == Approx(42.3 / std::sqrt(0.48)).epsilon(1e-3));
   // At the critical speed (d = 0) the Froude number is 1.
   CHECK(froude_number(critical_speed_rpm(0.3), 0.3) == Approx(1.0).epsilon(1e-12));

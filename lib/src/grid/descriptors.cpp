@@ -1,11 +1,11 @@
 // Charge descriptors; definitions in descriptors.hpp.
 #include "peptflow/grid/descriptors.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <limits>
 #include <numbers>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 
@@ -13,9 +13,11 @@ namespace peptflow::grid {
 
 void DescriptorOptions::validate() const {
   if (!(charge_fraction > 0.0 && charge_fraction <= 1.0))
-    throw OptionError("descriptors.charge_fraction", fmt::format("must be in (0, 1], got {}", charge_fraction));
+    throw OptionError("descriptors.charge_fraction",
+                      fmt::format("must be in (0, 1], got {}", charge_fraction));
   if (!(contact_fraction > 0.0 && contact_fraction <= 1.0))
-    throw OptionError("descriptors.contact_fraction", fmt::format("must be in (0, 1], got {}", contact_fraction));
+    throw OptionError("descriptors.contact_fraction",
+                      fmt::format("must be in (0, 1], got {}", contact_fraction));
 }
 
 ChargeDescriptors describe_charge(const ClassGrid& grid, const DescriptorOptions& options) {
@@ -36,7 +38,9 @@ ChargeDescriptors describe_charge(const ClassGrid& grid, const DescriptorOptions
     dmax = std::max(dmax, density[i]);
   }
   if (!(dmax > 0.0)) throw Error("charge descriptors: the grid has no occupied cell");
-  auto in_charge = [&](std::size_t i) { return field[i].occupied && density[i] >= options.charge_fraction * dmax; };
+  auto in_charge = [&](std::size_t i) {
+    return field[i].occupied && density[i] >= options.charge_fraction * dmax;
+  };
 
   ChargeDescriptors d;
   // Equilibrium surface, ray by ray from the shell inwards.
@@ -63,7 +67,8 @@ ChargeDescriptors describe_charge(const ClassGrid& grid, const DescriptorOptions
     }
   }
   for (const EquilibriumPoint& p : d.equilibrium_surface)
-    if (!d.centre_of_circulation || p.speed < d.centre_of_circulation->speed) d.centre_of_circulation = p;
+    if (!d.centre_of_circulation || p.speed < d.centre_of_circulation->speed)
+      d.centre_of_circulation = p;
 
   // Shoulder and toe from the outer ring.
   const std::size_t ring = nr - 1;
@@ -75,15 +80,19 @@ ChargeDescriptors describe_charge(const ClassGrid& grid, const DescriptorOptions
       imax = it;
     }
   if (rmax > 0.0) {
-    auto contact = [&](std::size_t it) { return density[grid.index(ring, it % nt)] >= options.contact_fraction * rmax; };
+    auto contact = [&](std::size_t it) {
+      return density[grid.index(ring, it % nt)] >= options.contact_fraction * rmax;
+    };
     std::size_t up = 0, down = 0;  // sectors beyond imax in each direction
     while (up < nt && contact(imax + up + 1)) ++up;
     while (down < nt && contact(imax + nt - down - 1)) ++down;
     if (up + down + 1 < nt) {
       d.has_contact_arc = true;
       const double R = go.radius_mm;
-      d.shoulder_theta = std::remainder(geom[grid.index(ring, (imax + up) % nt)].theta1, 2 * std::numbers::pi);
-      d.toe_theta = std::remainder(geom[grid.index(ring, (imax + nt - down) % nt)].theta0, 2 * std::numbers::pi);
+      d.shoulder_theta =
+          std::remainder(geom[grid.index(ring, (imax + up) % nt)].theta1, 2 * std::numbers::pi);
+      d.toe_theta = std::remainder(geom[grid.index(ring, (imax + nt - down) % nt)].theta0,
+                                   2 * std::numbers::pi);
       d.shoulder_x_mm = R * std::cos(d.shoulder_theta);
       d.shoulder_y_mm = R * std::sin(d.shoulder_theta);
       d.toe_x_mm = R * std::cos(d.toe_theta);

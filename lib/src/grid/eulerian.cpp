@@ -1,12 +1,12 @@
 // Time-weighted Eulerian binning; see eulerian.hpp for the definitions.
 #include "peptflow/grid/eulerian.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <numeric>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 
@@ -16,7 +16,9 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 }
 
-std::string_view to_string(GridKind k) noexcept { return k == GridKind::polar ? "polar" : "cartesian"; }
+std::string_view to_string(GridKind k) noexcept {
+  return k == GridKind::polar ? "polar" : "cartesian";
+}
 
 GridKind grid_kind_from_string(std::string_view text, const std::string& option) {
   if (text == "polar") return GridKind::polar;
@@ -36,7 +38,8 @@ TracerWeighting tracer_weighting_from_string(std::string_view text, const std::s
 
 void GridOptions::validate() const {
   auto count = [](std::size_t n, const char* name) {
-    if (n < 1 || n > 100000) throw OptionError(name, fmt::format("must be in 1..100000, got {}", n));
+    if (n < 1 || n > 100000)
+      throw OptionError(name, fmt::format("must be in 1..100000, got {}", n));
   };
   if (kind == GridKind::polar) {
     count(nr, "grid.nr");
@@ -47,9 +50,11 @@ void GridOptions::validate() const {
     count(ny, "grid.ny");
   }
   if (!std::isfinite(radius_mm) || radius_mm <= 0.0)
-    throw OptionError("grid.radius_mm", fmt::format("must be > 0 mm (the mill radius), got {}", radius_mm));
+    throw OptionError("grid.radius_mm",
+                      fmt::format("must be > 0 mm (the mill radius), got {}", radius_mm));
   if (!std::isfinite(length_mm) || length_mm <= 0.0)
-    throw OptionError("grid.length_mm", fmt::format("must be > 0 mm (the mill length), got {}", length_mm));
+    throw OptionError("grid.length_mm",
+                      fmt::format("must be > 0 mm (the mill length), got {}", length_mm));
   if (!std::isfinite(max_gap_ms) || max_gap_ms <= 0.0)
     throw OptionError("grid.max_gap_ms", fmt::format("must be > 0 ms, got {}", max_gap_ms));
 }
@@ -65,8 +70,10 @@ GridOptions GridOptions::for_mill(const MillGeometry& mill) {
 void BlockOptions::validate() const {
   if (block_ms == 0.0 && count < 1) throw OptionError("blocks.count", "must be >= 1");
   if (!std::isfinite(block_ms) || block_ms < 0.0)
-    throw OptionError("blocks.block_ms", fmt::format("must be >= 0 ms (0: use blocks.count), got {}", block_ms));
-  if (t_begin_ms && !std::isfinite(*t_begin_ms)) throw OptionError("blocks.t_begin_ms", "is not finite");
+    throw OptionError("blocks.block_ms",
+                      fmt::format("must be >= 0 ms (0: use blocks.count), got {}", block_ms));
+  if (t_begin_ms && !std::isfinite(*t_begin_ms))
+    throw OptionError("blocks.t_begin_ms", "is not finite");
   if (t_end_ms && !std::isfinite(*t_end_ms)) throw OptionError("blocks.t_end_ms", "is not finite");
   if (t_begin_ms && t_end_ms && !(*t_end_ms > *t_begin_ms))
     throw OptionError("blocks.t_end_ms", "must be after blocks.t_begin_ms");
@@ -105,8 +112,8 @@ void CellSums::scale(double s) noexcept {
 
 ClassGrid::ClassGrid(const GridOptions& options) : options_(options) {
   options_.validate();
-  const std::size_t n = options_.kind == GridKind::polar ? options_.nr * options_.ntheta
-                                                          : options_.nx * options_.ny;
+  const std::size_t n =
+      options_.kind == GridKind::polar ? options_.nr * options_.ntheta : options_.nx * options_.ny;
   sums_.assign(n, CellSums{});
 }
 
@@ -123,7 +130,8 @@ std::optional<std::size_t> ClassGrid::cell_index(double x, double y) const noexc
     auto ir = static_cast<std::size_t>(r / R * static_cast<double>(options_.nr));
     ir = std::min(ir, options_.nr - 1);
     const double th = std::atan2(y, x);  // (-pi, pi]
-    auto it = static_cast<std::size_t>((th + kPi) / (2 * kPi) * static_cast<double>(options_.ntheta));
+    auto it =
+        static_cast<std::size_t>((th + kPi) / (2 * kPi) * static_cast<double>(options_.ntheta));
     it = std::min(it, options_.ntheta - 1);
     return index(ir, it);
   }
@@ -180,13 +188,13 @@ std::vector<CellFace> ClassGrid::faces() const {
       for (std::size_t it = 0; it < nt; ++it) {
         // Face between sector it and it+1 (at theta1 of it): normal = tangential direction.
         const double th = -kPi + dth * static_cast<double>(it + 1);
-        out.push_back({CellFace::Kind::tangential, index(ir, it), index(ir, (it + 1) % nt), -std::sin(th),
-                       std::cos(th), dr});
+        out.push_back({CellFace::Kind::tangential, index(ir, it), index(ir, (it + 1) % nt),
+                       -std::sin(th), std::cos(th), dr});
         // Face between ring ir and ir+1 (at r1 of ir): normal = radial direction.
         if (ir + 1 < nr) {
           const double tc = -kPi + dth * (static_cast<double>(it) + 0.5);
-          out.push_back({CellFace::Kind::radial, index(ir, it), index(ir + 1, it), std::cos(tc), std::sin(tc),
-                         dr * static_cast<double>(ir + 1) * dth});
+          out.push_back({CellFace::Kind::radial, index(ir, it), index(ir + 1, it), std::cos(tc),
+                         std::sin(tc), dr * static_cast<double>(ir + 1) * dth});
         }
       }
   } else {
@@ -195,8 +203,10 @@ std::vector<CellFace> ClassGrid::faces() const {
     const double dy = 2 * R / static_cast<double>(ny);
     for (std::size_t iy = 0; iy < ny; ++iy)
       for (std::size_t ix = 0; ix < nx; ++ix) {
-        if (ix + 1 < nx) out.push_back({CellFace::Kind::x, index(ix, iy), index(ix + 1, iy), 1.0, 0.0, dy});
-        if (iy + 1 < ny) out.push_back({CellFace::Kind::y, index(ix, iy), index(ix, iy + 1), 0.0, 1.0, dx});
+        if (ix + 1 < nx)
+          out.push_back({CellFace::Kind::x, index(ix, iy), index(ix + 1, iy), 1.0, 0.0, dy});
+        if (iy + 1 < ny)
+          out.push_back({CellFace::Kind::y, index(ix, iy), index(ix, iy + 1), 0.0, 1.0, dx});
       }
   }
   return out;
@@ -210,7 +220,8 @@ void ClassGrid::add(const ClassGrid& o) {
                                                : (a.nx == b.nx && a.ny == b.ny)) &&
                     sums_.size() == o.sums_.size();
   if (!same) throw Error("cannot add Eulerian grids of different layouts");
-  if (a.weighting != b.weighting) throw Error("cannot add Eulerian grids with different tracer weightings");
+  if (a.weighting != b.weighting)
+    throw Error("cannot add Eulerian grids with different tracer weightings");
   for (std::size_t i = 0; i < sums_.size(); ++i) sums_[i] += o.sums_[i];
   add_totals(o.total_weight_, o.outside_weight_, o.observed_s_, o.has_velocity_);
 }
@@ -279,7 +290,8 @@ const std::vector<double>* column(const LocationBatch& b, std::string_view name)
 
 }  // namespace
 
-BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options, const BlockOptions& blocks) {
+BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
+                      const BlockOptions& blocks) {
   options.validate();
   blocks.validate();
   const std::size_t n = locs.size();
@@ -298,7 +310,8 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options, con
                                 LocationBatch::column_names[c]));
     if (tracer && !std::isfinite((*tracer)[i]))
       throw Error(fmt::format("Eulerian grid: row {} has a non-finite tracer id", i));
-    if (velocity && !(std::isfinite((*vxc)[i]) && std::isfinite((*vyc)[i]) && std::isfinite((*vzc)[i])))
+    if (velocity &&
+        !(std::isfinite((*vxc)[i]) && std::isfinite((*vyc)[i]) && std::isfinite((*vzc)[i])))
       throw Error(fmt::format("Eulerian grid: row {} has a non-finite velocity", i));
   }
 
@@ -463,8 +476,9 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options, con
     first = last;
   }
   if (out.samples_used == 0)
-    throw Error("Eulerian grid: no usable samples (every sample is isolated by gaps longer than "
-                "grid.max_gap_ms or outside the time line)");
+    throw Error(
+        "Eulerian grid: no usable samples (every sample is isolated by gaps longer than "
+        "grid.max_gap_ms or outside the time line)");
   for (const ClassGrid& g : out.blocks) out.total.add(g);
   return out;
 }

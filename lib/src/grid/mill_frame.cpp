@@ -1,10 +1,10 @@
 // Mill frame construction; see mill_frame.hpp for the derivation of the signs.
 #include "peptflow/grid/mill_frame.hpp"
 
-#include <cmath>
+#include <fmt/format.h>
 
 #include <Eigen/Geometry>
-#include <fmt/format.h>
+#include <cmath>
 
 #include "peptflow/core/error.hpp"
 

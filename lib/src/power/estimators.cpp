@@ -1,9 +1,9 @@
 // Power estimators from Eulerian fields; definitions in estimators.hpp and docs/power.md.
 #include "peptflow/power/estimators.hpp"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 #include "peptflow/core/error.hpp"
 
@@ -11,32 +11,44 @@ namespace peptflow::power {
 
 std::string_view to_string(CellSet s) noexcept {
   switch (s) {
-    case CellSet::all: return "all";
-    case CellSet::rising: return "rising";
-    case CellSet::en_masse: return "en_masse";
+    case CellSet::all:
+      return "all";
+    case CellSet::rising:
+      return "rising";
+    case CellSet::en_masse:
+      return "en_masse";
   }
   return "?";
 }
 
 std::string_view to_string(Estimator e) noexcept {
   switch (e) {
-    case Estimator::cellwise_all: return "cellwise_all";
-    case Estimator::cellwise_rising: return "cellwise_rising";
-    case Estimator::cellwise_en_masse: return "cellwise_en_masse";
-    case Estimator::lever_arm: return "lever_arm";
-    case Estimator::energy: return "energy";
+    case Estimator::cellwise_all:
+      return "cellwise_all";
+    case Estimator::cellwise_rising:
+      return "cellwise_rising";
+    case Estimator::cellwise_en_masse:
+      return "cellwise_en_masse";
+    case Estimator::lever_arm:
+      return "lever_arm";
+    case Estimator::energy:
+      return "energy";
   }
   return "?";
 }
 
 void PowerOptions::validate() const {
   if (!std::isfinite(mill_speed_rad_s) || mill_speed_rad_s <= 0.0)
-    throw OptionError("power.mill_speed_rad_s", fmt::format("must be > 0 rad/s, got {}", mill_speed_rad_s));
-  if (!std::isfinite(g) || g <= 0.0) throw OptionError("power.g", fmt::format("must be > 0 m/s^2, got {}", g));
+    throw OptionError("power.mill_speed_rad_s",
+                      fmt::format("must be > 0 rad/s, got {}", mill_speed_rad_s));
+  if (!std::isfinite(g) || g <= 0.0)
+    throw OptionError("power.g", fmt::format("must be > 0 m/s^2, got {}", g));
   if (!(en_masse_tolerance > 0.0 && en_masse_tolerance <= 1.0))
-    throw OptionError("power.en_masse_tolerance", fmt::format("must be in (0, 1], got {}", en_masse_tolerance));
+    throw OptionError("power.en_masse_tolerance",
+                      fmt::format("must be in (0, 1], got {}", en_masse_tolerance));
   if (!std::isfinite(rising_min_vy) || rising_min_vy < 0.0)
-    throw OptionError("power.rising_min_vy", fmt::format("must be >= 0 m/s, got {}", rising_min_vy));
+    throw OptionError("power.rising_min_vy",
+                      fmt::format("must be >= 0 m/s, got {}", rising_min_vy));
 }
 
 std::vector<char> cell_set(const grid::ClassGrid& charge, CellSet set, const PowerOptions& o) {
@@ -49,10 +61,15 @@ std::vector<char> cell_set(const grid::ClassGrid& charge, CellSet set, const Pow
     const grid::CellField f = charge.field(i);
     if (!f.occupied) continue;
     switch (set) {
-      case CellSet::all: mask[i] = 1; break;
-      case CellSet::rising: mask[i] = f.vy > o.rising_min_vy; break;
+      case CellSet::all:
+        mask[i] = 1;
+        break;
+      case CellSet::rising:
+        mask[i] = f.vy > o.rising_min_vy;
+        break;
       case CellSet::en_masse:
-        mask[i] = std::abs(f.omega - o.mill_speed_rad_s) <= o.en_masse_tolerance * o.mill_speed_rad_s;
+        mask[i] =
+            std::abs(f.omega - o.mill_speed_rad_s) <= o.en_masse_tolerance * o.mill_speed_rad_s;
         break;
     }
   }
@@ -116,9 +133,12 @@ EnergyTerms energy_power(const grid::ClassGrid& g, double mass_kg, std::span<con
     // circles, where the mean Cartesian vector of a sector is shortened and turned).
     auto normal = [&](const grid::CellField& c) {
       switch (face.kind) {
-        case grid::CellFace::Kind::tangential: return c.vt;
-        case grid::CellFace::Kind::radial: return c.vr;
-        default: return c.vx * face.nx + c.vy * face.ny;
+        case grid::CellFace::Kind::tangential:
+          return c.vt;
+        case grid::CellFace::Kind::radial:
+          return c.vr;
+        default:
+          return c.vx * face.nx + c.vy * face.ny;
       }
     };
     const double vna = normal(a), vnb = normal(b);
@@ -127,11 +147,11 @@ EnergyTerms energy_power(const grid::ClassGrid& g, double mass_kg, std::span<con
     const grid::CellField& d = f[donor];
     if (!d.occupied) continue;
     const double area_m2 = g.geometry(donor).area_mm2 * 1e-6;
-    const double rho = mass_kg * d.f / area_m2;               // kg/m^2 (integrated over the length)
-    const double mdot = rho * vn * face.length_mm * 1e-3;     // kg/s, a -> b
+    const double rho = mass_kg * d.f / area_m2;            // kg/m^2 (integrated over the length)
+    const double mdot = rho * vn * face.length_mm * 1e-3;  // kg/s, a -> b
     const grid::CellSums& s = g.sums()[donor];
-    const double ke = s.ke / s.w;                              // J/kg, mean |V|^2/2
-    e.kinetic_w += (ra ? 1.0 : -1.0) * mdot * ke;              // + when leaving the rising region
+    const double ke = s.ke / s.w;                  // J/kg, mean |V|^2/2
+    e.kinetic_w += (ra ? 1.0 : -1.0) * mdot * ke;  // + when leaving the rising region
   }
   return e;
 }
@@ -159,8 +179,8 @@ struct Values {
 };
 
 /// All estimators for all classes on one set of grids (the whole time line or one block).
-std::vector<Values> evaluate(std::span<const grid::ClassGrid* const> grids, std::span<const double> masses,
-                             const PowerOptions& o) {
+std::vector<Values> evaluate(std::span<const grid::ClassGrid* const> grids,
+                             std::span<const double> masses, const PowerOptions& o) {
   const bool velocity = [&] {
     for (const auto* g : grids)
       if (!g->has_velocity()) return false;
@@ -178,10 +198,13 @@ std::vector<Values> evaluate(std::span<const grid::ClassGrid* const> grids, std:
     Values& v = out[k];
     const grid::ClassGrid& g = *grids[k];
     v.p[static_cast<std::size_t>(Estimator::lever_arm)] = lever_arm_power(g, masses[k], o);
-    if (!velocity) continue;  // velocity-based estimators stay 0; reported as unavailable by callers
+    if (!velocity)
+      continue;  // velocity-based estimators stay 0; reported as unavailable by callers
     v.p[static_cast<std::size_t>(Estimator::cellwise_all)] = cellwise_power(g, masses[k], all, o);
-    v.p[static_cast<std::size_t>(Estimator::cellwise_rising)] = cellwise_power(g, masses[k], rising, o);
-    v.p[static_cast<std::size_t>(Estimator::cellwise_en_masse)] = cellwise_power(g, masses[k], en_masse, o);
+    v.p[static_cast<std::size_t>(Estimator::cellwise_rising)] =
+        cellwise_power(g, masses[k], rising, o);
+    v.p[static_cast<std::size_t>(Estimator::cellwise_en_masse)] =
+        cellwise_power(g, masses[k], en_masse, o);
     v.energy = energy_power(g, masses[k], rising, o);
     v.p[static_cast<std::size_t>(Estimator::energy)] = v.energy.total();
   }
@@ -200,12 +223,14 @@ PowerResult estimate_power(std::span<const SizeClass> classes, const PowerOption
     const SizeClass& c = classes[k];
     if (!c.grid) throw OptionError(fmt::format("classes[{}].grid", k), "is missing");
     if (!std::isfinite(c.mass_kg) || c.mass_kg <= 0.0)
-      throw OptionError(fmt::format("classes[{}].mass_kg", k), fmt::format("must be > 0 kg, got {}", c.mass_kg));
+      throw OptionError(fmt::format("classes[{}].mass_kg", k),
+                        fmt::format("must be > 0 kg, got {}", c.mass_kg));
     if (k == 0) nb = c.grid->blocks.size();
     if (c.grid->blocks.size() != nb)
-      throw Error(fmt::format("power: class '{}' has {} time blocks but class '{}' has {}; "
-                              "bin every class with the same block count", c.name,
-                              c.grid->blocks.size(), classes[0].name, nb));
+      throw Error(
+          fmt::format("power: class '{}' has {} time blocks but class '{}' has {}; "
+                      "bin every class with the same block count",
+                      c.name, c.grid->blocks.size(), classes[0].name, nb));
     totals.push_back(&c.grid->total);
     masses.push_back(c.mass_kg);
   }
@@ -216,13 +241,16 @@ PowerResult estimate_power(std::span<const SizeClass> classes, const PowerOption
     for (const SizeClass& c : classes) gb.push_back(&c.grid->blocks[b]);
     bool ok = true;
     for (const auto* g : gb) ok = ok && g->total_weight() > 0.0;
-    if (!ok) throw Error(fmt::format("power: time block {} is empty for some class; use fewer or longer blocks", b));
+    if (!ok)
+      throw Error(fmt::format(
+          "power: time block {} is empty for some class; use fewer or longer blocks", b));
     per_block.push_back(evaluate(gb, masses, o));
   }
 
   PowerResult r;
   r.blocks = nb;
-  for (const SizeClass& c : classes) r.has_velocity = r.has_velocity && c.grid->total.has_velocity();
+  for (const SizeClass& c : classes)
+    r.has_velocity = r.has_velocity && c.grid->total.has_velocity();
   for (std::size_t k = 0; k < classes.size(); ++k) {
     ClassPower cp;
     cp.name = classes[k].name;

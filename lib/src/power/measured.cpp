@@ -1,12 +1,12 @@
 // Measured net power over whole revolutions, and the torque / speed log readers.
 #include "peptflow/power/measured.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
-
-#include <fmt/format.h>
 
 #include "io/text_source.hpp"
 #include "peptflow/core/error.hpp"
@@ -19,7 +19,8 @@ namespace {
 using io::detail::TextSource;
 
 std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '"' || s.front() == '\'' || s.front() == '\t'))
+  while (!s.empty() &&
+         (s.front() == ' ' || s.front() == '"' || s.front() == '\'' || s.front() == '\t'))
     s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '"' || s.back() == '\'' || s.back() == '\t'))
     s.remove_suffix(1);
@@ -27,7 +28,8 @@ std::string_view trim(std::string_view s) {
 }
 
 /// Reads a two-signal log: time and one value column, found by any of the given names.
-TimeSeries read_log(const std::filesystem::path& path, std::initializer_list<std::string_view> value_names,
+TimeSeries read_log(const std::filesystem::path& path,
+                    std::initializer_list<std::string_view> value_names,
                     std::string_view value_label, bool non_negative) {
   TextSource src(path);
   const std::string& p = src.path();
@@ -39,26 +41,31 @@ TimeSeries read_log(const std::filesystem::path& path, std::initializer_list<std
     line.remove_prefix(1);
   const char delim = line.find(',') != std::string_view::npos   ? ','
                      : line.find(';') != std::string_view::npos ? ';'
-                                                                 : ' ';
+                                                                : ' ';
   constexpr std::size_t kMax = 64;
   std::array<std::string_view, kMax> f;
   const std::size_t nh = io::detail::split_fields(line, delim, f.data(), f.size());
-  if (nh > kMax) throw InputError::at_line(p, src.line_number(), fmt::format("more than {} columns", kMax));
+  if (nh > kMax)
+    throw InputError::at_line(p, src.line_number(), fmt::format("more than {} columns", kMax));
   std::optional<std::size_t> it, iv;
   for (std::size_t k = 0; k < nh; ++k) {
     const std::string_view name = trim(f[k]);
     double dummy;
     if (io::detail::parse_double(name, dummy))
-      throw InputError::at_line(p, src.line_number(),
-                                fmt::format("the first row must be a header naming the columns (time_s, {}); "
-                                            "column {} is '{}'", value_label, k + 1, name));
+      throw InputError::at_line(
+          p, src.line_number(),
+          fmt::format("the first row must be a header naming the columns (time_s, {}); "
+                      "column {} is '{}'",
+                      value_label, k + 1, name));
     for (std::string_view n : {"time_s", "t_s", "time", "t"})
       if (name == n) it = k;
     for (std::string_view n : value_names)
       if (name == n) iv = k;
   }
   if (!it) throw InputError::at_line(p, src.line_number(), "no time column (time_s) in the header");
-  if (!iv) throw InputError::at_line(p, src.line_number(), fmt::format("no {} column in the header", value_label));
+  if (!iv)
+    throw InputError::at_line(p, src.line_number(),
+                              fmt::format("no {} column in the header", value_label));
   TimeSeries ts;
   ts.source = p;
   while (src.next_line(line)) {
@@ -69,10 +76,13 @@ TimeSeries read_log(const std::filesystem::path& path, std::initializer_list<std
       throw InputError::at_line(p, ln, fmt::format("{} fields, the header has {}", nf, nh));
     double t = 0.0, v = 0.0;
     const std::string_view ft = trim(f[*it]), fv = trim(f[*iv]);
-    if (!io::detail::parse_double(ft, t) || !std::isfinite(t)) io::detail::bad_number(p, ln, "time_s", ft, io::detail::parse_double(ft, t));
-    if (!io::detail::parse_double(fv, v) || !std::isfinite(v)) io::detail::bad_number(p, ln, value_label, fv, io::detail::parse_double(fv, v));
+    if (!io::detail::parse_double(ft, t) || !std::isfinite(t))
+      io::detail::bad_number(p, ln, "time_s", ft, io::detail::parse_double(ft, t));
+    if (!io::detail::parse_double(fv, v) || !std::isfinite(v))
+      io::detail::bad_number(p, ln, value_label, fv, io::detail::parse_double(fv, v));
     if (!ts.t_s.empty() && !(t > ts.t_s.back()))
-      throw InputError::at_line(p, ln, fmt::format("time must increase: {} s after {} s", t, ts.t_s.back()));
+      throw InputError::at_line(
+          p, ln, fmt::format("time must increase: {} s after {} s", t, ts.t_s.back()));
     if (non_negative && v < 0.0)
       throw InputError::at_line(p, ln, fmt::format("{} must be >= 0, got {}", value_label, v));
     ts.t_s.push_back(t);
@@ -105,7 +115,8 @@ TimeSeries read_speed_log(const std::filesystem::path& path) {
 }
 
 void MeasuredOptions::validate() const {
-  if (revolutions_per_block < 1) throw OptionError("measured.revolutions_per_block", "must be >= 1");
+  if (revolutions_per_block < 1)
+    throw OptionError("measured.revolutions_per_block", "must be >= 1");
   if (!std::isfinite(empty_torque_stderr_nm) || empty_torque_stderr_nm < 0.0)
     throw OptionError("measured.empty_torque_stderr_nm", "must be >= 0 N m");
 }
@@ -114,9 +125,11 @@ MeasuredPower measured_power(const TimeSeries& T, const Signal& speed, const Sig
                              const MeasuredOptions& options) {
   options.validate();
   const std::size_t n = T.t_s.size();
-  if (n < 2 || T.value.size() != n) throw Error("measured power: the torque log needs at least two samples");
+  if (n < 2 || T.value.size() != n)
+    throw Error("measured power: the torque log needs at least two samples");
   if (speed.constant && (!std::isfinite(*speed.constant) || *speed.constant <= 0.0))
-    throw OptionError("measured.speed_rpm", fmt::format("must be > 0 rpm, got {}", *speed.constant));
+    throw OptionError("measured.speed_rpm",
+                      fmt::format("must be > 0 rpm, got {}", *speed.constant));
   if (empty.constant && !std::isfinite(*empty.constant))
     throw OptionError("measured.empty_torque_nm", "is not finite");
   std::vector<double> N(n), q(n);
@@ -126,10 +139,13 @@ MeasuredPower measured_power(const TimeSeries& T, const Signal& speed, const Sig
   }
   const double c = 2.0 * std::numbers::pi / 60.0;
   // Per revolution: integrals of P, of net torque and of speed over time, and duration.
-  struct Acc { double p = 0, q = 0, n = 0, dt = 0; };
+  struct Acc {
+    double p = 0, q = 0, n = 0, dt = 0;
+  };
   std::vector<Acc> rev;
   double phi = 0.0;  // revolutions since the first sample
-  auto add_piece = [&](double ta, double tb, double Na, double Nb, double qa, double qb, double phi_start) {
+  auto add_piece = [&](double ta, double tb, double Na, double Nb, double qa, double qb,
+                       double phi_start) {
     const auto k = static_cast<std::size_t>(std::floor(phi_start + 1e-12));
     if (rev.size() <= k) rev.resize(k + 1);
     const double h = tb - ta;

@@ -1,10 +1,10 @@
 // Operating regime helpers; formulas in regime.hpp.
 #include "peptflow/power/regime.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <numbers>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 
@@ -18,11 +18,16 @@ void positive(double v, const char* name) {
 
 std::string_view to_string(MotionRegime r) noexcept {
   switch (r) {
-    case MotionRegime::slumping: return "slumping";
-    case MotionRegime::rolling: return "rolling";
-    case MotionRegime::cascading: return "cascading";
-    case MotionRegime::cataracting: return "cataracting";
-    case MotionRegime::centrifuging: return "centrifuging";
+    case MotionRegime::slumping:
+      return "slumping";
+    case MotionRegime::rolling:
+      return "rolling";
+    case MotionRegime::cascading:
+      return "cascading";
+    case MotionRegime::cataracting:
+      return "cataracting";
+    case MotionRegime::centrifuging:
+      return "centrifuging";
   }
   return "?";
 }
@@ -38,7 +43,8 @@ double critical_speed_rpm(double D, double d, double g) {
 double froude_number(double rpm, double D, double g) {
   positive(D, "mill.diameter_m");
   positive(g, "g");
-  if (!std::isfinite(rpm) || rpm < 0.0) throw OptionError("speed_rpm", fmt::format("must be >= 0, got {}", rpm));
+  if (!std::isfinite(rpm) || rpm < 0.0)
+    throw OptionError("speed_rpm", fmt::format("must be >= 0, got {}", rpm));
   const double w = rpm * 2.0 * std::numbers::pi / 60.0;
   return w * w * 0.5 * D / g;
 }
@@ -61,7 +67,8 @@ std::vector<MotionRegime> mellmann_regimes(double fr, double f) {
   return out;
 }
 
-OperatingRegime operating_regime(double rpm, double D, double L, double mass, double rho, double d, double g) {
+OperatingRegime operating_regime(double rpm, double D, double L, double mass, double rho, double d,
+                                 double g) {
   OperatingRegime r;
   r.critical_speed_rpm = critical_speed_rpm(D, d, g);
   r.froude = froude_number(rpm, D, g);

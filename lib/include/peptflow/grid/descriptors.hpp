@@ -32,25 +32,26 @@ namespace peptflow::grid {
 
 struct DescriptorOptions {
   double charge_fraction = 0.05;  ///< cell in the charge: density >= this x the largest, in (0, 1]
-  double contact_fraction = 0.5;  ///< outer-ring sector in contact: density >= this x the ring's largest, in (0, 1]
+  double contact_fraction =
+      0.5;  ///< outer-ring sector in contact: density >= this x the ring's largest, in (0, 1]
   /// Throws OptionError naming "descriptors.charge_fraction" or "descriptors.contact_fraction".
   void validate() const;
 };
 
 /// A point on the equilibrium surface (mm, m/s, mill frame).
 struct EquilibriumPoint {
-  double theta = 0.0;   ///< ray angle (rad)
+  double theta = 0.0;  ///< ray angle (rad)
   double r_mm = 0.0;
   double x_mm = 0.0, y_mm = 0.0;
-  double speed = 0.0;   ///< interpolated mean speed there (m/s)
+  double speed = 0.0;  ///< interpolated mean speed there (m/s)
 };
 
 struct ChargeDescriptors {
   std::vector<EquilibriumPoint> equilibrium_surface;  ///< one per sector where found, by theta
   std::optional<EquilibriumPoint> centre_of_circulation;
   bool has_contact_arc = false;
-  double shoulder_theta = 0.0, toe_theta = 0.0;       ///< rad
-  double shoulder_x_mm = 0.0, shoulder_y_mm = 0.0;    ///< on the shell
+  double shoulder_theta = 0.0, toe_theta = 0.0;     ///< rad
+  double shoulder_x_mm = 0.0, shoulder_y_mm = 0.0;  ///< on the shell
   double toe_x_mm = 0.0, toe_y_mm = 0.0;
   double head_y_mm = 0.0, head_x_mm = 0.0;
 };

@@ -18,11 +18,11 @@
 // that tracer's total weight in the bin_class call, so f_i of the total grid is the plain
 // average over tracers of their time fractions in cell i, and each time block holds its
 // share (a block's own f_i is then the average weighted by the tracers' time in the block).
-// Grids of separately binned time chunks that are added count each tracer once per chunk. With TracerWeighting::by_time the weights
-// stay in seconds, so f_i is the tracers' pooled time in i over their pooled time (the
-// average weighted by observation time; identical when all tracers are seen equally long,
-// as in DEM). Either way f_i = W_i / W_total where W_total includes what fell outside the
-// mill (r > radius or |Z| > length/2): sum_i f_i = 1 - fraction_outside().
+// Grids of separately binned time chunks that are added count each tracer once per chunk. With
+// TracerWeighting::by_time the weights stay in seconds, so f_i is the tracers' pooled time in i
+// over their pooled time (the average weighted by observation time; identical when all tracers are
+// seen equally long, as in DEM). Either way f_i = W_i / W_total where W_total includes what fell
+// outside the mill (r > radius or |Z| > length/2): sum_i f_i = 1 - fraction_outside().
 //
 // Merging: every quantity is stored as a sum (of w, w*value, w*value^2, counts), so grids
 // of time chunks, blocks or recordings of the same class add up exactly (ClassGrid::add).
@@ -62,13 +62,14 @@ TracerWeighting tracer_weighting_from_string(std::string_view text,
 /// Layout of the grid and how samples are weighted.
 struct GridOptions {
   GridKind kind = GridKind::polar;
-  std::size_t nr = 10;       ///< polar: rings of width radius/nr
-  std::size_t ntheta = 36;   ///< polar: sectors of 2 pi/ntheta (a multiple of 4 keeps X = 0 and Y = 0 on cell edges)
-  std::size_t nx = 30;       ///< cartesian: columns over [-radius, radius]
-  std::size_t ny = 30;       ///< cartesian: rows over [-radius, radius]
-  double radius_mm = 0.0;    ///< grid extent = the mill's inner radius (mm), > 0
-  double length_mm = 0.0;    ///< samples with |Z| > length/2 count as outside (mm), > 0
-  double max_gap_ms = 100.0; ///< a sampling interval longer than this is a gap (ms), > 0
+  std::size_t nr = 10;  ///< polar: rings of width radius/nr
+  std::size_t ntheta =
+      36;  ///< polar: sectors of 2 pi/ntheta (a multiple of 4 keeps X = 0 and Y = 0 on cell edges)
+  std::size_t nx = 30;        ///< cartesian: columns over [-radius, radius]
+  std::size_t ny = 30;        ///< cartesian: rows over [-radius, radius]
+  double radius_mm = 0.0;     ///< grid extent = the mill's inner radius (mm), > 0
+  double length_mm = 0.0;     ///< samples with |Z| > length/2 count as outside (mm), > 0
+  double max_gap_ms = 100.0;  ///< a sampling interval longer than this is a gap (ms), > 0
   TracerWeighting weighting = TracerWeighting::equal;
 
   /// Throws OptionError naming the member ("grid.nr", "grid.radius_mm", ...).
@@ -81,10 +82,10 @@ struct GridOptions {
 /// blocks, or blocks of `block_ms` if that is > 0 (the last partial block is dropped when
 /// it is shorter than half a block, else kept).
 struct BlockOptions {
-  std::size_t count = 10;                ///< number of blocks (used if block_ms == 0), >= 1
-  double block_ms = 0.0;                 ///< block length (ms); e.g. 10 mill revolutions
-  std::optional<double> t_begin_ms;      ///< start of the time line; default: first sample
-  std::optional<double> t_end_ms;        ///< end of the time line; default: last sample
+  std::size_t count = 10;            ///< number of blocks (used if block_ms == 0), >= 1
+  double block_ms = 0.0;             ///< block length (ms); e.g. 10 mill revolutions
+  std::optional<double> t_begin_ms;  ///< start of the time line; default: first sample
+  std::optional<double> t_end_ms;    ///< end of the time line; default: last sample
   /// Throws OptionError naming "blocks.count", "blocks.block_ms" or "blocks.t_end_ms".
   void validate() const;
 };
@@ -94,13 +95,13 @@ struct BlockOptions {
 /// Velocities in m/s (= mm/ms), positions in mm, angular velocity in rad/s.
 struct CellSums {
   double w = 0.0;
-  double x = 0.0, y = 0.0;                         ///< sum w X, sum w Y (mm)
-  double vx = 0.0, vy = 0.0, vz = 0.0;             ///< sum w V (m/s)
+  double x = 0.0, y = 0.0;              ///< sum w X, sum w Y (mm)
+  double vx = 0.0, vy = 0.0, vz = 0.0;  ///< sum w V (m/s)
   double vt = 0.0, vr = 0.0, speed = 0.0, omega = 0.0;
   double vx2 = 0.0, vy2 = 0.0, vt2 = 0.0, vr2 = 0.0, speed2 = 0.0, omega2 = 0.0;
-  double ke = 0.0;                                 ///< sum w |V|^2 / 2 (J/kg)
-  std::uint64_t samples = 0;                       ///< locations that fell in the cell
-  std::uint64_t passes = 0;                        ///< entries of a tracer into the cell
+  double ke = 0.0;            ///< sum w |V|^2 / 2 (J/kg)
+  std::uint64_t samples = 0;  ///< locations that fell in the cell
+  std::uint64_t passes = 0;   ///< entries of a tracer into the cell
 
   CellSums& operator+=(const CellSums& o) noexcept;
   /// Multiplies every weighted sum by `s` (counts unchanged).
@@ -131,15 +132,15 @@ struct CellFace {
 /// The means of one cell. Empty cells (w == 0) have occupied == false and all means 0.
 struct CellField {
   bool occupied = false;
-  double f = 0.0;                          ///< time fraction (occupancy)
-  double x_mm = 0.0, y_mm = 0.0;           ///< time-weighted mean position
-  double vx = 0.0, vy = 0.0, vz = 0.0;     ///< time-weighted mean velocity (m/s)
-  double vt = 0.0;                         ///< mean tangential velocity (m/s), + along the shell's motion
-  double vr = 0.0;                         ///< mean radial velocity (m/s), + outwards
-  double speed = 0.0;                      ///< mean |V| (3-D, m/s)
-  double omega = 0.0;                      ///< mean of (X Vy - Y Vx)/r^2 (rad/s), + with the shell
+  double f = 0.0;                       ///< time fraction (occupancy)
+  double x_mm = 0.0, y_mm = 0.0;        ///< time-weighted mean position
+  double vx = 0.0, vy = 0.0, vz = 0.0;  ///< time-weighted mean velocity (m/s)
+  double vt = 0.0;     ///< mean tangential velocity (m/s), + along the shell's motion
+  double vr = 0.0;     ///< mean radial velocity (m/s), + outwards
+  double speed = 0.0;  ///< mean |V| (3-D, m/s)
+  double omega = 0.0;  ///< mean of (X Vy - Y Vx)/r^2 (rad/s), + with the shell
   double var_vx = 0.0, var_vy = 0.0, var_vt = 0.0, var_vr = 0.0, var_speed = 0.0,
-         var_omega = 0.0;                  ///< time-weighted variances (population)
+         var_omega = 0.0;  ///< time-weighted variances (population)
   std::uint64_t samples = 0, passes = 0;
 };
 
@@ -196,12 +197,12 @@ class ClassGrid {
 
 /// A class binned as a whole and per time block.
 struct BinnedClass {
-  ClassGrid total;                 ///< the sum of the blocks
-  std::vector<ClassGrid> blocks;   ///< one grid per time block, in time order
+  ClassGrid total;                ///< the sum of the blocks
+  std::vector<ClassGrid> blocks;  ///< one grid per time block, in time order
   double t_begin_ms = 0.0, t_end_ms = 0.0, block_ms = 0.0;
-  std::size_t tracers = 0;         ///< distinct tracer ids
-  std::uint64_t samples_used = 0;      ///< locations with weight > 0 inside the time line
-  std::uint64_t samples_ignored = 0;   ///< isolated (weight 0) or outside the time line
+  std::size_t tracers = 0;            ///< distinct tracer ids
+  std::uint64_t samples_used = 0;     ///< locations with weight > 0 inside the time line
+  std::uint64_t samples_ignored = 0;  ///< isolated (weight 0) or outside the time line
 };
 
 /// Bins one class's mill-frame trajectories. Rows need not be sorted (they are ordered by

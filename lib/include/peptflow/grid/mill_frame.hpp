@@ -21,7 +21,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <string>
 #include <string_view>
 
@@ -45,9 +44,9 @@ Rotation rotation_from_string(std::string_view text, const std::string& option =
 struct MillGeometry {
   Eigen::Vector3d centre{0.0, 0.0, 0.0};  ///< a point on the axis (mm, camera frame); Z = 0 here
   Eigen::Vector3d axis{0.0, 0.0, 1.0};    ///< axis direction (any length > 0)
-  Eigen::Vector3d up{0.0, 1.0, 0.0};      ///< upward vertical (any length > 0, not parallel to axis)
-  double diameter_mm = 0.0;               ///< inner shell diameter (mm), > 0
-  double length_mm = 0.0;                 ///< inner length along the axis (mm), > 0
+  Eigen::Vector3d up{0.0, 1.0, 0.0};  ///< upward vertical (any length > 0, not parallel to axis)
+  double diameter_mm = 0.0;           ///< inner shell diameter (mm), > 0
+  double length_mm = 0.0;             ///< inner length along the axis (mm), > 0
   Rotation rotation = Rotation::ccw;
 
   /// Throws OptionError naming the member ("mill.axis", "mill.up", "mill.diameter_mm", ...)

@@ -45,9 +45,9 @@ enum class CellSet { all, rising, en_masse };
 std::string_view to_string(CellSet s) noexcept;
 
 enum class Estimator { cellwise_all, cellwise_rising, cellwise_en_masse, lever_arm, energy };
-inline constexpr std::array<Estimator, 5> kEstimators{Estimator::cellwise_all, Estimator::cellwise_rising,
-                                                      Estimator::cellwise_en_masse, Estimator::lever_arm,
-                                                      Estimator::energy};
+inline constexpr std::array<Estimator, 5> kEstimators{
+    Estimator::cellwise_all, Estimator::cellwise_rising, Estimator::cellwise_en_masse,
+    Estimator::lever_arm, Estimator::energy};
 /// "cellwise_all", "cellwise_rising", "cellwise_en_masse", "lever_arm", "energy".
 std::string_view to_string(Estimator e) noexcept;
 
@@ -87,7 +87,9 @@ struct ClassPower {
   double mass_kg = 0.0;
   std::array<Estimate, 5> estimates;  ///< indexed like kEstimators
   EnergyTerms energy_terms;           ///< from the whole-time-line grid
-  const Estimate& operator[](Estimator e) const noexcept { return estimates[static_cast<std::size_t>(e)]; }
+  const Estimate& operator[](Estimator e) const noexcept {
+    return estimates[static_cast<std::size_t>(e)];
+  }
 };
 
 struct PowerResult {
@@ -98,7 +100,9 @@ struct PowerResult {
   /// False if some class has no velocities: then only lever_arm is computed and the
   /// velocity-based estimators are left at 0 (callers must not report them).
   bool has_velocity = true;
-  const Estimate& operator[](Estimator e) const noexcept { return total[static_cast<std::size_t>(e)]; }
+  const Estimate& operator[](Estimator e) const noexcept {
+    return total[static_cast<std::size_t>(e)];
+  }
 };
 
 /// Cells of `set`, decided on `charge` (a grid whose means are the charge's, e.g.

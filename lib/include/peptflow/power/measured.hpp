@@ -49,8 +49,16 @@ TimeSeries read_speed_log(const std::filesystem::path& path);
 struct Signal {
   std::optional<double> constant;  ///< used when set
   TimeSeries log;                  ///< used otherwise; must cover the torque log's time span
-  static Signal of(double c) { Signal s; s.constant = c; return s; }
-  static Signal of(TimeSeries ts) { Signal s; s.log = std::move(ts); return s; }
+  static Signal of(double c) {
+    Signal s;
+    s.constant = c;
+    return s;
+  }
+  static Signal of(TimeSeries ts) {
+    Signal s;
+    s.log = std::move(ts);
+    return s;
+  }
   double at(double t) const { return constant ? *constant : log.at(t); }
 };
 
@@ -58,21 +66,22 @@ struct MeasuredOptions {
   std::size_t revolutions_per_block = 10;  ///< >= 1
   /// Standard error of a constant T_empty (N m), added in quadrature (times 2 pi N / 60).
   double empty_torque_stderr_nm = 0.0;
-  /// Throws OptionError naming "measured.revolutions_per_block" / "measured.empty_torque_stderr_nm".
+  /// Throws OptionError naming "measured.revolutions_per_block" /
+  /// "measured.empty_torque_stderr_nm".
   void validate() const;
 };
 
 struct MeasuredPower {
-  double net_power_w = 0.0;         ///< time average over whole revolutions
-  double stderr_w = 0.0;            ///< block standard error (and T_empty's, in quadrature)
-  double mean_net_torque_nm = 0.0;  ///< time average of T_loaded - T_empty, same span
+  double net_power_w = 0.0;           ///< time average over whole revolutions
+  double stderr_w = 0.0;              ///< block standard error (and T_empty's, in quadrature)
+  double mean_net_torque_nm = 0.0;    ///< time average of T_loaded - T_empty, same span
   double net_torque_stderr_nm = 0.0;  ///< block standard error of that torque
-  double mean_speed_rpm = 0.0;      ///< time average of N, same span
-  std::size_t revolutions = 0;      ///< whole revolutions averaged
+  double mean_speed_rpm = 0.0;        ///< time average of N, same span
+  std::size_t revolutions = 0;        ///< whole revolutions averaged
   std::size_t blocks = 0;
-  double t_begin_s = 0.0, t_end_s = 0.0;  ///< span of the whole revolutions
-  double dropped_s = 0.0;                 ///< the partial revolution left out at the end
-  std::vector<double> revolution_power_w; ///< mean P of each whole revolution
+  double t_begin_s = 0.0, t_end_s = 0.0;   ///< span of the whole revolutions
+  double dropped_s = 0.0;                  ///< the partial revolution left out at the end
+  std::vector<double> revolution_power_w;  ///< mean P of each whole revolution
   std::vector<double> block_power_w;
 };
 
