@@ -332,3 +332,24 @@ TEST_CASE("grid: row order does not matter (interleaved tracers, shuffled rows)"
     CHECK(b.sums()[i].passes == a.sums()[i].passes);
   }
 }
+
+TEST_CASE("grid: several threads give the same grids as one", "[grid][eulerian]") {
+  const test::Segment seg;
+  const LocationBatch b = test::rigid_segment(seg, 2 * std::numbers::pi, 3.0, 40, 4);
+  REQUIRE(b.size() > 4 * 65536);  // enough rows for 4 threads
+  GridOptions one = polar();
+  GridOptions four = polar();
+  four.threads = 4;
+  const BinnedClass a = bin_class(b, one, nblocks(7));
+  const BinnedClass c = bin_class(b, four, nblocks(7));
+  CHECK(c.samples_used == a.samples_used);
+  for (std::size_t k = 0; k < 7; ++k) {
+    CHECK(c.blocks[k].total_weight() == Approx(a.blocks[k].total_weight()).epsilon(1e-12));
+    for (std::size_t i = 0; i < a.total.cell_count(); ++i) {
+      CHECK(c.blocks[k].sums()[i].w == Approx(a.blocks[k].sums()[i].w).margin(1e-12));
+      CHECK(c.blocks[k].sums()[i].omega == Approx(a.blocks[k].sums()[i].omega).margin(1e-9));
+      CHECK(c.blocks[k].sums()[i].passes == a.blocks[k].sums()[i].passes);
+      CHECK(c.blocks[k].sums()[i].samples == a.blocks[k].sums()[i].samples);
+    }
+  }
+}

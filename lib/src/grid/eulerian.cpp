@@ -5,8 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <numbers>
 #include <numeric>
+#include <thread>
 
 #include "peptflow/core/error.hpp"
 
@@ -55,6 +57,8 @@ void GridOptions::validate() const {
   if (!std::isfinite(length_mm) || length_mm <= 0.0)
     throw OptionError("grid.length_mm",
                       fmt::format("must be > 0 mm (the mill length), got {}", length_mm));
+  if (threads > 1024)
+    throw OptionError("grid.threads", fmt::format("must be 0..1024, got {}", threads));
   if (!std::isfinite(max_gap_ms) || max_gap_ms <= 0.0)
     throw OptionError("grid.max_gap_ms", fmt::format("must be > 0 ms, got {}", max_gap_ms));
 }
@@ -350,6 +354,9 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
     nb = blocks.count;
     bl = (t1 - t0) / static_cast<double>(nb);
   }
+  if (nb > 100000)
+    throw OptionError(blocks.block_ms > 0.0 ? "blocks.block_ms" : "blocks.count",
+                      fmt::format("gives {} time blocks; at most 100000 are supported", nb));
   const double t_end = std::min(t1, t0 + bl * static_cast<double>(nb));
 
   BinnedClass out;
@@ -361,9 +368,7 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
 
   const double halfL = 0.5 * options.length_mm, gap = options.max_gap_ms;
   const double r2_min = 1e-18 * options.radius_mm * options.radius_mm;  // on the axis: no direction
-  std::vector<double> block_w(nb), block_out(nb);
-  std::vector<CellSums*> block_sums(nb);
-  for (std::size_t k = 0; k < nb; ++k) block_sums[k] = out.blocks[k].sums().data();
+  const std::size_t ncells = out.total.cell_count();
 
   // Time weight (ms) of the k-th sample of the tracer occupying order[first, last), and
   // whether the interval before it is a gap. Intervals longer than max_gap count nothing.
@@ -378,12 +383,18 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
     return std::min(static_cast<std::size_t>((t - t0) / bl), nb - 1);
   };
 
-  std::size_t first = 0;
-  while (first < n) {
+  // Pass 1 (serial, cheap): each tracer's time per block, for equal weighting and the
+  // block totals.
+  struct Run {
+    std::size_t first, last;
+    double unit;  // weight per ms; 0 if the tracer has no usable time
+  };
+  std::vector<Run> runs;
+  std::vector<double> block_total(nb, 0.0), block_observed(nb, 0.0), block_w(nb);
+  for (std::size_t first = 0; first < n;) {
     std::size_t last = first;
     while (last < n && tr(order[last]) == tr(order[first])) ++last;
     ++out.tracers;
-    // Pass 1: the tracer's time per block (for equal weighting and the block totals).
     std::fill(block_w.begin(), block_w.end(), 0.0);
     double tracer_ms = 0.0;
     for (std::size_t k = first; k < last; ++k) {
@@ -398,43 +409,74 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
       block_w[block_of(t)] += w;
       tracer_ms += w;
     }
-    if (!(tracer_ms > 0.0)) {
-      first = last;
-      continue;
-    }
     // Equal tracer weighting: divide by the tracer's whole time in this call, so the total
     // grid is the plain average over tracers of their time fractions and each block holds
     // its share of it.
-    const double unit = options.weighting == TracerWeighting::equal ? 1.0 / tracer_ms : 1e-3;
-    std::fill(block_out.begin(), block_out.end(), 0.0);
-    // Pass 2: accumulate.
-    std::size_t prev_cell = 0;
-    bool prev_inside = false, prev_valid = false;
-    for (std::size_t k = first; k < last; ++k) {
-      bool after_gap;
-      const double wms = weight(k, first, last, after_gap);
+    double unit = 0.0;
+    if (tracer_ms > 0.0)
+      unit = options.weighting == TracerWeighting::equal ? 1.0 / tracer_ms : 1e-3;
+    for (std::size_t k = 0; k < nb; ++k) {
+      block_total[k] += block_w[k] * unit;
+      block_observed[k] += block_w[k] * 1e-3;
+    }
+    runs.push_back({first, last, unit});
+    first = last;
+  }
+
+  // Pass 2: accumulate order[a, b) into per-block sums (nb x ncells) and outside weights.
+  // `sums[block]` points at ncells CellSums.
+  auto accumulate = [&](std::size_t a, std::size_t b, const std::vector<CellSums*>& sums,
+                        std::vector<double>& outside) {
+    // The run holding a.
+    std::size_t r = static_cast<std::size_t>(
+        std::upper_bound(runs.begin(), runs.end(), a,
+                         [](std::size_t k, const Run& run) { return k < run.first; }) -
+        runs.begin() - 1);
+    struct State {
+      bool valid = false, inside = false, after_gap = false;
+      double w = 0.0;
+      std::size_t block = 0, cell = 0;
+    };
+    auto classify = [&](std::size_t k, const Run& run) {
+      State st;
+      const double wms = weight(k, run.first, run.last, st.after_gap);
+      const double t = locs(order[k], LocationBatch::t);
+      if (!(wms > 0.0) || t < t0 || t > t_end || run.unit == 0.0) return st;
+      st.valid = true;
+      st.w = wms * run.unit;
+      st.block = block_of(t);
       const std::size_t row = order[k];
-      const double t = locs(row, LocationBatch::t);
-      if (!(wms > 0.0) || t < t0 || t > t_end) {
-        prev_valid = false;
+      if (std::abs(locs(row, LocationBatch::z)) <= halfL) {
+        const auto c =
+            out.total.cell_index(locs(row, LocationBatch::x), locs(row, LocationBatch::y));
+        if (c) {
+          st.inside = true;
+          st.cell = *c;
+        }
+      }
+      return st;
+    };
+    State prev;
+    if (a > runs[r].first) prev = classify(a - 1, runs[r]);
+    for (std::size_t k = a; k < b; ++k) {
+      while (k >= runs[r].last) {
+        ++r;
+        prev = State{};
+      }
+      const State st = classify(k, runs[r]);
+      const State before_k = prev;
+      prev = st;
+      if (!st.valid) continue;
+      if (!st.inside) {
+        outside[st.block] += st.w;
         continue;
       }
-      const double w = wms * unit;
-      const std::size_t blk = block_of(t);
+      const bool enters =
+          st.after_gap || !before_k.valid || !before_k.inside || before_k.cell != st.cell;
+      const std::size_t row = order[k];
+      const double w = st.w;
       const double X = locs(row, LocationBatch::x), Y = locs(row, LocationBatch::y);
-      std::optional<std::size_t> cell;
-      if (std::abs(locs(row, LocationBatch::z)) <= halfL) cell = out.total.cell_index(X, Y);
-      if (!cell) {
-        block_out[blk] += w;
-        prev_inside = false;
-        prev_valid = true;
-        continue;
-      }
-      const bool enters = after_gap || !prev_valid || !prev_inside || prev_cell != *cell;
-      prev_cell = *cell;
-      prev_inside = true;
-      prev_valid = true;
-      CellSums& c = block_sums[blk][*cell];
+      CellSums& c = sums[st.block][st.cell];
       c.w += w;
       c.x += w * X;
       c.y += w * Y;
@@ -469,11 +511,47 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
         c.ke += w * 0.5 * v2;
       }
     }
-    for (std::size_t k = 0; k < nb; ++k) {
-      if (!(block_w[k] > 0.0)) continue;
-      out.blocks[k].add_totals(block_w[k] * unit, block_out[k], block_w[k] * 1e-3, velocity);
+  };
+
+  std::size_t threads =
+      options.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : options.threads;
+  threads = std::min(threads, std::max<std::size_t>(1, n / 65536));  // small inputs: one thread
+  // Thread 0 accumulates straight into the result; the others into their own copies.
+  std::vector<std::vector<CellSums>> local(threads - 1, std::vector<CellSums>(nb * ncells));
+  std::vector<std::vector<CellSums*>> dst(threads, std::vector<CellSums*>(nb));
+  for (std::size_t k = 0; k < nb; ++k) {
+    dst[0][k] = out.blocks[k].sums().data();
+    for (std::size_t j = 1; j < threads; ++j) dst[j][k] = local[j - 1].data() + k * ncells;
+  }
+  std::vector<std::vector<double>> local_out(threads, std::vector<double>(nb, 0.0));
+  if (n > 0) {
+    if (threads == 1) {
+      accumulate(0, n, dst[0], local_out[0]);
+    } else {
+      std::vector<std::thread> pool;
+      std::vector<std::exception_ptr> errors(threads);
+      for (std::size_t j = 0; j < threads; ++j)
+        pool.emplace_back([&, j] {
+          try {
+            accumulate(n * j / threads, n * (j + 1) / threads, dst[j], local_out[j]);
+          } catch (...) {
+            errors[j] = std::current_exception();
+          }
+        });
+      for (auto& th : pool) th.join();
+      for (auto& e : errors)
+        if (e) std::rethrow_exception(e);
     }
-    first = last;
+  }
+  for (std::size_t k = 0; k < nb; ++k) {
+    double outside = 0.0;
+    for (std::size_t j = 0; j < threads; ++j) {
+      if (j > 0)
+        for (std::size_t i = 0; i < ncells; ++i) dst[0][k][i] += dst[j][k][i];
+      outside += local_out[j][k];
+    }
+    if (block_total[k] > 0.0)
+      out.blocks[k].add_totals(block_total[k], outside, block_observed[k], velocity);
   }
   if (out.samples_used == 0)
     throw Error(

@@ -27,7 +27,8 @@
 // Merging: every quantity is stored as a sum (of w, w*value, w*value^2, counts), so grids
 // of time chunks, blocks or recordings of the same class add up exactly (ClassGrid::add).
 //
-// Thread safety: plain values; bin_class is re-entrant (no shared state).
+// Thread safety: plain values; bin_class is re-entrant (no shared state) and uses
+// GridOptions::threads threads of its own, joined before it returns.
 #pragma once
 
 #include <cstddef>
@@ -71,6 +72,9 @@ struct GridOptions {
   double length_mm = 0.0;     ///< samples with |Z| > length/2 count as outside (mm), > 0
   double max_gap_ms = 100.0;  ///< a sampling interval longer than this is a gap (ms), > 0
   TracerWeighting weighting = TracerWeighting::equal;
+  /// Threads for bin_class (0: all cores). Results differ between thread counts only by
+  /// floating-point summation order.
+  std::size_t threads = 1;
 
   /// Throws OptionError naming the member ("grid.nr", "grid.radius_mm", ...).
   void validate() const;
