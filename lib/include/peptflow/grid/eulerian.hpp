@@ -17,7 +17,8 @@
 // Occupancy. With TracerWeighting::equal (the default) each tracer's weights are divided by
 // that tracer's total weight in the bin_class call, so f_i of the total grid is the plain
 // average over tracers of their time fractions in cell i, and each time block holds its
-// share (a block's own f_i is then the average weighted by the tracers' time in the block).
+// share (a block's own f_i weights tracer j by T_jb / T_j, its time in the block over its
+// whole time: the same as weighting by time in the block when tracers are seen equally long).
 // Grids of separately binned time chunks that are added count each tracer once per chunk. With
 // TracerWeighting::by_time the weights stay in seconds, so f_i is the tracers' pooled time in i
 // over their pooled time (the average weighted by observation time; identical when all tracers are
