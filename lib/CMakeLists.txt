@@ -23,6 +23,8 @@ include(src/io/adac/sources.cmake)
 include(src/io/hdf5/sources.cmake)
 include(src/reconstruct/sources.cmake)
 include(src/sim/sources.cmake)
+include(src/grid/sources.cmake)
+include(src/power/sources.cmake)
 
 add_library(peptflow
   ${PEPTFLOW_CORE_SOURCES}
@@ -30,6 +32,7 @@ add_library(peptflow
   ${PEPTFLOW_RECONSTRUCT_SOURCES}
   ${PEPTFLOW_REPORT_SOURCES}
   ${PEPTFLOW_SIM_SOURCES}
+  ${PEPTFLOW_MILL_SOURCES}
 )
 add_library(peptflow::peptflow ALIAS peptflow)
 set_target_properties(peptflow PROPERTIES EXPORT_NAME peptflow VERSION ${PROJECT_VERSION})

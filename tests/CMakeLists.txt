@@ -34,6 +34,8 @@ include(io/adac/tests.cmake)
 include(io/hdf5/tests.cmake)
 include(reconstruct/tests.cmake)
 include(sim/tests.cmake)
+include(grid/tests.cmake)
+include(power/tests.cmake)
 
 if(PEPTFLOW_BUILD_APPS)
   include(cli/CMakeLists.txt)
