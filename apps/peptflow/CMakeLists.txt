@@ -4,6 +4,7 @@ add_executable(peptflow_cli
   cli_options.cpp
   command_info.cpp
   command_convert.cpp
+  command_bench.cpp
   command_reconstruct.cpp
   command_simulate.cpp
 )

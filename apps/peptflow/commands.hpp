@@ -24,5 +24,6 @@ int run_info(const std::vector<std::string>& args);
 int run_convert(const std::vector<std::string>& args);
 int run_reconstruct(const std::vector<std::string>& args);
 int run_simulate(const std::vector<std::string>& args);
+int run_bench(const std::vector<std::string>& args);
 
 }  // namespace peptflow::cli

@@ -22,6 +22,7 @@ constexpr Command kCommands[] = {
     {"convert", "convert recordings between formats (CSV, HDF5)", peptflow::cli::run_convert},
     {"reconstruct", "tracer locations from LoRs (Birmingham method)", peptflow::cli::run_reconstruct},
     {"simulate", "synthetic LoRs and ground truth of tracer scenes", peptflow::cli::run_simulate},
+    {"bench", "speed against error of the reconstruction methods (simulated)", peptflow::cli::run_bench},
 };
 
 void print_help() {

@@ -79,9 +79,12 @@ void widen(double& lo, double& hi, bool log) {
 std::vector<double> log_ticks(double lo, double hi) {
   std::vector<double> t;
   const int a = static_cast<int>(std::floor(std::log10(lo))), b = static_cast<int>(std::ceil(std::log10(hi)));
-  const bool few = b - a <= 2;
+  const double decades = std::log10(hi / lo);
+  const std::vector<double> mantissas = decades < 1.2   ? std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8, 9}
+                                        : decades <= 2.5 ? std::vector<double>{1, 2, 5}
+                                                         : std::vector<double>{1};
   for (int e = a; e <= b; ++e)
-    for (double m : few ? std::vector<double>{1, 2, 5} : std::vector<double>{1}) {
+    for (double m : mantissas) {
       const double v = m * std::pow(10.0, e);
       if (v >= lo * (1 - 1e-9) && v <= hi * (1 + 1e-9)) t.push_back(v);
     }
@@ -142,10 +145,20 @@ std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o)
   if (o.y_max) yhi = *o.y_max;
   widen(xlo, xhi, o.log_x);
   widen(ylo, yhi, o.log_y);
-  if (!o.log_y && !o.y_min) {  // a little headroom
-    const double pad = 0.05 * (yhi - ylo);
-    ylo -= pad, yhi += pad;
-  }
+  // A little headroom, so that no point sits on the frame.
+  auto pad = [](double& lo, double& hi, bool log, bool fixed_lo, bool fixed_hi) {
+    if (log) {
+      const double f = std::pow(hi / lo, 0.06);
+      if (!fixed_lo) lo /= f;
+      if (!fixed_hi) hi *= f;
+    } else {
+      const double d = 0.05 * (hi - lo);
+      if (!fixed_lo) lo -= d;
+      if (!fixed_hi) hi += d;
+    }
+  };
+  pad(xlo, xhi, o.log_x, o.x_min.has_value(), o.x_max.has_value());
+  pad(ylo, yhi, o.log_y, o.y_min.has_value(), o.y_max.has_value());
   const Axis ax{xlo, xhi, o.log_x, left, w - right};
   const Axis ay{ylo, yhi, o.log_y, h - bottom, top};
 
@@ -206,6 +219,9 @@ std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o)
       }
       if (s.style != Series::Style::line)
         svg += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"3\" fill=\"{}\"/>\n", px, py, colour);
+      if (i < s.point_labels.size() && !s.point_labels[i].empty())
+        svg += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"10\" fill=\"{}\">{}</text>\n", px + 5, py - 5,
+                           colour, xml_escape(s.point_labels[i]));
     }
     if (s.style != Series::Style::markers && !path.empty())
       svg += fmt::format("<path d=\"{}\" stroke=\"{}\" stroke-width=\"1.6\" fill=\"none\"{}/>\n", path, colour,

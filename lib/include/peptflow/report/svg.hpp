@@ -21,6 +21,7 @@ struct Series {
   Style style = Style::line_markers;
   std::string colour;  ///< CSS colour; empty: the next colour of the palette
   bool dashed = false;
+  std::vector<std::string> point_labels;  ///< optional text beside each point (e.g. "N=200")
 };
 
 struct PlotOptions {

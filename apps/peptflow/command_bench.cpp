@@ -1,0 +1,279 @@
+// peptflow bench : speed against error of every reconstruction method on the standard
+// simulated scene (DESIGN.md, "Precision to expect"): faces 600 x 500 mm, 600 mm apart; a
+// tracer on a 60 mm circle at 1 rev/s in the mid-plane; 20,000 LoRs/s; 20 % corrupt LoRs
+// (half scattered, half random); Gaussian blur sigma = 4 mm. Prints a table and writes it
+// as CSV and as an SVG plot (throughput against RMS error).
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "cli_options.hpp"
+#include "commands.hpp"
+#include "peptflow/core/atomic_file.hpp"
+#include "peptflow/core/error.hpp"
+#include "peptflow/reconstruct/birmingham.hpp"
+#include "peptflow/report/svg.hpp"
+#include "peptflow/sim/evaluate.hpp"
+#include "peptflow/sim/simulator.hpp"
+
+namespace peptflow::cli {
+
+namespace {
+
+template <class T>
+std::vector<T> parse_list(const std::string& text, const char* option) {
+  std::vector<T> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::istringstream is(item);
+    T v{};
+    if (!(is >> v) || !is.eof()) throw UsageError{fmt::format("bench: option '{}': '{}' is not a number", option, item)};
+    out.push_back(v);
+  }
+  if (out.empty()) throw UsageError{fmt::format("bench: option '{}' needs at least one value", option)};
+  return out;
+}
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+struct Row {
+  std::string method;
+  double corrupt = 0;
+  std::size_t sample_size = 0;
+  double fopt = 0;
+  double cpu_1t = 0, wall_1t = 0, wall_all = 0;  // LoRs/s
+  double locations_per_s = 0;                    // per CPU-second of one thread
+  sim::TruthErrors err;
+  std::size_t rejected = 0;
+  bool timed = true;
+};
+
+/// A method under test: reconstructs `lors` with `threads` threads.
+struct Method {
+  std::string name;
+  double fopt;
+  std::function<LocationBatch(const LorBatch&, std::size_t sample_size, std::size_t threads)> run;
+};
+
+sim::Scene standard_scene() {
+  sim::Circle circle;  // centre (300, 250, 300), 60 mm, 1 rev/s, in the plane z = 300
+  sim::Scene scene;
+  scene.tracers.push_back(sim::Tracer{circle, 1.0});
+  return scene;
+}
+
+LorBatch simulate(const sim::Scene& scene, double corrupt, std::size_t lors, std::uint64_t seed) {
+  sim::SimulationOptions o;
+  o.camera.rate_model = sim::RateModel::constant;  // exactly 20,000 LoRs/s and the fractions asked
+  o.camera.scatter_fraction = corrupt / 2;
+  o.camera.random_fraction = corrupt / 2;
+  o.seed = seed;
+  o.max_lors = lors;
+  sim::Simulator s(scene, o);
+  LorBatch all, chunk;
+  all.reserve(lors);
+  while (s.next(chunk, 1 << 16)) all.append(chunk);
+  return all;
+}
+
+/// Least squares over only the true LoRs of each sample: the floor for one sample.
+LocationBatch oracle(const LorBatch& lors, std::size_t n) {
+  const ExtraColumn* origin = lors.find_extra(sim::kOriginColumn);
+  reconstruct::BirminghamOptions o;
+  o.fopt = 1.0;
+  reconstruct::SampleWorkspace ws;
+  std::vector<double> rows;
+  LocationBatch out;
+  for (std::size_t s = 0; s + n <= lors.size(); s += n) {
+    rows.clear();
+    for (std::size_t i = s; i < s + n; ++i)
+      if (origin && origin->values[i] > 0) rows.insert(rows.end(), lors.row(i).begin(), lors.row(i).end());
+    const auto r = reconstruct::locate_sample(rows.data(), rows.size() / 7, o, ws);
+    if (r.valid) out.push_back({r.t, r.x, r.y, r.z, r.error, static_cast<double>(r.n_used)});
+  }
+  return out;
+}
+
+void print_row(const Row& r, std::size_t cores) {
+  auto m = [](double v) { return v > 0 ? fmt::format("{:.2f}", v / 1e6) : std::string("-"); };
+  fmt::print("| {:<10} | {:>4.0f}% | {:>5} | {:>4.2f} | {:>7} | {:>7} | {:>7} | {:>9} | {:>6.3f} | {:>6.3f} | {:>6.3f} | {:>6.3f} | {:>4} |\n",
+             r.method, 100 * r.corrupt, r.sample_size, r.fopt, m(r.cpu_1t), m(r.wall_1t), m(r.wall_all),
+             r.timed ? fmt::format("{:.0f}", r.locations_per_s) : "-", r.err.rms_x, r.err.rms_y, r.err.rms_z,
+             r.err.rms_3d, r.rejected);
+  (void)cores;
+  std::fflush(stdout);
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  AtomicOutput out(path);
+  std::FILE* f = std::fopen(out.temp_path().c_str(), "wb");
+  if (!f) throw IoError("create", out.temp_path().string(), std::strerror(errno));
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok) throw IoError("write", out.temp_path().string(), std::strerror(errno));
+  out.commit();
+}
+
+std::string to_csv(const std::vector<Row>& rows, std::size_t cores) {
+  std::string csv = fmt::format(
+      "method,corrupt_fraction,sample_size,fopt,lors_per_s_1thread_cpu,lors_per_s_1thread_wall,"
+      "lors_per_s_{}threads_wall,locations_per_s_1thread_cpu,rms_x_mm,rms_y_mm,rms_z_mm,rms_3d_mm,rejected\n",
+      cores);
+  for (const auto& r : rows)
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.method, r.corrupt, r.sample_size, r.fopt, r.cpu_1t,
+                       r.wall_1t, r.wall_all, r.locations_per_s, r.err.rms_x, r.err.rms_y, r.err.rms_z, r.err.rms_3d,
+                       r.rejected);
+  return csv;
+}
+
+/// Speed (one thread) against 3-D RMS error on the standard scene, one series per method
+/// and fopt, points along the sample size; the oracle as a dashed line.
+std::string to_svg(const std::vector<Row>& rows, double standard_corrupt) {
+  std::vector<report::Series> series;
+  std::vector<std::string> keys;
+  for (const auto& r : rows) {
+    if (r.corrupt != standard_corrupt || !r.timed) continue;
+    const std::string key = fmt::format("{} fopt {}", r.method, r.fopt);
+    auto it = std::find(keys.begin(), keys.end(), key);
+    if (it == keys.end()) {
+      keys.push_back(key);
+      series.push_back(report::Series{.label = key});
+      it = keys.end() - 1;
+    }
+    auto& s = series[static_cast<std::size_t>(it - keys.begin())];
+    s.x.push_back(r.cpu_1t / 1e6);
+    s.y.push_back(r.err.rms_3d);
+    s.point_labels.push_back(fmt::format("N={}", r.sample_size));
+  }
+  // The oracle (true LoRs only) at each sample size, as dashed horizontal lines across the plot.
+  double x_lo = 1e300, x_hi = 0;
+  for (const auto& s : series)
+    for (double x : s.x) x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+  for (const auto& r : rows)
+    if (r.corrupt == standard_corrupt && r.method == "oracle" && x_hi > 0)
+      series.push_back(report::Series{.label = fmt::format("oracle N={}", r.sample_size),
+                                      .x = {x_lo, x_hi},
+                                      .y = {r.err.rms_3d, r.err.rms_3d},
+                                      .style = report::Series::Style::line,
+                                      .colour = "#999999",
+                                      .dashed = true});
+  report::PlotOptions o;
+  o.title = fmt::format("Speed against error, standard scene ({:.0f}% corrupt LoRs)", 100 * standard_corrupt);
+  o.x_label = "million LoRs/s, one thread (CPU time)";
+  o.y_label = "3-D RMS error against truth (mm)";
+  o.log_x = true;
+  o.y_min = 0;
+  o.width = 760;
+  o.height = 480;
+  return report::xy_plot_svg(series, o);
+}
+
+}  // namespace
+
+int run_bench(const std::vector<std::string>& args) {
+  po::options_description visible("options");
+  std::size_t lors = 2'000'000, threads = 0;
+  int repeat = 3;
+  std::uint64_t seed = 2024;
+  std::string sizes = "50,100,200,500,1000", fopts = "0.3,0.5,0.7", corrupt = "0.2,0.5,0.6",
+              methods = "birmingham,robust", csv, svg;
+  visible.add_options()
+      ("lors", po::value(&lors)->default_value(lors), "LoRs simulated per scene")
+      ("sample-sizes", po::value(&sizes)->default_value(sizes), "LoRs per sample, comma separated")
+      ("fopts", po::value(&fopts)->default_value(fopts), "fractions of lines kept (Birmingham method)")
+      ("corrupt", po::value(&corrupt)->default_value(corrupt),
+       "corrupt fractions; the first is the standard scene (all sizes and fopts), the others run N = 200, fopt 0.5")
+      ("methods", po::value(&methods)->default_value(methods), "methods: birmingham, robust")
+      ("threads", po::value(&threads)->default_value(threads), "threads of the multi-thread runs (0 = all cores)")
+      ("repeat", po::value(&repeat)->default_value(repeat), "timing runs per row (the best is kept)")
+      ("seed", po::value(&seed)->default_value(seed), "simulation seed")
+      ("csv", po::value(&csv), "also write the table as CSV")
+      ("svg", po::value(&svg), "also write speed against error as an SVG plot");
+  parse_command_line("bench", "[options]",
+                     "Simulates the standard scene and times every reconstruction method against its\n"
+                     "RMS error (per axis and 3-D) with one thread and all threads; an oracle row (a fit\n"
+                     "of only the true LoRs of each sample) gives the floor for one sample.",
+                     visible, {}, {}, args);
+  const auto n_list = parse_list<std::size_t>(sizes, "--sample-sizes");
+  const auto fopt_list = parse_list<double>(fopts, "--fopts");
+  const auto corrupt_list = parse_list<double>(corrupt, "--corrupt");
+  if (repeat < 1) throw UsageError{"bench: option '--repeat' must be at least 1"};
+  const std::size_t cores = threads ? threads : std::max(1u, std::thread::hardware_concurrency());
+
+  std::vector<Method> list;
+  std::stringstream ms(methods);
+  for (std::string name; std::getline(ms, name, ',');) {
+    const reconstruct::Method m = reconstruct::method_from_string(name, "--methods");
+    for (double fopt : fopt_list)
+      list.push_back({name, fopt, [m, fopt](const LorBatch& l, std::size_t n, std::size_t t) {
+                        reconstruct::BirminghamOptions o;
+                        o.method = m;
+                        o.sample_size = n;
+                        o.fopt = fopt;
+                        o.threads = t;
+                        return reconstruct::birmingham(l, o);
+                      }});
+  }
+
+  const sim::Scene scene = standard_scene();
+  fmt::print("peptflow bench: standard scene, {} LoRs per scene, best of {} runs, {} threads for the multi-thread column\n",
+             lors, repeat, cores);
+  fmt::print("LoRs/s in millions (one thread per CPU-second, one thread and {} threads wall clock); "
+             "locations/s per CPU-second; RMS in mm against truth\n\n", cores);
+  fmt::print("| method     | corr. |     N | fopt | 1t cpu  | 1t wall | {}t wall | locs/s    | rms x  | rms y  | rms z  | rms 3D | rej. |\n", cores);
+  fmt::print("|------------|-------|-------|------|---------|---------|---------|-----------|--------|--------|--------|--------|------|\n");
+
+  std::vector<Row> rows;
+  for (std::size_t ci = 0; ci < corrupt_list.size(); ++ci) {
+    const double c = corrupt_list[ci];
+    const LorBatch data = simulate(scene, c, lors, seed + ci);
+    for (std::size_t n : n_list) {
+      if (ci > 0 && n != 200) continue;
+      Row o{.method = "oracle", .corrupt = c, .sample_size = n, .fopt = 1.0, .timed = false};
+      o.err = sim::errors_against_scene(oracle(data, n), scene);
+      print_row(o, cores);
+      rows.push_back(o);
+      for (const auto& m : list) {
+        if (ci > 0 && m.fopt != 0.5) continue;
+        Row r{.method = m.name, .corrupt = c, .sample_size = n, .fopt = m.fopt};
+        LocationBatch one, all;
+        double best_wall = 1e300, best_cpu = 1e300, best_all = 1e300;
+        for (int k = 0; k < repeat; ++k) {
+          const double c0 = thread_cpu_seconds();
+          const auto t0 = std::chrono::steady_clock::now();
+          one = m.run(data, n, 1);
+          best_wall = std::min(best_wall, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+          best_cpu = std::min(best_cpu, thread_cpu_seconds() - c0);
+          const auto t1 = std::chrono::steady_clock::now();
+          all = m.run(data, n, cores);
+          best_all = std::min(best_all, std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+        }
+        if (!(all == one)) throw Error(fmt::format("bench: {} gave different results with 1 and {} threads", m.name, cores));
+        const double l = static_cast<double>(data.size());
+        r.cpu_1t = l / best_cpu, r.wall_1t = l / best_wall, r.wall_all = l / best_all;
+        r.locations_per_s = static_cast<double>(one.size()) / best_cpu;
+        r.err = sim::errors_against_scene(one, scene);
+        r.rejected = data.size() / n - one.size();
+        print_row(r, cores);
+        rows.push_back(r);
+      }
+    }
+  }
+  if (!csv.empty()) write_text(csv, to_csv(rows, cores));
+  if (!svg.empty()) write_text(svg, to_svg(rows, corrupt_list.front()));
+  return 0;
+}
+
+}  // namespace peptflow::cli
