@@ -1,6 +1,11 @@
 #!/usr/bin/env bash
-# The main job on the bundled sample: installs what is needed, builds, then reads the
-# real Birmingham recording in data-samples/, prints what it holds, and converts it.
+# The main job on the bundled samples: installs what is needed, builds, then
+#  1. describes the real single-tracer recording (Birmingham text format),
+#  2. converts it to peptflow's HDF5 schema,
+#  3. reconstructs the tracer's locations from the HDF5 file (Birmingham method) and
+#     summarises them,
+#  4. times the reconstruction methods against their error on a simulated scene.
+# Outputs go to demo-output/ (or $PEPTFLOW_DEMO_OUT).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/install-deps.sh"
@@ -9,9 +14,18 @@ build=${PEPTFLOW_BUILD_DIR:-$root/build}
 peptflow="$build/apps/peptflow/peptflow"
 out=${PEPTFLOW_DEMO_OUT:-$root/demo-output}
 mkdir -p "$out"
-sample="$root/data-samples/birmingham/sample_2p_42rpm.csv"
+sample="$root/data-samples/birmingham/sample_1p_fluidised_bed.csv"
 
+echo "== the recording"
 "$peptflow" info "$sample"
-"$peptflow" convert "$sample" -o "$out/sample_2p_42rpm.h5"
-"$peptflow" info "$out/sample_2p_42rpm.h5"
+echo "== convert to HDF5"
+"$peptflow" convert "$sample" -o "$out/fluidised_bed_lors.h5"
+echo "== reconstruct (Birmingham method, 200 LoRs per sample, fopt 0.5)"
+"$peptflow" reconstruct "$out/fluidised_bed_lors.h5" -o "$out/fluidised_bed_locations.h5" \
+  --sample-size 200 --fopt 0.5
+"$peptflow" info "$out/fluidised_bed_locations.h5"
+"$peptflow" convert "$out/fluidised_bed_locations.h5" -o "$out/fluidised_bed_locations.csv"
+echo "== speed against error on the simulated standard scene"
+"$peptflow" bench --lors 400000 --sample-sizes 100,200,500 --fopts 0.5 --corrupt 0.2,0.6 --repeat 1 \
+  --csv "$out/bench.csv" --svg "$out/bench.svg"
 echo "demo: outputs are in $out"

@@ -51,7 +51,7 @@ void print_common(const io::SourceInfo& info, std::uint64_t rows, const Range& t
 }
 
 void print_range(const char* name, const Range& r) {
-  if (r.valid()) fmt::print("  {:<11} {} .. {} mm\n", name, r.lo, r.hi);
+  if (r.valid()) fmt::print("  {:<11} {:.6g} .. {:.6g} mm\n", name, r.lo, r.hi);
 }
 
 }  // namespace
