@@ -29,6 +29,7 @@ peptflow_add_test(test_io
   io/birmingham_test.cpp
   io/csv_test.cpp
   io/dispatch_test.cpp
+  io/prefetch_test.cpp
 )
 include(io/adac/tests.cmake)
 include(io/hdf5/tests.cmake)

@@ -2,16 +2,25 @@
 #include "peptflow/reconstruct/stream.hpp"
 
 #include <chrono>
+#include <memory>
+#include <mutex>
 
 #include <fmt/format.h>
 
+#include "peptflow/io/prefetch.hpp"
 #include "reconstruct/engine.hpp"
 
 namespace peptflow::reconstruct {
 
-ReconstructSummary reconstruct_stream(io::LorReader& reader, io::LocationWriter& writer,
+ReconstructSummary reconstruct_stream(io::LorReader& source, io::LocationWriter& writer,
                                       const BirminghamOptions& options) {
   options.validate();
+  // Read the next chunk while this one is reconstructed. The reader and the writer may be
+  // the same non-thread-safe library (HDF5): `io_lock` keeps their calls apart.
+  std::mutex io_lock;
+  std::unique_ptr<io::PrefetchReader<LorBatch>> prefetch;
+  if (options.prefetch) prefetch = std::make_unique<io::PrefetchReader<LorBatch>>(source, options.chunk_rows, &io_lock);
+  io::LorReader& reader = prefetch ? static_cast<io::LorReader&>(*prefetch) : source;
   const auto t_start = std::chrono::steady_clock::now();
   ReconstructSummary s;
   detail::Sampler sampler(options);
@@ -36,7 +45,10 @@ ReconstructSummary reconstruct_stream(io::LorReader& reader, io::LocationWriter&
     if (!ranges.empty()) {
       located.clear();
       runner.run(buffer.data(), ranges, located, s);
-      if (!located.empty()) writer.write(located);
+      if (!located.empty()) {
+        std::lock_guard<std::mutex> lock(io_lock);
+        writer.write(located);
+      }
       last_end = ranges.back().end;
       any_sample = true;
     }
@@ -47,6 +59,7 @@ ReconstructSummary reconstruct_stream(io::LorReader& reader, io::LocationWriter&
     buffer_first += keep;
     last_end = last_end >= keep ? last_end - keep : 0;
   }
+  prefetch.reset();  // joins the reading thread before the writer is touched again
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   writer.set_attribute("reconstruct_method", std::string(to_string(options.method)));

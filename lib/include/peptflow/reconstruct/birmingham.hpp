@@ -110,6 +110,9 @@ struct BirminghamOptions {
   std::size_t threads = 0;
   /// Streaming: LoRs asked of the reader per call.
   std::size_t chunk_rows = std::size_t{1} << 16;
+  /// Streaming: read the next chunk on a background thread while the current one is
+  /// reconstructed (the output does not depend on it).
+  bool prefetch = true;
 
   /// Throws OptionError naming the first invalid option.
   void validate() const;
