@@ -4,6 +4,7 @@ add_executable(peptflow_cli
   cli_options.cpp
   command_info.cpp
   command_convert.cpp
+  command_track.cpp
 )
 set_target_properties(peptflow_cli PROPERTIES OUTPUT_NAME peptflow)
 target_link_libraries(peptflow_cli PRIVATE peptflow::peptflow Boost::program_options fmt::fmt

@@ -22,5 +22,6 @@ struct Command {
 
 int run_info(const std::vector<std::string>& args);
 int run_convert(const std::vector<std::string>& args);
+int run_track(const std::vector<std::string>& args);
 
 }  // namespace peptflow::cli

@@ -20,6 +20,7 @@ using peptflow::cli::Command;
 constexpr Command kCommands[] = {
     {"info", "describe recordings: format, rows, time span, bounds, LoR rate", peptflow::cli::run_info},
     {"convert", "convert recordings between formats (CSV, HDF5)", peptflow::cli::run_convert},
+    {"track", "tracer ids, filters and velocities for locations", peptflow::cli::run_track},
 };
 
 void print_help() {

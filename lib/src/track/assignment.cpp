@@ -1,0 +1,94 @@
+// Minimum-cost assignment by shortest augmenting paths with potentials (the O(n^3)
+// Hungarian method as formulated by Jonker & Volgenant / e-maxx).
+#include "track/assignment.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace peptflow::track::detail {
+
+std::vector<int> solve_assignment(const std::vector<double>& cost, int n) {
+  const double inf = std::numeric_limits<double>::infinity();
+  // 1-based arrays; p[j] = row matched to column j (0: none), u/v the potentials.
+  std::vector<double> u(n + 1, 0.0), v(n + 1, 0.0), minv(n + 1);
+  std::vector<int> p(n + 1, 0), way(n + 1, 0);
+  std::vector<char> used(n + 1);
+  for (int i = 1; i <= n; ++i) {
+    p[0] = i;
+    int j0 = 0;
+    std::fill(minv.begin(), minv.end(), inf);
+    std::fill(used.begin(), used.end(), 0);
+    do {
+      used[j0] = 1;
+      const int i0 = p[j0];
+      double delta = inf;
+      int j1 = 0;
+      for (int j = 1; j <= n; ++j) {
+        if (used[j]) continue;
+        const double cur = cost[static_cast<std::size_t>(i0 - 1) * n + (j - 1)] - u[i0] - v[j];
+        if (cur < minv[j]) {
+          minv[j] = cur;
+          way[j] = j0;
+        }
+        if (minv[j] < delta) {
+          delta = minv[j];
+          j1 = j;
+        }
+      }
+      for (int j = 0; j <= n; ++j) {
+        if (used[j]) {
+          u[p[j]] += delta;
+          v[j] -= delta;
+        } else {
+          minv[j] -= delta;
+        }
+      }
+      j0 = j1;
+    } while (p[j0] != 0);
+    do {
+      const int j1 = way[j0];
+      p[j0] = p[j1];
+      j0 = j1;
+    } while (j0 != 0);
+  }
+  std::vector<int> col_of_row(n, -1);
+  for (int j = 1; j <= n; ++j)
+    if (p[j] > 0) col_of_row[p[j] - 1] = j - 1;
+  return col_of_row;
+}
+
+std::vector<int> assign_with_dummies(const std::vector<double>& cost, int rows, int cols,
+                                     double row_unmatched, double col_unmatched,
+                                     double forbidden) {
+  std::vector<int> match(rows, -1);
+  if (rows == 0 || cols == 0) return match;
+  // Square matrix of size rows + cols: [real pairs | row -> its own dummy column]
+  //                                    [dummy row -> its own column | dummy-dummy 0].
+  const int n = rows + cols;
+  // "Forbidden" must stay finite for the potentials; any value above the cost of leaving
+  // everything unmatched can never be part of an optimum.
+  const double big = 1.0 + (row_unmatched + col_unmatched) * n + forbidden;
+  std::vector<double> sq(static_cast<std::size_t>(n) * n, 0.0);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      double c = 0.0;
+      if (i < rows && j < cols) {
+        const double x = cost[static_cast<std::size_t>(i) * cols + j];
+        c = x >= forbidden ? big : x;
+      } else if (i < rows) {
+        c = (j - cols == i) ? row_unmatched : big;
+      } else if (j < cols) {
+        c = (i - rows == j) ? col_unmatched : big;
+      }
+      sq[static_cast<std::size_t>(i) * n + j] = c;
+    }
+  const std::vector<int> col = solve_assignment(sq, n);
+  for (int i = 0; i < rows; ++i)
+    if (col[i] < cols) {
+      const double x = cost[static_cast<std::size_t>(i) * cols + col[i]];
+      if (x < forbidden) match[i] = col[i];
+    }
+  return match;
+}
+
+}  // namespace peptflow::track::detail
