@@ -225,6 +225,7 @@ TEST_CASE("link: frames group same-sample locations of a multi-tracer reconstruc
   LinkOptions lo;
   lo.frame_ms = 0.5;
   lo.max_jump_mm = 5.0;
+  lo.crossing_mm = 3.0;  // the tracers stay 8 mm apart: not a crossing
   const LinkResult r = link_trajectories(scene, lo);
   const auto s = score(r.locations);
   report("parallel tracers 8 mm apart, frame_ms 0.5", r, s);

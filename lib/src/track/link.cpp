@@ -50,6 +50,8 @@ void LinkOptions::validate() const {
     throw OptionError("prediction_points", fmt::format("must be >= 2, got {}", prediction_points));
   if (!(relink_max_gap_ms >= 0.0) || !std::isfinite(relink_max_gap_ms))
     throw OptionError("relink_max_gap_ms", fmt::format("must be >= 0 ms, got {}", relink_max_gap_ms));
+  if (!(crossing_mm >= 0.0) || !std::isfinite(crossing_mm))
+    throw OptionError("crossing_mm", fmt::format("must be >= 0 mm, got {}", crossing_mm));
   if (min_segment_points < 1)
     throw OptionError("min_segment_points",
                       fmt::format("must be >= 1, got {}", min_segment_points));
@@ -58,9 +60,10 @@ void LinkOptions::validate() const {
 std::string LinkSummary::brief() const {
   return fmt::format(
       "{} tracers, {} of {} rows assigned; {} frames, {} segments ({} noise, {} rows dropped), "
-      "{} re-links, {} merges, {} rows of extra chains dropped",
+      "{} crossing cuts, {} re-links, {} merges, {} rows filled in, {} rows of extra chains "
+      "dropped",
       tracers, assigned_rows, input_rows, frames, segments, noise_segments, dropped_noise_rows,
-      relinks, merges, dropped_extra_rows);
+      crossing_cuts, relinks, merges, filled_rows, dropped_extra_rows);
 }
 
 namespace {
@@ -100,32 +103,52 @@ LineState fit_line(const LocationBatch& in, const std::vector<std::size_t>& rows
 }
 
 struct Track {
-  std::vector<std::size_t> rows;  // input row indices, in time order
-  double last_t = 0.0;
-  // Cached velocity fit of the track's end (refreshed when a row is added).
+  std::vector<std::size_t> piece;  // rows of the current piece, in time order
+  std::vector<std::size_t> clean;  // every clean row (for the velocity fit: its tail)
+  std::vector<std::size_t> amb;    // rows taken inside a crossing (not used for fits)
+  std::vector<std::vector<std::size_t>> pieces;  // finished pieces
+  double last_t = 0.0;             // time of the last row of any kind
+  bool frozen = false;             // inside a crossing: prediction from before it
+  bool split = false;              // the next clean row starts a new piece
+  // Cached velocity fit of the track's clean end (refreshed when a clean row is added).
   Vec3 fit_pos = Vec3::Zero();  // fitted position at fit_t
   Vec3 fit_vel = Vec3::Zero();
   double fit_t = 0.0;
+  std::size_t rows() const { return clean.size() + amb.size(); }
+};
+
+/// The output of stage 1: per track its pieces (consecutive, the same tracer) and the
+/// rows it took inside crossings.
+struct Stage1Track {
+  std::vector<std::vector<std::size_t>> pieces;
+  std::vector<std::size_t> amb;
+  std::size_t rows = 0;
 };
 
 class Linker {
  public:
-  Linker(const LocationBatch& in, const LinkOptions& o) : in_(in), o_(o) {}
+  Linker(const LocationBatch& in, const LinkOptions& o)
+      : in_(in), o_(o), frame_of_row_(in.size(), 0) {}
+
+  /// Frame index of each input row (after run()).
+  const std::vector<std::uint64_t>& frame_of_row() const { return frame_of_row_; }
 
   void refresh(Track& tr) const {
-    tr.last_t = in_(tr.rows.back(), LocationBatch::t);
     const std::size_t p = static_cast<std::size_t>(o_.prediction_points);
-    if (o_.prediction == PredictionModel::constant_velocity && tr.rows.size() >= 2) {
-      const std::size_t count = std::min(p, tr.rows.size());
-      const LineState s = fit_line(in_, tr.rows, tr.rows.size() - count, count, tr.last_t);
-      tr.fit_pos = s.pos;
-      tr.fit_vel = s.vel;
+    const double tl = in_(tr.clean.back(), LocationBatch::t);
+    if (o_.prediction == PredictionModel::constant_velocity && tr.clean.size() >= 2) {
+      const std::size_t count = std::min(p, tr.clean.size());
+      const LineState st = fit_line(in_, tr.clean, tr.clean.size() - count, count, tl);
+      tr.fit_pos = st.pos;
+      tr.fit_vel = st.vel;
     } else {
-      tr.fit_pos = position(in_, tr.rows.back());
+      tr.fit_pos = position(in_, tr.clean.back());
       tr.fit_vel = Vec3::Zero();
     }
-    tr.fit_t = tr.last_t;
+    tr.fit_t = tl;
   }
+
+  Vec3 predict(const Track& tr, double t) const { return tr.fit_pos + tr.fit_vel * (t - tr.fit_t); }
 
   /// Cost of adding row q to track tr: the squared residual (mm^2) from the track's
   /// prediction, or a negative value if a gate forbids the pair. Raw residuals (not
@@ -133,18 +156,33 @@ class Linker {
   /// times.
   double cost(const Track& tr, std::size_t q) const {
     const double tq = in_(q, LocationBatch::t);
-    const double dt = std::max(0.0, tq - tr.last_t);
+    const double dt = std::max(0.0, tq - tr.fit_t);
     const double gate = o_.max_jump_mm + o_.max_speed_mm_per_ms * dt;
     const Vec3 x = position(in_, q);
-    const double disp = (x - position(in_, tr.rows.back())).norm();
+    const double disp = (x - position(in_, tr.clean.back())).norm();
     if (disp >= gate) return -1.0;
-    const Vec3 pred = tr.fit_pos + tr.fit_vel * (tq - tr.fit_t);
-    const double r = (x - pred).norm();
+    const double r = (x - predict(tr, tq)).norm();
     if (r >= gate) return -1.0;
     return r * r;
   }
 
-  /// Assigns the frame's rows `frame` (in/out: assigned ones are set to SIZE_MAX) to the
+  void add(Track& tr, std::size_t q) const {
+    tr.last_t = in_(q, LocationBatch::t);
+    if (tr.frozen) {
+      tr.amb.push_back(q);
+      return;
+    }
+    if (tr.split) {
+      if (!tr.piece.empty()) tr.pieces.push_back(std::move(tr.piece));
+      tr.piece.clear();
+      tr.split = false;
+    }
+    tr.piece.push_back(q);
+    tr.clean.push_back(q);
+    refresh(tr);
+  }
+
+  /// Assigns the frame's rows `frame` (in/out: assigned ones are set to kNone) to the
   /// tracks `cands` (indices into tracks_), jointly optimal.
   void assign(const std::vector<std::size_t>& cands, std::vector<std::size_t>& frame) {
     std::vector<std::size_t> pts;
@@ -171,17 +209,14 @@ class Linker {
     for (int i = 0; i < rows; ++i) {
       if (match[i] < 0) continue;
       const std::size_t q = pts[match[i]];
-      Track& tr = tracks_[cands[i]];
-      tr.rows.push_back(q);
-      refresh(tr);
+      add(tracks_[cands[i]], q);
       for (auto& f : frame)
         if (f == q) f = kNone;
     }
   }
 
-  /// Stage 1: returns the segments (tracks), ordered by their first row's time.
-  std::vector<std::vector<std::size_t>> run(const std::vector<std::size_t>& order,
-                                            LinkSummary& s) {
+  /// Stage 1: the tracks, ordered by their first row's time.
+  std::vector<Stage1Track> run(const std::vector<std::size_t>& order, LinkSummary& s) {
     std::vector<std::size_t> active;  // indices into tracks_, in creation order
     const std::size_t confirmed = static_cast<std::size_t>(o_.min_segment_points);
     std::size_t i = 0;
@@ -191,29 +226,66 @@ class Linker {
       std::vector<std::size_t> frame;
       while (j < order.size() && in_(order[j], LocationBatch::t) - t0 <= o_.frame_ms)
         frame.push_back(order[j++]);
+      for (std::size_t q : frame) frame_of_row_[q] = s.frames;
       ++s.frames;
       // End tracks that have waited longer than max_gap_ms.
-      std::erase_if(active, [&](std::size_t a) { return t0 - tracks_[a].last_t > o_.max_gap_ms; });
+      // A frozen track ends too when it has had no clean location for that long.
+      std::erase_if(active, [&](std::size_t a) {
+        const Track& tr = tracks_[a];
+        return t0 - (tr.frozen ? tr.fit_t : tr.last_t) > o_.max_gap_ms;
+      });
+      // Crossings: while two tracks' predictions are closer than crossing_mm, which
+      // location belongs to which is a coin toss, and one wrong point would corrupt both
+      // velocities. Such tracks freeze: they keep predicting from their clean points
+      // before the crossing, the locations they take meanwhile are set aside (filled in
+      // later where the assignment is clear), and they resume with a new piece after.
+      if (o_.crossing_mm > 0.0 && active.size() >= 2) {
+        const std::size_t na = active.size();
+        std::vector<Vec3> pred(na);
+        for (std::size_t a = 0; a < na; ++a) pred[a] = predict(tracks_[active[a]], t0);
+        for (std::size_t a = 0; a < na; ++a) {
+          Track& tr = tracks_[active[a]];
+          // Hysteresis: a frozen track resumes only beyond 1.5 crossing_mm, so that the
+          // errors of extrapolated predictions do not end the crossing too early.
+          const double lim = tr.frozen ? 1.5 * o_.crossing_mm : o_.crossing_mm;
+          bool near = false;
+          for (std::size_t b = 0; b < na && !near; ++b)
+            near = b != a && (pred[a] - pred[b]).norm() < lim;
+          if (near && !tr.frozen) {
+            tr.frozen = true;
+            ++s.crossing_cuts;
+          } else if (!near && tr.frozen) {
+            tr.frozen = false;
+            tr.split = true;
+          }
+        }
+      }
       // Confirmed tracks first, then tentative ones: a spurious point's young track must
       // not take a location that an established tracer explains.
       std::vector<std::size_t> strong, weak;
-      for (std::size_t a : active) (tracks_[a].rows.size() >= confirmed ? strong : weak).push_back(a);
+      for (std::size_t a : active) (tracks_[a].rows() >= confirmed ? strong : weak).push_back(a);
       assign(strong, frame);
       assign(weak, frame);
       for (std::size_t q : frame) {
         if (q == kNone) continue;
         tracks_.push_back(Track{});
-        tracks_.back().rows.push_back(q);
-        refresh(tracks_.back());
+        add(tracks_.back(), q);
         active.push_back(tracks_.size() - 1);
       }
       i = j;
     }
-    std::vector<std::vector<std::size_t>> segs;
-    segs.reserve(tracks_.size());
-    for (auto& tr : tracks_) segs.push_back(std::move(tr.rows));
+    std::vector<Stage1Track> out;
+    out.reserve(tracks_.size());
+    for (auto& tr : tracks_) {
+      if (!tr.piece.empty()) tr.pieces.push_back(std::move(tr.piece));
+      Stage1Track t;
+      t.rows = tr.rows();
+      t.pieces = std::move(tr.pieces);
+      t.amb = std::move(tr.amb);
+      out.push_back(std::move(t));
+    }
     tracks_.clear();
-    return segs;
+    return out;
   }
 
  private:
@@ -221,6 +293,7 @@ class Linker {
   const LocationBatch& in_;
   const LinkOptions& o_;
   std::vector<Track> tracks_;
+  std::vector<std::uint64_t> frame_of_row_;
 };
 
 /// End states of a segment for re-linking.
@@ -249,19 +322,28 @@ SegEnds seg_ends(const LocationBatch& in, const std::vector<std::size_t>& rows,
 }
 
 /// Normalised cost of the join a.end -> b.start (b after a), or >= 1 if the gate
-/// forbids it. The distance is the smaller of the constant-velocity extrapolations
-/// (both to the middle of the gap) and the plain distance (which is the safer guess over
-/// gaps long enough for the velocity to have changed).
+/// forbids it: the mean of |a's end extrapolated to b's start time - b's start| and
+/// |b's start extrapolated back to a's end time - a's end| (constant velocity), over the
+/// gate. Comparing at both ends uses the velocities on both sides, which is what tells
+/// two tracers apart after a crossing (at the middle of the gap, head-on tracers meet).
 double join_cost(const SegEnds& a, const SegEnds& b, const LinkOptions& o) {
   const double gap = b.ts - a.te;
   if (gap <= 0.0) return 1.0;
   const double gate = o.max_jump_mm + o.max_speed_mm_per_ms * gap;
-  const double plain = (b.start - a.end).norm();
-  if (plain >= gate) return 1.0;
-  const Vec3 pa = a.end + a.vend * (0.5 * gap);
-  const Vec3 pb = b.start - b.vstart * (0.5 * gap);
-  const double d = std::min(plain, (pa - pb).norm());
+  if ((b.start - a.end).norm() >= gate) return 1.0;
+  const double d = 0.5 * ((a.end + a.vend * gap - b.start).norm() +
+                          (b.start - b.vstart * gap - a.end).norm());
+  if (d >= gate) return 1.0;
   return (d / gate) * (d / gate);
+}
+
+/// Cubic Hermite interpolation between a's end and b's start at time t (ms).
+Vec3 bridge(const SegEnds& a, const SegEnds& b, double t) {
+  const double h = b.ts - a.te;
+  if (!(h > 0.0)) return a.end;
+  const double u = (t - a.te) / h, u2 = u * u, u3 = u2 * u;
+  return (2 * u3 - 3 * u2 + 1) * a.end + (u3 - 2 * u2 + u) * h * a.vend +
+         (-2 * u3 + 3 * u2) * b.start + (u3 - u2) * h * b.vstart;
 }
 
 }  // namespace
@@ -274,26 +356,59 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
   const std::vector<std::size_t> order = detail::time_order(in);
 
   Linker linker(in, options);
-  std::vector<std::vector<std::size_t>> all = linker.run(order, s);
-  s.segments = all.size();
+  std::vector<Stage1Track> all = linker.run(order, s);
 
-  // Noise: too short to be a tracer.
+  // Noise: tracks too short to be a tracer. Their rows, and those taken inside crossings,
+  // may be filled in later.
   std::vector<std::vector<std::size_t>> segs;
-  for (auto& seg : all) {
-    if (seg.size() < static_cast<std::size_t>(options.min_segment_points)) {
+  std::vector<long> forced_next;  // a track's pieces are one tracer: linked in order
+  std::vector<std::size_t> orphans;
+  for (auto& tr : all) {
+    if (tr.rows < static_cast<std::size_t>(options.min_segment_points)) {
       ++s.noise_segments;
-      s.dropped_noise_rows += seg.size();
-    } else {
-      segs.push_back(std::move(seg));
+      s.dropped_noise_rows += tr.rows;
+      for (const auto& p : tr.pieces) orphans.insert(orphans.end(), p.begin(), p.end());
+      orphans.insert(orphans.end(), tr.amb.begin(), tr.amb.end());
+      continue;
+    }
+    orphans.insert(orphans.end(), tr.amb.begin(), tr.amb.end());
+    s.dropped_noise_rows += tr.amb.size();
+    for (std::size_t k = 0; k < tr.pieces.size(); ++k) {
+      segs.push_back(std::move(tr.pieces[k]));
+      forced_next.push_back(k + 1 < tr.pieces.size() ? static_cast<long>(segs.size()) : -1);
     }
   }
+  s.segments = segs.size();
   all.clear();
+  // Segments in order of their start time (pieces of one track were pushed in order).
   const std::size_t ns = segs.size();
+  std::vector<std::size_t> by_start(ns);
+  for (std::size_t k = 0; k < ns; ++k) by_start[k] = k;
+  std::stable_sort(by_start.begin(), by_start.end(), [&](std::size_t a, std::size_t b) {
+    return in(segs[a].front(), LocationBatch::t) < in(segs[b].front(), LocationBatch::t);
+  });
+  {
+    std::vector<std::size_t> rank(ns);
+    for (std::size_t k = 0; k < ns; ++k) rank[by_start[k]] = k;
+    std::vector<std::vector<std::size_t>> sorted(ns);
+    std::vector<long> fn(ns, -1);
+    for (std::size_t k = 0; k < ns; ++k) {
+      sorted[rank[k]] = std::move(segs[k]);
+      if (forced_next[k] >= 0) fn[rank[k]] = static_cast<long>(rank[static_cast<std::size_t>(forced_next[k])]);
+    }
+    segs = std::move(sorted);
+    forced_next = std::move(fn);
+  }
   std::vector<SegEnds> ends(ns);
   for (std::size_t k = 0; k < ns; ++k) ends[k] = seg_ends(in, segs[k], options);
 
   // Stage 2: gated re-linking, greedily by cost. Segments are ordered by start time.
   std::vector<long> next(ns, -1), prev(ns, -1);
+  for (std::size_t k = 0; k < ns; ++k)
+    if (forced_next[k] >= 0) {
+      next[k] = forced_next[k];
+      prev[static_cast<std::size_t>(forced_next[k])] = static_cast<long>(k);
+    }
   if (options.relink_max_gap_ms > 0.0) {
     std::vector<std::tuple<double, std::size_t, std::size_t>> cand;
     std::vector<double> starts(ns);
@@ -371,6 +486,67 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
     ids = std::move(chains);
   }
 
+  // Fill: locations of noise segments that fall in a gap between two consecutive pieces
+  // of one id (typically the points of a crossing) join the id whose bridge (cubic
+  // Hermite from the piece end to the next piece start) passes within max_jump_mm; per
+  // frame jointly optimal, at most one per id.
+  std::vector<std::vector<std::size_t>> extra_rows(ids.size());
+  if (!orphans.empty()) {
+    const auto& frame_of = linker.frame_of_row();
+    std::sort(orphans.begin(), orphans.end(), [&](std::size_t a, std::size_t b) {
+      return std::make_pair(frame_of[a], a) < std::make_pair(frame_of[b], b);
+    });
+    std::size_t i = 0;
+    while (i < orphans.size()) {
+      std::size_t j = i;
+      while (j < orphans.size() && frame_of[orphans[j]] == frame_of[orphans[i]]) ++j;
+      // Candidate ids: a gap of the id covers the frame's times.
+      std::vector<std::size_t> cand_ids;
+      std::vector<std::pair<std::size_t, std::size_t>> cand_gap;  // (piece before, after)
+      const double tf = in(orphans[i], LocationBatch::t);
+      for (std::size_t k = 0; k < ids.size(); ++k) {
+        const auto& p = ids[k];
+        for (std::size_t g = 0; g + 1 < p.size(); ++g)
+          if (ends[p[g]].te < tf && ends[p[g + 1]].ts > tf) {
+            cand_ids.push_back(k);
+            cand_gap.emplace_back(p[g], p[g + 1]);
+            break;
+          }
+      }
+      if (!cand_ids.empty()) {
+        const int rows = static_cast<int>(cand_ids.size()), cols = static_cast<int>(j - i);
+        std::vector<double> c(static_cast<std::size_t>(rows) * cols);
+        const double lim = options.max_jump_mm * options.max_jump_mm;
+        for (int r = 0; r < rows; ++r)
+          for (int q = 0; q < cols; ++q) {
+            const std::size_t row = orphans[i + q];
+            const Vec3 x = bridge(ends[cand_gap[r].first], ends[cand_gap[r].second],
+                                  in(row, LocationBatch::t));
+            c[static_cast<std::size_t>(r) * cols + q] = (position(in, row) - x).squaredNorm();
+          }
+        // Where two bridges pass closer than crossing_mm, which tracer a location
+        // belongs to is noise: those locations stay unassigned (dropped, counted).
+        std::vector<char> clear(cand_ids.size(), 1);
+        if (options.crossing_mm > 0.0)
+          for (std::size_t r = 0; r < cand_ids.size(); ++r)
+            for (std::size_t r2 = 0; r2 < cand_ids.size(); ++r2) {
+              if (r2 == r) continue;
+              const Vec3 x1 = bridge(ends[cand_gap[r].first], ends[cand_gap[r].second], tf);
+              const Vec3 x2 = bridge(ends[cand_gap[r2].first], ends[cand_gap[r2].second], tf);
+              if ((x1 - x2).norm() < options.crossing_mm) clear[r] = 0;
+            }
+        const auto match = detail::assign_with_dummies(c, rows, cols, 0.0, 2.0 * lim + 1.0, lim);
+        for (int r = 0; r < rows; ++r)
+          if (match[r] >= 0 && clear[r]) {
+            extra_rows[cand_ids[r]].push_back(orphans[i + match[r]]);
+            ++s.filled_rows;
+          }
+      }
+      i = j;
+    }
+    s.dropped_noise_rows -= s.filled_rows;
+  }
+
   // Number the ids by first appearance in time; label rows; output in time order.
   std::vector<std::pair<double, std::size_t>> first_t;
   for (std::size_t k = 0; k < ids.size(); ++k) {
@@ -383,6 +559,8 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
   for (std::size_t r = 0; r < first_t.size(); ++r)
     for (std::size_t g : ids[first_t[r].second])
       for (std::size_t row : segs[g]) label[row] = static_cast<double>(r + 1);
+  for (std::size_t r = 0; r < first_t.size(); ++r)
+    for (std::size_t row : extra_rows[first_t[r].second]) label[row] = static_cast<double>(r + 1);
   std::vector<std::size_t> keep;
   keep.reserve(in.size());
   for (std::size_t row : order)

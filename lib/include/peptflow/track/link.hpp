@@ -71,6 +71,11 @@ struct LinkOptions {
   int prediction_points = 10;
   /// Longest gap that re-linking bridges (ms); >= 0 (0 disables re-linking).
   double relink_max_gap_ms = 1000.0;
+  /// Where two tracks' predictions come closer than this (mm), both tracks end and are
+  /// re-joined after the crossing from velocities fitted on clean points; >= 0 (0: off).
+  /// Set it to about 3-4 times the location error: closer than that, which location
+  /// belongs to which tracer is decided by noise.
+  double crossing_mm = 6.0;
   /// Segments with fewer points are dropped as noise (>= 1).
   int min_segment_points = 5;
 
@@ -84,9 +89,11 @@ struct LinkSummary {
   std::uint64_t frames = 0;              ///< frames processed
   std::uint64_t segments = 0;            ///< tracks of stage 1 (before dropping noise)
   std::uint64_t noise_segments = 0;      ///< segments shorter than min_segment_points
-  std::uint64_t dropped_noise_rows = 0;  ///< their rows
+  std::uint64_t dropped_noise_rows = 0;  ///< their rows, less those filled in
+  std::uint64_t crossing_cuts = 0;       ///< tracks ended because another came close
   std::uint64_t relinks = 0;             ///< segment joins in stage 2 (gated)
   std::uint64_t merges = 0;              ///< chain merges to reach expected_tracers
+  std::uint64_t filled_rows = 0;         ///< noise rows given to an id inside its gaps
   std::uint64_t dropped_extra_rows = 0;  ///< rows of chains that fit no expected tracer id
   int tracers = 0;                       ///< distinct ids in the output
   std::string brief() const;
