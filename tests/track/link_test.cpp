@@ -122,10 +122,43 @@ TEST_CASE("link: straight-line crossing keeps ids with constant-velocity predict
   CHECK(s.switches == 0);
   CHECK(s.main_id.at(1) != s.main_id.at(2));
 
-  // The same crossing with constant-position prediction: reported, for comparison.
+  // The same crossing with constant-position prediction: after the crossing each track
+  // takes the nearer location, which is a coin toss; here it swaps the tracers.
   lo.prediction = PredictionModel::constant_position;
   const LinkResult rp = link_trajectories(scene, lo);
   report("straight crossing 40 deg, constant position", rp, score(rp.locations));
+  CHECK(score(rp.locations).purity < s.purity);
+}
+
+TEST_CASE("link: straight crossings over 20 noise realisations", "[track][link]") {
+  // The same 40-degree crossing (closest approach 0 mm, 1 mm noise): inside the crossing
+  // the tracks coast on velocities fitted to 20 clean points, so a swap needs a velocity
+  // error of ~0.2 mm/ms, about 4 standard errors. A single point given to the wrong
+  // tracer counts 2 switches; allow two such blips in 20 runs.
+  const double speed = 0.5, half = 20.0 * std::numbers::pi / 180.0;
+  const Vector3d v1(speed * std::cos(half), speed * std::sin(half), 0.0);
+  const Vector3d v2(speed * std::cos(half), -speed * std::sin(half), 0.0);
+  int switches = 0;
+  double worst_purity = 1.0;
+  std::size_t dropped = 0, total = 0;
+  for (unsigned long seed = 1001; seed <= 1020; ++seed) {
+    SceneOptions so;
+    so.duration_ms = 1000.0;
+    so.seed = seed;
+    const auto scene = make_scene({line(-500.0 * v1, v1), line(-500.0 * v2, v2)}, so);
+    const LinkResult r = link_trajectories(scene, LinkOptions{});
+    const auto s = score(r.locations);
+    CHECK(r.summary.tracers == 2);
+    switches += s.switches;
+    worst_purity = std::min(worst_purity, s.purity);
+    total += scene.size();
+    dropped += scene.size() - s.true_rows;
+  }
+  std::printf("[figure] 20 straight 40-degree crossings: %d identity switches in total, worst "
+              "purity %.5f, %.2f%% of locations left unassigned (inside crossings)\n",
+              switches, worst_purity, 100.0 * static_cast<double>(dropped) / static_cast<double>(total));
+  CHECK(switches <= 4);
+  CHECK(worst_purity > 0.99);
 }
 
 TEST_CASE("link: crossing where the two tracers merge into one location", "[track][link]") {
@@ -172,9 +205,10 @@ TEST_CASE("link: 3 and 4 tracers with crossings on shared circles", "[track][lin
     const auto s = score(r.locations);
     report(k == 3 ? "3 tracers, head-on crossings" : "4 tracers, head-on crossings", r, s);
     CHECK(r.summary.tracers == k);
-    // 3 s at 63 rpm: about 6 head-on meetings per pair; each may cost a few switches at
-    // most, and the bulk of every tracer's rows keep one id.
-    CHECK(s.switches <= 6);
+    // 3 s at 63 rpm: about 6 head-on meetings per pair (the first, for 3 tracers, 25 ms
+    // after the start, before the tracks have velocities); a point given to the wrong
+    // tracer counts 2 switches; the bulk of every tracer's rows keep one id.
+    CHECK(s.switches <= 4);
     CHECK(s.purity > 0.99);
     std::set<int> mains;
     for (const auto& [g, id] : s.main_id) mains.insert(id);

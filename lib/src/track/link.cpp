@@ -46,6 +46,8 @@ void LinkOptions::validate() const {
                                               max_gap_ms));
   if (expected_tracers < 0)
     throw OptionError("expected_tracers", fmt::format("must be >= 0, got {}", expected_tracers));
+  if (relink_fit_points < 2)
+    throw OptionError("relink_fit_points", fmt::format("must be >= 2, got {}", relink_fit_points));
   if (prediction_points < 2)
     throw OptionError("prediction_points", fmt::format("must be >= 2, got {}", prediction_points));
   if (!(relink_max_gap_ms >= 0.0) || !std::isfinite(relink_max_gap_ms))
@@ -133,8 +135,11 @@ class Linker {
   /// Frame index of each input row (after run()).
   const std::vector<std::uint64_t>& frame_of_row() const { return frame_of_row_; }
 
-  void refresh(Track& tr) const {
-    const std::size_t p = static_cast<std::size_t>(o_.prediction_points);
+  /// Refits the track's end velocity from its last `points` clean rows
+  /// (prediction_points by default; relink_fit_points when it freezes at a crossing, as
+  /// the prediction must then hold over the whole crossing).
+  void refresh(Track& tr, int points = 0) const {
+    const std::size_t p = static_cast<std::size_t>(points > 0 ? points : o_.prediction_points);
     const double tl = in_(tr.clean.back(), LocationBatch::t);
     if (o_.prediction == PredictionModel::constant_velocity && tr.clean.size() >= 2) {
       const std::size_t count = std::min(p, tr.clean.size());
@@ -173,6 +178,8 @@ class Linker {
       return;
     }
     if (tr.split) {
+      // After a crossing the track continues with a new piece (the locations of the
+      // crossing itself lie between the pieces and are filled in where clear).
       if (!tr.piece.empty()) tr.pieces.push_back(std::move(tr.piece));
       tr.piece.clear();
       tr.split = false;
@@ -229,10 +236,11 @@ class Linker {
       for (std::size_t q : frame) frame_of_row_[q] = s.frames;
       ++s.frames;
       // End tracks that have waited longer than max_gap_ms.
-      // A frozen track ends too when it has had no clean location for that long.
+      // A frozen track (inside a crossing, below) that keeps receiving locations may coast
+      // on its prediction for up to 4 max_gap_ms (shallow crossings take long), then ends.
       std::erase_if(active, [&](std::size_t a) {
         const Track& tr = tracks_[a];
-        return t0 - (tr.frozen ? tr.fit_t : tr.last_t) > o_.max_gap_ms;
+        return t0 - tr.last_t > o_.max_gap_ms || (tr.frozen && t0 - tr.fit_t > 4.0 * o_.max_gap_ms);
       });
       // Crossings: while two tracks' predictions are closer than crossing_mm, which
       // location belongs to which is a coin toss, and one wrong point would corrupt both
@@ -253,6 +261,7 @@ class Linker {
             near = b != a && (pred[a] - pred[b]).norm() < lim;
           if (near && !tr.frozen) {
             tr.frozen = true;
+            refresh(tr, std::max(o_.relink_fit_points, o_.prediction_points));
             ++s.crossing_cuts;
           } else if (!near && tr.frozen) {
             tr.frozen = false;
@@ -312,7 +321,7 @@ SegEnds seg_ends(const LocationBatch& in, const std::vector<std::size_t>& rows,
   e.start = position(in, rows.front());
   e.end = position(in, rows.back());
   e.points = rows.size();
-  const std::size_t count = std::min<std::size_t>(static_cast<std::size_t>(o.prediction_points),
+  const std::size_t count = std::min<std::size_t>(static_cast<std::size_t>(o.relink_fit_points),
                                                   rows.size());
   if (o.prediction == PredictionModel::constant_velocity && count >= 2) {
     e.vstart = fit_line(in, rows, 0, count, e.ts).vel;

@@ -69,6 +69,9 @@ struct LinkOptions {
   PredictionModel prediction = PredictionModel::constant_velocity;
   /// Points of a track's end used to fit its velocity (>= 2).
   int prediction_points = 10;
+  /// Points of a segment's start and end used to fit the velocities that re-linking
+  /// extrapolates (>= 2); more than prediction_points, since they bridge longer times.
+  int relink_fit_points = 20;
   /// Longest gap that re-linking bridges (ms); >= 0 (0 disables re-linking).
   double relink_max_gap_ms = 1000.0;
   /// Where two tracks' predictions come closer than this (mm), both tracks end and are
