@@ -1,7 +1,7 @@
 // peptflow track IN... -o OUT : tracer ids, filters and velocities for locations.
-#include <chrono>
-
 #include <fmt/format.h>
+
+#include <chrono>
 
 #include "cli_options.hpp"
 #include "commands.hpp"
@@ -17,38 +17,39 @@ int run_track(const std::vector<std::string>& args) {
   double max_gap = o.link.max_gap_ms;
   bool no_velocity = false, weight = false;
   po::options_description visible("options");
-  visible.add_options()
-      ("output,o", po::value(&output)->required(), "output file: .csv or .h5")
-      ("format", po::value(&format)->default_value(format),
-       "force the input format: auto, csv, hdf5")
-      ("max-error", po::value(&o.filter.max_error_mm), "drop locations with error above this (mm)")
-      ("min-n-used", po::value(&o.filter.min_n_used), "drop locations from fewer LoRs than this")
-      ("t-min", po::value(&o.filter.t_min_ms), "drop locations before this time (ms)")
-      ("t-max", po::value(&o.filter.t_max_ms), "drop locations after this time (ms)")
-      ("max-gap-ms", po::value(&max_gap)->default_value(max_gap),
-       "a longer gap ends a track and splits velocity windows (ms)")
-      ("max-speed", po::value(&o.link.max_speed_mm_per_ms)->default_value(o.link.max_speed_mm_per_ms),
-       "fastest plausible tracer speed (mm/ms = m/s)")
-      ("max-jump", po::value(&o.link.max_jump_mm)->default_value(o.link.max_jump_mm),
-       "noise allowance added to every gate (mm)")
-      ("frame-ms", po::value(&o.link.frame_ms)->default_value(o.link.frame_ms),
-       "locations this close in time are assigned jointly (ms; 0: equal times)")
-      ("tracers", po::value(&o.link.expected_tracers)->default_value(0),
-       "number of tracers if known (0: unknown)")
-      ("relink-gap-ms", po::value(&o.link.relink_max_gap_ms)->default_value(o.link.relink_max_gap_ms),
-       "longest gap that re-linking bridges (ms; 0: no re-linking)")
-      ("min-points", po::value(&o.link.min_segment_points)->default_value(o.link.min_segment_points),
-       "shorter track segments are dropped as noise")
-      ("prediction", po::value(&prediction)->default_value(prediction),
-       "constant_velocity or constant_position")
-      ("window", po::value(&o.velocity.window)->default_value(o.velocity.window),
-       "points per velocity fit (odd)")
-      ("window-ms", po::value(&o.velocity.window_ms)->default_value(0.0),
-       "velocity fit window in ms instead of points (0: use --window)")
-      ("degree", po::value(&o.velocity.degree)->default_value(o.velocity.degree),
-       "degree of the local polynomial (1-3)")
-      ("weight-by-error", po::bool_switch(&weight), "weight velocity fits by 1/error^2")
-      ("no-velocity", po::bool_switch(&no_velocity), "only assign tracer ids");
+  visible.add_options()("output,o", po::value(&output)->required(), "output file: .csv or .h5")(
+      "format", po::value(&format)->default_value(format),
+      "force the input format: auto, csv, hdf5")("max-error", po::value(&o.filter.max_error_mm),
+                                                 "drop locations with error above this (mm)")(
+      "min-n-used", po::value(&o.filter.min_n_used), "drop locations from fewer LoRs than this")(
+      "t-min", po::value(&o.filter.t_min_ms), "drop locations before this time (ms)")(
+      "t-max", po::value(&o.filter.t_max_ms), "drop locations after this time (ms)")(
+      "max-gap-ms", po::value(&max_gap)->default_value(max_gap),
+      "a longer gap ends a track and splits velocity windows (ms)")(
+      "max-speed",
+      po::value(&o.link.max_speed_mm_per_ms)->default_value(o.link.max_speed_mm_per_ms),
+      "fastest plausible tracer speed (mm/ms = m/s)")(
+      "max-jump", po::value(&o.link.max_jump_mm)->default_value(o.link.max_jump_mm),
+      "noise allowance added to every gate (mm)")(
+      "frame-ms", po::value(&o.link.frame_ms)->default_value(o.link.frame_ms),
+      "locations this close in time are assigned jointly (ms; 0: equal times)")(
+      "tracers", po::value(&o.link.expected_tracers)->default_value(0),
+      "number of tracers if known (0: unknown)")(
+      "relink-gap-ms",
+      po::value(&o.link.relink_max_gap_ms)->default_value(o.link.relink_max_gap_ms),
+      "longest gap that re-linking bridges (ms; 0: no re-linking)")(
+      "min-points", po::value(&o.link.min_segment_points)->default_value(o.link.min_segment_points),
+      "shorter track segments are dropped as noise")(
+      "prediction", po::value(&prediction)->default_value(prediction),
+      "constant_velocity or constant_position")(
+      "window", po::value(&o.velocity.window)->default_value(o.velocity.window),
+      "points per velocity fit (odd)")(
+      "window-ms", po::value(&o.velocity.window_ms)->default_value(0.0),
+      "velocity fit window in ms instead of points (0: use --window)")(
+      "degree", po::value(&o.velocity.degree)->default_value(o.velocity.degree),
+      "degree of the local polynomial (1-3)")("weight-by-error", po::bool_switch(&weight),
+                                              "weight velocity fits by 1/error^2")(
+      "no-velocity", po::bool_switch(&no_velocity), "only assign tracer ids");
   po::options_description hidden;
   std::vector<std::string> inputs;
   hidden.add_options()("input", po::value(&inputs)->required(), "input files");
@@ -91,7 +92,8 @@ int run_track(const std::vector<std::string>& args) {
   LocationBatch all, chunk;
   while (reader->next(chunk, 1 << 16)) all.append(chunk);
   const track::TrackResult result = track::track(all, o);
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double secs =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   auto writer = io::create_location_writer(output, wopts);
   writer->set_attribute("track_report", result.report());
   writer->write(result.trajectories);

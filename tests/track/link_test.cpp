@@ -1,30 +1,31 @@
 // Tests of link_trajectories: stable ids across dropouts, spurious points, gaps, crossings.
-#include <catch2/catch.hpp>
+#include "peptflow/track/link.hpp"
 
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <random>
 
 #include "peptflow/core/error.hpp"
-#include "peptflow/track/link.hpp"
 #include "track/assignment.hpp"
 #include "track/scenes.hpp"
 
 using namespace peptflow;
 using namespace peptflow::track;
+using Eigen::Vector3d;
 using peptflow::test::circle;
 using peptflow::test::line;
 using peptflow::test::make_scene;
-using peptflow::test::score;
 using peptflow::test::SceneOptions;
-using Eigen::Vector3d;
+using peptflow::test::score;
 
 namespace {
 
 void report(const char* name, const LinkResult& r, const peptflow::test::IdentityScore& s) {
-  std::printf("[figure] %s: %d tracers, %d identity switches, purity %.5f, RMS %.3f mm, "
-              "%zu spurious rows kept; %s\n",
-              name, r.summary.tracers, s.switches, s.purity, s.rms_mm, s.spurious_rows,
-              r.summary.brief().c_str());
+  std::printf(
+      "[figure] %s: %d tracers, %d identity switches, purity %.5f, RMS %.3f mm, "
+      "%zu spurious rows kept; %s\n",
+      name, r.summary.tracers, s.switches, s.purity, s.rms_mm, s.spurious_rows,
+      r.summary.brief().c_str());
 }
 
 }  // namespace
@@ -53,7 +54,7 @@ TEST_CASE("assignment: Hungarian equals exhaustive search", "[track][link]") {
 
 TEST_CASE("assignment: dummies leave forbidden pairs unmatched", "[track][link]") {
   // 2 tracks x 3 points; track 1 may take only point 2; track 0 prefers point 0.
-  const std::vector<double> c{0.1, 0.5, 1.0,   //
+  const std::vector<double> c{0.1, 0.5, 1.0,  //
                               1.0, 1.0, 0.2};
   const auto m = detail::assign_with_dummies(c, 2, 3, 0.0, 1.0, 1.0);
   CHECK(m[0] == 0);
@@ -69,9 +70,9 @@ TEST_CASE("link: two well separated tracers on circles keep their ids", "[track]
   so.dropout = 0.05;
   so.spurious = 0.05;
   so.seed = 11;
-  const auto scene = make_scene({circle({-100, 0, 0}, 60, test::kOmega42, 0.0),
-                                 circle({100, 0, 0}, 60, test::kOmega42, 1.0)},
-                                so);
+  const auto scene = make_scene(
+      {circle({-100, 0, 0}, 60, test::kOmega42, 0.0), circle({100, 0, 0}, 60, test::kOmega42, 1.0)},
+      so);
   for (int expected : {0, 2}) {
     LinkOptions lo;
     lo.expected_tracers = expected;
@@ -83,9 +84,10 @@ TEST_CASE("link: two well separated tracers on circles keep their ids", "[track]
     CHECK(s.purity == 1.0);
     // Spurious points are scattered over a 300 mm box: they cannot form tracks.
     CHECK(s.spurious_rows <= 2);
-    CHECK(s.true_rows + 2 >= static_cast<std::size_t>(std::count_if(
-                                 scene.find_extra("truth")->values.begin(),
-                                 scene.find_extra("truth")->values.end(), [](double g) { return g > 0; })));
+    CHECK(s.true_rows + 2 >=
+          static_cast<std::size_t>(std::count_if(scene.find_extra("truth")->values.begin(),
+                                                 scene.find_extra("truth")->values.end(),
+                                                 [](double g) { return g > 0; })));
     // Noise is 1 mm per axis: the 3-D RMS is sqrt(3) mm (the linker does not move points).
     CHECK(s.rms_mm == Approx(std::sqrt(3.0)).epsilon(0.05));
     // Each tracer is followed over the whole record.
@@ -154,9 +156,10 @@ TEST_CASE("link: straight crossings over 20 noise realisations", "[track][link]"
     total += scene.size();
     dropped += scene.size() - s.true_rows;
   }
-  std::printf("[figure] 20 straight 40-degree crossings: %d identity switches in total, worst "
-              "purity %.5f, %.2f%% of locations left unassigned (inside crossings)\n",
-              switches, worst_purity, 100.0 * static_cast<double>(dropped) / static_cast<double>(total));
+  std::printf(
+      "[figure] 20 straight 40-degree crossings: %d identity switches in total, worst "
+      "purity %.5f, %.2f%% of locations left unassigned (inside crossings)\n",
+      switches, worst_purity, 100.0 * static_cast<double>(dropped) / static_cast<double>(total));
   CHECK(switches <= 4);
   CHECK(worst_purity > 0.99);
 }
@@ -242,7 +245,7 @@ TEST_CASE("link: a gap ends a track; re-linking joins it again", "[track][link]"
 
   lo.relink_max_gap_ms = 100.0;  // the gap is longer than what re-linking may bridge
   CHECK(link_trajectories(gapped, lo).summary.tracers == 2);
-  lo.expected_tracers = 1;       // but a known count merges the chains
+  lo.expected_tracers = 1;  // but a known count merges the chains
   const LinkResult merged = link_trajectories(gapped, lo);
   CHECK(merged.summary.tracers == 1);
   CHECK(merged.summary.merges == 1);
@@ -273,9 +276,9 @@ TEST_CASE("link: deterministic, any input order", "[track][link]") {
   so.spurious = 0.1;
   so.dropout = 0.1;
   so.seed = 77;
-  const auto scene = make_scene({circle({0, 0, 0}, 60, test::kOmega42, 0.0),
-                                 circle({0, 0, 30}, 60, -test::kOmega42, 0.0)},
-                                so);
+  const auto scene = make_scene(
+      {circle({0, 0, 0}, 60, test::kOmega42, 0.0), circle({0, 0, 30}, 60, -test::kOmega42, 0.0)},
+      so);
   LinkOptions lo;
   const LinkResult a = link_trajectories(scene, lo);
   const LinkResult b = link_trajectories(scene, lo);

@@ -6,7 +6,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -59,7 +58,7 @@ struct SceneOptions {
   double dropout = 0.0;          ///< probability that a tracer's location is missing
   double spurious = 0.0;         ///< expected spurious locations per frame
   Eigen::Vector3d box_min{-150, -150, -150}, box_max{150, 150, 150};  ///< spurious points
-  double merge_below_mm = 0.0;   ///< tracers closer than this give one (mean) location
+  double merge_below_mm = 0.0;  ///< tracers closer than this give one (mean) location
   unsigned long seed = 1;
 };
 
@@ -115,7 +114,8 @@ inline LocationBatch make_scene(const std::vector<Motion>& motions, const SceneO
       locs.push_back({t + o.time_jitter_ms * uni(rng), x, Eigen::Vector3d::Zero(), 0.0});
     }
     std::sort(locs.begin(), locs.end(), [](const Loc& a, const Loc& c) { return a.t < c.t; });
-    for (const auto& l : locs) push(l.t, l.id > 0 ? Eigen::Vector3d(l.p + noise()) : l.p, l.id, l.p, l.v);
+    for (const auto& l : locs)
+      push(l.t, l.id > 0 ? Eigen::Vector3d(l.p + noise()) : l.p, l.id, l.p, l.v);
     t += o.mean_dt_ms * (0.5 + uni(rng));
   }
   return b;
@@ -127,7 +127,7 @@ struct IdentityScore {
   double purity = 0.0;        ///< fraction of true rows whose id is its truth's main id
   std::size_t true_rows = 0;  ///< rows with truth > 0 in the output
   std::size_t spurious_rows = 0;
-  double rms_mm = 0.0;        ///< 3-D RMS distance from the true position (true rows)
+  double rms_mm = 0.0;         ///< 3-D RMS distance from the true position (true rows)
   std::map<int, int> main_id;  ///< truth -> the output id holding most of its rows
 };
 
@@ -175,7 +175,8 @@ inline IdentityScore score(const LocationBatch& b) {
 
 /// Number of distinct values of the `tracer` column.
 inline std::size_t tracer_count(const LocationBatch& b) {
-  std::set<double> ids(b.find_extra("tracer")->values.begin(), b.find_extra("tracer")->values.end());
+  std::set<double> ids(b.find_extra("tracer")->values.begin(),
+                       b.find_extra("tracer")->values.end());
   return ids.size();
 }
 

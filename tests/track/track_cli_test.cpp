@@ -1,8 +1,7 @@
 // Tests of `peptflow track`: runs the binary on a synthetic two-tracer CSV.
-#include <catch2/catch.hpp>
-
 #include <fmt/format.h>
 
+#include <catch2/catch.hpp>
 #include <set>
 
 #include "cli/cli_test.hpp"
@@ -50,9 +49,10 @@ TEST_CASE("cli track: two tracers to a CSV with tracer and velocity columns", "[
   CHECK(bad.exit_code == 1);
   CHECK(bad.err.find("'degree'") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "bad.csv"));
-  const auto even = test::run_cli(fmt::format("track '{}' -o '{}' --window 10",
-                                              (dir / "in.csv").string(), (dir / "bad.csv").string()),
-                                  dir);
+  const auto even =
+      test::run_cli(fmt::format("track '{}' -o '{}' --window 10", (dir / "in.csv").string(),
+                                (dir / "bad.csv").string()),
+                    dir);
   CHECK(even.exit_code == 1);
   CHECK(even.err.find("'window'") != std::string::npos);
 }

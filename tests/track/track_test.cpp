@@ -1,8 +1,8 @@
 // Tests of filter_locations, fit_circle and the whole chain track().
-#include <catch2/catch.hpp>
+#include "peptflow/track/track.hpp"
 
 #include <Eigen/Geometry>
-
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,7 +10,6 @@
 #include "peptflow/core/error.hpp"
 #include "peptflow/track/circle.hpp"
 #include "peptflow/track/filter.hpp"
-#include "peptflow/track/track.hpp"
 #include "track/scenes.hpp"
 
 using namespace peptflow;
@@ -21,14 +20,14 @@ TEST_CASE("filter: rows are dropped by the first failing reason and counted", "[
   LocationBatch b;
   b.add_extra("tag");
   // t, x, y, z, error, n_used
-  b.push_back({0, 0, 0, 0, 1.0, 100});                        // kept
-  b.push_back({1, 0, 0, 0, 9.0, 100});                        // error
-  b.push_back({2, 0, 0, 0, 1.0, 10});                         // n_used
-  b.push_back({3, 0, 0, 0, 9.0, 10});                         // error first
-  b.push_back({-5, 0, 0, 0, 1.0, 100});                       // time
-  b.push_back({4, 500, 0, 0, 1.0, 100});                      // field of view
-  b.push_back({5, std::nan(""), 0, 0, 1.0, 100});             // non-finite
-  b.push_back({6, 10, -10, 20, 5.0, 50});                     // kept (bounds inclusive)
+  b.push_back({0, 0, 0, 0, 1.0, 100});             // kept
+  b.push_back({1, 0, 0, 0, 9.0, 100});             // error
+  b.push_back({2, 0, 0, 0, 1.0, 10});              // n_used
+  b.push_back({3, 0, 0, 0, 9.0, 10});              // error first
+  b.push_back({-5, 0, 0, 0, 1.0, 100});            // time
+  b.push_back({4, 500, 0, 0, 1.0, 100});           // field of view
+  b.push_back({5, std::nan(""), 0, 0, 1.0, 100});  // non-finite
+  b.push_back({6, 10, -10, 20, 5.0, 50});          // kept (bounds inclusive)
   for (std::size_t i = 0; i < b.size(); ++i) b.extras()[0].values[i] = static_cast<double>(i);
   FilterOptions o;
   o.max_error_mm = 5.0;
@@ -92,10 +91,11 @@ TEST_CASE("circle fit: angular speed within the standard error derived from the 
     stt += (scene(i, LocationBatch::t) - tm) * (scene(i, LocationBatch::t) - tm);
   const double se_theory = sigma / radius / std::sqrt(stt);
   const Vector3d normal = e1.cross(e2);  // (-0.707, 0, 0.707): oriented z-positive? see below
-  std::printf("[figure] circle fit: %.4f rpm +- %.4f (truth 42, theory SE %.4f rpm), R %.3f mm, "
-              "centre error %.3f mm\n",
-              fit.rpm(), fit.rpm_se(), se_theory * 60000.0 / (2 * std::numbers::pi), fit.radius_mm,
-              (fit.centre - centre).norm());
+  std::printf(
+      "[figure] circle fit: %.4f rpm +- %.4f (truth 42, theory SE %.4f rpm), R %.3f mm, "
+      "centre error %.3f mm\n",
+      fit.rpm(), fit.rpm_se(), se_theory * 60000.0 / (2 * std::numbers::pi), fit.radius_mm,
+      (fit.centre - centre).norm());
   // e1 x e2 = (-1, 0, 1)/sqrt2; ties in |component| go to the first maximal one (x), which
   // is negative, so the fit's normal is the opposite and the rotation appears negative.
   const double sign = fit.normal.dot(normal) > 0 ? 1.0 : -1.0;
@@ -134,7 +134,8 @@ TEST_CASE("track: two tracers at 42 rpm, whole chain", "[track]") {
   o.link.expected_tracers = 2;
   const auto start = std::chrono::steady_clock::now();
   const TrackResult r = track::track(scene, o);
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double secs =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   CHECK(r.filter.dropped_error == (scene.size() + 96) / 97);
   CHECK(r.link.tracers == 2);
   const auto s = test::score(r.trajectories);
@@ -158,10 +159,11 @@ TEST_CASE("track: two tracers at 42 rpm, whole chain", "[track]") {
   }
   const double rms_v = std::sqrt(ss / (2.0 * static_cast<double>(m)));
   const double speed = 60.0 * test::kOmega42;
-  std::printf("[figure] chain: %zu locations in %.4f s (%.3g locations/s); velocity RMS error "
-              "per axis %.4f mm/ms (speed %.3f mm/ms)\n%s",
-              scene.size(), secs, static_cast<double>(scene.size()) / secs, rms_v, speed,
-              r.report().c_str());
+  std::printf(
+      "[figure] chain: %zu locations in %.4f s (%.3g locations/s); velocity RMS error "
+      "per axis %.4f mm/ms (speed %.3f mm/ms)\n%s",
+      scene.size(), secs, static_cast<double>(scene.size()) / secs, rms_v, speed,
+      r.report().c_str());
   // Irregular spacing (0.5..1.5 x 2 ms) and one-sided windows at dropouts and the ends
   // raise it above the uniform figure; 2x is a generous bound, 0.5x rules out nonsense.
   CHECK(rms_v < 2.0 * 1.0 / (2.0 * std::sqrt(110.0)));

@@ -1,12 +1,12 @@
 // Tests of compute_velocities: exactness, noise level, non-uniform times, gaps, options.
-#include <catch2/catch.hpp>
+#include "peptflow/track/velocity.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <random>
 
 #include "peptflow/core/error.hpp"
-#include "peptflow/track/velocity.hpp"
 
 using namespace peptflow;
 using namespace peptflow::track;
@@ -39,7 +39,8 @@ std::vector<double> irregular_times(std::size_t n, double mean_dt, unsigned long
 }
 
 Eigen::Vector3d vel(const LocationBatch& b, std::size_t i) {
-  return {b.find_extra("vx")->values[i], b.find_extra("vy")->values[i], b.find_extra("vz")->values[i]};
+  return {b.find_extra("vx")->values[i], b.find_extra("vy")->values[i],
+          b.find_extra("vz")->values[i]};
 }
 
 }  // namespace
@@ -115,7 +116,8 @@ TEST_CASE("velocity: unbiased on non-uniform times where a uniform-spacing deriv
   // varies smoothly along the path, dt = h (1 + 0.6 sin(2 pi t / 200 ms)).
   const double h = 1.0;
   std::vector<double> t;
-  for (double now = 0.0; now < 20000.0; now += h * (1.0 + 0.6 * std::sin(2.0 * std::numbers::pi * now / 200.0)))
+  for (double now = 0.0; now < 20000.0;
+       now += h * (1.0 + 0.6 * std::sin(2.0 * std::numbers::pi * now / 200.0)))
     t.push_back(now);
   const std::size_t n = t.size();
   const double mean_dt = (t.back() - t.front()) / static_cast<double>(n - 1);
@@ -151,13 +153,15 @@ TEST_CASE("velocity: unbiased on non-uniform times where a uniform-spacing deriv
       ++m;
     }
   }
-  const double fit_bias = fit_sum / static_cast<double>(m), naive_bias = naive_sum / static_cast<double>(m);
+  const double fit_bias = fit_sum / static_cast<double>(m),
+               naive_bias = naive_sum / static_cast<double>(m);
   // Standard error of a mean over m correlated estimates (~m / 11 independent), each with
   // spread at most sigma / (0.4 h sqrt(110)) (the local spacing is at least 0.4 h).
   const double se = sigma / (0.4 * h * std::sqrt(110.0)) / std::sqrt(static_cast<double>(m) / 11.0);
-  std::printf("[figure] non-uniform times: max error fit %.2e, naive %.3f mm/ms (v = %.2f); "
-              "bias in sparse parts: fit %.5f, naive %.4f mm/ms (SE %.5f)\n",
-              worst_fit, worst_naive, v0.x(), fit_bias, naive_bias, se);
+  std::printf(
+      "[figure] non-uniform times: max error fit %.2e, naive %.3f mm/ms (v = %.2f); "
+      "bias in sparse parts: fit %.5f, naive %.4f mm/ms (SE %.5f)\n",
+      worst_fit, worst_naive, v0.x(), fit_bias, naive_bias, se);
   CHECK(worst_fit < 1e-9);
   CHECK(worst_naive > 0.2 * v0.x());
   CHECK(std::abs(fit_bias) < 4.0 * se);
@@ -172,7 +176,8 @@ TEST_CASE("velocity: gaps split trajectories, no window spans a gap", "[track][v
   for (double x = 400.0; x < 700.0; x += 2.0) t.push_back(x);
   const Eigen::Vector3d v1(0.2, 0, 0), v2(-0.3, 0.1, 0);
   auto f = [&](double x) {
-    return x < 350.0 ? Eigen::Vector3d(v1 * x) : Eigen::Vector3d(Eigen::Vector3d(50, 50, 0) + v2 * x);
+    return x < 350.0 ? Eigen::Vector3d(v1 * x)
+                     : Eigen::Vector3d(Eigen::Vector3d(50, 50, 0) + v2 * x);
   };
   const auto b = trajectory(t, f);
   VelocityOptions o;
@@ -195,8 +200,10 @@ TEST_CASE("velocity: gaps split trajectories, no window spans a gap", "[track][v
 
 TEST_CASE("velocity: short pieces get no velocity and are dropped and counted",
           "[track][velocity]") {
-  auto a = trajectory(irregular_times(50, 2.0, 3), [](double x) { return Eigen::Vector3d(x, 0, 0); }, 1.0);
-  const auto b = trajectory({1000.0, 1001.0, 1002.0}, [](double x) { return Eigen::Vector3d(0, x, 0); }, 2.0);
+  auto a = trajectory(
+      irregular_times(50, 2.0, 3), [](double x) { return Eigen::Vector3d(x, 0, 0); }, 1.0);
+  const auto b = trajectory(
+      {1000.0, 1001.0, 1002.0}, [](double x) { return Eigen::Vector3d(0, x, 0); }, 2.0);
   a.append(b);
   VelocityOptions o;  // degree 2: needs 4 points
   const auto r = compute_velocities(a, o);
@@ -215,8 +222,10 @@ TEST_CASE("velocity: short pieces get no velocity and are dropped and counted",
 TEST_CASE("velocity: time windows and interleaved tracers", "[track][velocity]") {
   const auto t = irregular_times(300, 1.0, 5);
   const Eigen::Vector3d a0(2e-3, 0, 0);
-  auto b = trajectory(t, [&](double x) { return Eigen::Vector3d(0.5 * a0 * x * x); }, 1.0);
-  auto c = trajectory(t, [&](double x) { return Eigen::Vector3d(0, -0.1 * x, 0); }, 2.0);
+  auto b = trajectory(
+      t, [&](double x) { return Eigen::Vector3d(0.5 * a0 * x * x); }, 1.0);
+  auto c = trajectory(
+      t, [&](double x) { return Eigen::Vector3d(0, -0.1 * x, 0); }, 2.0);
   for (std::size_t i = 0; i < c.size(); ++i) c(i, LocationBatch::t) += 0.3;  // interleaved
   b.append(c);
   VelocityOptions o;
@@ -237,8 +246,8 @@ TEST_CASE("velocity: weighting by error tames a bad location", "[track][velocity
   std::vector<double> t;
   for (int i = 0; i < 41; ++i) t.push_back(i * 1.0);
   auto b = trajectory(t, [](double x) { return Eigen::Vector3d(0.2 * x, 0, 0); });
-  b(20, LocationBatch::x) += 30.0;        // a bad location ...
-  b(20, LocationBatch::error) = 100.0;    // ... that says so
+  b(20, LocationBatch::x) += 30.0;      // a bad location ...
+  b(20, LocationBatch::error) = 100.0;  // ... that says so
   VelocityOptions o;
   o.degree = 1;
   const auto plain = compute_velocities(b, o);

@@ -58,10 +58,42 @@ std::vector<int> solve_assignment(const std::vector<double>& cost, int n) {
 }
 
 std::vector<int> assign_with_dummies(const std::vector<double>& cost, int rows, int cols,
-                                     double row_unmatched, double col_unmatched,
-                                     double forbidden) {
+                                     double row_unmatched, double col_unmatched, double forbidden) {
   std::vector<int> match(rows, -1);
   if (rows == 0 || cols == 0) return match;
+  // Fast exact path (the usual frame: each tracer's location is nearest its own track).
+  // If rows <= cols and every row's cheapest column is allowed and distinct, matching each
+  // row to it is optimal: no solution matches more than `rows` pairs, and each row's cost
+  // is at least its minimum. Likewise by columns when cols < rows.
+  {
+    const bool by_rows = rows <= cols;
+    const int n_outer = by_rows ? rows : cols, n_inner = by_rows ? cols : rows;
+    std::vector<int> best(n_outer, -1);
+    std::vector<char> taken(n_inner, 0);
+    bool ok = true;
+    for (int a = 0; a < n_outer && ok; ++a) {
+      double lo = forbidden;
+      for (int b = 0; b < n_inner; ++b) {
+        const double x = by_rows ? cost[static_cast<std::size_t>(a) * cols + b]
+                                 : cost[static_cast<std::size_t>(b) * cols + a];
+        if (x < lo) {
+          lo = x;
+          best[a] = b;
+        }
+      }
+      ok = best[a] >= 0 && !taken[best[a]] && lo < col_unmatched + row_unmatched;
+      if (ok) taken[best[a]] = 1;
+    }
+    if (ok) {
+      for (int a = 0; a < n_outer; ++a) {
+        if (by_rows)
+          match[a] = best[a];
+        else
+          match[best[a]] = a;
+      }
+      return match;
+    }
+  }
   // Square matrix of size rows + cols: [real pairs | row -> its own dummy column]
   //                                    [dummy row -> its own column | dummy-dummy 0].
   const int n = rows + cols;

@@ -16,7 +16,6 @@ std::vector<int> solve_assignment(const std::vector<double>& cost, int n);
 /// pair may not be matched. An unmatched row costs `row_unmatched`, an unmatched column
 /// `col_unmatched`. Returns, for each row, the matched column or -1.
 std::vector<int> assign_with_dummies(const std::vector<double>& cost, int rows, int cols,
-                                     double row_unmatched, double col_unmatched,
-                                     double forbidden);
+                                     double row_unmatched, double col_unmatched, double forbidden);
 
 }  // namespace peptflow::track::detail

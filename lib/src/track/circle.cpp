@@ -1,21 +1,22 @@
 // Circle and angular-speed fit for tracers on circular paths.
 #include "peptflow/track/circle.hpp"
 
-#include <Eigen/Dense>
+#include <fmt/format.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 #include "track/rows.hpp"
 
 namespace peptflow::track {
 
-double CircleFit::rpm() const noexcept { return omega_rad_per_ms * 60000.0 / (2.0 * std::numbers::pi); }
+double CircleFit::rpm() const noexcept {
+  return omega_rad_per_ms * 60000.0 / (2.0 * std::numbers::pi);
+}
 double CircleFit::rpm_se() const noexcept {
   return omega_se_rad_per_ms * 60000.0 / (2.0 * std::numbers::pi);
 }

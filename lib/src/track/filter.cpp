@@ -1,10 +1,10 @@
 // Filtering of locations by error, LoR count, time and field of view.
 #include "peptflow/track/filter.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 #include "track/rows.hpp"
@@ -19,7 +19,8 @@ void FilterOptions::validate() const {
   if (std::isnan(t_min_ms)) throw OptionError("t_min_ms", "is NaN");
   if (std::isnan(t_max_ms)) throw OptionError("t_max_ms", "is NaN");
   if (t_min_ms > t_max_ms)
-    throw OptionError("t_min_ms", fmt::format("{} ms is after t_max_ms = {} ms", t_min_ms, t_max_ms));
+    throw OptionError("t_min_ms",
+                      fmt::format("{} ms is after t_max_ms = {} ms", t_min_ms, t_max_ms));
   for (int k = 0; k < 3; ++k) {
     if (std::isnan(fov_min[k]) || std::isnan(fov_max[k]))
       throw OptionError("fov_min", "a field-of-view bound is NaN");
@@ -39,8 +40,9 @@ std::string FilterSummary::brief() const {
   add("n_used", dropped_n_used);
   add("time", dropped_time);
   add("field of view", dropped_fov);
-  return fmt::format("kept {} of {} rows (dropped: {})", kept_rows, input_rows,
-                     parts.empty() ? std::string("none") : fmt::format("{}", fmt::join(parts, ", ")));
+  return fmt::format(
+      "kept {} of {} rows (dropped: {})", kept_rows, input_rows,
+      parts.empty() ? std::string("none") : fmt::format("{}", fmt::join(parts, ", ")));
 }
 
 FilterResult filter_locations(const LocationBatch& in, const FilterOptions& options) {

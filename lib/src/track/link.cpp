@@ -1,14 +1,14 @@
 // Multi-target tracking: frame-by-frame optimal assignment, then re-linking of segments.
 #include "peptflow/track/link.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <tuple>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 #include "track/assignment.hpp"
@@ -18,8 +18,10 @@ namespace peptflow::track {
 
 std::string_view to_string(PredictionModel model) noexcept {
   switch (model) {
-    case PredictionModel::constant_position: return "constant_position";
-    case PredictionModel::constant_velocity: return "constant_velocity";
+    case PredictionModel::constant_position:
+      return "constant_position";
+    case PredictionModel::constant_velocity:
+      return "constant_velocity";
   }
   return "?";
 }
@@ -28,7 +30,8 @@ PredictionModel prediction_model_from_string(std::string_view name) {
   if (name == "constant_position" || name == "position") return PredictionModel::constant_position;
   if (name == "constant_velocity" || name == "velocity") return PredictionModel::constant_velocity;
   throw OptionError("prediction", fmt::format("unknown model '{}' (constant_position, "
-                                              "constant_velocity)", name));
+                                              "constant_velocity)",
+                                              name));
 }
 
 void LinkOptions::validate() const {
@@ -42,8 +45,8 @@ void LinkOptions::validate() const {
   if (!(frame_ms >= 0.0) || !std::isfinite(frame_ms))
     throw OptionError("frame_ms", fmt::format("must be >= 0 ms, got {}", frame_ms));
   if (frame_ms >= max_gap_ms)
-    throw OptionError("frame_ms", fmt::format("{} ms must be below max_gap_ms = {} ms", frame_ms,
-                                              max_gap_ms));
+    throw OptionError("frame_ms",
+                      fmt::format("{} ms must be below max_gap_ms = {} ms", frame_ms, max_gap_ms));
   if (expected_tracers < 0)
     throw OptionError("expected_tracers", fmt::format("must be >= 0, got {}", expected_tracers));
   if (relink_fit_points < 2)
@@ -51,7 +54,8 @@ void LinkOptions::validate() const {
   if (prediction_points < 2)
     throw OptionError("prediction_points", fmt::format("must be >= 2, got {}", prediction_points));
   if (!(relink_max_gap_ms >= 0.0) || !std::isfinite(relink_max_gap_ms))
-    throw OptionError("relink_max_gap_ms", fmt::format("must be >= 0 ms, got {}", relink_max_gap_ms));
+    throw OptionError("relink_max_gap_ms",
+                      fmt::format("must be >= 0 ms, got {}", relink_max_gap_ms));
   if (!(crossing_mm >= 0.0) || !std::isfinite(crossing_mm))
     throw OptionError("crossing_mm", fmt::format("must be >= 0 mm, got {}", crossing_mm));
   if (min_segment_points < 1)
@@ -80,8 +84,8 @@ struct LineState {
   Vec3 vel = Vec3::Zero();  // mm/ms
 };
 
-LineState fit_line(const LocationBatch& in, const std::vector<std::size_t>& rows,
-                   std::size_t first, std::size_t count, double at) {
+LineState fit_line(const LocationBatch& in, const std::vector<std::size_t>& rows, std::size_t first,
+                   std::size_t count, double at) {
   LineState s;
   double tm = 0.0;
   Vec3 xm = Vec3::Zero();
@@ -105,13 +109,13 @@ LineState fit_line(const LocationBatch& in, const std::vector<std::size_t>& rows
 }
 
 struct Track {
-  std::vector<std::size_t> piece;  // rows of the current piece, in time order
-  std::vector<std::size_t> clean;  // every clean row (for the velocity fit: its tail)
-  std::vector<std::size_t> amb;    // rows taken inside a crossing (not used for fits)
+  std::vector<std::size_t> piece;                // rows of the current piece, in time order
+  std::vector<std::size_t> clean;                // every clean row (for the velocity fit: its tail)
+  std::vector<std::size_t> amb;                  // rows taken inside a crossing (not used for fits)
   std::vector<std::vector<std::size_t>> pieces;  // finished pieces
-  double last_t = 0.0;             // time of the last row of any kind
-  bool frozen = false;             // inside a crossing: prediction from before it
-  bool split = false;              // the next clean row starts a new piece
+  double last_t = 0.0;                           // time of the last row of any kind
+  bool frozen = false;                           // inside a crossing: prediction from before it
+  bool split = false;                            // the next clean row starts a new piece
   // Cached velocity fit of the track's clean end (refreshed when a clean row is added).
   Vec3 fit_pos = Vec3::Zero();  // fitted position at fit_t
   Vec3 fit_vel = Vec3::Zero();
@@ -321,8 +325,8 @@ SegEnds seg_ends(const LocationBatch& in, const std::vector<std::size_t>& rows,
   e.start = position(in, rows.front());
   e.end = position(in, rows.back());
   e.points = rows.size();
-  const std::size_t count = std::min<std::size_t>(static_cast<std::size_t>(o.relink_fit_points),
-                                                  rows.size());
+  const std::size_t count =
+      std::min<std::size_t>(static_cast<std::size_t>(o.relink_fit_points), rows.size());
   if (o.prediction == PredictionModel::constant_velocity && count >= 2) {
     e.vstart = fit_line(in, rows, 0, count, e.ts).vel;
     e.vend = fit_line(in, rows, rows.size() - count, count, e.te).vel;
@@ -340,8 +344,8 @@ double join_cost(const SegEnds& a, const SegEnds& b, const LinkOptions& o) {
   if (gap <= 0.0) return 1.0;
   const double gate = o.max_jump_mm + o.max_speed_mm_per_ms * gap;
   if ((b.start - a.end).norm() >= gate) return 1.0;
-  const double d = 0.5 * ((a.end + a.vend * gap - b.start).norm() +
-                          (b.start - b.vstart * gap - a.end).norm());
+  const double d =
+      0.5 * ((a.end + a.vend * gap - b.start).norm() + (b.start - b.vstart * gap - a.end).norm());
   if (d >= gate) return 1.0;
   return (d / gate) * (d / gate);
 }
@@ -403,7 +407,8 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
     std::vector<long> fn(ns, -1);
     for (std::size_t k = 0; k < ns; ++k) {
       sorted[rank[k]] = std::move(segs[k]);
-      if (forced_next[k] >= 0) fn[rank[k]] = static_cast<long>(rank[static_cast<std::size_t>(forced_next[k])]);
+      if (forced_next[k] >= 0)
+        fn[rank[k]] = static_cast<long>(rank[static_cast<std::size_t>(forced_next[k])]);
     }
     segs = std::move(sorted);
     forced_next = std::move(fn);
@@ -424,7 +429,8 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
     for (std::size_t k = 0; k < ns; ++k) starts[k] = ends[k].ts;
     for (std::size_t a = 0; a < ns; ++a) {
       auto lo = std::upper_bound(starts.begin(), starts.end(), ends[a].te);
-      for (auto it = lo; it != starts.end() && *it - ends[a].te <= options.relink_max_gap_ms; ++it) {
+      for (auto it = lo; it != starts.end() && *it - ends[a].te <= options.relink_max_gap_ms;
+           ++it) {
         const std::size_t b = static_cast<std::size_t>(it - starts.begin());
         const double c = join_cost(ends[a], ends[b], options);
         if (c < 1.0) cand.emplace_back(c, a, b);
@@ -443,13 +449,15 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
   for (std::size_t k = 0; k < ns; ++k) {
     if (prev[k] >= 0) continue;
     std::vector<std::size_t> ch;
-    for (long c = static_cast<long>(k); c >= 0; c = next[c]) ch.push_back(static_cast<std::size_t>(c));
+    for (long c = static_cast<long>(k); c >= 0; c = next[c])
+      ch.push_back(static_cast<std::size_t>(c));
     chains.push_back(std::move(ch));
   }
 
   // Stage 3: exactly expected_tracers ids where possible.
   std::vector<std::vector<std::size_t>> ids;  // segments of each id, in time order
-  if (options.expected_tracers > 0 && chains.size() > static_cast<std::size_t>(options.expected_tracers)) {
+  if (options.expected_tracers > 0 &&
+      chains.size() > static_cast<std::size_t>(options.expected_tracers)) {
     std::vector<std::size_t> by_size(chains.size());
     std::vector<std::size_t> points(chains.size(), 0);
     for (std::size_t c = 0; c < chains.size(); ++c) {
@@ -471,7 +479,7 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
         // Insertion position: the first piece that starts after the chain starts.
         std::size_t pos = 0;
         while (pos < segs_k.size() && ends[segs_k[pos]].ts < first.ts) ++pos;
-        if (pos > 0 && ends[segs_k[pos - 1]].te >= first.ts) continue;  // overlaps before
+        if (pos > 0 && ends[segs_k[pos - 1]].te >= first.ts) continue;         // overlaps before
         if (pos < segs_k.size() && ends[segs_k[pos]].ts <= last.te) continue;  // overlaps after
         double c = 0.0;
         if (pos > 0) c += join_cost(ends[segs_k[pos - 1]], first, options);

@@ -13,7 +13,8 @@ void TrackOptions::validate() const {
 
 std::string TrackResult::report() const {
   std::string s = fmt::format("filter:   {}\nlink:     {}\n", filter.brief(), link.brief());
-  if (velocity.input_rows > 0 || velocity.pieces > 0) s += fmt::format("velocity: {}\n", velocity.brief());
+  if (velocity.input_rows > 0 || velocity.pieces > 0)
+    s += fmt::format("velocity: {}\n", velocity.brief());
   return s;
 }
 

@@ -1,15 +1,14 @@
 // Velocities by sliding local polynomial least squares on the real sample times.
 #include "peptflow/track/velocity.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 #include "track/rows.hpp"
@@ -24,19 +23,23 @@ void VelocityOptions::validate() const {
       throw OptionError("window", fmt::format("must be odd and >= 3, got {}", window));
     if (window < degree + 2)
       throw OptionError("window", fmt::format("{} points cannot fit degree {} with a residual "
-                                              "(need at least {})", window, degree, degree + 2));
+                                              "(need at least {})",
+                                              window, degree, degree + 2));
   } else if (!(window_ms > 0.0) || !std::isfinite(window_ms)) {
-    throw OptionError("window_ms", fmt::format("must be 0 (use window) or > 0 ms, got {}", window_ms));
+    throw OptionError("window_ms",
+                      fmt::format("must be 0 (use window) or > 0 ms, got {}", window_ms));
   }
   if (!(max_gap_ms > 0.0) || !std::isfinite(max_gap_ms))
-    throw OptionError("max_gap_ms", fmt::format("must be a finite value > 0 ms, got {}", max_gap_ms));
+    throw OptionError("max_gap_ms",
+                      fmt::format("must be a finite value > 0 ms, got {}", max_gap_ms));
 }
 
 std::string VelocitySummary::brief() const {
-  return fmt::format("velocity for {} of {} rows; {} pieces ({} too short, {} rows dropped), "
-                     "{} rows in windows that cannot carry the fit dropped",
-                     rows_with_velocity, input_rows, pieces, short_pieces, dropped_short_rows,
-                     dropped_singular_rows);
+  return fmt::format(
+      "velocity for {} of {} rows; {} pieces ({} too short, {} rows dropped), "
+      "{} rows in windows that cannot carry the fit dropped",
+      rows_with_velocity, input_rows, pieces, short_pieces, dropped_short_rows,
+      dropped_singular_rows);
 }
 
 namespace {
@@ -44,39 +47,45 @@ namespace {
 using Mat4 = Eigen::Matrix4d;
 using Mat43 = Eigen::Matrix<double, 4, 3>;
 
-/// Velocity (mm/ms) at row `rows[i]` from the window rows[lo, hi); false if singular.
-bool fit_velocity(const LocationBatch& in, const std::vector<std::size_t>& rows, std::size_t i,
-                  std::size_t lo, std::size_t hi, int degree, bool weighted,
+/// One trajectory piece in contiguous arrays (time order).
+struct Piece {
+  std::vector<double> t, x, y, z, w;
+};
+
+/// Velocity (mm/ms) at point i of `p` from the window [lo, hi); false if singular.
+bool fit_velocity(const Piece& p, std::size_t i, std::size_t lo, std::size_t hi, int degree,
                   Eigen::Vector3d& vel) {
-  const double ti = in(rows[i], LocationBatch::t);
-  double scale = 0.0;
-  for (std::size_t k = lo; k < hi; ++k) scale = std::max(scale, std::abs(in(rows[k], LocationBatch::t) - ti));
+  const double ti = p.t[i];
+  const double scale = std::max(ti - p.t[lo], p.t[hi - 1] - ti);
   if (!(scale > 0.0)) return false;
   const int m = degree + 1;
   // Normal equations in the scaled time tau = (t - t_i) / scale in [-1, 1]: for degree <= 3
-  // the condition number stays below ~1e4, so Cholesky of the 4x4 system is accurate.
-  // Unused dimensions are padded with the identity (their coefficients come out 0).
-  Mat4 a = Mat4::Zero();
+  // the condition number stays below ~1e4, so LDLT of the (at most 4x4) system is accurate.
+  // They are built from the power sums S_k = sum w tau^k (a Hankel matrix) and the
+  // moments sum w tau^k x. Unused dimensions are padded with the identity.
+  double pw[7] = {0, 0, 0, 0, 0, 0, 0};
   Mat43 b = Mat43::Zero();
+  const double inv = 1.0 / scale;
   for (std::size_t k = lo; k < hi; ++k) {
-    const std::size_t r = rows[k];
-    const double tau = (in(r, LocationBatch::t) - ti) / scale;
-    double w = 1.0;
-    if (weighted) {
-      const double e = in(r, LocationBatch::error);
-      w = 1.0 / (e * e);
+    const double tau = (p.t[k] - ti) * inv;
+    double tp = p.w[k];
+    for (int e = 0; e <= 2 * degree; ++e) {
+      pw[e] += tp;
+      if (e < m) {
+        b(e, 0) += tp * p.x[k];
+        b(e, 1) += tp * p.y[k];
+        b(e, 2) += tp * p.z[k];
+      }
+      tp *= tau;
     }
-    Eigen::Vector4d phi(1.0, tau, tau * tau, tau * tau * tau);
-    for (int c = m; c < 4; ++c) phi[c] = 0.0;
-    a.noalias() += w * phi * phi.transpose();
-    b.noalias() += w * phi * Eigen::RowVector3d(in(r, LocationBatch::x), in(r, LocationBatch::y),
-                                                in(r, LocationBatch::z));
   }
-  for (int c = m; c < 4; ++c) a(c, c) = 1.0;
+  Mat4 a = Mat4::Identity();
+  for (int r = 0; r < m; ++r)
+    for (int c = 0; c < m; ++c) a(r, c) = pw[r + c];
   Eigen::LDLT<Mat4> ldlt(a);
   if (ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-12) return false;
   const Mat43 coef = ldlt.solve(b);
-  vel = coef.row(1).transpose() / scale;
+  vel = coef.row(1).transpose() * inv;
   return vel.allFinite();
 }
 
@@ -108,7 +117,8 @@ VelocityResult compute_velocities(const LocationBatch& in, const VelocityOptions
     while (p0 < rows.size()) {
       std::size_t p1 = p0 + 1;
       while (p1 < rows.size() &&
-             in(rows[p1], LocationBatch::t) - in(rows[p1 - 1], LocationBatch::t) <= options.max_gap_ms)
+             in(rows[p1], LocationBatch::t) - in(rows[p1 - 1], LocationBatch::t) <=
+                 options.max_gap_ms)
         ++p1;
       ++s.pieces;
       const std::size_t len = p1 - p0;
@@ -118,34 +128,45 @@ VelocityResult compute_velocities(const LocationBatch& in, const VelocityOptions
         p0 = p1;
         continue;
       }
-      const double t_first = in(rows[p0], LocationBatch::t), t_last = in(rows[p1 - 1], LocationBatch::t);
-      std::size_t lo = p0, hi = p0;  // window [lo, hi), sliding (times are sorted)
-      for (std::size_t i = p0; i < p1; ++i) {
+      Piece pc;
+      for (auto* v : {&pc.t, &pc.x, &pc.y, &pc.z, &pc.w}) v->resize(len);
+      for (std::size_t k = 0; k < len; ++k) {
+        const std::size_t r = rows[p0 + k];
+        pc.t[k] = in(r, LocationBatch::t);
+        pc.x[k] = in(r, LocationBatch::x);
+        pc.y[k] = in(r, LocationBatch::y);
+        pc.z[k] = in(r, LocationBatch::z);
+        const double e = in(r, LocationBatch::error);
+        pc.w[k] = options.weight_by_error ? 1.0 / (e * e) : 1.0;
+      }
+      const double t_first = pc.t.front(), t_last = pc.t.back();
+      std::size_t lo = 0, hi = 0;  // window [lo, hi) in the piece, sliding (times sorted)
+      for (std::size_t i = 0; i < len; ++i) {
         if (options.window_ms == 0.0) {
           const std::size_t n = std::min(static_cast<std::size_t>(options.window), len);
           const std::size_t half = n / 2;
-          lo = i - p0 >= half ? i - half : p0;
-          lo = std::min(lo, p1 - n);
+          lo = i >= half ? i - half : 0;
+          lo = std::min(lo, len - n);
           hi = lo + n;
         } else {
           // Shift the time window to stay inside the piece.
           const double w = options.window_ms;
-          double a = in(rows[i], LocationBatch::t) - 0.5 * w;
+          double a = pc.t[i] - 0.5 * w;
           if (a + w > t_last) a = t_last - w;
           if (a < t_first) a = t_first;
           const double b = a + w;
-          while (lo < p1 && in(rows[lo], LocationBatch::t) < a) ++lo;
+          while (lo < len && pc.t[lo] < a) ++lo;
           hi = std::max(hi, lo);
-          while (hi < p1 && in(rows[hi], LocationBatch::t) <= b) ++hi;
+          while (hi < len && pc.t[hi] <= b) ++hi;
           if (hi - lo < need) {
             ++s.dropped_singular_rows;
             continue;
           }
         }
         Eigen::Vector3d v;
-        if (fit_velocity(in, rows, i, lo, hi, options.degree, options.weight_by_error, v)) {
-          vel[rows[i]] = v;
-          has[rows[i]] = 1;
+        if (fit_velocity(pc, i, lo, hi, options.degree, v)) {
+          vel[rows[p0 + i]] = v;
+          has[rows[p0 + i]] = 1;
         } else {
           ++s.dropped_singular_rows;
         }

@@ -10,7 +10,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstddef>
 
 #include "peptflow/core/batch.hpp"
@@ -27,7 +26,7 @@ struct CircleFit {
   double rms_plane_mm = 0.0;      ///< RMS distance from the plane
   double omega_rad_per_ms = 0.0;  ///< signed, right-handed about `normal`
   double omega_se_rad_per_ms = 0.0;
-  double rms_phase_rad = 0.0;     ///< RMS residual of the phase line
+  double rms_phase_rad = 0.0;  ///< RMS residual of the phase line
   std::size_t points = 0;
   /// Angular speed in revolutions per minute (signed) and its standard error.
   double rpm() const noexcept;

@@ -8,26 +8,49 @@
 // frames (locations within `frame_ms` of a frame's first location; 0: equal times). Each
 // active track predicts its position at the location's time (constant velocity fitted to
 // its last `prediction_points` points, or its last position), and the frame's locations
-// are assigned to tracks by a globally optimal assignment (Hungarian method): as many
-// locations as the gates allow, with the least sum of squared residuals, where the gate of a track is max_jump_mm + max_speed * dt. A
-// location may only join a track if both its distance from the prediction and from the
-// track's last point are within the gate (the latter is the physical speed limit). Unassigned
-// locations start new tracks; a track that received nothing for more than max_gap_ms ends.
+// are assigned to tracks by a globally optimal assignment (Hungarian method, with an exact
+// shortcut when every track's nearest location is distinct): as many locations as the
+// gates allow, with the least sum of squared residuals. The gate of a track is
+// max_jump_mm + max_speed * dt: a location may only join a track if both its distance
+// from the prediction and from the track's last point are within it (the latter is the
+// physical speed limit). Established tracks (min_segment_points or more) are served
+// before young ones, so that a spurious point's track cannot take a tracer's location.
+// Unassigned locations start new tracks; a track that received nothing for more than
+// max_gap_ms ends.
 //
-// Stage 2, re-linking. Tracks end at gaps and where tracers merged into one location; the
-// segments are joined end-to-start (greedily by increasing extrapolation cost, each end and
-// each start used once) when the time gap is at most relink_max_gap_ms and the distance
-// between the end extrapolated forward and the start extrapolated backward (to the middle
-// of the gap) is within the gate. If the number of tracers is known, the chains are then
-// merged into exactly that many ids where their time spans do not overlap (largest chains
-// first, each later chain to the id with the least extrapolation cost that the speed limit
-// allows); chains that fit nowhere are dropped and counted.
+// Crossings. Where two tracks' predictions come closer than crossing_mm, which location
+// belongs to which is decided by noise, and one wrong point would corrupt both velocity
+// fits. Both tracks freeze: they refit their velocity on their last relink_fit_points
+// clean points and coast on it (at most 4 max_gap_ms), the locations they take meanwhile
+// are set aside, and once the predictions are 1.5 crossing_mm apart they resume with a
+// new piece. Constant-velocity prediction is what carries a tracer through a straight
+// crossing; with constant-position prediction the tracers swap half of the time.
 //
-// Segments with fewer than min_segment_points points are noise: dropped and counted.
+// Stage 2, re-linking. Tracks end at gaps; the segments are joined end-to-start (greedily
+// by increasing cost, each end and each start used once) when the time gap is at most
+// relink_max_gap_ms and both constant-velocity extrapolations (the end forward to the
+// start's time, the start backward to the end's time) land within the gate. If the
+// number of tracers is known, the chains are then merged into exactly that many ids where
+// their time spans do not overlap (largest chains first, each later chain to the id with
+// the least extrapolation cost that the speed limit allows); chains that fit nowhere are
+// dropped and counted.
+//
+// Fill-in. Locations set aside inside crossings, and those of noise segments, that fall
+// in a gap between two consecutive pieces of one id join it if the id's bridge (cubic
+// Hermite from the piece end to the next piece start) passes within max_jump_mm and no
+// other id's bridge is within crossing_mm (per frame jointly optimal). The rest are
+// dropped and counted: an ambiguous location is better lost than given to the wrong
+// tracer.
+//
+// Tracks with fewer than min_segment_points locations are noise: dropped and counted.
 // The result is deterministic: ties are broken by input order.
 //
-// Memory: the whole batch is held in memory (about 100 bytes per location: 10^7 locations
-// take about 1 GB); the linking itself keeps only the active tracks.
+// Limitations: tracers that stay closer than crossing_mm for long (more than 4 max_gap_ms)
+// cannot be told apart; a crossing within the first prediction_points locations of a
+// track (before it has a velocity) may swap ids.
+//
+// Memory: the whole batch is held in memory, with a few copies (about 50 bytes per core
+// column set and 8 per extra column each); the linking keeps only the active tracks.
 #pragma once
 
 #include <cstdint>
@@ -93,7 +116,7 @@ struct LinkSummary {
   std::uint64_t segments = 0;            ///< tracks of stage 1 (before dropping noise)
   std::uint64_t noise_segments = 0;      ///< segments shorter than min_segment_points
   std::uint64_t dropped_noise_rows = 0;  ///< their rows, less those filled in
-  std::uint64_t crossing_cuts = 0;       ///< tracks ended because another came close
+  std::uint64_t crossing_cuts = 0;       ///< tracks frozen because another came close
   std::uint64_t relinks = 0;             ///< segment joins in stage 2 (gated)
   std::uint64_t merges = 0;              ///< chain merges to reach expected_tracers
   std::uint64_t filled_rows = 0;         ///< noise rows given to an id inside its gaps

@@ -42,10 +42,10 @@ struct VelocityOptions {
 struct VelocitySummary {
   std::uint64_t input_rows = 0;
   std::uint64_t rows_with_velocity = 0;
-  std::uint64_t pieces = 0;                ///< trajectory pieces after splitting at gaps
-  std::uint64_t short_pieces = 0;          ///< pieces with fewer than degree + 2 points
-  std::uint64_t dropped_short_rows = 0;    ///< their rows (no velocity, dropped)
-  std::uint64_t dropped_singular_rows = 0; ///< windows whose times cannot carry the fit
+  std::uint64_t pieces = 0;                 ///< trajectory pieces after splitting at gaps
+  std::uint64_t short_pieces = 0;           ///< pieces with fewer than degree + 2 points
+  std::uint64_t dropped_short_rows = 0;     ///< their rows (no velocity, dropped)
+  std::uint64_t dropped_singular_rows = 0;  ///< windows whose times cannot carry the fit
   std::string brief() const;
 };
 
