@@ -90,7 +90,7 @@ TEST_CASE("circle fit: angular speed within the standard error derived from the 
   for (std::size_t i = 0; i < scene.size(); ++i)
     stt += (scene(i, LocationBatch::t) - tm) * (scene(i, LocationBatch::t) - tm);
   const double se_theory = sigma / radius / std::sqrt(stt);
-  const Vector3d normal = e1.cross(e2);  // (-0.707, 0, 0.707): oriented z-positive? see below
+  const Vector3d normal = e1.cross(e2);  // (-1, 0, 1) / sqrt(2)
   std::printf(
       "[figure] circle fit: %.4f rpm +- %.4f (truth 42, theory SE %.4f rpm), R %.3f mm, "
       "centre error %.3f mm\n",
@@ -144,7 +144,7 @@ TEST_CASE("track: two tracers at 42 rpm, whole chain", "[track]") {
 
   // Velocities against truth. Per axis the LS error for degree 2, window 11 at ~2 ms
   // spacing is about sigma / (h sqrt(110)) = 0.048 mm/ms; the degree-2 fit also has a
-  // curvature bias ~ R omega^3 (window/2)^2 / 6 ... negligible here (< 1e-4 mm/ms).
+  // bias from the motion's third derivative, about R omega^3 (10 ms)^2 / 6 = 1e-4 mm/ms.
   const auto& tvx = r.trajectories.find_extra("tvx")->values;
   const auto& tvy = r.trajectories.find_extra("tvy")->values;
   const auto& vx = r.trajectories.find_extra("vx")->values;
