@@ -178,3 +178,21 @@ TEST_CASE("track: two tracers at 42 rpm, whole chain", "[track]") {
     CHECK(fit.rpm_se() < 0.05);
   }
 }
+
+TEST_CASE("track: empty and tiny inputs give empty results, never NaN", "[track]") {
+  const TrackResult empty = track::track(LocationBatch{}, TrackOptions{});
+  CHECK(empty.trajectories.size() == 0);
+  CHECK(empty.link.tracers == 0);
+  LocationBatch few;
+  few.add_extra("tracer");  // an existing tracer column is replaced by the linker's ids
+  for (int i = 0; i < 3; ++i) few.push_back({double(i), double(i), 0, 0, 1, 100}, 7.0);
+  const TrackResult r = track::track(few, TrackOptions{});
+  // 3 locations are fewer than min_segment_points (5): noise, dropped and counted.
+  CHECK(r.trajectories.size() == 0);
+  CHECK(r.link.dropped_noise_rows == 3);
+  LinkOptions lo;
+  lo.min_segment_points = 1;
+  const LinkResult l = link_trajectories(few, lo);
+  REQUIRE(l.locations.size() == 3);
+  for (double id : l.locations.find_extra("tracer")->values) CHECK(id == 1.0);
+}
