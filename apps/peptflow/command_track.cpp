@@ -17,39 +17,42 @@ int run_track(const std::vector<std::string>& args) {
   double max_gap = o.link.max_gap_ms;
   bool no_velocity = false, weight = false;
   po::options_description visible("options");
-  visible.add_options()("output,o", po::value(&output)->required(), "output file: .csv or .h5")(
-      "format", po::value(&format)->default_value(format),
-      "force the input format: auto, csv, hdf5")("max-error", po::value(&o.filter.max_error_mm),
-                                                 "drop locations with error above this (mm)")(
-      "min-n-used", po::value(&o.filter.min_n_used), "drop locations from fewer LoRs than this")(
-      "t-min", po::value(&o.filter.t_min_ms), "drop locations before this time (ms)")(
-      "t-max", po::value(&o.filter.t_max_ms), "drop locations after this time (ms)")(
-      "max-gap-ms", po::value(&max_gap)->default_value(max_gap),
-      "a longer gap ends a track and splits velocity windows (ms)")(
-      "max-speed",
+  auto add = visible.add_options();
+  add("output,o", po::value(&output)->required(), "output file: .csv or .h5");
+  add("format", po::value(&format)->default_value(format),
+      "force the input format: auto, csv, hdf5");
+  add("max-error", po::value(&o.filter.max_error_mm), "drop locations with error above this (mm)");
+  add("min-n-used", po::value(&o.filter.min_n_used), "drop locations from fewer LoRs than this");
+  add("t-min", po::value(&o.filter.t_min_ms), "drop locations before this time (ms)");
+  add("t-max", po::value(&o.filter.t_max_ms), "drop locations after this time (ms)");
+  add("max-gap-ms", po::value(&max_gap)->default_value(max_gap),
+      "a longer gap ends a track and splits velocity windows (ms)");
+  add("max-speed",
       po::value(&o.link.max_speed_mm_per_ms)->default_value(o.link.max_speed_mm_per_ms),
-      "fastest plausible tracer speed (mm/ms = m/s)")(
-      "max-jump", po::value(&o.link.max_jump_mm)->default_value(o.link.max_jump_mm),
-      "noise allowance added to every gate (mm)")(
-      "frame-ms", po::value(&o.link.frame_ms)->default_value(o.link.frame_ms),
-      "locations this close in time are assigned jointly (ms; 0: equal times)")(
-      "tracers", po::value(&o.link.expected_tracers)->default_value(0),
-      "number of tracers if known (0: unknown)")(
-      "relink-gap-ms",
+      "fastest plausible tracer speed (mm/ms = m/s)");
+  add("max-jump", po::value(&o.link.max_jump_mm)->default_value(o.link.max_jump_mm),
+      "noise allowance added to every gate (mm)");
+  add("frame-ms", po::value(&o.link.frame_ms)->default_value(o.link.frame_ms),
+      "locations this close in time are assigned jointly (ms; 0: equal times)");
+  add("crossing-mm", po::value(&o.link.crossing_mm)->default_value(o.link.crossing_mm),
+      "tracks closer than this coast through the crossing (mm; 0: off)");
+  add("tracers", po::value(&o.link.expected_tracers)->default_value(0),
+      "number of tracers if known (0: unknown)");
+  add("relink-gap-ms",
       po::value(&o.link.relink_max_gap_ms)->default_value(o.link.relink_max_gap_ms),
-      "longest gap that re-linking bridges (ms; 0: no re-linking)")(
-      "min-points", po::value(&o.link.min_segment_points)->default_value(o.link.min_segment_points),
-      "shorter track segments are dropped as noise")(
-      "prediction", po::value(&prediction)->default_value(prediction),
-      "constant_velocity or constant_position")(
-      "window", po::value(&o.velocity.window)->default_value(o.velocity.window),
-      "points per velocity fit (odd)")(
-      "window-ms", po::value(&o.velocity.window_ms)->default_value(0.0),
-      "velocity fit window in ms instead of points (0: use --window)")(
-      "degree", po::value(&o.velocity.degree)->default_value(o.velocity.degree),
-      "degree of the local polynomial (1-3)")("weight-by-error", po::bool_switch(&weight),
-                                              "weight velocity fits by 1/error^2")(
-      "no-velocity", po::bool_switch(&no_velocity), "only assign tracer ids");
+      "longest gap that re-linking bridges (ms; 0: no re-linking)");
+  add("min-points", po::value(&o.link.min_segment_points)->default_value(o.link.min_segment_points),
+      "tracks with fewer locations are dropped as noise");
+  add("prediction", po::value(&prediction)->default_value(prediction),
+      "constant_velocity or constant_position");
+  add("window", po::value(&o.velocity.window)->default_value(o.velocity.window),
+      "points per velocity fit (odd)");
+  add("window-ms", po::value(&o.velocity.window_ms)->default_value(0.0),
+      "velocity fit window in ms instead of points (0: use --window)");
+  add("degree", po::value(&o.velocity.degree)->default_value(o.velocity.degree),
+      "degree of the local polynomial (1-3)");
+  add("weight-by-error", po::bool_switch(&weight), "weight velocity fits by 1/error^2");
+  add("no-velocity", po::bool_switch(&no_velocity), "only assign tracer ids");
   po::options_description hidden;
   std::vector<std::string> inputs;
   hidden.add_options()("input", po::value(&inputs)->required(), "input files");
@@ -78,12 +81,12 @@ int run_track(const std::vector<std::string>& args) {
   wopts.provenance.command = "peptflow track";
   wopts.provenance.options = fmt::format(
       "max_error_mm={} min_n_used={} max_gap_ms={} max_speed_mm_per_ms={} max_jump_mm={} "
-      "frame_ms={} expected_tracers={} relink_max_gap_ms={} min_segment_points={} "
+      "frame_ms={} crossing_mm={} expected_tracers={} relink_max_gap_ms={} min_segment_points={} "
       "prediction={} window={} window_ms={} degree={} weight_by_error={}",
       o.filter.max_error_mm, o.filter.min_n_used, max_gap, o.link.max_speed_mm_per_ms,
-      o.link.max_jump_mm, o.link.frame_ms, o.link.expected_tracers, o.link.relink_max_gap_ms,
-      o.link.min_segment_points, track::to_string(o.link.prediction), o.velocity.window,
-      o.velocity.window_ms, o.velocity.degree, weight);
+      o.link.max_jump_mm, o.link.frame_ms, o.link.crossing_mm, o.link.expected_tracers,
+      o.link.relink_max_gap_ms, o.link.min_segment_points, track::to_string(o.link.prediction),
+      o.velocity.window, o.velocity.window_ms, o.velocity.degree, weight);
   io::output_format(output, wopts);
 
   // Tracking needs the whole record (re-linking spans gaps): read it into memory.
