@@ -327,3 +327,47 @@ TEST_CASE("link: options are validated by name", "[track][link]") {
   CHECK(prediction_model_from_string("velocity") == PredictionModel::constant_velocity);
   CHECK_THROWS_AS(prediction_model_from_string("kalman"), OptionError);
 }
+
+TEST_CASE("link: second clusters next to a tracer are clutter, not tracers", "[track][link]") {
+  // A multi-tracer reconstruction may split one tracer's cutpoints into two clusters: here
+  // 10% of the locations come with a twin 3-8 mm away (0.01 ms later, truth 0). With
+  // frame_ms covering the twin, the tracer's track takes the better one and the other is
+  // clutter: it must neither start a shadow track nor freeze the tracer as a "crossing".
+  SceneOptions so;
+  so.dropout = 0.05;
+  so.seed = 1;
+  const auto scene = make_scene(
+      {circle({-100, 0, 0}, 60, test::kOmega42, 0.0), circle({100, 0, 0}, 60, test::kOmega42, 1.0)},
+      so);
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  LocationBatch in;
+  for (const auto& e : scene.extras()) in.add_extra(e.name);
+  std::size_t twins = 0;
+  for (std::size_t i = 0; i < scene.size(); ++i) {
+    in.append(scene, i, 1);
+    if (u(rng) < 0.1) {
+      in.append(scene, i, 1);
+      const std::size_t r = in.size() - 1;
+      Vector3d d(g(rng), g(rng), g(rng));
+      d = d.normalized() * (3.0 + 5.0 * u(rng));
+      for (int c = 0; c < 3; ++c) in(r, static_cast<std::size_t>(1 + c)) += d[c];
+      in(r, LocationBatch::t) += 0.01;
+      in.find_extra("truth")->values[r] = 0.0;
+      ++twins;
+    }
+  }
+  LinkOptions lo;
+  lo.frame_ms = 0.1;
+  const LinkResult r = link_trajectories(in, lo);
+  const auto s = score(r.locations);
+  report("twin clusters 3-8 mm, 10%, frame_ms 0.1", r, s);
+  CHECK(r.summary.tracers == 2);
+  CHECK(s.switches == 0);
+  CHECK(r.summary.crossing_cuts == 0);
+  // The track keeps the twin where it is nearer the prediction than the tracer's own
+  // location: with 1 mm noise and a 3-8 mm offset that is rare.
+  CHECK(s.spurious_rows < twins / 20);
+  CHECK(r.summary.clutter_rows > twins * 8 / 10);
+}

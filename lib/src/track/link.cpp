@@ -66,10 +66,11 @@ void LinkOptions::validate() const {
 std::string LinkSummary::brief() const {
   return fmt::format(
       "{} tracers, {} of {} rows assigned; {} frames, {} segments ({} noise, {} rows dropped), "
+      "{} clutter rows dropped, "
       "{} crossing cuts, {} re-links, {} merges, {} rows filled in, {} rows of extra chains "
       "dropped",
       tracers, assigned_rows, input_rows, frames, segments, noise_segments, dropped_noise_rows,
-      crossing_cuts, relinks, merges, filled_rows, dropped_extra_rows);
+      clutter_rows, crossing_cuts, relinks, merges, filled_rows, dropped_extra_rows);
 }
 
 namespace {
@@ -135,6 +136,9 @@ class Linker {
  public:
   Linker(const LocationBatch& in, const LinkOptions& o)
       : in_(in), o_(o), frame_of_row_(in.size(), 0) {}
+
+  /// Rows set aside as clutter of an established track (after run()).
+  const std::vector<std::size_t>& clutter() const { return clutter_; }
 
   /// Frame index of each input row (after run()).
   const std::vector<std::uint64_t>& frame_of_row() const { return frame_of_row_; }
@@ -260,9 +264,12 @@ class Linker {
           // Hysteresis: a frozen track resumes only beyond 1.5 crossing_mm, so that the
           // errors of extrapolated predictions do not end the crossing too early.
           const double lim = tr.frozen ? 1.5 * o_.crossing_mm : o_.crossing_mm;
+          // Only established tracks make a crossing: a spurious point's young track next
+          // to a tracer must not freeze it.
           bool near = false;
           for (std::size_t b = 0; b < na && !near; ++b)
-            near = b != a && (pred[a] - pred[b]).norm() < lim;
+            near = b != a && tracks_[active[b]].rows() >= confirmed && tr.rows() >= confirmed &&
+                   (pred[a] - pred[b]).norm() < lim;
           if (near && !tr.frozen) {
             tr.frozen = true;
             refresh(tr, std::max(o_.relink_fit_points, o_.prediction_points));
@@ -278,6 +285,19 @@ class Linker {
       std::vector<std::size_t> strong, weak;
       for (std::size_t a : active) (tracks_[a].rows() >= confirmed ? strong : weak).push_back(a);
       assign(strong, frame);
+      // Clutter: a location left over within max_jump_mm of an established track's
+      // prediction is a second cluster of that tracer (scatter, a split cluster), not a
+      // new tracer; it must not seed a track that shadows the tracer.
+      for (auto& q : frame) {
+        if (q == kNone) continue;
+        const double tq = in_(q, LocationBatch::t);
+        for (std::size_t a : strong)
+          if ((position(in_, q) - predict(tracks_[a], tq)).norm() < o_.max_jump_mm) {
+            clutter_.push_back(q);
+            q = kNone;
+            break;
+          }
+      }
       assign(weak, frame);
       for (std::size_t q : frame) {
         if (q == kNone) continue;
@@ -306,6 +326,7 @@ class Linker {
   const LocationBatch& in_;
   const LinkOptions& o_;
   std::vector<Track> tracks_;
+  std::vector<std::size_t> clutter_;
   std::vector<std::uint64_t> frame_of_row_;
 };
 
@@ -393,6 +414,7 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
   }
   s.segments = segs.size();
   all.clear();
+  s.clutter_rows = linker.clutter().size();
   // Segments in order of their start time (pieces of one track were pushed in order).
   const std::size_t ns = segs.size();
   std::vector<std::size_t> by_start(ns);

@@ -14,7 +14,9 @@
 // max_jump_mm + max_speed * dt: a location may only join a track if both its distance
 // from the prediction and from the track's last point are within it (the latter is the
 // physical speed limit). Established tracks (min_segment_points or more) are served
-// before young ones, so that a spurious point's track cannot take a tracer's location.
+// before young ones, so that a spurious point's track cannot take a tracer's location;
+// a location left over within max_jump_mm of an established track's prediction is
+// clutter of that tracer (a second cluster): dropped and counted, it seeds no track.
 // Unassigned locations start new tracks; a track that received nothing for more than
 // max_gap_ms ends.
 //
@@ -116,6 +118,7 @@ struct LinkSummary {
   std::uint64_t segments = 0;            ///< tracks of stage 1 (before dropping noise)
   std::uint64_t noise_segments = 0;      ///< segments shorter than min_segment_points
   std::uint64_t dropped_noise_rows = 0;  ///< their rows, less those filled in
+  std::uint64_t clutter_rows = 0;        ///< dropped: extra locations next to a tracer
   std::uint64_t crossing_cuts = 0;       ///< tracks frozen because another came close
   std::uint64_t relinks = 0;             ///< segment joins in stage 2 (gated)
   std::uint64_t merges = 0;              ///< chain merges to reach expected_tracers
