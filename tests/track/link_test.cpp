@@ -26,6 +26,11 @@ void report(const char* name, const LinkResult& r, const peptflow::test::Identit
       "%zu spurious rows kept; %s\n",
       name, r.summary.tracers, s.switches, s.purity, s.rms_mm, s.spurious_rows,
       r.summary.brief().c_str());
+  // Every input row is accounted for: assigned, or dropped for one counted reason.
+  CHECK(r.summary.assigned_rows + r.summary.dropped_noise_rows + r.summary.clutter_rows +
+            r.summary.dropped_extra_rows ==
+        r.summary.input_rows);
+  CHECK(r.summary.assigned_rows == r.locations.size());
 }
 
 }  // namespace

@@ -117,7 +117,8 @@ struct LinkSummary {
   std::uint64_t frames = 0;              ///< frames processed
   std::uint64_t segments = 0;            ///< tracks of stage 1 (before dropping noise)
   std::uint64_t noise_segments = 0;      ///< segments shorter than min_segment_points
-  std::uint64_t dropped_noise_rows = 0;  ///< their rows, less those filled in
+  std::uint64_t dropped_noise_rows = 0;  ///< their rows and those set aside in crossings,
+                                         ///< less those filled in
   std::uint64_t clutter_rows = 0;        ///< dropped: extra locations next to a tracer
   std::uint64_t crossing_cuts = 0;       ///< tracks frozen because another came close
   std::uint64_t relinks = 0;             ///< segment joins in stage 2 (gated)
