@@ -25,6 +25,7 @@ include(src/reconstruct/sources.cmake)
 include(src/sim/sources.cmake)
 include(src/grid/sources.cmake)
 include(src/power/sources.cmake)
+include(src/track/sources.cmake)
 
 add_library(peptflow
   ${PEPTFLOW_CORE_SOURCES}
@@ -33,6 +34,7 @@ add_library(peptflow
   ${PEPTFLOW_REPORT_SOURCES}
   ${PEPTFLOW_SIM_SOURCES}
   ${PEPTFLOW_MILL_SOURCES}
+  ${PEPTFLOW_TRACK_SOURCES}
 )
 add_library(peptflow::peptflow ALIAS peptflow)
 set_target_properties(peptflow PROPERTIES EXPORT_NAME peptflow VERSION ${PROJECT_VERSION})

@@ -37,6 +37,7 @@ include(reconstruct/tests.cmake)
 include(sim/tests.cmake)
 include(grid/tests.cmake)
 include(power/tests.cmake)
+include(track/tests.cmake)
 
 if(PEPTFLOW_BUILD_APPS)
   include(cli/CMakeLists.txt)

@@ -23,6 +23,7 @@ constexpr Command kCommands[] = {
     {"reconstruct", "tracer locations from LoRs (Birmingham method)", peptflow::cli::run_reconstruct},
     {"simulate", "synthetic LoRs and ground truth of tracer scenes", peptflow::cli::run_simulate},
     {"bench", "speed against error of the reconstruction methods (simulated)", peptflow::cli::run_bench},
+    {"track", "tracer ids, filters and velocities for locations", peptflow::cli::run_track},
 };
 
 void print_help() {

@@ -1,0 +1,615 @@
+// Multi-target tracking: frame-by-frame optimal assignment, then re-linking of segments.
+#include "peptflow/track/link.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <tuple>
+#include <vector>
+
+#include "peptflow/core/error.hpp"
+#include "track/assignment.hpp"
+#include "track/rows.hpp"
+
+namespace peptflow::track {
+
+std::string_view to_string(PredictionModel model) noexcept {
+  switch (model) {
+    case PredictionModel::constant_position:
+      return "constant_position";
+    case PredictionModel::constant_velocity:
+      return "constant_velocity";
+  }
+  return "?";
+}
+
+PredictionModel prediction_model_from_string(std::string_view name) {
+  if (name == "constant_position" || name == "position") return PredictionModel::constant_position;
+  if (name == "constant_velocity" || name == "velocity") return PredictionModel::constant_velocity;
+  throw OptionError("prediction", fmt::format("unknown model '{}' (constant_position, "
+                                              "constant_velocity)",
+                                              name));
+}
+
+void LinkOptions::validate() const {
+  auto positive = [](const char* name, double v, const char* unit) {
+    if (!(v > 0.0) || !std::isfinite(v))
+      throw OptionError(name, fmt::format("must be a finite value > 0 {}, got {}", unit, v));
+  };
+  positive("max_gap_ms", max_gap_ms, "ms");
+  positive("max_speed_mm_per_ms", max_speed_mm_per_ms, "mm/ms");
+  positive("max_jump_mm", max_jump_mm, "mm");
+  if (!(frame_ms >= 0.0) || !std::isfinite(frame_ms))
+    throw OptionError("frame_ms", fmt::format("must be >= 0 ms, got {}", frame_ms));
+  if (frame_ms >= max_gap_ms)
+    throw OptionError("frame_ms",
+                      fmt::format("{} ms must be below max_gap_ms = {} ms", frame_ms, max_gap_ms));
+  if (expected_tracers < 0)
+    throw OptionError("expected_tracers", fmt::format("must be >= 0, got {}", expected_tracers));
+  if (relink_fit_points < 2)
+    throw OptionError("relink_fit_points", fmt::format("must be >= 2, got {}", relink_fit_points));
+  if (prediction_points < 2)
+    throw OptionError("prediction_points", fmt::format("must be >= 2, got {}", prediction_points));
+  if (!(relink_max_gap_ms >= 0.0) || !std::isfinite(relink_max_gap_ms))
+    throw OptionError("relink_max_gap_ms",
+                      fmt::format("must be >= 0 ms, got {}", relink_max_gap_ms));
+  if (!(crossing_mm >= 0.0) || !std::isfinite(crossing_mm))
+    throw OptionError("crossing_mm", fmt::format("must be >= 0 mm, got {}", crossing_mm));
+  if (min_segment_points < 1)
+    throw OptionError("min_segment_points",
+                      fmt::format("must be >= 1, got {}", min_segment_points));
+}
+
+std::string LinkSummary::brief() const {
+  return fmt::format(
+      "{} tracers, {} of {} rows assigned; {} frames, {} segments ({} noise, {} rows dropped), "
+      "{} clutter rows dropped, "
+      "{} crossing cuts, {} re-links, {} merges, {} rows filled in, {} rows of extra chains "
+      "dropped",
+      tracers, assigned_rows, input_rows, frames, segments, noise_segments, dropped_noise_rows,
+      clutter_rows, crossing_cuts, relinks, merges, filled_rows, dropped_extra_rows);
+}
+
+namespace {
+
+using detail::position;
+using Vec3 = Eigen::Vector3d;
+
+/// Position and velocity of a straight line fitted (least squares) to points
+/// rows[first, first + count) of `in`, evaluated at time `at` (ms).
+struct LineState {
+  Vec3 pos = Vec3::Zero();  // at `at`
+  Vec3 vel = Vec3::Zero();  // mm/ms
+};
+
+LineState fit_line(const LocationBatch& in, const std::vector<std::size_t>& rows, std::size_t first,
+                   std::size_t count, double at) {
+  LineState s;
+  double tm = 0.0;
+  Vec3 xm = Vec3::Zero();
+  for (std::size_t k = first; k < first + count; ++k) {
+    tm += in(rows[k], LocationBatch::t);
+    xm += position(in, rows[k]);
+  }
+  tm /= static_cast<double>(count);
+  xm /= static_cast<double>(count);
+  double stt = 0.0;
+  Vec3 stx = Vec3::Zero();
+  for (std::size_t k = first; k < first + count; ++k) {
+    const double dt = in(rows[k], LocationBatch::t) - tm;
+    stt += dt * dt;
+    stx += dt * (position(in, rows[k]) - xm);
+  }
+  // Equal times (or one point): no velocity information, constant position.
+  if (stt > 0.0) s.vel = stx / stt;
+  s.pos = xm + s.vel * (at - tm);
+  return s;
+}
+
+struct Track {
+  std::vector<std::size_t> piece;                // rows of the current piece, in time order
+  std::vector<std::size_t> clean;                // every clean row (for the velocity fit: its tail)
+  std::vector<std::size_t> amb;                  // rows taken inside a crossing (not used for fits)
+  std::vector<std::vector<std::size_t>> pieces;  // finished pieces
+  double last_t = 0.0;                           // time of the last row of any kind
+  bool frozen = false;                           // inside a crossing: prediction from before it
+  bool split = false;                            // the next clean row starts a new piece
+  // Cached velocity fit of the track's clean end (refreshed when a clean row is added).
+  Vec3 fit_pos = Vec3::Zero();  // fitted position at fit_t
+  Vec3 fit_vel = Vec3::Zero();
+  double fit_t = 0.0;
+  std::size_t rows() const { return clean.size() + amb.size(); }
+};
+
+/// The output of stage 1: per track its pieces (consecutive, the same tracer) and the
+/// rows it took inside crossings.
+struct Stage1Track {
+  std::vector<std::vector<std::size_t>> pieces;
+  std::vector<std::size_t> amb;
+  std::size_t rows = 0;
+};
+
+class Linker {
+ public:
+  Linker(const LocationBatch& in, const LinkOptions& o)
+      : in_(in), o_(o), frame_of_row_(in.size(), 0) {}
+
+  /// Rows set aside as clutter of an established track (after run()).
+  const std::vector<std::size_t>& clutter() const { return clutter_; }
+
+  /// Frame index of each input row (after run()).
+  const std::vector<std::uint64_t>& frame_of_row() const { return frame_of_row_; }
+
+  /// Refits the track's end velocity from its last `points` clean rows
+  /// (prediction_points by default; relink_fit_points when it freezes at a crossing, as
+  /// the prediction must then hold over the whole crossing).
+  void refresh(Track& tr, int points = 0) const {
+    const std::size_t p = static_cast<std::size_t>(points > 0 ? points : o_.prediction_points);
+    const double tl = in_(tr.clean.back(), LocationBatch::t);
+    if (o_.prediction == PredictionModel::constant_velocity && tr.clean.size() >= 2) {
+      const std::size_t count = std::min(p, tr.clean.size());
+      const LineState st = fit_line(in_, tr.clean, tr.clean.size() - count, count, tl);
+      tr.fit_pos = st.pos;
+      tr.fit_vel = st.vel;
+    } else {
+      tr.fit_pos = position(in_, tr.clean.back());
+      tr.fit_vel = Vec3::Zero();
+    }
+    tr.fit_t = tl;
+  }
+
+  Vec3 predict(const Track& tr, double t) const { return tr.fit_pos + tr.fit_vel * (t - tr.fit_t); }
+
+  /// Cost of adding row q to track tr: the squared residual (mm^2) from the track's
+  /// prediction, or a negative value if a gate forbids the pair. Raw residuals (not
+  /// normalised by the gate) keep costs comparable between tracks that waited different
+  /// times.
+  double cost(const Track& tr, std::size_t q) const {
+    const double tq = in_(q, LocationBatch::t);
+    const double dt = std::max(0.0, tq - tr.fit_t);
+    const double gate = o_.max_jump_mm + o_.max_speed_mm_per_ms * dt;
+    const Vec3 x = position(in_, q);
+    const double disp = (x - position(in_, tr.clean.back())).norm();
+    if (disp >= gate) return -1.0;
+    const double r = (x - predict(tr, tq)).norm();
+    if (r >= gate) return -1.0;
+    return r * r;
+  }
+
+  void add(Track& tr, std::size_t q) const {
+    tr.last_t = in_(q, LocationBatch::t);
+    if (tr.frozen) {
+      tr.amb.push_back(q);
+      return;
+    }
+    if (tr.split) {
+      // After a crossing the track continues with a new piece (the locations of the
+      // crossing itself lie between the pieces and are filled in where clear).
+      if (!tr.piece.empty()) tr.pieces.push_back(std::move(tr.piece));
+      tr.piece.clear();
+      tr.split = false;
+    }
+    tr.piece.push_back(q);
+    tr.clean.push_back(q);
+    refresh(tr);
+  }
+
+  /// Assigns the frame's rows `frame` (in/out: assigned ones are set to kNone) to the
+  /// tracks `cands` (indices into tracks_), jointly optimal.
+  void assign(const std::vector<std::size_t>& cands, std::vector<std::size_t>& frame) {
+    std::vector<std::size_t> pts;
+    for (std::size_t q : frame)
+      if (q != kNone) pts.push_back(q);
+    if (cands.empty() || pts.empty()) return;
+    const int rows = static_cast<int>(cands.size()), cols = static_cast<int>(pts.size());
+    std::vector<double> c(static_cast<std::size_t>(rows) * cols);
+    double worst = 0.0;
+    for (int i = 0; i < rows; ++i)
+      for (int j = 0; j < cols; ++j) {
+        const double x = cost(tracks_[cands[i]], pts[j]);
+        c[static_cast<std::size_t>(i) * cols + j] = x;
+        worst = std::max(worst, x);
+      }
+    // Leaving a point unmatched costs more than any allowed pair: as many points as the
+    // gates allow are matched, and among those matchings the least total squared residual
+    // wins.
+    const double unmatched = 2.0 * worst + 1.0, forbidden = 4.0 * worst + 4.0;
+    for (auto& x : c)
+      if (x < 0.0) x = forbidden;
+    const std::vector<int> match =
+        detail::assign_with_dummies(c, rows, cols, 0.0, unmatched, forbidden);
+    for (int i = 0; i < rows; ++i) {
+      if (match[i] < 0) continue;
+      const std::size_t q = pts[match[i]];
+      add(tracks_[cands[i]], q);
+      for (auto& f : frame)
+        if (f == q) f = kNone;
+    }
+  }
+
+  /// Stage 1: the tracks, ordered by their first row's time.
+  std::vector<Stage1Track> run(const std::vector<std::size_t>& order, LinkSummary& s) {
+    std::vector<std::size_t> active;  // indices into tracks_, in creation order
+    const std::size_t confirmed = static_cast<std::size_t>(o_.min_segment_points);
+    std::size_t i = 0;
+    while (i < order.size()) {
+      const double t0 = in_(order[i], LocationBatch::t);
+      std::size_t j = i;
+      std::vector<std::size_t> frame;
+      while (j < order.size() && in_(order[j], LocationBatch::t) - t0 <= o_.frame_ms)
+        frame.push_back(order[j++]);
+      for (std::size_t q : frame) frame_of_row_[q] = s.frames;
+      ++s.frames;
+      // End tracks that have waited longer than max_gap_ms.
+      // A frozen track (inside a crossing, below) that keeps receiving locations may coast
+      // on its prediction for up to 4 max_gap_ms (shallow crossings take long), then ends.
+      std::erase_if(active, [&](std::size_t a) {
+        const Track& tr = tracks_[a];
+        return t0 - tr.last_t > o_.max_gap_ms || (tr.frozen && t0 - tr.fit_t > 4.0 * o_.max_gap_ms);
+      });
+      // Crossings: while two tracks' predictions are closer than crossing_mm, which
+      // location belongs to which is a coin toss, and one wrong point would corrupt both
+      // velocities. Such tracks freeze: they keep predicting from their clean points
+      // before the crossing, the locations they take meanwhile are set aside (filled in
+      // later where the assignment is clear), and they resume with a new piece after.
+      if (o_.crossing_mm > 0.0 && active.size() >= 2) {
+        const std::size_t na = active.size();
+        std::vector<Vec3> pred(na);
+        for (std::size_t a = 0; a < na; ++a) pred[a] = predict(tracks_[active[a]], t0);
+        for (std::size_t a = 0; a < na; ++a) {
+          Track& tr = tracks_[active[a]];
+          // Hysteresis: a frozen track resumes only beyond 1.5 crossing_mm, so that the
+          // errors of extrapolated predictions do not end the crossing too early.
+          const double lim = tr.frozen ? 1.5 * o_.crossing_mm : o_.crossing_mm;
+          // Only established tracks make a crossing: a spurious point's young track next
+          // to a tracer must not freeze it.
+          bool near = false;
+          for (std::size_t b = 0; b < na && !near; ++b)
+            near = b != a && tracks_[active[b]].rows() >= confirmed && tr.rows() >= confirmed &&
+                   (pred[a] - pred[b]).norm() < lim;
+          if (near && !tr.frozen) {
+            tr.frozen = true;
+            refresh(tr, std::max(o_.relink_fit_points, o_.prediction_points));
+            ++s.crossing_cuts;
+          } else if (!near && tr.frozen) {
+            tr.frozen = false;
+            tr.split = true;
+          }
+        }
+      }
+      // Confirmed tracks first, then tentative ones: a spurious point's young track must
+      // not take a location that an established tracer explains.
+      std::vector<std::size_t> strong, weak;
+      for (std::size_t a : active) (tracks_[a].rows() >= confirmed ? strong : weak).push_back(a);
+      assign(strong, frame);
+      // Clutter: a location left over within max_jump_mm of an established track's
+      // prediction is a second cluster of that tracer (scatter, a split cluster), not a
+      // new tracer; it must not seed a track that shadows the tracer.
+      for (auto& q : frame) {
+        if (q == kNone) continue;
+        const double tq = in_(q, LocationBatch::t);
+        for (std::size_t a : strong)
+          if ((position(in_, q) - predict(tracks_[a], tq)).norm() < o_.max_jump_mm) {
+            clutter_.push_back(q);
+            q = kNone;
+            break;
+          }
+      }
+      assign(weak, frame);
+      for (std::size_t q : frame) {
+        if (q == kNone) continue;
+        tracks_.push_back(Track{});
+        add(tracks_.back(), q);
+        active.push_back(tracks_.size() - 1);
+      }
+      i = j;
+    }
+    std::vector<Stage1Track> out;
+    out.reserve(tracks_.size());
+    for (auto& tr : tracks_) {
+      if (!tr.piece.empty()) tr.pieces.push_back(std::move(tr.piece));
+      Stage1Track t;
+      t.rows = tr.rows();
+      t.pieces = std::move(tr.pieces);
+      t.amb = std::move(tr.amb);
+      out.push_back(std::move(t));
+    }
+    tracks_.clear();
+    return out;
+  }
+
+ private:
+  static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  const LocationBatch& in_;
+  const LinkOptions& o_;
+  std::vector<Track> tracks_;
+  std::vector<std::size_t> clutter_;
+  std::vector<std::uint64_t> frame_of_row_;
+};
+
+/// End states of a segment for re-linking.
+struct SegEnds {
+  double ts = 0.0, te = 0.0;
+  Vec3 start = Vec3::Zero(), end = Vec3::Zero();  // first / last location
+  Vec3 vstart = Vec3::Zero(), vend = Vec3::Zero();
+  std::size_t points = 0;
+};
+
+SegEnds seg_ends(const LocationBatch& in, const std::vector<std::size_t>& rows,
+                 const LinkOptions& o) {
+  SegEnds e;
+  e.ts = in(rows.front(), LocationBatch::t);
+  e.te = in(rows.back(), LocationBatch::t);
+  e.start = position(in, rows.front());
+  e.end = position(in, rows.back());
+  e.points = rows.size();
+  const std::size_t count =
+      std::min<std::size_t>(static_cast<std::size_t>(o.relink_fit_points), rows.size());
+  if (o.prediction == PredictionModel::constant_velocity && count >= 2) {
+    e.vstart = fit_line(in, rows, 0, count, e.ts).vel;
+    e.vend = fit_line(in, rows, rows.size() - count, count, e.te).vel;
+  }
+  return e;
+}
+
+/// Normalised cost of the join a.end -> b.start (b after a), or >= 1 if the gate
+/// forbids it: the mean of |a's end extrapolated to b's start time - b's start| and
+/// |b's start extrapolated back to a's end time - a's end| (constant velocity), over the
+/// gate. Comparing at both ends uses the velocities on both sides, which is what tells
+/// two tracers apart after a crossing (at the middle of the gap, head-on tracers meet).
+double join_cost(const SegEnds& a, const SegEnds& b, const LinkOptions& o) {
+  const double gap = b.ts - a.te;
+  if (gap <= 0.0) return 1.0;
+  const double gate = o.max_jump_mm + o.max_speed_mm_per_ms * gap;
+  if ((b.start - a.end).norm() >= gate) return 1.0;
+  const double d =
+      0.5 * ((a.end + a.vend * gap - b.start).norm() + (b.start - b.vstart * gap - a.end).norm());
+  if (d >= gate) return 1.0;
+  return (d / gate) * (d / gate);
+}
+
+/// Cubic Hermite interpolation between a's end and b's start at time t (ms).
+Vec3 bridge(const SegEnds& a, const SegEnds& b, double t) {
+  const double h = b.ts - a.te;
+  if (!(h > 0.0)) return a.end;
+  const double u = (t - a.te) / h, u2 = u * u, u3 = u2 * u;
+  return (2 * u3 - 3 * u2 + 1) * a.end + (u3 - 2 * u2 + u) * h * a.vend +
+         (-2 * u3 + 3 * u2) * b.start + (u3 - u2) * h * b.vstart;
+}
+
+}  // namespace
+
+LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options) {
+  options.validate();
+  LinkResult result;
+  LinkSummary& s = result.summary;
+  s.input_rows = in.size();
+  const std::vector<std::size_t> order = detail::time_order(in);
+
+  Linker linker(in, options);
+  std::vector<Stage1Track> all = linker.run(order, s);
+
+  // Noise: tracks too short to be a tracer. Their rows, and those taken inside crossings,
+  // may be filled in later.
+  std::vector<std::vector<std::size_t>> segs;
+  std::vector<long> forced_next;  // a track's pieces are one tracer: linked in order
+  std::vector<std::size_t> orphans;
+  for (auto& tr : all) {
+    if (tr.rows < static_cast<std::size_t>(options.min_segment_points)) {
+      ++s.noise_segments;
+      s.dropped_noise_rows += tr.rows;
+      for (const auto& p : tr.pieces) orphans.insert(orphans.end(), p.begin(), p.end());
+      orphans.insert(orphans.end(), tr.amb.begin(), tr.amb.end());
+      continue;
+    }
+    orphans.insert(orphans.end(), tr.amb.begin(), tr.amb.end());
+    s.dropped_noise_rows += tr.amb.size();
+    for (std::size_t k = 0; k < tr.pieces.size(); ++k) {
+      segs.push_back(std::move(tr.pieces[k]));
+      forced_next.push_back(k + 1 < tr.pieces.size() ? static_cast<long>(segs.size()) : -1);
+    }
+  }
+  s.segments = segs.size();
+  all.clear();
+  s.clutter_rows = linker.clutter().size();
+  // Segments in order of their start time (pieces of one track were pushed in order).
+  const std::size_t ns = segs.size();
+  std::vector<std::size_t> by_start(ns);
+  for (std::size_t k = 0; k < ns; ++k) by_start[k] = k;
+  std::stable_sort(by_start.begin(), by_start.end(), [&](std::size_t a, std::size_t b) {
+    return in(segs[a].front(), LocationBatch::t) < in(segs[b].front(), LocationBatch::t);
+  });
+  {
+    std::vector<std::size_t> rank(ns);
+    for (std::size_t k = 0; k < ns; ++k) rank[by_start[k]] = k;
+    std::vector<std::vector<std::size_t>> sorted(ns);
+    std::vector<long> fn(ns, -1);
+    for (std::size_t k = 0; k < ns; ++k) {
+      sorted[rank[k]] = std::move(segs[k]);
+      if (forced_next[k] >= 0)
+        fn[rank[k]] = static_cast<long>(rank[static_cast<std::size_t>(forced_next[k])]);
+    }
+    segs = std::move(sorted);
+    forced_next = std::move(fn);
+  }
+  std::vector<SegEnds> ends(ns);
+  for (std::size_t k = 0; k < ns; ++k) ends[k] = seg_ends(in, segs[k], options);
+
+  // Stage 2: gated re-linking, greedily by cost. Segments are ordered by start time.
+  std::vector<long> next(ns, -1), prev(ns, -1);
+  for (std::size_t k = 0; k < ns; ++k)
+    if (forced_next[k] >= 0) {
+      next[k] = forced_next[k];
+      prev[static_cast<std::size_t>(forced_next[k])] = static_cast<long>(k);
+    }
+  if (options.relink_max_gap_ms > 0.0) {
+    std::vector<std::tuple<double, std::size_t, std::size_t>> cand;
+    std::vector<double> starts(ns);
+    for (std::size_t k = 0; k < ns; ++k) starts[k] = ends[k].ts;
+    for (std::size_t a = 0; a < ns; ++a) {
+      auto lo = std::upper_bound(starts.begin(), starts.end(), ends[a].te);
+      for (auto it = lo; it != starts.end() && *it - ends[a].te <= options.relink_max_gap_ms;
+           ++it) {
+        const std::size_t b = static_cast<std::size_t>(it - starts.begin());
+        const double c = join_cost(ends[a], ends[b], options);
+        if (c < 1.0) cand.emplace_back(c, a, b);
+      }
+    }
+    std::sort(cand.begin(), cand.end());
+    for (const auto& [c, a, b] : cand) {
+      if (next[a] >= 0 || prev[b] >= 0) continue;
+      next[a] = static_cast<long>(b);
+      prev[b] = static_cast<long>(a);
+      ++s.relinks;
+    }
+  }
+  // Chains of segments, in order of their first segment.
+  std::vector<std::vector<std::size_t>> chains;
+  for (std::size_t k = 0; k < ns; ++k) {
+    if (prev[k] >= 0) continue;
+    std::vector<std::size_t> ch;
+    for (long c = static_cast<long>(k); c >= 0; c = next[c])
+      ch.push_back(static_cast<std::size_t>(c));
+    chains.push_back(std::move(ch));
+  }
+
+  // Stage 3: exactly expected_tracers ids where possible.
+  std::vector<std::vector<std::size_t>> ids;  // segments of each id, in time order
+  if (options.expected_tracers > 0 &&
+      chains.size() > static_cast<std::size_t>(options.expected_tracers)) {
+    std::vector<std::size_t> by_size(chains.size());
+    std::vector<std::size_t> points(chains.size(), 0);
+    for (std::size_t c = 0; c < chains.size(); ++c) {
+      by_size[c] = c;
+      for (std::size_t g : chains[c]) points[c] += ends[g].points;
+    }
+    std::stable_sort(by_size.begin(), by_size.end(),
+                     [&](std::size_t a, std::size_t b) { return points[a] > points[b]; });
+    const std::size_t k_ids = static_cast<std::size_t>(options.expected_tracers);
+    for (std::size_t r = 0; r < k_ids; ++r) ids.push_back(chains[by_size[r]]);
+    for (std::size_t r = k_ids; r < by_size.size(); ++r) {
+      const auto& ch = chains[by_size[r]];
+      const SegEnds& first = ends[ch.front()];
+      const SegEnds& last = ends[ch.back()];
+      double best = 1.0;
+      std::size_t best_id = ids.size(), best_pos = 0;
+      for (std::size_t k = 0; k < ids.size(); ++k) {
+        const auto& segs_k = ids[k];
+        // Insertion position: the first piece that starts after the chain starts.
+        std::size_t pos = 0;
+        while (pos < segs_k.size() && ends[segs_k[pos]].ts < first.ts) ++pos;
+        if (pos > 0 && ends[segs_k[pos - 1]].te >= first.ts) continue;         // overlaps before
+        if (pos < segs_k.size() && ends[segs_k[pos]].ts <= last.te) continue;  // overlaps after
+        double c = 0.0;
+        if (pos > 0) c += join_cost(ends[segs_k[pos - 1]], first, options);
+        if (pos < segs_k.size()) c += join_cost(last, ends[segs_k[pos]], options);
+        if (pos > 0 && pos < segs_k.size()) c *= 0.5;
+        if (c < best) {
+          best = c;
+          best_id = k;
+          best_pos = pos;
+        }
+      }
+      if (best_id == ids.size()) {
+        for (std::size_t g : ch) s.dropped_extra_rows += ends[g].points;
+        continue;
+      }
+      auto& target = ids[best_id];
+      target.insert(target.begin() + static_cast<std::ptrdiff_t>(best_pos), ch.begin(), ch.end());
+      ++s.merges;
+    }
+  } else {
+    ids = std::move(chains);
+  }
+
+  // Fill: locations of noise segments that fall in a gap between two consecutive pieces
+  // of one id (typically the points of a crossing) join the id whose bridge (cubic
+  // Hermite from the piece end to the next piece start) passes within max_jump_mm; per
+  // frame jointly optimal, at most one per id.
+  std::vector<std::vector<std::size_t>> extra_rows(ids.size());
+  if (!orphans.empty()) {
+    const auto& frame_of = linker.frame_of_row();
+    std::sort(orphans.begin(), orphans.end(), [&](std::size_t a, std::size_t b) {
+      return std::make_pair(frame_of[a], a) < std::make_pair(frame_of[b], b);
+    });
+    std::size_t i = 0;
+    while (i < orphans.size()) {
+      std::size_t j = i;
+      while (j < orphans.size() && frame_of[orphans[j]] == frame_of[orphans[i]]) ++j;
+      // Candidate ids: a gap of the id covers the frame's times.
+      std::vector<std::size_t> cand_ids;
+      std::vector<std::pair<std::size_t, std::size_t>> cand_gap;  // (piece before, after)
+      const double tf = in(orphans[i], LocationBatch::t);
+      for (std::size_t k = 0; k < ids.size(); ++k) {
+        const auto& p = ids[k];
+        for (std::size_t g = 0; g + 1 < p.size(); ++g)
+          if (ends[p[g]].te < tf && ends[p[g + 1]].ts > tf) {
+            cand_ids.push_back(k);
+            cand_gap.emplace_back(p[g], p[g + 1]);
+            break;
+          }
+      }
+      if (!cand_ids.empty()) {
+        const int rows = static_cast<int>(cand_ids.size()), cols = static_cast<int>(j - i);
+        std::vector<double> c(static_cast<std::size_t>(rows) * cols);
+        const double lim = options.max_jump_mm * options.max_jump_mm;
+        for (int r = 0; r < rows; ++r)
+          for (int q = 0; q < cols; ++q) {
+            const std::size_t row = orphans[i + q];
+            const Vec3 x = bridge(ends[cand_gap[r].first], ends[cand_gap[r].second],
+                                  in(row, LocationBatch::t));
+            c[static_cast<std::size_t>(r) * cols + q] = (position(in, row) - x).squaredNorm();
+          }
+        // Where two bridges pass closer than crossing_mm, which tracer a location
+        // belongs to is noise: those locations stay unassigned (dropped, counted).
+        std::vector<char> clear(cand_ids.size(), 1);
+        if (options.crossing_mm > 0.0)
+          for (std::size_t r = 0; r < cand_ids.size(); ++r)
+            for (std::size_t r2 = 0; r2 < cand_ids.size(); ++r2) {
+              if (r2 == r) continue;
+              const Vec3 x1 = bridge(ends[cand_gap[r].first], ends[cand_gap[r].second], tf);
+              const Vec3 x2 = bridge(ends[cand_gap[r2].first], ends[cand_gap[r2].second], tf);
+              if ((x1 - x2).norm() < options.crossing_mm) clear[r] = 0;
+            }
+        const auto match = detail::assign_with_dummies(c, rows, cols, 0.0, 2.0 * lim + 1.0, lim);
+        for (int r = 0; r < rows; ++r)
+          if (match[r] >= 0 && clear[r]) {
+            extra_rows[cand_ids[r]].push_back(orphans[i + match[r]]);
+            ++s.filled_rows;
+          }
+      }
+      i = j;
+    }
+    s.dropped_noise_rows -= s.filled_rows;
+  }
+
+  // Number the ids by first appearance in time; label rows; output in time order.
+  std::vector<std::pair<double, std::size_t>> first_t;
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    double t = std::numeric_limits<double>::infinity();
+    for (std::size_t g : ids[k]) t = std::min(t, ends[g].ts);
+    first_t.emplace_back(t, k);
+  }
+  std::sort(first_t.begin(), first_t.end());
+  std::vector<double> label(in.size(), 0.0);
+  for (std::size_t r = 0; r < first_t.size(); ++r)
+    for (std::size_t g : ids[first_t[r].second])
+      for (std::size_t row : segs[g]) label[row] = static_cast<double>(r + 1);
+  for (std::size_t r = 0; r < first_t.size(); ++r)
+    for (std::size_t row : extra_rows[first_t[r].second]) label[row] = static_cast<double>(r + 1);
+  std::vector<std::size_t> keep;
+  keep.reserve(in.size());
+  for (std::size_t row : order)
+    if (label[row] > 0.0) keep.push_back(row);
+  result.locations = detail::take_rows(in, keep);
+  auto& col = result.locations.extras()[result.locations.add_extra("tracer")].values;
+  for (std::size_t k = 0; k < keep.size(); ++k) col[k] = label[keep[k]];
+  s.assigned_rows = keep.size();
+  s.tracers = static_cast<int>(ids.size());
+  return result;
+}
+
+}  // namespace peptflow::track
