@@ -17,10 +17,12 @@ set(PEPTFLOW_IO_SOURCES
 )
 include(src/io/adac/sources.cmake)
 include(src/io/hdf5/sources.cmake)
+include(src/reconstruct/multi/sources.cmake)
 
 add_library(peptflow
   ${PEPTFLOW_CORE_SOURCES}
   ${PEPTFLOW_IO_SOURCES}
+  ${PEPTFLOW_MULTI_SOURCES}
 )
 add_library(peptflow::peptflow ALIAS peptflow)
 set_target_properties(peptflow PROPERTIES EXPORT_NAME peptflow VERSION ${PROJECT_VERSION})

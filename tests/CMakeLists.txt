@@ -32,6 +32,7 @@ peptflow_add_test(test_io
 )
 include(io/adac/tests.cmake)
 include(io/hdf5/tests.cmake)
+include(reconstruct/multi/tests.cmake)
 
 if(PEPTFLOW_BUILD_APPS)
   include(cli/CMakeLists.txt)

@@ -1,0 +1,78 @@
+// reconstruct/multi/sample.hpp (private) - one sample of the multi-tracer reconstruction.
+//
+// The workspace owns every buffer a sample needs and only grows, so the hot loop does not
+// allocate once the largest sample has been seen. One workspace per thread.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "peptflow/core/batch.hpp"
+#include "peptflow/reconstruct/multi.hpp"
+
+namespace peptflow::reconstruct::multi_detail {
+
+/// Which rows of the batch form a sample: first, first + stride, ... (count rows).
+struct SampleRows {
+  std::size_t first = 0;
+  std::size_t count = 0;
+  std::size_t stride = 1;
+};
+
+/// One location before it becomes a row.
+struct Found {
+  double t, x, y, z, error;
+  std::size_t n_used;
+  std::size_t cutpoints;  ///< cutpoints of its cluster (ranks clusters)
+  std::size_t cluster;    ///< 0, 1, ... within the sample, by decreasing cutpoints
+};
+
+/// A grid cell of the cutpoint hash.
+struct Cell {
+  std::uint64_t key = 0;
+  std::uint32_t stamp = 0;  ///< equals Workspace::stamp when the cell is in use
+  std::uint32_t count = 0;
+  std::int32_t component = -1;
+};
+
+struct Workspace {
+  // Lines, centred on `ref` (double for the fits, float for the pair kernel).
+  std::vector<double> px, py, pz, ux, uy, uz, t;
+  std::vector<float> fpx, fpy, fpz, fux, fuy, fuz;
+  std::vector<std::uint8_t> mask;
+  // Cutpoints (centred), the lines that made them, their cell.
+  std::vector<float> cx, cy, cz;
+  std::vector<std::uint16_t> ci, cj;
+  std::vector<std::uint32_t> cslot;
+  std::vector<std::int16_t> ccluster;
+  // Cell hash (open addressing, generation stamps: no clearing per sample).
+  std::vector<Cell> table;
+  std::uint32_t stamp = 0;
+  std::vector<std::uint32_t> used;
+  std::vector<std::uint32_t> stack;
+  std::vector<std::uint64_t> component_size;
+  std::vector<std::int32_t> component_rank;
+  std::vector<std::uint32_t> candidates;
+  // Refinement.
+  std::vector<std::uint32_t> votes;
+  std::vector<std::uint32_t> selected, kept;
+  std::vector<Found> found;
+};
+
+/// Locations of one sample, appended to `out` (sorted by time then cluster); counts go to
+/// `summary` (samples, cutpoints, clusters...).
+void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOptions& options,
+                    Workspace& ws, std::vector<Found>& out, MultiSummary& summary);
+
+/// Cuts `lors` into samples. `final`: no more LoRs follow (the last time window is then
+/// complete). Count samples start at row 0 and every sample_size - overlap rows; only
+/// complete ones. Time windows are k = k_next, k_next + 1, ... starting at
+/// t0 + k (window - overlap); a window is complete when a row at or after its end exists
+/// or `final`. On return `k_next` is the first window not cut and `next_keep` the first
+/// row that any later sample may use (rows before it can be dropped by a stream).
+std::vector<SampleRows> cut_samples(const LorBatch& lors, const MultiOptions& options,
+                                    bool final, double t0, std::uint64_t& k_next,
+                                    std::size_t& next_keep);
+
+}  // namespace peptflow::reconstruct::multi_detail

@@ -1,0 +1,5 @@
+list(APPEND PEPTFLOW_MULTI_SOURCES
+  src/reconstruct/multi/cutpoints.cpp
+  src/reconstruct/multi/sample.cpp
+  src/reconstruct/multi/multi.cpp
+)

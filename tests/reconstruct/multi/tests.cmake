@@ -1,0 +1,1 @@
+peptflow_add_test(test_multi reconstruct/multi/multi_test.cpp)
