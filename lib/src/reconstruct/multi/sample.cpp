@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 
@@ -18,56 +19,88 @@ void grow(std::vector<T>& v, std::size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
-/// Packs integer cell coordinates (each clamped to +-2^20) into one key.
-inline std::uint64_t cell_key(std::int64_t ix, std::int64_t iy, std::int64_t iz) noexcept {
-  constexpr std::int64_t lim = (std::int64_t{1} << 20) - 1;
-  auto pack = [lim](std::int64_t v) {
-    return static_cast<std::uint64_t>(std::clamp(v, -lim, lim) + lim);
-  };
-  return (pack(ix) << 42) | (pack(iy) << 21) | pack(iz);
+/// Packs integer cell coordinates (each in [0, 2^21)) into one key.
+inline std::uint64_t cell_key(std::uint64_t ix, std::uint64_t iy, std::uint64_t iz) noexcept {
+  return (ix << 42) | (iy << 21) | iz;
 }
 
 inline std::size_t hash_slot(std::uint64_t key, unsigned bits) noexcept {
   return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> (64 - bits));
 }
 
-struct Hash {
-  Workspace& ws;
-  unsigned bits;
-  std::size_t mask;
+/// Cells of one sample: key -> dense id (0, 1, ... in order of first use) through an
+/// open-addressing table kept between samples (generation stamps: no clearing), kept at
+/// most half full (doubling), so it stays as small as the number of occupied cells.
+class CellGrid {
+ public:
+  explicit CellGrid(Workspace& ws) : ws_(ws) {
+    if (ws_.table.empty()) {
+      ws_.table.assign(4096, Slot{});
+      ws_.stamp = 0;
+    }
+    bits_ = 0;
+    while ((std::size_t{1} << bits_) < ws_.table.size()) ++bits_;
+    if (++ws_.stamp == 0) {  // wrapped: clear once every 2^32 samples
+      std::fill(ws_.table.begin(), ws_.table.end(), Slot{});
+      ws_.stamp = 1;
+    }
+    ws_.cell_key.clear();
+    ws_.cell_count.clear();
+  }
 
-  /// Slot of `key`, inserting it when absent.
+  /// Id of the cell `key`, adding it when absent.
   std::uint32_t insert(std::uint64_t key) {
-    std::size_t s = hash_slot(key, bits);
+    const std::size_t mask = ws_.table.size() - 1;
+    std::size_t s = hash_slot(key, bits_);
     for (;;) {
-      Cell& c = ws.table[s];
-      if (c.stamp != ws.stamp) {
-        c = Cell{key, ws.stamp, 0, -1};
-        ws.used.push_back(static_cast<std::uint32_t>(s));
-        return static_cast<std::uint32_t>(s);
+      Slot& c = ws_.table[s];
+      if (c.stamp != ws_.stamp) {
+        const auto id = static_cast<std::uint32_t>(ws_.cell_key.size());
+        c = Slot{key, ws_.stamp, id};
+        ws_.cell_key.push_back(key);
+        ws_.cell_count.push_back(0);
+        if (2 * ws_.cell_key.size() > ws_.table.size()) grow();
+        return id;
       }
-      if (c.key == key) return static_cast<std::uint32_t>(s);
+      if (c.key == key) return c.id;
       s = (s + 1) & mask;
     }
   }
-  /// Slot of `key`, or -1.
+
+  /// Id of the cell `key`, or -1.
   std::int64_t find(std::uint64_t key) const {
-    std::size_t s = hash_slot(key, bits);
+    const std::size_t mask = ws_.table.size() - 1;
+    std::size_t s = hash_slot(key, bits_);
     for (;;) {
-      const Cell& c = ws.table[s];
-      if (c.stamp != ws.stamp) return -1;
-      if (c.key == key) return static_cast<std::int64_t>(s);
+      const Slot& c = ws_.table[s];
+      if (c.stamp != ws_.stamp) return -1;
+      if (c.key == key) return c.id;
       s = (s + 1) & mask;
     }
   }
+
+ private:
+  void grow() {
+    ws_.table.assign(2 * ws_.table.size(), Slot{});
+    ++bits_;
+    ws_.stamp = 1;
+    const std::size_t mask = ws_.table.size() - 1;
+    for (std::uint32_t id = 0; id < ws_.cell_key.size(); ++id) {
+      std::size_t s = hash_slot(ws_.cell_key[id], bits_);
+      while (ws_.table[s].stamp == ws_.stamp) s = (s + 1) & mask;
+      ws_.table[s] = Slot{ws_.cell_key[id], ws_.stamp, id};
+    }
+  }
+
+  Workspace& ws_;
+  unsigned bits_ = 0;
 };
 
-inline void unpack(std::uint64_t key, std::int64_t& ix, std::int64_t& iy, std::int64_t& iz) {
-  constexpr std::int64_t lim = (std::int64_t{1} << 20) - 1;
+inline void unpack(std::uint64_t key, std::uint64_t& ix, std::uint64_t& iy, std::uint64_t& iz) {
   constexpr std::uint64_t m21 = (std::uint64_t{1} << 21) - 1;
-  ix = static_cast<std::int64_t>((key >> 42) & m21) - lim;
-  iy = static_cast<std::int64_t>((key >> 21) & m21) - lim;
-  iz = static_cast<std::int64_t>(key & m21) - lim;
+  ix = (key >> 42) & m21;
+  iy = (key >> 21) & m21;
+  iz = key & m21;
 }
 
 /// Least-squares point of lines `idx` (centred frame): minimises the sum of squared
@@ -181,6 +214,82 @@ bool refine_cutpoints(Workspace& ws, std::size_t ncut, std::size_t r, const Mult
   return c.allFinite() && std::isfinite(f.t);
 }
 
+
+// Single-precision lanes for the pair kernel (GCC/Clang vector extensions: 4 floats, one
+// SSE register, which every x86-64 has; other targets get their native equivalent).
+constexpr std::size_t kLanes = 4;
+typedef float VecF __attribute__((vector_size(16)));
+typedef std::int32_t VecI __attribute__((vector_size(16)));
+
+inline VecF load(const float* p) noexcept {
+  VecF v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline VecF splat(float x) noexcept { return VecF{x, x, x, x}; }
+
+/// All pairs i < j of the m lines: the cutpoints that pass the gates go to ws.cx.. and
+/// ws.ci/cj; returns their number. The gate needs no division or sqrt:
+/// distance^2 = (w.n)^2 / |n|^2 <= max_distance^2, |n|^2 = sin^2(angle) >= s2min. Lanes
+/// are computed unconditionally and compacted without branches (most pairs of a tracer
+/// pass, so a branch per pair would mispredict often).
+std::size_t pair_kernel(Workspace& ws, std::size_t m, float md2, float s2min,
+                        const float* fov_lo, const float* fov_hi) noexcept {
+  const float* px = ws.fpx.data();
+  const float* py = ws.fpy.data();
+  const float* pz = ws.fpz.data();
+  const float* ux = ws.fux.data();
+  const float* uy = ws.fuy.data();
+  const float* uz = ws.fuz.data();
+  float* cx = ws.cx.data();
+  float* cy = ws.cy.data();
+  float* cz = ws.cz.data();
+  std::uint16_t* ci = ws.ci.data();
+  std::uint16_t* cj = ws.cj.data();
+  const VecF vmd2 = splat(md2), vs2min = splat(s2min), one = splat(1.0f), half = splat(0.5f);
+  const VecF lox = splat(fov_lo[0]), loy = splat(fov_lo[1]), loz = splat(fov_lo[2]);
+  const VecF hix = splat(fov_hi[0]), hiy = splat(fov_hi[1]), hiz = splat(fov_hi[2]);
+  const VecI lane{0, 1, 2, 3};
+  const auto mi = static_cast<std::int32_t>(m);
+  std::size_t ncut = 0;
+  for (std::size_t i = 0; i + 1 < m; ++i) {
+    const VecF pxi = splat(px[i]), pyi = splat(py[i]), pzi = splat(pz[i]);
+    const VecF uxi = splat(ux[i]), uyi = splat(uy[i]), uzi = splat(uz[i]);
+    const auto ii = static_cast<std::uint16_t>(i);
+    for (std::size_t j = i + 1; j < m; j += kLanes) {
+      const VecF uxj = load(ux + j), uyj = load(uy + j), uzj = load(uz + j);
+      const VecF wx = pxi - load(px + j), wy = pyi - load(py + j), wz = pzi - load(pz + j);
+      const VecF nx = uyi * uzj - uzi * uyj;
+      const VecF ny = uzi * uxj - uxi * uzj;
+      const VecF nz = uxi * uyj - uyi * uxj;
+      const VecF s2 = nx * nx + ny * ny + nz * nz;
+      const VecF wn = wx * nx + wy * ny + wz * nz;
+      const VecI in_range = (lane + static_cast<std::int32_t>(j)) < mi;
+      const VecI ok = (wn * wn <= vmd2 * s2) & (s2 >= vs2min) & in_range;
+      const VecF safe_s2 = ok ? s2 : one;
+      const VecF b = uxi * uxj + uyi * uyj + uzi * uzj;
+      const VecF d = uxi * wx + uyi * wy + uzi * wz;
+      const VecF e = uxj * wx + uyj * wy + uzj * wz;
+      // Closest points p_i + s u_i and p_j + t u_j (w = p_i - p_j).
+      const VecF s = (b * e - d) / safe_s2, t = (e - b * d) / safe_s2;
+      const VecF x = half * (s * uxi + t * uxj) - half * wx + pxi;
+      const VecF y = half * (s * uyi + t * uyj) - half * wy + pyi;
+      const VecF z = half * (s * uzi + t * uzj) - half * wz + pzi;
+      const VecI keep = ok & (x >= lox) & (x <= hix) & (y >= loy) & (y <= hiy) & (z >= loz) &
+                        (z <= hiz);
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        cx[ncut] = x[l];
+        cy[ncut] = y[l];
+        cz[ncut] = z[l];
+        ci[ncut] = ii;
+        cj[ncut] = static_cast<std::uint16_t>(j + l);
+        ncut += static_cast<std::size_t>(keep[l] & 1);
+      }
+    }
+  }
+  return ncut;
+}
+
 }  // namespace
 
 void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOptions& o,
@@ -210,7 +319,6 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
   if (n > 0) ref /= static_cast<double>(n);
   for (auto* v : {&ws.px, &ws.py, &ws.pz, &ws.ux, &ws.uy, &ws.uz, &ws.t}) grow(*v, n);
   for (auto* v : {&ws.fpx, &ws.fpy, &ws.fpz, &ws.fux, &ws.fuy, &ws.fuz}) grow(*v, n);
-  grow(ws.mask, n);
   std::size_t m = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const double* r = lors.data() + (rows.first + k * rows.stride) * 7;
@@ -243,117 +351,71 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
   }
   const std::size_t max_pairs = m > 1 ? m * (m - 1) / 2 : 0;
   summary.pairs += max_pairs;
-  for (auto* v : {&ws.cx, &ws.cy, &ws.cz}) grow(*v, max_pairs);
-  grow(ws.ci, max_pairs);
-  grow(ws.cj, max_pairs);
+  // Lane padding: the kernel reads and writes up to kLanes - 1 elements past the end.
+  for (auto* v : {&ws.fpx, &ws.fpy, &ws.fpz, &ws.fux, &ws.fuy, &ws.fuz}) {
+    grow(*v, m + kLanes);
+    std::fill(v->begin() + static_cast<std::ptrdiff_t>(m), v->begin() + static_cast<std::ptrdiff_t>(m + kLanes), 0.0f);
+  }
+  for (auto* v : {&ws.cx, &ws.cy, &ws.cz}) grow(*v, max_pairs + kLanes);
+  grow(ws.ci, max_pairs + kLanes);
+  grow(ws.cj, max_pairs + kLanes);
   const float md2 = static_cast<float>(o.max_distance_mm * o.max_distance_mm);
   const double sin_min = std::sin(o.min_angle_deg * std::numbers::pi / 180.0);
   const float s2min = static_cast<float>(std::max(sin_min * sin_min, 1e-10));
-  std::size_t ncut = 0;
-  {
-    const float* __restrict px = ws.fpx.data();
-    const float* __restrict py = ws.fpy.data();
-    const float* __restrict pz = ws.fpz.data();
-    const float* __restrict ux = ws.fux.data();
-    const float* __restrict uy = ws.fuy.data();
-    const float* __restrict uz = ws.fuz.data();
-    std::uint8_t* __restrict mk = ws.mask.data();
-    float* __restrict cx = ws.cx.data();
-    float* __restrict cy = ws.cy.data();
-    float* __restrict cz = ws.cz.data();
-    for (std::size_t i = 0; i + 1 < m; ++i) {
-      const float pxi = px[i], pyi = py[i], pzi = pz[i];
-      const float uxi = ux[i], uyi = uy[i], uzi = uz[i];
-      // Gate without division or sqrt: distance^2 = (w.n)^2 / |n|^2 <= max_distance^2.
-      for (std::size_t j = i + 1; j < m; ++j) {
-        const float nx = uyi * uz[j] - uzi * uy[j];
-        const float ny = uzi * ux[j] - uxi * uz[j];
-        const float nz = uxi * uy[j] - uyi * ux[j];
-        const float s2 = nx * nx + ny * ny + nz * nz;
-        const float wn = (pxi - px[j]) * nx + (pyi - py[j]) * ny + (pzi - pz[j]) * nz;
-        mk[j] = static_cast<std::uint8_t>((wn * wn <= md2 * s2) & (s2 >= s2min));
-      }
-      for (std::size_t j = i + 1; j < m; ++j) {
-        if (!mk[j]) continue;
-        const float wx = pxi - px[j], wy = pyi - py[j], wz = pzi - pz[j];
-        const float b = uxi * ux[j] + uyi * uy[j] + uzi * uz[j];
-        const float d = uxi * wx + uyi * wy + uzi * wz;
-        const float e = ux[j] * wx + uy[j] * wy + uz[j] * wz;
-        const float nx = uyi * uz[j] - uzi * uy[j];
-        const float ny = uzi * ux[j] - uxi * uz[j];
-        const float nz = uxi * uy[j] - uyi * ux[j];
-        const float inv = 1.0f / (nx * nx + ny * ny + nz * nz);
-        const float s = (b * e - d) * inv, t = (e - b * d) * inv;
-        const float x = 0.5f * (pxi + s * uxi + px[j] + t * ux[j]);
-        const float y = 0.5f * (pyi + s * uyi + py[j] + t * uy[j]);
-        const float z = 0.5f * (pzi + s * uzi + pz[j] + t * uz[j]);
-        if (x < fov_lo[0] || x > fov_hi[0] || y < fov_lo[1] || y > fov_hi[1] || z < fov_lo[2] ||
-            z > fov_hi[2])
-          continue;
-        cx[ncut] = x, cy[ncut] = y, cz[ncut] = z;
-        ws.ci[ncut] = static_cast<std::uint16_t>(i);
-        ws.cj[ncut] = static_cast<std::uint16_t>(j);
-        ++ncut;
-      }
-    }
-  }
+  const std::size_t ncut = pair_kernel(ws, m, md2, s2min, fov_lo, fov_hi);
   summary.cutpoints += ncut;
 
-  // --- Grid of cells: counts per cell (hash with generation stamps). --------------------
-  unsigned bits = 6;
-  while ((std::size_t{1} << bits) < 2 * ncut + 2) ++bits;
-  if (ws.table.size() < (std::size_t{1} << bits)) {
-    ws.table.assign(std::size_t{1} << bits, Cell{});
-    ws.stamp = 0;
-  }
-  // Use the whole table (at least 2^bits slots) so probe chains stay short.
-  while ((std::size_t{1} << (bits + 1)) <= ws.table.size()) ++bits;
-  if (++ws.stamp == 0) {  // wrapped: clear once every 2^32 samples
-    std::fill(ws.table.begin(), ws.table.end(), Cell{});
-    ws.stamp = 1;
-  }
-  Hash hash{ws, bits, (std::size_t{1} << bits) - 1};
-  ws.used.clear();
-  grow(ws.cslot, ncut);
-  const float inv_h = static_cast<float>(1.0 / o.cell_mm);
-  std::uint32_t fullest = 0;
+  // --- Grid of cells: cutpoints per cell. -----------------------------------------------
+  CellGrid grid(ws);
+  grow(ws.ccell, ncut);
+  // Cell indices by truncation of a positive offset coordinate (floor without libm);
+  // cutpoints beyond +-2^20 cells (only possible without a field of view) share the edge.
+  const double inv_h = 1.0 / o.cell_mm;
+  constexpr double kOffset = 1 << 20;
+  auto index = [&](float v) {
+    return static_cast<std::uint64_t>(
+        std::clamp(static_cast<double>(v) * inv_h + kOffset, 0.0, 2.0 * kOffset - 1));
+  };
   for (std::size_t k = 0; k < ncut; ++k) {
-    const auto key = cell_key(static_cast<std::int64_t>(std::floor(ws.cx[k] * inv_h)),
-                              static_cast<std::int64_t>(std::floor(ws.cy[k] * inv_h)),
-                              static_cast<std::int64_t>(std::floor(ws.cz[k] * inv_h)));
-    const std::uint32_t s = hash.insert(key);
-    ws.cslot[k] = s;
-    fullest = std::max(fullest, ++ws.table[s].count);
+    const std::uint32_t id = grid.insert(cell_key(index(ws.cx[k]), index(ws.cy[k]), index(ws.cz[k])));
+    ws.ccell[k] = id;
+    ++ws.cell_count[id];
   }
+  const std::size_t ncells = ws.cell_key.size();
+  std::uint32_t fullest = 0;
+  for (std::uint32_t c : ws.cell_count) fullest = std::max(fullest, c);
 
   // --- Clusters: 26-connected components of dense cells. --------------------------------
   const auto dense = std::max<std::uint32_t>(
       static_cast<std::uint32_t>(o.min_cell_points),
       static_cast<std::uint32_t>(std::ceil(o.cell_fraction * static_cast<double>(fullest))));
   ws.component_size.clear();
-  for (std::uint32_t s0 : ws.used) {
-    if (ws.table[s0].count < dense || ws.table[s0].component >= 0) continue;
+  ws.cell_component.assign(ncells, -1);
+  for (std::uint32_t c0 = 0; c0 < ncells; ++c0) {
+    if (ws.cell_count[c0] < dense || ws.cell_component[c0] >= 0) continue;
     const auto id = static_cast<std::int32_t>(ws.component_size.size());
     std::uint64_t size = 0;
     ws.stack.clear();
-    ws.stack.push_back(s0);
-    ws.table[s0].component = id;
+    ws.stack.push_back(c0);
+    ws.cell_component[c0] = id;
     while (!ws.stack.empty()) {
-      const std::uint32_t s = ws.stack.back();
+      const std::uint32_t c = ws.stack.back();
       ws.stack.pop_back();
-      size += ws.table[s].count;
-      std::int64_t ix, iy, iz;
-      unpack(ws.table[s].key, ix, iy, iz);
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            if (dx == 0 && dy == 0 && dz == 0) continue;
-            const std::int64_t q = hash.find(cell_key(ix + dx, iy + dy, iz + dz));
+      size += ws.cell_count[c];
+      std::uint64_t ix, iy, iz;
+      unpack(ws.cell_key[c], ix, iy, iz);
+      for (std::uint64_t x = ix - 1; x != ix + 2; ++x)
+        for (std::uint64_t y = iy - 1; y != iy + 2; ++y)
+          for (std::uint64_t z = iz - 1; z != iz + 2; ++z) {
+            if (x >= (std::uint64_t{1} << 21) || y >= (std::uint64_t{1} << 21) ||
+                z >= (std::uint64_t{1} << 21))
+              continue;  // off the grid's edge (unsigned wrap-around included)
+            const std::int64_t q = grid.find(cell_key(x, y, z));
             if (q < 0) continue;
-            Cell& c = ws.table[static_cast<std::size_t>(q)];
-            if (c.count < dense || c.component >= 0) continue;
-            c.component = id;
-            ws.stack.push_back(static_cast<std::uint32_t>(q));
+            const auto qc = static_cast<std::size_t>(q);
+            if (ws.cell_count[qc] < dense || ws.cell_component[qc] >= 0) continue;
+            ws.cell_component[qc] = id;
+            ws.stack.push_back(static_cast<std::uint32_t>(qc));
           }
     }
     ws.component_size.push_back(size);
@@ -382,7 +444,7 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
     ws.votes.assign(nc * m, 0);
   }
   for (std::size_t k = 0; k < ncut; ++k) {
-    const std::int32_t comp = ws.table[ws.cslot[k]].component;
+    const std::int32_t comp = ws.cell_component[ws.ccell[k]];
     const std::int32_t r = comp >= 0 ? ws.component_rank[static_cast<std::size_t>(comp)] : -1;
     ws.ccluster[k] = static_cast<std::int16_t>(r);
     if (r >= 0 && o.refine == Refine::lors) {

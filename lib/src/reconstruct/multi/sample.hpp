@@ -28,12 +28,11 @@ struct Found {
   std::size_t cluster;    ///< 0, 1, ... within the sample, by decreasing cutpoints
 };
 
-/// A grid cell of the cutpoint hash.
-struct Cell {
+/// A slot of the cell hash table.
+struct Slot {
   std::uint64_t key = 0;
-  std::uint32_t stamp = 0;  ///< equals Workspace::stamp when the cell is in use
-  std::uint32_t count = 0;
-  std::int32_t component = -1;
+  std::uint32_t stamp = 0;  ///< equals Workspace::stamp when the slot is in use
+  std::uint32_t id = 0;     ///< the cell's dense id in this sample
 };
 
 struct Workspace {
@@ -44,12 +43,15 @@ struct Workspace {
   // Cutpoints (centred), the lines that made them, their cell.
   std::vector<float> cx, cy, cz;
   std::vector<std::uint16_t> ci, cj;
-  std::vector<std::uint32_t> cslot;
+  std::vector<std::uint32_t> ccell;  ///< cell id of each cutpoint
   std::vector<std::int16_t> ccluster;
   // Cell hash (open addressing, generation stamps: no clearing per sample).
-  std::vector<Cell> table;
+  std::vector<Slot> table;
   std::uint32_t stamp = 0;
-  std::vector<std::uint32_t> used;
+  // Cells of the sample by dense id.
+  std::vector<std::uint64_t> cell_key;
+  std::vector<std::uint32_t> cell_count;
+  std::vector<std::int32_t> cell_component;
   std::vector<std::uint32_t> stack;
   std::vector<std::uint64_t> component_size;
   std::vector<std::int32_t> component_rank;
