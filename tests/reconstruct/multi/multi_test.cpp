@@ -36,6 +36,8 @@ LorBatch scene(const std::vector<Vector3d>& tracers, std::size_t n, double sigma
   std::uniform_int_distribution<std::size_t> pick(0, tracers.size() - 1);
   LorBatch b;
   b.reserve(n);
+  // Extra column `origin`: 0 for a corrupt line, k + 1 for a line of tracer k (the truth).
+  b.add_extra("origin");
   auto on_face = [](double x, double y) { return x >= 0 && x <= kFaceX && y >= 0 && y <= kFaceY; };
   for (std::size_t i = 0; i < n; ++i) {
     const double t = 0.05 * static_cast<double>(i);
@@ -44,7 +46,8 @@ LorBatch scene(const std::vector<Vector3d>& tracers, std::size_t n, double sigma
                    kFaceY * uni(rng), kSep});
       continue;
     }
-    const Vector3d p = tracers[pick(rng)];
+    const std::size_t which = pick(rng);
+    const Vector3d p = tracers[which];
     for (;;) {
       const double cz = 2 * uni(rng) - 1, ph = 2 * M_PI * uni(rng);
       const double sz = std::sqrt(1 - cz * cz);
@@ -56,7 +59,7 @@ LorBatch scene(const std::vector<Vector3d>& tracers, std::size_t n, double sigma
       const double ax = a.x() + blur(rng), ay = a.y() + blur(rng);
       const double cx = c.x() + blur(rng), cy = c.y() + blur(rng);
       if (!on_face(ax, ay) || !on_face(cx, cy)) continue;
-      b.push_back({t, ax, ay, 0.0, cx, cy, kSep});
+      b.push_back({t, ax, ay, 0.0, cx, cy, kSep}, static_cast<double>(which + 1));
       break;
     }
   }
@@ -86,6 +89,30 @@ AxisStats stats_near(const LocationBatch& loc, const Vector3d& truth) {
   return s;
 }
 
+/// The floor: per-axis RMS error of least-squares points fitted to only the true lines of
+/// tracer `k` (origin == k + 1) in each sample of `n` lines, against `truth`.
+Vector3d oracle_rms(const LorBatch& lors, std::size_t n, std::size_t k, const Vector3d& truth) {
+  const auto& origin = lors.find_extra("origin")->values;
+  Vector3d sum2 = Vector3d::Zero();
+  std::size_t samples = 0;
+  for (std::size_t s = 0; s + n <= lors.size(); s += n) {
+    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+    Vector3d b = Vector3d::Zero();
+    for (std::size_t i = s; i < s + n; ++i) {
+      if (origin[i] != static_cast<double>(k + 1)) continue;
+      const Vector3d p(lors(i, 1), lors(i, 2), lors(i, 3));
+      const Vector3d u = (Vector3d(lors(i, 4), lors(i, 5), lors(i, 6)) - p).normalized();
+      const Eigen::Matrix3d m = Eigen::Matrix3d::Identity() - u * u.transpose();
+      a += m;
+      b += m * p;
+    }
+    const Vector3d d = a.ldlt().solve(b) - truth;
+    sum2 += d.cwiseProduct(d);
+    ++samples;
+  }
+  return (sum2 / static_cast<double>(samples)).cwiseSqrt();
+}
+
 double mean_n_used(const LocationBatch& loc) {
   double s = 0;
   for (std::size_t i = 0; i < loc.size(); ++i) s += loc(i, 5);
@@ -101,8 +128,12 @@ bool all_finite(const LocationBatch& loc) {
 // Expected precision. A LoR through a point at mid-depth, with both endpoints blurred by
 // sigma on x and y, misses the point by sigma / sqrt(2) per transverse axis; a
 // least-squares point of n such lines has per-axis sd sigma / sqrt(2 n) across the camera
-// axis. Along the camera axis (z) the lines' angular spread (|tan| up to ~0.7 here) gives
-// roughly 3x worse. Tolerances: 3 sd on RMS and bias checks over many samples.
+// axis; along the camera axis (z) it is worse by the lines' small angular spread. The
+// floor for one sample is the fit of only its true lines (oracle_rms); the method may
+// lose a little to corrupt lines passing close to the tracer and to true lines it drops.
+// Over >= 200 samples an RMS is known to ~5 % (1 / sqrt(2 x 200)), so "within 20 % of
+// the floor" is a 4-sigma check that the Birmingham method (~1.6 x the floor on such
+// scenes) fails.
 double transverse_sd(double sigma, double n_used) { return sigma / std::sqrt(2.0 * n_used); }
 
 }  // namespace
@@ -196,13 +227,13 @@ TEST_CASE("one static tracer: one cluster at the truth", "[multi]") {
   const AxisStats st = stats_near(loc, truth);
   REQUIRE(st.n >= 297);
   const double sd = transverse_sd(sigma, mean_n_used(loc));
-  INFO("rms " << st.rms.transpose() << " bias " << st.bias.transpose() << " sd " << sd);
-  CHECK(st.rms.x() < 1.3 * sd);
-  CHECK(st.rms.y() < 1.3 * sd);
-  CHECK(st.rms.z() < 4.0 * sd);
-  CHECK(std::abs(st.bias.x()) < 3 * sd / std::sqrt(300.0));
-  CHECK(std::abs(st.bias.y()) < 3 * sd / std::sqrt(300.0));
-  CHECK(std::abs(st.bias.z()) < 3 * 4 * sd / std::sqrt(300.0));
+  const Vector3d floor = oracle_rms(lors, 200, 0, truth);
+  INFO("rms " << st.rms.transpose() << " bias " << st.bias.transpose() << " sd " << sd
+              << " oracle " << floor.transpose());
+  CHECK(floor.x() == Approx(sd).epsilon(0.15));  // the generator is what we think it is
+  CHECK(floor.y() == Approx(sd).epsilon(0.15));
+  for (int c = 0; c < 3; ++c) CHECK(st.rms(c) < 1.2 * floor(c));
+  for (int c = 0; c < 3; ++c) CHECK(std::abs(st.bias(c)) < 4 * floor(c) / std::sqrt(300.0));
   // n_used: the true lines (80 %) of the sample, nearly all of them.
   CHECK(mean_n_used(loc) > 0.7 * 200);
   CHECK(mean_n_used(loc) < 0.82 * 200);
@@ -224,11 +255,10 @@ TEST_CASE("two static tracers 50 mm apart: two clusters", "[multi]") {
   for (const Vector3d& truth : {a, b}) {
     const AxisStats st = stats_near(loc, truth);
     CHECK(st.n >= 196);
-    const double sd = transverse_sd(sigma, 0.8 * 400 / 2);
-    INFO("truth " << truth.transpose() << " rms " << st.rms.transpose() << " sd " << sd);
-    CHECK(st.rms.x() < 1.5 * sd);
-    CHECK(st.rms.y() < 1.5 * sd);
-    CHECK(st.rms.z() < 5.0 * sd);
+    const Vector3d floor = oracle_rms(lors, 400, truth == a ? 0 : 1, truth);
+    INFO("truth " << truth.transpose() << " rms " << st.rms.transpose() << " oracle "
+                  << floor.transpose());
+    for (int c = 0; c < 3; ++c) CHECK(st.rms(c) < 1.2 * floor(c));
   }
   // Rows are sorted by time within each sample, cluster column present.
   REQUIRE(loc.find_extra("cluster") != nullptr);
@@ -246,11 +276,10 @@ TEST_CASE("55 % corrupt lines: still at the truth", "[multi]") {
   const LocationBatch loc = multi_tracer(lors, o, &s);
   const AxisStats st = stats_near(loc, truth);
   CHECK(st.n >= 196);
-  const double sd = transverse_sd(sigma, 0.45 * 300);
-  INFO("rms " << st.rms.transpose() << " bias " << st.bias.transpose() << " sd " << sd);
-  CHECK(st.rms.x() < 1.5 * sd);
-  CHECK(st.rms.y() < 1.5 * sd);
-  CHECK(st.rms.z() < 5.0 * sd);
+  const Vector3d floor = oracle_rms(lors, 300, 0, truth);
+  INFO("rms " << st.rms.transpose() << " bias " << st.bias.transpose() << " oracle "
+              << floor.transpose());
+  for (int c = 0; c < 3; ++c) CHECK(st.rms(c) < 1.25 * floor(c));
   // Nearly all the true lines are used, few corrupt ones: n_used ~ 45 % of 300.
   CHECK(mean_n_used(loc) == Approx(0.45 * 300).epsilon(0.12));
 }

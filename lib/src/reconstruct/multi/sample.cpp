@@ -439,18 +439,22 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
   for (std::size_t r = 0; r < nc; ++r) ws.component_rank[ws.candidates[r]] = static_cast<std::int32_t>(r);
 
   // --- Votes: the lines behind each cluster's cutpoints. --------------------------------
-  grow(ws.ccluster, ncut);
+  // Cluster rank of each cell (-1: not in a candidate cluster).
+  for (std::int32_t& c : ws.cell_component)
+    c = c >= 0 ? ws.component_rank[static_cast<std::size_t>(c)] : -1;
   if (o.refine == Refine::lors) {
     ws.votes.assign(nc * m, 0);
-  }
-  for (std::size_t k = 0; k < ncut; ++k) {
-    const std::int32_t comp = ws.cell_component[ws.ccell[k]];
-    const std::int32_t r = comp >= 0 ? ws.component_rank[static_cast<std::size_t>(comp)] : -1;
-    ws.ccluster[k] = static_cast<std::int16_t>(r);
-    if (r >= 0 && o.refine == Refine::lors) {
-      ++ws.votes[static_cast<std::size_t>(r) * m + ws.ci[k]];
-      ++ws.votes[static_cast<std::size_t>(r) * m + ws.cj[k]];
+    for (std::size_t k = 0; k < ncut; ++k) {
+      const std::int32_t r = ws.cell_component[ws.ccell[k]];
+      if (r < 0) continue;
+      std::uint32_t* v = ws.votes.data() + static_cast<std::size_t>(r) * m;
+      ++v[ws.ci[k]];
+      ++v[ws.cj[k]];
     }
+  } else {
+    grow(ws.ccluster, ncut);
+    for (std::size_t k = 0; k < ncut; ++k)
+      ws.ccluster[k] = static_cast<std::int16_t>(ws.cell_component[ws.ccell[k]]);
   }
 
   // --- Locations: refine, merge neighbours, keep at most `tracers`. ---------------------
