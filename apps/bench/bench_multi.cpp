@@ -6,10 +6,11 @@
 // 600 x 500 mm, 600 mm apart; a tracer on a 60 mm radius circle about the z axis through
 // (300, 250, 300) at 1 rev/s; 20,000 LoRs/s (Poisson); 20 % corrupt LoRs, half scattered,
 // half random; endpoint blur sigma = 4 mm on x and y, truncated to the faces), the same
-// with 60 % corrupt LoRs, and a two-tracer scene (two tracers on that circle, half a turn
-// apart, 120 mm from each other). For each reconstruction it prints: cutpoints per sample,
-// LoRs per CPU-second on one thread and per wall-second on two threads (reconstruction
-// only, LoRs in memory; the machine may be shared), RMS error per axis and 3-D
+// with 60 % corrupt LoRs, and two two-tracer scenes (two tracers on that circle, 120 mm
+// or 50 mm from each other; each gives half the LoRs). For each reconstruction it prints: cutpoints per sample,
+// thousands of LoRs per CPU-second on one thread ("1T cpu": the speed of one core even on a
+// shared machine) and per wall-clock second on one and two threads (reconstruction only,
+// LoRs in memory; compare the wall columns with each other), RMS error per axis and 3-D
 // against the truth (each location matched to the nearest true tracer at its time), the
 // share of samples in which the right number of tracers was found, and the number of
 // locations further than 10 mm from any tracer. "birmingham*" rows are a plain
@@ -243,6 +244,8 @@ int main(int argc, char** argv) {
       {"standard (1 tracer, 20 % corrupt)", {0.0}, 0.1, 0.1},
       {"1 tracer, 60 % corrupt", {0.0}, 0.3, 0.3},
       {"2 tracers 120 mm apart, 20 % corrupt", {0.0, std::numbers::pi}, 0.1, 0.1},
+      // Chord 2 r sin(d / 2) = 50 mm on the 60 mm radius circle.
+      {"2 tracers 50 mm apart, 20 % corrupt", {0.0, 2 * std::asin(50.0 / 120.0)}, 0.1, 0.1},
   };
   struct Run {
     std::size_t scene;
@@ -257,11 +260,12 @@ int main(int argc, char** argv) {
       {0, "multi", 300, 8, 1},       {0, "multi", 200, 8, 0},     {1, "birmingham*", 200, 0, 1},
       {1, "multi", 200, 8, 1},       {1, "multi", 400, 8, 1},     {2, "multi", 200, 8, 2},
       {2, "multi", 400, 8, 2},       {2, "multi", 400, 8, 0},     {2, "multi-cut", 400, 8, 2},
+      {3, "multi", 200, 8, 2},       {3, "multi", 400, 8, 2},     {3, "multi", 400, 8, 0},
   };
   std::printf("peptflow_bench_multi: %.0f s of simulated recording per scene (%.0f LoRs), seed %llu\n\n",
               seconds, seconds * 20000, static_cast<unsigned long long>(seed));
-  std::printf("%-38s %-11s %5s %5s %3s %7s %10s %10s %6s %6s %6s %6s %7s %6s\n", "scene", "method", "N",
-              "maxd", "trc", "cut/smp", "kLoR/s 1T", "kLoR/s 2T", "rms x", "rms y", "rms z", "3-D", "right %",
+  std::printf("%-38s %-11s %5s %5s %3s %7s %9s %9s %9s %6s %6s %6s %6s %7s %6s\n", "scene", "method", "N",
+              "maxd", "trc", "cut/smp", "1T cpu", "1T wall", "2T wall", "rms x", "rms y", "rms z", "3-D", "right %",
               ">10mm");
   std::vector<LorBatch> data;
   for (std::size_t s = 0; s < scenes.size(); ++s) data.push_back(simulate(scenes[s], seconds, seed + s));
@@ -269,7 +273,7 @@ int main(int argc, char** argv) {
     const Scene& sc = scenes[r.scene];
     const LorBatch& lors = data[r.scene];
     LocationBatch loc;
-    double t1 = 0, t2 = 0, right = 0, cut = 0;
+    double t1 = 0, w1 = 0, t2 = 0, right = 0, cut = 0;
     if (r.method == "birmingham*") {
       t1 = cpu_seconds_of([&] { loc = birmingham(lors, r.n, 0.5); });
       right = 100.0;
@@ -281,7 +285,7 @@ int main(int argc, char** argv) {
       if (r.method == "multi-cut") o.refine = Refine::cutpoints;
       MultiSummary s;
       o.threads = 1;
-      t1 = cpu_seconds_of([&] { loc = multi_tracer(lors, o, &s); });
+      w1 = seconds_of([&] { t1 = cpu_seconds_of([&] { loc = multi_tracer(lors, o, &s); }); });
       cut = static_cast<double>(s.cutpoints) / static_cast<double>(s.samples);
       o.threads = 2;
       LocationBatch loc2;
@@ -292,9 +296,9 @@ int main(int argc, char** argv) {
     }
     const Accuracy a = accuracy(loc, sc);
     const double n = static_cast<double>(lors.size());
-    std::printf("%-38s %-11s %5zu %5.1f %3zu %7.0f %10.0f %10s %6.3f %6.3f %6.3f %6.3f %7.1f %6zu\n",
+    std::printf("%-38s %-11s %5zu %5.1f %3zu %7.0f %9.0f %9s %9s %6.3f %6.3f %6.3f %6.3f %7.1f %6zu\n",
                 sc.name.c_str(), r.method.c_str(), r.n, r.maxd, r.tracers, cut, n / t1 / 1e3,
-                t2 > 0 ? fmt::format("{:.0f}", n / t2 / 1e3).c_str() : "-", a.rms.x(), a.rms.y(),
+                w1 > 0 ? fmt::format("{:.0f}", n / w1 / 1e3).c_str() : "-", t2 > 0 ? fmt::format("{:.0f}", n / t2 / 1e3).c_str() : "-", a.rms.x(), a.rms.y(),
                 a.rms.z(), a.rms3, right, a.outliers);
     std::fflush(stdout);
   }
