@@ -253,19 +253,22 @@ int main(int argc, char** argv) {
     std::size_t n;
     double maxd;
     std::size_t tracers;
+    std::size_t partners = 50;  // MultiOptions::max_partners (0 = all pairs)
   };
   const std::vector<Run> runs = {
-      {0, "birmingham*", 200, 0, 1}, {0, "multi", 200, 8, 1},     {0, "multi", 200, 4, 1},
-      {0, "multi", 200, 12, 1},      {0, "multi-cut", 200, 8, 1}, {0, "multi", 100, 8, 1},
-      {0, "multi", 300, 8, 1},       {0, "multi", 200, 8, 0},     {1, "birmingham*", 200, 0, 1},
-      {1, "multi", 200, 8, 1},       {1, "multi", 400, 8, 1},     {2, "multi", 200, 8, 2},
-      {2, "multi", 400, 8, 2},       {2, "multi", 400, 8, 0},     {2, "multi-cut", 400, 8, 2},
-      {3, "multi", 200, 8, 2},       {3, "multi", 400, 8, 2},     {3, "multi", 400, 8, 0},
+      {0, "birmingham*", 200, 0, 1},  {0, "multi", 200, 8, 1},       {0, "multi", 200, 8, 1, 0},
+      {0, "multi", 200, 8, 1, 30},    {0, "multi", 200, 4, 1},       {0, "multi", 200, 12, 1},
+      {0, "multi-cut", 200, 8, 1},    {0, "multi", 100, 8, 1},       {0, "multi", 300, 8, 1, 0},
+      {0, "multi", 300, 8, 1},        {0, "multi", 200, 8, 0},       {1, "birmingham*", 200, 0, 1},
+      {1, "multi", 200, 8, 1},        {1, "multi", 400, 8, 1},       {2, "multi", 200, 8, 2},
+      {2, "multi", 400, 8, 2, 0},     {2, "multi", 400, 8, 2, 100},  {2, "multi", 400, 8, 2},
+      {2, "multi", 400, 8, 0},        {2, "multi-cut", 400, 8, 2},   {3, "multi", 200, 8, 2},
+      {3, "multi", 400, 8, 2, 0},     {3, "multi", 400, 8, 2},       {3, "multi", 400, 8, 0},
   };
   std::printf("peptflow_bench_multi: %.0f s of simulated recording per scene (%.0f LoRs), seed %llu\n\n",
               seconds, seconds * 20000, static_cast<unsigned long long>(seed));
-  std::printf("%-38s %-11s %5s %5s %3s %7s %9s %9s %9s %6s %6s %6s %6s %7s %6s\n", "scene", "method", "N",
-              "maxd", "trc", "cut/smp", "1T cpu", "1T wall", "2T wall", "rms x", "rms y", "rms z", "3-D", "right %",
+  std::printf("%-38s %-11s %5s %4s %5s %3s %7s %9s %9s %9s %6s %6s %6s %6s %7s %6s\n", "scene", "method", "N",
+              "K", "maxd", "trc", "cut/smp", "1T cpu", "1T wall", "2T wall", "rms x", "rms y", "rms z", "3-D", "right %",
               ">10mm");
   std::vector<LorBatch> data;
   for (std::size_t s = 0; s < scenes.size(); ++s) data.push_back(simulate(scenes[s], seconds, seed + s));
@@ -282,6 +285,7 @@ int main(int argc, char** argv) {
       o.sample_size = r.n;
       o.max_distance_mm = r.maxd;
       o.tracers = r.tracers;
+      o.max_partners = r.partners;
       if (r.method == "multi-cut") o.refine = Refine::cutpoints;
       MultiSummary s;
       o.threads = 1;
@@ -296,8 +300,10 @@ int main(int argc, char** argv) {
     }
     const Accuracy a = accuracy(loc, sc);
     const double n = static_cast<double>(lors.size());
-    std::printf("%-38s %-11s %5zu %5.1f %3zu %7.0f %9.0f %9s %9s %6.3f %6.3f %6.3f %6.3f %7.1f %6zu\n",
-                sc.name.c_str(), r.method.c_str(), r.n, r.maxd, r.tracers, cut, n / t1 / 1e3,
+    std::printf("%-38s %-11s %5zu %4s %5.1f %3zu %7.0f %9.0f %9s %9s %6.3f %6.3f %6.3f %6.3f %7.1f %6zu\n",
+                sc.name.c_str(), r.method.c_str(), r.n,
+                r.method == "birmingham*" ? "-" : r.partners ? std::to_string(r.partners).c_str() : "all",
+                r.maxd, r.tracers, cut, n / t1 / 1e3,
                 w1 > 0 ? fmt::format("{:.0f}", n / w1 / 1e3).c_str() : "-", t2 > 0 ? fmt::format("{:.0f}", n / t2 / 1e3).c_str() : "-", a.rms.x(), a.rms.y(),
                 a.rms.z(), a.rms3, right, a.outliers);
     std::fflush(stdout);

@@ -171,6 +171,7 @@ TEST_CASE("lines through one point give that point exactly", "[multi]") {
     MultiOptions o;
     o.refine = refine;
     o.threads = 1;
+    o.max_partners = 0;  // all pairs
     MultiSummary s;
     const LocationBatch loc = multi_tracer(lors, o, &s);
     REQUIRE(loc.size() == 2);  // two samples of 200, one location each
@@ -184,6 +185,21 @@ TEST_CASE("lines through one point give that point exactly", "[multi]") {
     }
     CHECK(s.samples == 2);
     CHECK(s.pairs == 2 * 200 * 199 / 2);
+  }
+  // Cyclic partners: each line with its next 10 (mod 200): 2000 pairs per sample.
+  MultiOptions o;
+  o.threads = 1;
+  o.max_partners = 10;
+  o.min_angle_deg = 0;  // every pair counts (none is parallel to 1e-5)
+  MultiSummary s;
+  const LocationBatch loc = multi_tracer(lors, o, &s);
+  CHECK(s.pairs == 2 * 200 * 10);
+  CHECK(s.cutpoints == 2 * 200 * 10);  // every pair of lines through one point crosses
+  REQUIRE(loc.size() == 2);
+  for (std::size_t i = 0; i < loc.size(); ++i) {
+    CHECK(loc(i, 1) == Approx(312.5).margin(1e-6));
+    CHECK(loc(i, 3) == Approx(287.0).margin(1e-6));
+    CHECK(loc(i, 5) == 200);  // every line voted (2 x 10 cutpoints each)
   }
 }
 

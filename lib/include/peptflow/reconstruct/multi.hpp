@@ -1,10 +1,11 @@
 // peptflow/reconstruct/multi.hpp - several tracers at once: cutpoints clustered by density.
 //
 // For each sample of lines of response (LoRs):
-//  1. cutpoints: for every pair of lines i < j of the sample, the midpoint of the segment of
-//     closest approach, kept if the two lines pass within `max_distance_mm` of each other,
-//     cross at an angle of at least `min_angle_deg` and the midpoint lies inside the field
-//     of view (cutpoints.hpp has the pair kernel);
+//  1. cutpoints: for every pair of lines i < j of the sample (or, with max_partners = K,
+//     for each line its K successors), the midpoint of the segment of closest approach,
+//     kept if the two lines pass within `max_distance_mm` of each other, cross at an angle
+//     of at least `min_angle_deg` and the midpoint lies inside the field of view
+//     (cutpoints.hpp has the exact geometry of one pair);
 //  2. density clustering: cutpoints are binned on a grid of cubic cells (`cell_mm`); cells
 //     holding at least max(min_cell_points, cell_fraction x the fullest cell) cutpoints are
 //     dense; 26-connected dense cells form a cluster (a grid DBSCAN: HDBSCAN-like results at
@@ -70,7 +71,7 @@ struct MultiOptions {
   std::size_t tracers = 0;
 
   /// LoRs per sample (count-based samples, used when time_window_ms == 0). Pairs grow as
-  /// N^2/2, cutpoints of one tracer as (f N)^2/2 for a tracer with a share f of the lines:
+  /// N^2/2 (N K with max_partners = K), a tracer's cutpoints with its share of the lines:
   /// 200 gives the same temporal resolution as the Birmingham method's default and ~2000
   /// cutpoints per tracer even for two tracers; raise it (~200 per tracer) for several
   /// tracers. The last, incomplete sample is not reconstructed (as in pept). <= 4096.
@@ -88,6 +89,13 @@ struct MultiOptions {
   /// square); <= 4096.
   std::size_t max_sample_lors = 2000;
 
+  /// Partners per line: 0 = all pairs i < j of the sample (N (N - 1) / 2, as PEPT-ML);
+  /// K > 0 = each line i is paired with lines i + 1, ..., i + K (cyclically, in the
+  /// sample's order), N K pairs, when K <= (N - 1) / 2 (else all pairs). Clusters and votes
+  /// need only a fraction of all pairs, so this caps time and memory for large samples at
+  /// no loss of accuracy on the standard scene (bench_multi: K = 30 and all pairs give the
+  /// same error). Default 50: all pairs up to N = 101; for N = 200, half of them.
+  std::size_t max_partners = 50;
   /// Largest distance (mm) between two lines whose midpoint becomes a cutpoint. Two lines
   /// through one point, each blurred by sigma per endpoint coordinate, miss each other by
   /// about N(0, 2 sigma / sqrt(2)) along their common normal; 2 sigma keeps most true

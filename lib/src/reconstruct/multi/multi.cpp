@@ -78,9 +78,9 @@ void MultiOptions::validate() const {
 std::string MultiOptions::to_string() const {
   std::string s = fmt::format(
       "method=multi tracers={} sample_size={} overlap={} time_window_ms={} time_overlap_ms={} "
-      "max_sample_lors={} max_distance_mm={} min_angle_deg={} ",
+      "max_sample_lors={} max_partners={} max_distance_mm={} min_angle_deg={} ",
       tracers, sample_size, overlap, time_window_ms, time_overlap_ms, max_sample_lors,
-      max_distance_mm, min_angle_deg);
+      max_partners, max_distance_mm, min_angle_deg);
   if (fov_set)
     s += fmt::format("fov={},{},{}..{},{},{} ", fov_min[0], fov_min[1], fov_min[2], fov_max[0],
                      fov_max[1], fov_max[2]);

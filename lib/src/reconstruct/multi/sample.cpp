@@ -233,8 +233,12 @@ inline VecF splat(float x) noexcept { return VecF{x, x, x, x}; }
 /// distance^2 = (w.n)^2 / |n|^2 <= max_distance^2, |n|^2 = sin^2(angle) >= s2min. Lanes
 /// are computed unconditionally and compacted without branches (most pairs of a tracer
 /// pass, so a branch per pair would mispredict often).
-std::size_t pair_kernel(Workspace& ws, std::size_t m, float md2, float s2min,
-                        const float* fov_lo, const float* fov_hi) noexcept {
+///
+/// partners == 0: all pairs (the triangle j > i). partners = K > 0: line i pairs with
+/// lines i + 1, ..., i + K modulo m (the arrays hold the lines twice, so j runs
+/// contiguously up to 2m); every unordered pair at most once since K <= (m - 1) / 2.
+std::size_t pair_kernel(Workspace& ws, std::size_t m, std::size_t partners, float md2,
+                        float s2min, const float* fov_lo, const float* fov_hi) noexcept {
   const float* px = ws.fpx.data();
   const float* py = ws.fpy.data();
   const float* pz = ws.fpz.data();
@@ -250,13 +254,15 @@ std::size_t pair_kernel(Workspace& ws, std::size_t m, float md2, float s2min,
   const VecF lox = splat(fov_lo[0]), loy = splat(fov_lo[1]), loz = splat(fov_lo[2]);
   const VecF hix = splat(fov_hi[0]), hiy = splat(fov_hi[1]), hiz = splat(fov_hi[2]);
   const VecI lane{0, 1, 2, 3};
-  const auto mi = static_cast<std::int32_t>(m);
   std::size_t ncut = 0;
-  for (std::size_t i = 0; i + 1 < m; ++i) {
+  const std::size_t iend = partners ? m : (m > 0 ? m - 1 : 0);
+  for (std::size_t i = 0; i < iend; ++i) {
+    const std::size_t jend = partners ? i + partners + 1 : m;
+    const auto jend_i = static_cast<std::int32_t>(jend);
     const VecF pxi = splat(px[i]), pyi = splat(py[i]), pzi = splat(pz[i]);
     const VecF uxi = splat(ux[i]), uyi = splat(uy[i]), uzi = splat(uz[i]);
     const auto ii = static_cast<std::uint16_t>(i);
-    for (std::size_t j = i + 1; j < m; j += kLanes) {
+    for (std::size_t j = i + 1; j < jend; j += kLanes) {
       const VecF uxj = load(ux + j), uyj = load(uy + j), uzj = load(uz + j);
       const VecF wx = pxi - load(px + j), wy = pyi - load(py + j), wz = pzi - load(pz + j);
       const VecF nx = uyi * uzj - uzi * uyj;
@@ -264,7 +270,7 @@ std::size_t pair_kernel(Workspace& ws, std::size_t m, float md2, float s2min,
       const VecF nz = uxi * uyj - uyi * uxj;
       const VecF s2 = nx * nx + ny * ny + nz * nz;
       const VecF wn = wx * nx + wy * ny + wz * nz;
-      const VecI in_range = (lane + static_cast<std::int32_t>(j)) < mi;
+      const VecI in_range = (lane + static_cast<std::int32_t>(j)) < jend_i;
       const VecI ok = (wn * wn <= vmd2 * s2) & (s2 >= vs2min) & in_range;
       const VecF safe_s2 = ok ? s2 : one;
       const VecF b = uxi * uxj + uyi * uyj + uzi * uzj;
@@ -282,7 +288,8 @@ std::size_t pair_kernel(Workspace& ws, std::size_t m, float md2, float s2min,
         cy[ncut] = y[l];
         cz[ncut] = z[l];
         ci[ncut] = ii;
-        cj[ncut] = static_cast<std::uint16_t>(j + l);
+        const std::size_t jl = j + l;
+        cj[ncut] = static_cast<std::uint16_t>(jl >= m ? jl - m : jl);
         ncut += static_cast<std::size_t>(keep[l] & 1);
       }
     }
@@ -349,12 +356,19 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
     fov_lo[c] = static_cast<float>(a - ref(c));
     fov_hi[c] = static_cast<float>(b - ref(c));
   }
-  const std::size_t max_pairs = m > 1 ? m * (m - 1) / 2 : 0;
+  // Partners per line: all pairs unless max_partners caps them below (m - 1) / 2.
+  const std::size_t partners =
+      (o.max_partners > 0 && m > 2 && o.max_partners <= (m - 1) / 2) ? o.max_partners : 0;
+  const std::size_t max_pairs = partners ? m * partners : (m > 1 ? m * (m - 1) / 2 : 0);
   summary.pairs += max_pairs;
-  // Lane padding: the kernel reads and writes up to kLanes - 1 elements past the end.
+  // The lines twice (cyclic partners), then lane padding: the kernel reads up to
+  // kLanes - 1 elements past its last partner.
   for (auto* v : {&ws.fpx, &ws.fpy, &ws.fpz, &ws.fux, &ws.fuy, &ws.fuz}) {
-    grow(*v, m + kLanes);
-    std::fill(v->begin() + static_cast<std::ptrdiff_t>(m), v->begin() + static_cast<std::ptrdiff_t>(m + kLanes), 0.0f);
+    grow(*v, 2 * m + kLanes);
+    const auto b = v->begin();
+    const auto mm = static_cast<std::ptrdiff_t>(m);
+    if (partners) std::copy(b, b + mm, b + mm);
+    std::fill(b + (partners ? 2 * mm : mm), b + (partners ? 2 * mm : mm) + kLanes, 0.0f);
   }
   for (auto* v : {&ws.cx, &ws.cy, &ws.cz}) grow(*v, max_pairs + kLanes);
   grow(ws.ci, max_pairs + kLanes);
@@ -362,7 +376,7 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
   const float md2 = static_cast<float>(o.max_distance_mm * o.max_distance_mm);
   const double sin_min = std::sin(o.min_angle_deg * std::numbers::pi / 180.0);
   const float s2min = static_cast<float>(std::max(sin_min * sin_min, 1e-10));
-  const std::size_t ncut = pair_kernel(ws, m, md2, s2min, fov_lo, fov_hi);
+  const std::size_t ncut = pair_kernel(ws, m, partners, md2, s2min, fov_lo, fov_hi);
   summary.cutpoints += ncut;
 
   // --- Grid of cells: cutpoints per cell. -----------------------------------------------
