@@ -132,7 +132,7 @@ struct MultiOptions {
   double vote_fraction = 0.1;
   /// Sigma clipping: drop lines (or cutpoints) further than clip_factor x the RMS distance
   /// from the current location, refit; at most clip_iterations times (stops earlier when
-  /// nothing is dropped). clip_factor > 0.
+  /// nothing is dropped; distances below 1e-6 mm are never clipped). clip_factor > 0.
   double clip_factor = 2.5;
   std::size_t clip_iterations = 4;
   /// Fewest lines (Refine::lors, >= 2) or cutpoints (Refine::cutpoints) in a location.

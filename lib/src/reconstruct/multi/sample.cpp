@@ -13,6 +13,10 @@ namespace peptflow::reconstruct::multi_detail {
 namespace {
 
 constexpr std::size_t kMaxCandidates = 64;  // clusters refined per sample, at most
+// Sigma clipping never drops what lies within 1e-6 mm (squared here): far below any
+// detector's resolution, far above rounding; without it, exact data would be clipped on
+// rounding noise.
+constexpr double kClipFloor2 = 1e-12;
 
 template <class T>
 void grow(std::vector<T>& v, std::size_t n) {
@@ -149,7 +153,7 @@ bool refine_lors(Workspace& ws, std::size_t m, std::size_t r, const MultiOptions
     for (std::uint32_t k : ws.selected) sum2 += line_distance2(ws, k, c);
     if (it == o.clip_iterations) break;
     const double rms2 = sum2 / static_cast<double>(ws.selected.size());
-    const double lim2 = o.clip_factor * o.clip_factor * rms2;
+    const double lim2 = std::max(o.clip_factor * o.clip_factor * rms2, kClipFloor2);
     ws.kept.clear();
     for (std::uint32_t k : ws.selected)
       if (line_distance2(ws, k, c) <= lim2) ws.kept.push_back(k);
@@ -193,8 +197,9 @@ bool refine_cutpoints(Workspace& ws, std::size_t ncut, std::size_t r, const Mult
     sum2 = 0;
     for (std::uint32_t k : ws.selected) sum2 += d2(k, c);
     if (it == o.clip_iterations) break;
-    const double lim2 = o.clip_factor * o.clip_factor * sum2 /
-                        static_cast<double>(ws.selected.size());
+    const double lim2 = std::max(
+        o.clip_factor * o.clip_factor * sum2 / static_cast<double>(ws.selected.size()),
+        kClipFloor2);
     ws.kept.clear();
     for (std::uint32_t k : ws.selected)
       if (d2(k, c) <= lim2) ws.kept.push_back(k);
