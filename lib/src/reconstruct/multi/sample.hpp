@@ -39,7 +39,6 @@ struct Workspace {
   // Lines, centred on `ref` (double for the fits, float for the pair kernel).
   std::vector<double> px, py, pz, ux, uy, uz, t;
   std::vector<float> fpx, fpy, fpz, fux, fuy, fuz;
-  std::vector<std::uint8_t> mask;
   // Cutpoints (centred), the lines that made them, their cell.
   std::vector<float> cx, cy, cz;
   std::vector<std::uint16_t> ci, cj;
