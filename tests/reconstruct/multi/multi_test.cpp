@@ -418,6 +418,8 @@ TEST_CASE("invalid options name the option", "[multi]") {
   fails_on("min_cell_points", [](MultiOptions& o) { o.min_cell_points = 0; });
   fails_on("cell_fraction", [](MultiOptions& o) { o.cell_fraction = 1.5; });
   fails_on("cluster_fraction", [](MultiOptions& o) { o.cluster_fraction = -0.1; });
+  fails_on("split_levels", [](MultiOptions& o) { o.split_levels = {0.2, 0.1}; });
+  fails_on("split_levels", [](MultiOptions& o) { o.split_levels = {0.0}; });
   fails_on("vote_fraction", [](MultiOptions& o) { o.vote_fraction = 2; });
   fails_on("clip_factor", [](MultiOptions& o) { o.clip_factor = 0; });
   fails_on("min_used", [](MultiOptions& o) { o.min_used = 1; });
@@ -431,4 +433,87 @@ TEST_CASE("invalid options name the option", "[multi]") {
   MultiOptions bad;
   bad.cell_mm = 0;
   CHECK_THROWS_AS(multi_tracer(LorBatch{}, bad), OptionError);
+}
+
+TEST_CASE("tracers limit, field of view and unequal activities", "[multi]") {
+  const Vector3d a(280, 250, 300), b(330, 250, 300);
+  const LorBatch lors = scene({a, b}, 400 * 50, 4.0, 0.2, 81);
+  MultiOptions o;
+  o.threads = 1;
+  o.sample_size = 400;
+  SECTION("tracers = 1 keeps the cluster with most cutpoints, counts the other") {
+    o.tracers = 1;
+    MultiSummary s;
+    const LocationBatch loc = multi_tracer(lors, o, &s);
+    CHECK(loc.size() == 50);
+    CHECK(s.samples_by_locations[1] == 50);
+    CHECK(s.clusters_dropped >= 48);
+    CHECK(stats_near(loc, a).n + stats_near(loc, b).n == 50);
+  }
+  SECTION("a field of view without tracer b finds only a") {
+    o.fov_set = true;
+    o.fov_min = {200, 150, 200};
+    o.fov_max = {305, 350, 400};  // b at x = 330 is outside
+    const LocationBatch loc = multi_tracer(lors, o);
+    CHECK(stats_near(loc, a).n >= 49);
+    CHECK(stats_near(loc, b).n == 0);
+    CHECK(loc.size() <= 51);
+  }
+  SECTION("merge distance above the separation makes one tracer of two") {
+    o.merge_distance_mm = 60;
+    MultiSummary s;
+    const LocationBatch loc = multi_tracer(lors, o, &s);
+    CHECK(s.samples_by_locations[1] >= 49);
+    CHECK(s.clusters_merged >= 49);
+  }
+}
+
+TEST_CASE("a tracer with a third of the other's activity is found", "[multi]") {
+  // Tracer b emits 1/4 of the true lines: its cutpoints are ~1/9 of a's (pairs grow as
+  // the square), above cluster_fraction 0.05.
+  const Vector3d a(280, 250, 300), b(340, 250, 300);
+  const LorBatch lors = scene({a, a, a, b}, 500 * 60, 4.0, 0.2, 91);
+  MultiOptions o;
+  o.threads = 1;
+  o.sample_size = 500;
+  MultiSummary s;
+  const LocationBatch loc = multi_tracer(lors, o, &s);
+  CHECK(s.samples_by_locations[2] >= 57);
+  CHECK(stats_near(loc, a).n >= 59);
+  CHECK(stats_near(loc, b).n >= 57);
+  // Weaker tracer: ~100 true lines per sample, so sd ~ sigma / sqrt(2 * 100) per axis.
+  const AxisStats sb = stats_near(loc, b);
+  const Vector3d floor = oracle_rms(lors, 500, 3, b);
+  INFO("b rms " << sb.rms.transpose() << " oracle " << floor.transpose());
+  for (int c = 0; c < 3; ++c) CHECK(sb.rms(c) < 1.3 * floor(c));
+}
+
+TEST_CASE("two tracers 40 mm apart along the camera axis: two clusters", "[multi]") {
+  // Cutpoint clouds are long along z (the lines' small angles), so these two touch at the
+  // base density level and are separated by the density levels (split_levels).
+  const Vector3d a(300, 250, 280), b(300, 250, 320);
+  const LorBatch lors = scene({a, b}, 400 * 100, 4.0, 0.2, 101);
+  MultiOptions o;
+  o.threads = 1;
+  o.sample_size = 400;
+  MultiSummary s;
+  const LocationBatch loc = multi_tracer(lors, o, &s);
+  CHECK(s.samples_by_locations[2] >= 97);
+  for (const Vector3d& truth : {a, b}) {
+    const AxisStats st = stats_near(loc, truth);
+    CHECK(st.n >= 97);
+    const Vector3d floor = oracle_rms(lors, 400, truth == a ? 0 : 1, truth);
+    INFO("truth " << truth.transpose() << " rms " << st.rms.transpose() << " oracle "
+                  << floor.transpose());
+    // Lines of the other tracer that pass near this one vote for it too (the clouds
+    // overlap): a looser bound than for separate clouds, still well under Birmingham's.
+    CHECK(st.rms.x() < 1.5 * floor.x());
+    CHECK(st.rms.y() < 1.5 * floor.y());
+    CHECK(st.rms.z() < 2.5 * floor.z());
+  }
+  // Without density levels they are one cluster: the levels are what separates them.
+  o.split_levels.clear();
+  MultiSummary s1;
+  multi_tracer(lors, o, &s1);
+  CHECK(s1.samples_by_locations[2] < 50);
 }

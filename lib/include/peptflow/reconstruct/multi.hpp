@@ -41,6 +41,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "peptflow/core/batch.hpp"
 
@@ -116,14 +117,23 @@ struct MultiOptions {
   /// camera axis (~ sigma), so a tracer's core fills a few cells. > 0.
   double cell_mm = 6.0;
   /// A cell is dense when it holds >= max(min_cell_points, cell_fraction x the fullest
-  /// cell's count) cutpoints. min_cell_points >= 1; cell_fraction in [0, 1].
+  /// cell's count) cutpoints: the base level, low so that weak tracers are kept (clusters
+  /// that touch at this level are separated by split_levels). min_cell_points >= 1;
+  /// cell_fraction in [0, 1].
   std::size_t min_cell_points = 4;
-  double cell_fraction = 0.05;
+  double cell_fraction = 0.02;
+  /// Density levels, as fractions of a cluster's own fullest cell: a cluster whose cells
+  /// above a level form two or more substantial pieces (each >= max(min_cluster_cutpoints,
+  /// cluster_fraction x the biggest piece)) is split into them, and each piece is examined
+  /// again (an HDBSCAN-like hierarchy: separates tracers whose clouds touch at the base
+  /// level). Each in (0, 1], increasing; empty = no levels.
+  std::vector<double> split_levels{0.1, 0.2, 0.4};
   /// A cluster needs >= max(min_cluster_cutpoints, cluster_fraction x the largest
   /// cluster's count) cutpoints; smaller ones are noise. Cutpoints grow as the square of a
-  /// tracer's lines, so 0.05 keeps tracers down to ~1/4.5 of the strongest one's activity.
+  /// tracer's lines (and a weaker cloud is less dense too), so 0.02 keeps tracers down to
+  /// ~1/3–1/5 of the strongest one's activity (a third: found in every sample in tests).
   std::size_t min_cluster_cutpoints = 10;
-  double cluster_fraction = 0.05;
+  double cluster_fraction = 0.02;
 
   /// How a cluster becomes a location.
   Refine refine = Refine::lors;

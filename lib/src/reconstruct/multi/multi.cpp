@@ -2,6 +2,7 @@
 #include "peptflow/reconstruct/multi.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -63,6 +64,11 @@ void MultiOptions::validate() const {
   if (min_cell_points < 1) fail("min_cell_points", "must be >= 1 (got 0)");
   if (!(cell_fraction >= 0 && cell_fraction <= 1))
     fail("cell_fraction", fmt::format("must be in [0, 1] (got {})", cell_fraction));
+  for (std::size_t k = 0; k < split_levels.size(); ++k)
+    if (!(split_levels[k] > 0 && split_levels[k] <= 1) ||
+        (k > 0 && !(split_levels[k] > split_levels[k - 1])))
+      fail("split_levels", fmt::format("need increasing values in (0, 1] (got {} at position {})",
+                                       split_levels[k], k));
   if (!(cluster_fraction >= 0 && cluster_fraction <= 1))
     fail("cluster_fraction", fmt::format("must be in [0, 1] (got {})", cluster_fraction));
   if (!(vote_fraction >= 0 && vote_fraction <= 1))
@@ -87,10 +93,10 @@ std::string MultiOptions::to_string() const {
   else
     s += "fov=sample ";
   s += fmt::format(
-      "cell_mm={} min_cell_points={} cell_fraction={} min_cluster_cutpoints={} "
+      "cell_mm={} min_cell_points={} cell_fraction={} split_levels={} min_cluster_cutpoints={} "
       "cluster_fraction={} refine={} vote_fraction={} clip_factor={} clip_iterations={} "
       "min_used={} merge_distance_mm={} min_lor_length_mm={}",
-      cell_mm, min_cell_points, cell_fraction, min_cluster_cutpoints, cluster_fraction,
+      cell_mm, min_cell_points, cell_fraction, fmt::join(split_levels, ","), min_cluster_cutpoints, cluster_fraction,
       reconstruct::to_string(refine), vote_fraction, clip_factor, clip_iterations, min_used,
       merge_distance_mm, min_lor_length_mm);
   return s;

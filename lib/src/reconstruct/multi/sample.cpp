@@ -409,11 +409,18 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
       static_cast<std::uint32_t>(o.min_cell_points),
       static_cast<std::uint32_t>(std::ceil(o.cell_fraction * static_cast<double>(fullest))));
   ws.component_size.clear();
+  ws.comp_begin.clear();
+  ws.comp_end.clear();
+  ws.comp_cells.clear();
+  ws.adj.clear();
   ws.cell_component.assign(ncells, -1);
+  grow(ws.adj_begin, ncells);
+  grow(ws.adj_end, ncells);
   for (std::uint32_t c0 = 0; c0 < ncells; ++c0) {
     if (ws.cell_count[c0] < dense || ws.cell_component[c0] >= 0) continue;
     const auto id = static_cast<std::int32_t>(ws.component_size.size());
     std::uint64_t size = 0;
+    ws.comp_begin.push_back(ws.comp_cells.size());
     ws.stack.clear();
     ws.stack.push_back(c0);
     ws.cell_component[c0] = id;
@@ -421,6 +428,9 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
       const std::uint32_t c = ws.stack.back();
       ws.stack.pop_back();
       size += ws.cell_count[c];
+      ws.comp_cells.push_back(c);
+      // Dense neighbours are recorded (adjacency) for the density levels below.
+      ws.adj_begin[c] = static_cast<std::uint32_t>(ws.adj.size());
       std::uint64_t ix, iy, iz;
       unpack(ws.cell_key[c], ix, iy, iz);
       for (std::uint64_t x = ix - 1; x != ix + 2; ++x)
@@ -430,14 +440,89 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
                 z >= (std::uint64_t{1} << 21))
               continue;  // off the grid's edge (unsigned wrap-around included)
             const std::int64_t q = grid.find(cell_key(x, y, z));
-            if (q < 0) continue;
+            if (q < 0 || static_cast<std::uint32_t>(q) == c) continue;
             const auto qc = static_cast<std::size_t>(q);
-            if (ws.cell_count[qc] < dense || ws.cell_component[qc] >= 0) continue;
+            if (ws.cell_count[qc] < dense) continue;
+            ws.adj.push_back(static_cast<std::uint32_t>(qc));
+            if (ws.cell_component[qc] >= 0) continue;
             ws.cell_component[qc] = id;
             ws.stack.push_back(static_cast<std::uint32_t>(qc));
           }
+      ws.adj_end[c] = static_cast<std::uint32_t>(ws.adj.size());
     }
+    ws.comp_end.push_back(ws.comp_cells.size());
     ws.component_size.push_back(size);
+  }
+
+  // --- Density levels (HDBSCAN-like): a cluster that falls apart into two or more
+  // substantial pieces at a higher density (split_levels x its own fullest cell) is
+  // replaced by the pieces, which are examined in turn. Over-splitting is harmless: the
+  // pieces of one tracer refine to the same point and merge (merge_distance_mm); a weak
+  // tracer next to a strong one is kept because the base level is low. ------------------
+  grow(ws.cell_sub, ncells);
+  for (std::size_t w = 0; w < ws.component_size.size(); ++w) {
+    if (ws.component_size[w] < 2 * o.min_cluster_cutpoints) continue;
+    const std::size_t cb = ws.comp_begin[w], ce = ws.comp_end[w];
+    std::uint32_t peak = 0;
+    for (std::size_t k = cb; k < ce; ++k) peak = std::max(peak, ws.cell_count[ws.comp_cells[k]]);
+    for (double f : o.split_levels) {
+      const auto level = std::max<std::uint32_t>(
+          dense + 1, static_cast<std::uint32_t>(std::ceil(f * static_cast<double>(peak))));
+      for (std::size_t k = cb; k < ce; ++k) ws.cell_sub[ws.comp_cells[k]] = -1;
+      ws.sub_cells.clear();
+      ws.sub_begin.clear();
+      ws.sub_size.clear();
+      for (std::size_t k = cb; k < ce; ++k) {
+        const std::uint32_t c0 = ws.comp_cells[k];
+        if (ws.cell_count[c0] < level || ws.cell_sub[c0] >= 0) continue;
+        const auto sid = static_cast<std::int32_t>(ws.sub_size.size());
+        ws.sub_begin.push_back(ws.sub_cells.size());
+        std::uint64_t size = 0;
+        ws.stack.clear();
+        ws.stack.push_back(c0);
+        ws.cell_sub[c0] = sid;
+        while (!ws.stack.empty()) {
+          const std::uint32_t c = ws.stack.back();
+          ws.stack.pop_back();
+          size += ws.cell_count[c];
+          ws.sub_cells.push_back(c);
+          for (std::uint32_t e = ws.adj_begin[c]; e < ws.adj_end[c]; ++e) {
+            const std::uint32_t q = ws.adj[e];
+            if (ws.cell_component[q] != static_cast<std::int32_t>(w) ||
+                ws.cell_count[q] < level || ws.cell_sub[q] >= 0)
+              continue;
+            ws.cell_sub[q] = sid;
+            ws.stack.push_back(q);
+          }
+        }
+        ws.sub_size.push_back(size);
+      }
+      ws.sub_begin.push_back(ws.sub_cells.size());
+      if (ws.sub_size.size() < 2) continue;
+      std::uint64_t biggest = 0;
+      for (auto sz : ws.sub_size) biggest = std::max(biggest, sz);
+      const auto substantial = std::max<std::uint64_t>(
+          o.min_cluster_cutpoints,
+          static_cast<std::uint64_t>(std::ceil(o.cluster_fraction * static_cast<double>(biggest))));
+      std::size_t pieces = 0;
+      for (auto sz : ws.sub_size) pieces += sz >= substantial;
+      if (pieces < 2) continue;
+      // Split: the substantial pieces become components; the rest of w is dropped.
+      for (std::size_t k = cb; k < ce; ++k) ws.cell_component[ws.comp_cells[k]] = -1;
+      ws.component_size[w] = 0;
+      for (std::size_t p = 0; p < ws.sub_size.size(); ++p) {
+        if (ws.sub_size[p] < substantial) continue;
+        const auto id = static_cast<std::int32_t>(ws.component_size.size());
+        ws.comp_begin.push_back(ws.comp_cells.size());
+        for (std::size_t k = ws.sub_begin[p]; k < ws.sub_begin[p + 1]; ++k) {
+          ws.comp_cells.push_back(ws.sub_cells[k]);
+          ws.cell_component[ws.sub_cells[k]] = id;
+        }
+        ws.comp_end.push_back(ws.comp_cells.size());
+        ws.component_size.push_back(ws.sub_size[p]);
+      }
+      break;
+    }
   }
   std::uint64_t largest = 0;
   for (auto s : ws.component_size) largest = std::max(largest, s);

@@ -51,6 +51,13 @@ struct Workspace {
   std::vector<std::uint64_t> cell_key;
   std::vector<std::uint32_t> cell_count;
   std::vector<std::int32_t> cell_component;
+  std::vector<std::uint32_t> adj, adj_begin, adj_end;  ///< dense neighbours of dense cells
+  std::vector<std::uint32_t> comp_cells;               ///< cells of component k:
+  std::vector<std::size_t> comp_begin, comp_end;       ///< comp_cells[begin[k], end[k])
+  std::vector<std::int32_t> cell_sub;                  ///< density levels: piece of a cell
+  std::vector<std::uint32_t> sub_cells;
+  std::vector<std::size_t> sub_begin;
+  std::vector<std::uint64_t> sub_size;
   std::vector<std::uint32_t> stack;
   std::vector<std::uint64_t> component_size;
   std::vector<std::int32_t> component_rank;
