@@ -8,8 +8,9 @@
 //     (cutpoints.hpp has the exact geometry of one pair);
 //  2. density clustering: cutpoints are binned on a grid of cubic cells (`cell_mm`); cells
 //     holding at least max(min_cell_points, cell_fraction x the fullest cell) cutpoints are
-//     dense; 26-connected dense cells form a cluster (a grid DBSCAN: HDBSCAN-like results at
-//     a fraction of its cost);
+//     dense; 26-connected dense cells form a cluster (a grid DBSCAN); a cluster that falls
+//     apart into substantial pieces at a higher density (`split_levels`) is split
+//     (HDBSCAN's hierarchy, at a fraction of its cost);
 //  3. one location per cluster: the lines that contributed at least max(2, vote_fraction x
 //     the most) cutpoints to the cluster "vote"; their least-squares point (the Birmingham
 //     fit) is refined by sigma-clipping (`clip_factor`, `clip_iterations`) (Refine::lors),
