@@ -15,6 +15,7 @@
 #include "peptflow/io/writer.hpp"
 #include "peptflow/reconstruct/cutpoints.hpp"
 #include "peptflow/reconstruct/multi.hpp"
+#include "test_util.hpp"
 
 using namespace peptflow;
 using namespace peptflow::reconstruct;
@@ -516,4 +517,60 @@ TEST_CASE("two tracers 40 mm apart along the camera axis: two clusters", "[multi
   MultiSummary s1;
   multi_tracer(lors, o, &s1);
   CHECK(s1.samples_by_locations[2] < 50);
+}
+
+TEST_CASE("real recordings: two static tracers, two rotating, one in a fluidised bed",
+          "[multi][real]") {
+  const auto dir = test::data_dir() / "birmingham";
+  MultiOptions o;
+  o.threads = 2;
+  SECTION("two static tracers: two stable locations in (nearly) every sample") {
+    const LorBatch lors = io::read_all_lors({dir / "sample_2p_static.csv"});
+    o.sample_size = 400;
+    MultiSummary s;
+    const LocationBatch loc = multi_tracer(lors, o, &s);
+    REQUIRE(s.samples == lors.size() / 400);
+    CHECK(s.samples_by_locations[2] >= s.samples - 3);
+    // The two positions: the locations of the first sample with two; every location must
+    // be near one of them. Spread expected per axis: the RMS line distance (error, about
+    // sqrt(2) x the per-axis line scatter) / sqrt(2 n_used) across the camera axis,
+    // ~0.3 mm here; along it (z) ~3 x worse (as in the synthetic scenes). Tolerance: 2 x
+    // that (75 samples give an sd to ~10 %; real blur is not exactly Gaussian).
+    Vector3d c[2] = {Vector3d(loc(0, 1), loc(0, 2), loc(0, 3)),
+                     Vector3d(loc(1, 1), loc(1, 2), loc(1, 3))};
+    REQUIRE((c[0] - c[1]).norm() > 50.0);
+    for (const Vector3d& centre : {c[0], c[1]}) {
+      const AxisStats st = stats_near(loc, centre);
+      CHECK(st.n >= s.samples - 3);
+      // stats_near's RMS is about the first location: recompute about the mean.
+      Vector3d sd = (st.rms.cwiseProduct(st.rms) - st.bias.cwiseProduct(st.bias)).cwiseSqrt();
+      double err = 0, used = 0;
+      for (std::size_t i = 0; i < loc.size(); ++i)
+        if ((Vector3d(loc(i, 1), loc(i, 2), loc(i, 3)) - centre).norm() < 20) {
+          err += loc(i, 4);
+          used += loc(i, 5);
+        }
+      err /= static_cast<double>(st.n);
+      used /= static_cast<double>(st.n);
+      const double expected = err / std::sqrt(2.0 * used);
+      INFO("centre " << centre.transpose() << " sd " << sd.transpose() << " expected "
+                     << expected);
+      CHECK(sd.x() < 2 * expected);
+      CHECK(sd.y() < 2 * expected);
+      CHECK(sd.z() < 2 * 3 * expected);
+    }
+  }
+  SECTION("two tracers rotating at 42 rpm: two locations per sample") {
+    const LorBatch lors = io::read_all_lors({dir / "sample_2p_42rpm.csv"});
+    o.sample_size = 400;
+    MultiSummary s;
+    multi_tracer(lors, o, &s);
+    CHECK(s.samples_by_locations[2] >= s.samples * 95 / 100);
+  }
+  SECTION("one tracer in a fluidised bed: one location per sample") {
+    const LorBatch lors = io::read_all_lors({dir / "sample_1p_fluidised_bed.csv"});
+    MultiSummary s;
+    multi_tracer(lors, o, &s);
+    CHECK(s.samples_by_locations[1] >= s.samples * 98 / 100);
+  }
 }
