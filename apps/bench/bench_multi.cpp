@@ -7,34 +7,32 @@
 // (300, 250, 300) at 1 rev/s; 20,000 LoRs/s (Poisson); 20 % corrupt LoRs, half scattered,
 // half random; endpoint blur sigma = 4 mm on x and y, truncated to the faces), the same
 // with 60 % corrupt LoRs, and two two-tracer scenes (two tracers on that circle, 120 mm
-// or 50 mm from each other; each gives half the LoRs). For each reconstruction it prints: cutpoints per sample,
-// thousands of LoRs per CPU-second on one thread ("1T cpu": the speed of one core even on a
-// shared machine) and per wall-clock second on one and two threads (reconstruction only,
-// LoRs in memory; compare the wall columns with each other), RMS error per axis and 3-D
-// against the truth (each location matched to the nearest true tracer at its time), the
-// share of samples in which the right number of tracers was found, and the number of
-// locations further than 10 mm from any tracer. "birmingham*" rows are a plain
-// re-implementation of the Birmingham method (fopt 0.5, drop factor 1.5) inside this
-// program, for comparison only.
+// or 50 mm from each other; each gives half the LoRs). For each reconstruction it prints: cutpoints
+// per sample, thousands of LoRs per CPU-second on one thread ("1T cpu": the speed of one core even
+// on a shared machine) and per wall-clock second on one and two threads (reconstruction only, LoRs
+// in memory; compare the wall columns with each other), RMS error per axis and 3-D against the
+// truth (each location matched to the nearest true tracer at its time), the share of samples in
+// which the right number of tracers was found, and the number of locations further than 10 mm from
+// any tracer. "birmingham*" rows are a plain re-implementation of the Birmingham method (fopt 0.5,
+// drop factor 1.5) inside this program, for comparison only.
 //
 // Scattering model (simple, for a benchmark): one of the two photons is deflected at a
 // point uniform along its path, by an angle with cosine uniform in [0, 1], and must still
 // reach its own face.
+#include <fmt/format.h>
+
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <numbers>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "peptflow/reconstruct/multi.hpp"
 
@@ -100,8 +98,9 @@ LorBatch simulate(const Scene& sc, double seconds, std::uint64_t seed) {
       e2 = {kFaceX * uni(rng), kFaceY * uni(rng), kSep};
     } else {
       const bool scattered = r < sc.random + sc.scatter;
-      const std::size_t k = std::min(sc.phases.size() - 1,
-                                     static_cast<std::size_t>(uni(rng) * static_cast<double>(sc.phases.size())));
+      const std::size_t k =
+          std::min(sc.phases.size() - 1,
+                   static_cast<std::size_t>(uni(rng) * static_cast<double>(sc.phases.size())));
       const Vector3d p = truth(t, sc.phases[k]);
       for (;;) {
         const Vector3d u = iso();
@@ -111,7 +110,8 @@ LorBatch simulate(const Scene& sc, double seconds, std::uint64_t seed) {
           const Vector3d dir = (e - p).normalized();
           const Vector3d s = p + (e - p) * uni(rng);
           // New direction: angle with cosine uniform in [0, 1] about `dir`.
-          const double c = uni(rng), sn = std::sqrt(1 - c * c), ph = 2 * std::numbers::pi * uni(rng);
+          const double c = uni(rng), sn = std::sqrt(1 - c * c),
+                       ph = 2 * std::numbers::pi * uni(rng);
           const Vector3d a = std::abs(dir.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
           const Vector3d e_1 = dir.cross(a).normalized(), e_2 = dir.cross(e_1);
           const Vector3d nd = c * dir + sn * (std::cos(ph) * e_1 + std::sin(ph) * e_2);
@@ -166,7 +166,8 @@ LocationBatch birmingham(const LorBatch& lors, std::size_t n, double fopt) {
       if (used.size() <= target) break;
       idx.resize(used.size());
       for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = k;
-      std::sort(idx.begin(), idx.end(), [&](std::size_t x, std::size_t y) { return d2[x] < d2[y]; });
+      std::sort(idx.begin(), idx.end(),
+                [&](std::size_t x, std::size_t y) { return d2[x] < d2[y]; });
       std::size_t keep = 0;
       while (keep < idx.size() && d2[idx[keep]] <= 2.25 * rms * rms) ++keep;
       keep = std::max(keep, target);
@@ -223,7 +224,8 @@ double cpu_seconds_of(F&& f) {
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &a);
   f();
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &b);
-  return static_cast<double>(b.tv_sec - a.tv_sec) + 1e-9 * static_cast<double>(b.tv_nsec - a.tv_nsec);
+  return static_cast<double>(b.tv_sec - a.tv_sec) +
+         1e-9 * static_cast<double>(b.tv_nsec - a.tv_nsec);
 }
 
 }  // namespace
@@ -233,8 +235,10 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--seconds" && i + 1 < argc) seconds = std::atof(argv[++i]);
-    else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
+    if (a == "--seconds" && i + 1 < argc)
+      seconds = std::atof(argv[++i]);
+    else if (a == "--seed" && i + 1 < argc)
+      seed = std::strtoull(argv[++i], nullptr, 10);
     else {
       std::fprintf(stderr, "usage: peptflow_bench_multi [--seconds S] [--seed N]\n");
       return 2;
@@ -256,22 +260,24 @@ int main(int argc, char** argv) {
     std::size_t partners = 50;  // MultiOptions::max_partners (0 = all pairs)
   };
   const std::vector<Run> runs = {
-      {0, "birmingham*", 200, 0, 1},  {0, "multi", 200, 8, 1},       {0, "multi", 200, 8, 1, 0},
-      {0, "multi", 200, 8, 1, 30},    {0, "multi", 200, 4, 1},       {0, "multi", 200, 12, 1},
-      {0, "multi-cut", 200, 8, 1},    {0, "multi", 100, 8, 1},       {0, "multi", 300, 8, 1, 0},
-      {0, "multi", 300, 8, 1},        {0, "multi", 200, 8, 0},       {1, "birmingham*", 200, 0, 1},
-      {1, "multi", 200, 8, 1},        {1, "multi", 400, 8, 1},       {2, "multi", 200, 8, 2},
-      {2, "multi", 400, 8, 2, 0},     {2, "multi", 400, 8, 2, 100},  {2, "multi", 400, 8, 2},
-      {2, "multi", 400, 8, 0},        {2, "multi-cut", 400, 8, 2},   {3, "multi", 200, 8, 2},
-      {3, "multi", 400, 8, 2, 0},     {3, "multi", 400, 8, 2},       {3, "multi", 400, 8, 0},
+      {0, "birmingham*", 200, 0, 1}, {0, "multi", 200, 8, 1},      {0, "multi", 200, 8, 1, 0},
+      {0, "multi", 200, 8, 1, 30},   {0, "multi", 200, 4, 1},      {0, "multi", 200, 12, 1},
+      {0, "multi-cut", 200, 8, 1},   {0, "multi", 100, 8, 1},      {0, "multi", 300, 8, 1, 0},
+      {0, "multi", 300, 8, 1},       {0, "multi", 200, 8, 0},      {1, "birmingham*", 200, 0, 1},
+      {1, "multi", 200, 8, 1},       {1, "multi", 400, 8, 1},      {2, "multi", 200, 8, 2},
+      {2, "multi", 400, 8, 2, 0},    {2, "multi", 400, 8, 2, 100}, {2, "multi", 400, 8, 2},
+      {2, "multi", 400, 8, 0},       {2, "multi-cut", 400, 8, 2},  {3, "multi", 200, 8, 2},
+      {3, "multi", 400, 8, 2, 0},    {3, "multi", 400, 8, 2},      {3, "multi", 400, 8, 0},
   };
-  std::printf("peptflow_bench_multi: %.0f s of simulated recording per scene (%.0f LoRs), seed %llu\n\n",
-              seconds, seconds * 20000, static_cast<unsigned long long>(seed));
-  std::printf("%-38s %-11s %5s %4s %5s %3s %7s %9s %9s %9s %6s %6s %6s %6s %7s %6s\n", "scene", "method", "N",
-              "K", "maxd", "trc", "cut/smp", "1T cpu", "1T wall", "2T wall", "rms x", "rms y", "rms z", "3-D", "right %",
-              ">10mm");
+  std::printf(
+      "peptflow_bench_multi: %.0f s of simulated recording per scene (%.0f LoRs), seed %llu\n\n",
+      seconds, seconds * 20000, static_cast<unsigned long long>(seed));
+  std::printf("%-38s %-11s %5s %4s %5s %3s %7s %9s %9s %9s %6s %6s %6s %6s %7s %6s\n", "scene",
+              "method", "N", "K", "maxd", "trc", "cut/smp", "1T cpu", "1T wall", "2T wall", "rms x",
+              "rms y", "rms z", "3-D", "right %", ">10mm");
   std::vector<LorBatch> data;
-  for (std::size_t s = 0; s < scenes.size(); ++s) data.push_back(simulate(scenes[s], seconds, seed + s));
+  for (std::size_t s = 0; s < scenes.size(); ++s)
+    data.push_back(simulate(scenes[s], seconds, seed + s));
   for (const Run& r : runs) {
     const Scene& sc = scenes[r.scene];
     const LorBatch& lors = data[r.scene];
@@ -300,12 +306,16 @@ int main(int argc, char** argv) {
     }
     const Accuracy a = accuracy(loc, sc);
     const double n = static_cast<double>(lors.size());
-    std::printf("%-38s %-11s %5zu %4s %5.1f %3zu %7.0f %9.0f %9s %9s %6.3f %6.3f %6.3f %6.3f %7.1f %6zu\n",
-                sc.name.c_str(), r.method.c_str(), r.n,
-                r.method == "birmingham*" ? "-" : r.partners ? std::to_string(r.partners).c_str() : "all",
-                r.maxd, r.tracers, cut, n / t1 / 1e3,
-                w1 > 0 ? fmt::format("{:.0f}", n / w1 / 1e3).c_str() : "-", t2 > 0 ? fmt::format("{:.0f}", n / t2 / 1e3).c_str() : "-", a.rms.x(), a.rms.y(),
-                a.rms.z(), a.rms3, right, a.outliers);
+    std::printf(
+        "%-38s %-11s %5zu %4s %5.1f %3zu %7.0f %9.0f %9s %9s %6.3f %6.3f %6.3f %6.3f %7.1f %6zu\n",
+        sc.name.c_str(), r.method.c_str(), r.n,
+        r.method == "birmingham*" ? "-"
+        : r.partners              ? std::to_string(r.partners).c_str()
+                                  : "all",
+        r.maxd, r.tracers, cut, n / t1 / 1e3,
+        w1 > 0 ? fmt::format("{:.0f}", n / w1 / 1e3).c_str() : "-",
+        t2 > 0 ? fmt::format("{:.0f}", n / t2 / 1e3).c_str() : "-", a.rms.x(), a.rms.y(), a.rms.z(),
+        a.rms3, right, a.outliers);
     std::fflush(stdout);
   }
   return 0;

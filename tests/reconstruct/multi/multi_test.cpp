@@ -2,10 +2,10 @@
 // truth: exact geometry for single pairs, and synthetic scenes of static tracers seen by a
 // two-face camera (faces z = 0 and z = 600 mm, 600 x 500 mm) with Gaussian endpoint blur
 // and random (corrupt) lines.
-#include <catch2/catch.hpp>
+#include "peptflow/reconstruct/multi.hpp"
 
 #include <Eigen/Geometry>
-
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -14,7 +14,6 @@
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/reconstruct/cutpoints.hpp"
-#include "peptflow/reconstruct/multi.hpp"
 #include "test_util.hpp"
 
 using namespace peptflow;
@@ -245,8 +244,8 @@ TEST_CASE("one static tracer: one cluster at the truth", "[multi]") {
   REQUIRE(st.n >= 297);
   const double sd = transverse_sd(sigma, mean_n_used(loc));
   const Vector3d floor = oracle_rms(lors, 200, 0, truth);
-  INFO("rms " << st.rms.transpose() << " bias " << st.bias.transpose() << " sd " << sd
-              << " oracle " << floor.transpose());
+  INFO("rms " << st.rms.transpose() << " bias " << st.bias.transpose() << " sd " << sd << " oracle "
+              << floor.transpose());
   CHECK(floor.x() == Approx(sd).epsilon(0.15));  // the generator is what we think it is
   CHECK(floor.y() == Approx(sd).epsilon(0.15));
   for (int c = 0; c < 3; ++c) CHECK(st.rms(c) < 1.2 * floor(c));
@@ -553,8 +552,7 @@ TEST_CASE("real recordings: two static tracers, two rotating, one in a fluidised
       err /= static_cast<double>(st.n);
       used /= static_cast<double>(st.n);
       const double expected = err / std::sqrt(2.0 * used);
-      INFO("centre " << centre.transpose() << " sd " << sd.transpose() << " expected "
-                     << expected);
+      INFO("centre " << centre.transpose() << " sd " << sd.transpose() << " expected " << expected);
       CHECK(sd.x() < 2 * expected);
       CHECK(sd.y() < 2 * expected);
       CHECK(sd.z() < 2 * 3 * expected);

@@ -167,19 +167,19 @@ struct MultiOptions {
 
 /// What a multi-tracer reconstruction did. Counts add up over chunks (operator+=).
 struct MultiSummary {
-  std::uint64_t lors = 0;                  ///< LoRs in the input
-  std::uint64_t samples = 0;               ///< samples processed
+  std::uint64_t lors = 0;                     ///< LoRs in the input
+  std::uint64_t samples = 0;                  ///< samples processed
   std::uint64_t samples_without_cluster = 0;  ///< samples that gave no location
-  std::uint64_t samples_non_finite = 0;    ///< samples skipped: NaN or Inf in their LoRs
-  std::uint64_t samples_subsampled = 0;    ///< time windows above max_sample_lors
-  std::uint64_t zero_length_lors = 0;      ///< lines left out: shorter than min_lor_length_mm
-  std::uint64_t pairs = 0;                 ///< line pairs tested
-  std::uint64_t cutpoints = 0;             ///< cutpoints kept (distance, angle, field of view)
-  std::uint64_t clusters_found = 0;        ///< clusters above the size thresholds
-  std::uint64_t clusters_merged = 0;       ///< clusters merged into a nearby one
-  std::uint64_t clusters_dropped = 0;      ///< clusters beyond `tracers`
-  std::uint64_t clusters_failed = 0;       ///< clusters whose fit failed (too few, parallel)
-  std::uint64_t locations = 0;             ///< rows written
+  std::uint64_t samples_non_finite = 0;       ///< samples skipped: NaN or Inf in their LoRs
+  std::uint64_t samples_subsampled = 0;       ///< time windows above max_sample_lors
+  std::uint64_t zero_length_lors = 0;         ///< lines left out: shorter than min_lor_length_mm
+  std::uint64_t pairs = 0;                    ///< line pairs tested
+  std::uint64_t cutpoints = 0;                ///< cutpoints kept (distance, angle, field of view)
+  std::uint64_t clusters_found = 0;           ///< clusters above the size thresholds
+  std::uint64_t clusters_merged = 0;          ///< clusters merged into a nearby one
+  std::uint64_t clusters_dropped = 0;         ///< clusters beyond `tracers`
+  std::uint64_t clusters_failed = 0;          ///< clusters whose fit failed (too few, parallel)
+  std::uint64_t locations = 0;                ///< rows written
   /// Samples by number of locations they gave: [0], [1], ..., [7] = 7 or more.
   std::array<std::uint64_t, 8> samples_by_locations{};
 

@@ -1,7 +1,6 @@
 #include "peptflow/reconstruct/cutpoints.hpp"
 
 #include <Eigen/Geometry>
-
 #include <cmath>
 
 namespace peptflow::reconstruct {

@@ -18,8 +18,10 @@ namespace peptflow::reconstruct {
 
 std::string_view to_string(Refine r) noexcept {
   switch (r) {
-    case Refine::lors: return "lors";
-    case Refine::cutpoints: return "cutpoints";
+    case Refine::lors:
+      return "lors";
+    case Refine::cutpoints:
+      return "cutpoints";
   }
   return "?";
 }
@@ -46,9 +48,8 @@ void MultiOptions::validate() const {
       fail("time_window_ms", fmt::format("must be >= 0 and finite (got {})", time_window_ms));
     if (!(std::isfinite(time_overlap_ms) && time_overlap_ms >= 0 &&
           time_overlap_ms < time_window_ms))
-      fail("time_overlap_ms",
-           fmt::format("must be in [0, time_window_ms {}) (got {})", time_window_ms,
-                       time_overlap_ms));
+      fail("time_overlap_ms", fmt::format("must be in [0, time_window_ms {}) (got {})",
+                                          time_window_ms, time_overlap_ms));
   }
   if (max_sample_lors < 2 || max_sample_lors > 4096)
     fail("max_sample_lors", fmt::format("must be in [2, 4096] (got {})", max_sample_lors));
@@ -85,8 +86,8 @@ std::string MultiOptions::to_string() const {
   std::string s = fmt::format(
       "method=multi tracers={} sample_size={} overlap={} time_window_ms={} time_overlap_ms={} "
       "max_sample_lors={} max_partners={} max_distance_mm={} min_angle_deg={} ",
-      tracers, sample_size, overlap, time_window_ms, time_overlap_ms, max_sample_lors,
-      max_partners, max_distance_mm, min_angle_deg);
+      tracers, sample_size, overlap, time_window_ms, time_overlap_ms, max_sample_lors, max_partners,
+      max_distance_mm, min_angle_deg);
   if (fov_set)
     s += fmt::format("fov={},{},{}..{},{},{} ", fov_min[0], fov_min[1], fov_min[2], fov_max[0],
                      fov_max[1], fov_max[2]);
@@ -96,9 +97,9 @@ std::string MultiOptions::to_string() const {
       "cell_mm={} min_cell_points={} cell_fraction={} split_levels={} min_cluster_cutpoints={} "
       "cluster_fraction={} refine={} vote_fraction={} clip_factor={} clip_iterations={} "
       "min_used={} merge_distance_mm={} min_lor_length_mm={}",
-      cell_mm, min_cell_points, cell_fraction, fmt::join(split_levels, ","), min_cluster_cutpoints, cluster_fraction,
-      reconstruct::to_string(refine), vote_fraction, clip_factor, clip_iterations, min_used,
-      merge_distance_mm, min_lor_length_mm);
+      cell_mm, min_cell_points, cell_fraction, fmt::join(split_levels, ","), min_cluster_cutpoints,
+      cluster_fraction, reconstruct::to_string(refine), vote_fraction, clip_factor, clip_iterations,
+      min_used, merge_distance_mm, min_lor_length_mm);
   return s;
 }
 
@@ -150,7 +151,10 @@ std::vector<SampleRows> cut_samples(const LorBatch& lors, const MultiOptions& o,
     std::size_t a = 0, b = n;
     while (a < b) {
       const std::size_t mid = (a + b) / 2;
-      if (time(mid) < tt) a = mid + 1; else b = mid;
+      if (time(mid) < tt)
+        a = mid + 1;
+      else
+        b = mid;
     }
     return a;
   };
@@ -213,7 +217,8 @@ void run_samples(const LorBatch& lors, const std::vector<SampleRows>& samples,
     try {
       Workspace ws;
       const std::size_t a = samples.size() * w / threads, b = samples.size() * (w + 1) / threads;
-      for (std::size_t s = a; s < b; ++s) process_sample(lors, samples[s], o, ws, found[w], sums[w]);
+      for (std::size_t s = a; s < b; ++s)
+        process_sample(lors, samples[s], o, ws, found[w], sums[w]);
     } catch (...) {
       errors[w] = std::current_exception();
     }
@@ -298,7 +303,8 @@ MultiSummary multi_tracer_stream(io::LorReader& reader, io::LocationWriter& writ
   }
   writer.set_attribute("multi_samples", std::to_string(sum.samples));
   writer.set_attribute("multi_locations", std::to_string(sum.locations));
-  writer.set_attribute("multi_samples_without_cluster", std::to_string(sum.samples_without_cluster));
+  writer.set_attribute("multi_samples_without_cluster",
+                       std::to_string(sum.samples_without_cluster));
   writer.set_attribute("multi_samples_non_finite", std::to_string(sum.samples_non_finite));
   writer.set_attribute("multi_zero_length_lors", std::to_string(sum.zero_length_lors));
   writer.set_attribute("multi_options", options.to_string());

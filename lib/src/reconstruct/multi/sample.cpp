@@ -2,7 +2,6 @@
 #include "reconstruct/multi/sample.hpp"
 
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -197,9 +196,9 @@ bool refine_cutpoints(Workspace& ws, std::size_t ncut, std::size_t r, const Mult
     sum2 = 0;
     for (std::uint32_t k : ws.selected) sum2 += d2(k, c);
     if (it == o.clip_iterations) break;
-    const double lim2 = std::max(
-        o.clip_factor * o.clip_factor * sum2 / static_cast<double>(ws.selected.size()),
-        kClipFloor2);
+    const double lim2 =
+        std::max(o.clip_factor * o.clip_factor * sum2 / static_cast<double>(ws.selected.size()),
+                 kClipFloor2);
     ws.kept.clear();
     for (std::uint32_t k : ws.selected)
       if (d2(k, c) <= lim2) ws.kept.push_back(k);
@@ -218,7 +217,6 @@ bool refine_cutpoints(Workspace& ws, std::size_t ncut, std::size_t r, const Mult
   f.n_used = ws.selected.size();
   return c.allFinite() && std::isfinite(f.t);
 }
-
 
 // Single-precision lanes for the pair kernel (GCC/Clang vector extensions: 4 floats, one
 // SSE register, which every x86-64 has; other targets get their native equivalent).
@@ -242,8 +240,8 @@ inline VecF splat(float x) noexcept { return VecF{x, x, x, x}; }
 /// partners == 0: all pairs (the triangle j > i). partners = K > 0: line i pairs with
 /// lines i + 1, ..., i + K modulo m (the arrays hold the lines twice, so j runs
 /// contiguously up to 2m); every unordered pair at most once since K <= (m - 1) / 2.
-std::size_t pair_kernel(Workspace& ws, std::size_t m, std::size_t partners, float md2,
-                        float s2min, const float* fov_lo, const float* fov_hi) noexcept {
+std::size_t pair_kernel(Workspace& ws, std::size_t m, std::size_t partners, float md2, float s2min,
+                        const float* fov_lo, const float* fov_hi) noexcept {
   const float* px = ws.fpx.data();
   const float* py = ws.fpy.data();
   const float* pz = ws.fpz.data();
@@ -286,8 +284,8 @@ std::size_t pair_kernel(Workspace& ws, std::size_t m, std::size_t partners, floa
       const VecF x = half * (s * uxi + t * uxj) - half * wx + pxi;
       const VecF y = half * (s * uyi + t * uyj) - half * wy + pyi;
       const VecF z = half * (s * uzi + t * uzj) - half * wz + pzi;
-      const VecI keep = ok & (x >= lox) & (x <= hix) & (y >= loy) & (y <= hiy) & (z >= loz) &
-                        (z <= hiz);
+      const VecI keep =
+          ok & (x >= lox) & (x <= hix) & (y >= loy) & (y <= hiy) & (z >= loz) & (z <= hiz);
       for (std::size_t l = 0; l < kLanes; ++l) {
         cx[ncut] = x[l];
         cy[ncut] = y[l];
@@ -396,7 +394,8 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
         std::clamp(static_cast<double>(v) * inv_h + kOffset, 0.0, 2.0 * kOffset - 1));
   };
   for (std::size_t k = 0; k < ncut; ++k) {
-    const std::uint32_t id = grid.insert(cell_key(index(ws.cx[k]), index(ws.cy[k]), index(ws.cz[k])));
+    const std::uint32_t id =
+        grid.insert(cell_key(index(ws.cx[k]), index(ws.cy[k]), index(ws.cz[k])));
     ws.ccell[k] = id;
     ++ws.cell_count[id];
   }
@@ -488,8 +487,8 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
           ws.sub_cells.push_back(c);
           for (std::uint32_t e = ws.adj_begin[c]; e < ws.adj_end[c]; ++e) {
             const std::uint32_t q = ws.adj[e];
-            if (ws.cell_component[q] != static_cast<std::int32_t>(w) ||
-                ws.cell_count[q] < level || ws.cell_sub[q] >= 0)
+            if (ws.cell_component[q] != static_cast<std::int32_t>(w) || ws.cell_count[q] < level ||
+                ws.cell_sub[q] >= 0)
               continue;
             ws.cell_sub[q] = sid;
             ws.stack.push_back(q);
@@ -533,14 +532,16 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
   for (std::size_t c = 0; c < ws.component_size.size(); ++c)
     if (ws.component_size[c] >= min_size) ws.candidates.push_back(static_cast<std::uint32_t>(c));
   // Most cutpoints first; ties by discovery order (deterministic).
-  std::stable_sort(ws.candidates.begin(), ws.candidates.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return ws.component_size[a] > ws.component_size[b];
-  });
+  std::stable_sort(ws.candidates.begin(), ws.candidates.end(),
+                   [&](std::uint32_t a, std::uint32_t b) {
+                     return ws.component_size[a] > ws.component_size[b];
+                   });
   if (ws.candidates.size() > kMaxCandidates) ws.candidates.resize(kMaxCandidates);
   summary.clusters_found += ws.candidates.size();
   const std::size_t nc = ws.candidates.size();
   ws.component_rank.assign(ws.component_size.size(), -1);
-  for (std::size_t r = 0; r < nc; ++r) ws.component_rank[ws.candidates[r]] = static_cast<std::int32_t>(r);
+  for (std::size_t r = 0; r < nc; ++r)
+    ws.component_rank[ws.candidates[r]] = static_cast<std::int32_t>(r);
 
   // --- Votes: the lines behind each cluster's cutpoints. --------------------------------
   // Cluster rank of each cell (-1: not in a candidate cluster).

@@ -79,8 +79,7 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
 /// t0 + k (window - overlap); a window is complete when a row at or after its end exists
 /// or `final`. On return `k_next` is the first window not cut and `next_keep` the first
 /// row that any later sample may use (rows before it can be dropped by a stream).
-std::vector<SampleRows> cut_samples(const LorBatch& lors, const MultiOptions& options,
-                                    bool final, double t0, std::uint64_t& k_next,
-                                    std::size_t& next_keep);
+std::vector<SampleRows> cut_samples(const LorBatch& lors, const MultiOptions& options, bool final,
+                                    double t0, std::uint64_t& k_next, std::size_t& next_keep);
 
 }  // namespace peptflow::reconstruct::multi_detail
