@@ -424,6 +424,7 @@ TEST_CASE("invalid options name the option", "[multi]") {
   fails_on("clip_factor", [](MultiOptions& o) { o.clip_factor = 0; });
   fails_on("min_used", [](MultiOptions& o) { o.min_used = 1; });
   fails_on("merge_distance_mm", [](MultiOptions& o) { o.merge_distance_mm = -1; });
+  fails_on("merge_shared_fraction", [](MultiOptions& o) { o.merge_shared_fraction = 1.5; });
   fails_on("chunk_rows", [](MultiOptions& o) { o.chunk_rows = 0; });
   MultiOptions ok;
   CHECK_NOTHROW(ok.validate());
@@ -529,7 +530,11 @@ TEST_CASE("real recordings: two static tracers, two rotating, one in a fluidised
     MultiSummary s;
     const LocationBatch loc = multi_tracer(lors, o, &s);
     REQUIRE(s.samples == lors.size() / 400);
-    CHECK(s.samples_by_locations[2] >= s.samples - 3);
+    // Every sample but one gives both tracers. In that one (651.8-661.8 ms) only 5 and 6
+    // of its 400 LoRs pass within 10 mm of the two tracers (checked by hand): the
+    // recording is garbage there, and no location is the right answer.
+    CHECK(s.samples_by_locations[2] == s.samples - 1);
+    CHECK(s.samples_without_cluster == 1);
     // The two positions: the locations of the first sample with two; every location must
     // be near one of them. Spread expected per axis: the RMS line distance (error, about
     // sqrt(2) x the per-axis line scatter) / sqrt(2 n_used) across the camera axis,
@@ -563,7 +568,7 @@ TEST_CASE("real recordings: two static tracers, two rotating, one in a fluidised
     o.sample_size = 400;
     MultiSummary s;
     multi_tracer(lors, o, &s);
-    CHECK(s.samples_by_locations[2] >= s.samples * 95 / 100);
+    CHECK(s.samples_by_locations[2] >= s.samples * 99 / 100);
   }
   SECTION("one tracer in a fluidised bed: one location per sample") {
     const LorBatch lors = io::read_all_lors({dir / "sample_1p_fluidised_bed.csv"});

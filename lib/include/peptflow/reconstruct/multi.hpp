@@ -15,7 +15,8 @@
 //     the most) cutpoints to the cluster "vote"; their least-squares point (the Birmingham
 //     fit) is refined by sigma-clipping (`clip_factor`, `clip_iterations`) (Refine::lors),
 //     or the cluster's cutpoints are averaged with the same clipping (Refine::cutpoints);
-//  4. clusters whose locations lie within `merge_distance_mm` are merged (a fragmented
+//  4. clusters whose locations lie within `merge_distance_mm`, or whose fit mostly reuses
+//     lines of a location already kept (`merge_shared_fraction`), are merged (a fragmented
 //     cloud of one tracer); at most `tracers` clusters (the ones with most cutpoints) stay.
 //
 // Output: one LocationBatch row per cluster: t = mean time of the lines used (ms), x, y, z
@@ -151,6 +152,11 @@ struct MultiOptions {
   /// Clusters whose locations are closer than this (mm) are one tracer: the one with more
   /// cutpoints is kept. >= 0.
   double merge_distance_mm = 20.0;
+  /// Refine::lors: a cluster whose fit shares more than this fraction of its lines with
+  /// locations already kept is a fragment of them (merged), however far its point lies
+  /// (fragments along the camera axis can refine > merge_distance_mm away). In [0, 1];
+  /// 1 = off.
+  double merge_shared_fraction = 0.5;
   /// LoRs shorter than this (mm) have no direction: they are left out (counted).
   double min_lor_length_mm = 1e-6;
 

@@ -78,6 +78,8 @@ void MultiOptions::validate() const {
   if (min_used < 2) fail("min_used", fmt::format("must be >= 2 (got {})", min_used));
   if (!(std::isfinite(merge_distance_mm) && merge_distance_mm >= 0))
     fail("merge_distance_mm", fmt::format("must be >= 0 (got {})", merge_distance_mm));
+  if (!(merge_shared_fraction >= 0 && merge_shared_fraction <= 1))
+    fail("merge_shared_fraction", fmt::format("must be in [0, 1] (got {})", merge_shared_fraction));
   finite_pos("min_lor_length_mm", min_lor_length_mm);
   if (chunk_rows < 1) fail("chunk_rows", "must be >= 1 (got 0)");
 }
@@ -96,10 +98,10 @@ std::string MultiOptions::to_string() const {
   s += fmt::format(
       "cell_mm={} min_cell_points={} cell_fraction={} split_levels={} min_cluster_cutpoints={} "
       "cluster_fraction={} refine={} vote_fraction={} clip_factor={} clip_iterations={} "
-      "min_used={} merge_distance_mm={} min_lor_length_mm={}",
+      "min_used={} merge_distance_mm={} merge_shared_fraction={} min_lor_length_mm={}",
       cell_mm, min_cell_points, cell_fraction, fmt::join(split_levels, ","), min_cluster_cutpoints,
       cluster_fraction, reconstruct::to_string(refine), vote_fraction, clip_factor, clip_iterations,
-      min_used, merge_distance_mm, min_lor_length_mm);
+      min_used, merge_distance_mm, merge_shared_fraction, min_lor_length_mm);
   return s;
 }
 

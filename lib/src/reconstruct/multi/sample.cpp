@@ -564,6 +564,7 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
 
   // --- Locations: refine, merge neighbours, keep at most `tracers`. ---------------------
   ws.found.clear();
+  ws.line_owner.assign(m, -1);
   const double merge2 = o.merge_distance_mm * o.merge_distance_mm;
   for (std::size_t r = 0; r < nc; ++r) {
     Found f{};
@@ -582,6 +583,13 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
         break;
       }
     }
+    if (!merged && o.refine == Refine::lors) {
+      // A fragment of a tracer's cloud is fitted with that tracer's lines.
+      std::size_t shared = 0;
+      for (std::uint32_t k : ws.selected) shared += ws.line_owner[k] >= 0;
+      merged = static_cast<double>(shared) >
+               o.merge_shared_fraction * static_cast<double>(ws.selected.size());
+    }
     if (merged) {
       ++summary.clusters_merged;
       continue;
@@ -591,6 +599,9 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
       continue;
     }
     f.cluster = ws.found.size();
+    if (o.refine == Refine::lors)
+      for (std::uint32_t k : ws.selected)
+        if (ws.line_owner[k] < 0) ws.line_owner[k] = static_cast<std::int32_t>(f.cluster);
     ws.found.push_back(f);
   }
   const std::size_t first_out = out.size();

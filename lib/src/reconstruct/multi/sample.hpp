@@ -65,6 +65,7 @@ struct Workspace {
   // Refinement.
   std::vector<std::uint32_t> votes;
   std::vector<std::uint32_t> selected, kept;
+  std::vector<std::int32_t> line_owner;  ///< kept location whose fit used the line, or -1
   std::vector<Found> found;
 };
 
