@@ -383,6 +383,17 @@ TEST_CASE("time windows: LoRs of each window, decreasing times rejected", "[mult
   const LocationBatch loc = multi_tracer(lors, o, &s);
   CHECK(s.samples == 50);
   CHECK(stats_near(loc, truth).n >= 49);
+  // A window above max_sample_lors uses that many lines, evenly spaced, and is counted.
+  o.time_window_ms = 50.0;  // 1000 LoRs per window
+  o.max_sample_lors = 300;  // stride 4: 250 lines used
+  MultiSummary sw;
+  const LocationBatch wide = multi_tracer(lors, o, &sw);
+  CHECK(sw.samples == 10);
+  CHECK(sw.samples_subsampled == 10);
+  CHECK(sw.pairs == 10 * 250 * 50);  // 250 lines, 50 partners each
+  CHECK(stats_near(wide, truth).n == 10);
+  o.time_window_ms = 10.0;
+  o.max_sample_lors = 2000;
   LorBatch bad = lors;
   bad(100, 0) = 1.0;  // earlier than row 99 (4.95 ms)
   CHECK_THROWS_AS(multi_tracer(bad, o), InputError);
