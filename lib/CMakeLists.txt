@@ -26,6 +26,7 @@ include(src/sim/sources.cmake)
 include(src/grid/sources.cmake)
 include(src/power/sources.cmake)
 include(src/track/sources.cmake)
+include(src/reconstruct/multi/sources.cmake)
 
 add_library(peptflow
   ${PEPTFLOW_CORE_SOURCES}
@@ -35,6 +36,7 @@ add_library(peptflow
   ${PEPTFLOW_SIM_SOURCES}
   ${PEPTFLOW_MILL_SOURCES}
   ${PEPTFLOW_TRACK_SOURCES}
+  ${PEPTFLOW_MULTI_SOURCES}
 )
 add_library(peptflow::peptflow ALIAS peptflow)
 set_target_properties(peptflow PROPERTIES EXPORT_NAME peptflow VERSION ${PROJECT_VERSION})

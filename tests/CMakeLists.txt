@@ -38,6 +38,7 @@ include(sim/tests.cmake)
 include(grid/tests.cmake)
 include(power/tests.cmake)
 include(track/tests.cmake)
+include(reconstruct/multi/tests.cmake)
 
 if(PEPTFLOW_BUILD_APPS)
   include(cli/CMakeLists.txt)
