@@ -2,3 +2,4 @@
 add_executable(peptflow_bench_io bench_io.cpp)
 target_link_libraries(peptflow_bench_io PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)
 include(hdf5.cmake)
+include(multi.cmake)

@@ -1,4 +1,5 @@
-// peptflow reconstruct IN... -o OUT : tracer locations from LoRs (Birmingham method).
+// peptflow reconstruct IN... -o OUT : tracer locations from LoRs (Birmingham method, its
+// robust variant, or several tracers at once by cutpoint clustering).
 #include <fmt/format.h>
 
 #include <map>
@@ -8,19 +9,21 @@
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
+#include "peptflow/reconstruct/multi.hpp"
 #include "peptflow/reconstruct/stream.hpp"
 
 namespace peptflow::cli {
 
 namespace {
 
-/// The CLI flag of a BirminghamOptions field, for error messages.
+/// The CLI flag of a BirminghamOptions / MultiOptions field, for error messages.
 std::string flag_of(const std::string& option) {
   static const std::map<std::string, std::string> flags{
       {"sample_size", "--sample-size"}, {"overlap", "--overlap"},
       {"time_window_ms", "--time-window"}, {"time_overlap_ms", "--time-overlap"},
       {"fopt", "--fopt"}, {"threads", "--threads"}, {"chunk_rows", "--chunk"},
-      {"robust_sigma_mm", "--robust-sigma"}};
+      {"robust_sigma_mm", "--robust-sigma"}, {"tracers", "--tracers"},
+      {"max_distance_mm", "--max-distance"}, {"cell_mm", "--cell"}};
   const auto it = flags.find(option);
   return it == flags.end() ? option : it->second;
 }
@@ -29,6 +32,7 @@ std::string flag_of(const std::string& option) {
 
 int run_reconstruct(const std::vector<std::string>& args) {
   reconstruct::BirminghamOptions o;
+  reconstruct::MultiOptions mo;
   po::options_description visible("options");
   std::string output, format = "auto", method = "birmingham";
   visible.add_options()
@@ -44,7 +48,13 @@ int run_reconstruct(const std::vector<std::string>& args) {
       ("fopt", po::value(&o.fopt)->default_value(o.fopt),
        "fraction of each sample's LoRs kept for the final fit")
       ("method", po::value(&method)->default_value(method),
-       "birmingham (classic, as pept) or robust (for heavily corrupted data)")
+       "birmingham (classic, as pept), robust (for heavily corrupted data) or multi (several "
+       "tracers: cutpoints clustered by density)")
+      ("tracers", po::value(&mo.tracers)->default_value(mo.tracers),
+       "multi: at most this many locations per sample, the densest (0: as found)")
+      ("max-distance", po::value(&mo.max_distance_mm)->default_value(mo.max_distance_mm),
+       "multi: largest distance between two LoRs whose cutpoint is kept, mm")
+      ("cell", po::value(&mo.cell_mm)->default_value(mo.cell_mm), "multi: clustering cell size, mm")
       ("robust-sigma", po::value(&o.robust_sigma_mm)->default_value(o.robust_sigma_mm),
        "robust: per-axis blur scale in mm (0: estimate per sample)")
       ("threads", po::value(&o.threads)->default_value(o.threads), "worker threads (0: all cores)")
@@ -63,9 +73,18 @@ int run_reconstruct(const std::vector<std::string>& args) {
       "t, x, y, z, error, n_used (ms, mm). Samples that give no trustworthy point are\n"
       "counted by reason, never written. The output appears only when complete.",
       visible, hidden, pos, args);
-  o.method = reconstruct::method_from_string(method, "--method");
+  const bool multi = method == "multi";
+  if (multi) {
+    mo.sample_size = o.sample_size, mo.overlap = o.overlap, mo.time_window_ms = o.time_window_ms;
+    mo.time_overlap_ms = o.time_overlap_ms, mo.threads = o.threads, mo.chunk_rows = o.chunk_rows;
+  } else {
+    o.method = reconstruct::method_from_string(method, "--method");
+  }
   try {
-    o.validate();
+    if (multi)
+      mo.validate();
+    else
+      o.validate();
   } catch (const OptionError& e) {
     // e.what() is "option 'NAME': WHAT"; keep WHAT, name the flag instead.
     const std::string what = e.what();
@@ -80,12 +99,19 @@ int run_reconstruct(const std::vector<std::string>& args) {
   io::WriteOptions wopts;
   wopts.provenance.sources = inputs;
   wopts.provenance.command = "peptflow reconstruct";
-  wopts.provenance.options = o.to_string();
+  wopts.provenance.options = multi ? mo.to_string() : o.to_string();
   io::output_format(output, wopts);  // reject a bad extension before reading anything
 
   auto reader = io::open_lors(paths, ropts);
   wopts.separation_mm = reader->info().separation_mm;
   auto writer = io::create_location_writer(output, wopts);
+  if (multi) {
+    const reconstruct::MultiSummary ms = reconstruct::multi_tracer_stream(*reader, *writer, mo);
+    writer->commit();
+    fmt::print("{}\n", ms.brief());
+    fmt::print("wrote {} locations to {}\n", ms.locations, output);
+    return 0;
+  }
   const reconstruct::ReconstructSummary s = reconstruct::reconstruct_stream(*reader, *writer, o);
   writer->commit();
 

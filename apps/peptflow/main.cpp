@@ -18,12 +18,12 @@ namespace {
 using peptflow::cli::Command;
 
 constexpr Command kCommands[] = {
+    {"simulate", "synthetic LoRs and ground truth of tracer scenes", peptflow::cli::run_simulate},
     {"info", "describe recordings: format, rows, time span, bounds, LoR rate", peptflow::cli::run_info},
     {"convert", "convert recordings between formats (CSV, HDF5)", peptflow::cli::run_convert},
-    {"reconstruct", "tracer locations from LoRs (Birmingham method)", peptflow::cli::run_reconstruct},
-    {"simulate", "synthetic LoRs and ground truth of tracer scenes", peptflow::cli::run_simulate},
-    {"bench", "speed against error of the reconstruction methods (simulated)", peptflow::cli::run_bench},
+    {"reconstruct", "tracer locations from LoRs (Birmingham, robust, multi-tracer)", peptflow::cli::run_reconstruct},
     {"track", "tracer ids, filters and velocities for locations", peptflow::cli::run_track},
+    {"bench", "speed against error of the reconstruction methods (simulated)", peptflow::cli::run_bench},
 };
 
 void print_help() {
