@@ -20,6 +20,7 @@
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
+#include "peptflow/reconstruct/multi.hpp"
 #include "peptflow/report/svg.hpp"
 #include "peptflow/sim/evaluate.hpp"
 #include "peptflow/sim/simulator.hpp"
@@ -109,8 +110,8 @@ LocationBatch oracle(const LorBatch& lors, std::size_t n) {
 
 void print_row(const Row& r, std::size_t cores) {
   auto m = [](double v) { return v > 0 ? fmt::format("{:.2f}", v / 1e6) : std::string("-"); };
-  fmt::print("| {:<10} | {:>4.0f}% | {:>5} | {:>4.2f} | {:>7} | {:>7} | {:>7} | {:>9} | {:>6.3f} | {:>6.3f} | {:>6.3f} | {:>6.3f} | {:>4} |\n",
-             r.method, 100 * r.corrupt, r.sample_size, r.fopt, m(r.cpu_1t), m(r.wall_1t), m(r.wall_all),
+  fmt::print("| {:<10} | {:>4.0f}% | {:>5} | {:>4} | {:>7} | {:>7} | {:>7} | {:>9} | {:>6.3f} | {:>6.3f} | {:>6.3f} | {:>6.3f} | {:>4} |\n",
+             r.method, 100 * r.corrupt, r.sample_size, r.fopt > 0 ? fmt::format("{:.2f}", r.fopt) : "-", m(r.cpu_1t), m(r.wall_1t), m(r.wall_all),
              r.timed ? fmt::format("{:.0f}", r.locations_per_s) : "-", r.err.rms_x, r.err.rms_y, r.err.rms_z,
              r.err.rms_3d, r.rejected);
   (void)cores;
@@ -145,7 +146,7 @@ std::string to_svg(const std::vector<Row>& rows, double standard_corrupt) {
   std::vector<std::string> keys;
   for (const auto& r : rows) {
     if (r.corrupt != standard_corrupt || !r.timed) continue;
-    const std::string key = fmt::format("{} fopt {}", r.method, r.fopt);
+    const std::string key = r.method == "multi" ? r.method : fmt::format("{} fopt {}", r.method, r.fopt);
     auto it = std::find(keys.begin(), keys.end(), key);
     if (it == keys.end()) {
       keys.push_back(key);
@@ -188,14 +189,14 @@ int run_bench(const std::vector<std::string>& args) {
   int repeat = 3;
   std::uint64_t seed = 2024;
   std::string sizes = "50,100,200,500,1000", fopts = "0.3,0.5,0.7", corrupt = "0.2,0.5,0.6",
-              methods = "birmingham,robust", csv, svg;
+              methods = "birmingham,robust,multi", csv, svg;
   visible.add_options()
       ("lors", po::value(&lors)->default_value(lors), "LoRs simulated per scene")
       ("sample-sizes", po::value(&sizes)->default_value(sizes), "LoRs per sample, comma separated")
       ("fopts", po::value(&fopts)->default_value(fopts), "fractions of lines kept (Birmingham method)")
       ("corrupt", po::value(&corrupt)->default_value(corrupt),
        "corrupt fractions; the first is the standard scene (all sizes and fopts), the others run N = 200, fopt 0.5")
-      ("methods", po::value(&methods)->default_value(methods), "methods: birmingham, robust")
+      ("methods", po::value(&methods)->default_value(methods), "methods: birmingham, robust, multi")
       ("threads", po::value(&threads)->default_value(threads), "threads of the multi-thread runs (0 = all cores)")
       ("repeat", po::value(&repeat)->default_value(repeat), "timing runs per row (the best is kept)")
       ("seed", po::value(&seed)->default_value(seed), "simulation seed")
@@ -215,6 +216,17 @@ int run_bench(const std::vector<std::string>& args) {
   std::vector<Method> list;
   std::stringstream ms(methods);
   for (std::string name; std::getline(ms, name, ',');) {
+    if (name == "multi") {  // cutpoints + density clustering: no fopt
+      list.push_back({name, 0.0, [](const LorBatch& l, std::size_t n, std::size_t t) {
+                        reconstruct::MultiOptions o;
+                        o.sample_size = n;
+                        o.threads = t;
+                        LocationBatch out = reconstruct::multi_tracer(l, o);
+                        out.extras().clear();  // the per-sample cluster rank is not compared
+                        return out;
+                      }});
+      continue;
+    }
     const reconstruct::Method m = reconstruct::method_from_string(name, "--methods");
     for (double fopt : fopt_list)
       list.push_back({name, fopt, [m, fopt](const LorBatch& l, std::size_t n, std::size_t t) {
@@ -246,7 +258,7 @@ int run_bench(const std::vector<std::string>& args) {
       print_row(o, cores);
       rows.push_back(o);
       for (const auto& m : list) {
-        if (ci > 0 && m.fopt != 0.5) continue;
+        if (ci > 0 && m.fopt != 0.5 && m.fopt != 0.0) continue;
         Row r{.method = m.name, .corrupt = c, .sample_size = n, .fopt = m.fopt};
         LocationBatch one, all;
         double best_wall = 1e300, best_cpu = 1e300, best_all = 1e300;
@@ -265,7 +277,7 @@ int run_bench(const std::vector<std::string>& args) {
         r.cpu_1t = l / best_cpu, r.wall_1t = l / best_wall, r.wall_all = l / best_all;
         r.locations_per_s = static_cast<double>(one.size()) / best_cpu;
         r.err = sim::errors_against_scene(one, scene);
-        r.rejected = data.size() / n - one.size();
+        r.rejected = data.size() / n > one.size() ? data.size() / n - one.size() : 0;
         print_row(r, cores);
         rows.push_back(r);
       }
