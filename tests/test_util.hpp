@@ -1,9 +1,12 @@
 // tests/test_util.hpp - helpers shared by the tests.
 #pragma once
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include "peptflow/io/reader.hpp"
 
 namespace peptflow::test {
 
@@ -28,5 +31,26 @@ inline std::string read_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
+
+/// A reader over an in-memory batch, handing out at most max_rows rows per call.
+template <class Batch>
+class MemoryReader final : public io::BatchReader<Batch> {
+ public:
+  explicit MemoryReader(const Batch& all) : all_(all) {}
+  const io::SourceInfo& info() const noexcept override { return info_; }
+  bool next(Batch& out, std::size_t max_rows) override {
+    out.clear();
+    const std::size_t n = std::min(max_rows, all_.size() - pos_);
+    if (n == 0) return false;
+    out.append(all_, pos_, n);
+    pos_ += n;
+    return true;
+  }
+
+ private:
+  const Batch& all_;
+  std::size_t pos_ = 0;
+  io::SourceInfo info_;
+};
 
 }  // namespace peptflow::test

@@ -6,6 +6,14 @@
 
 namespace peptflow::cli {
 
+po::positional_options_description positional_inputs(po::options_description& hidden,
+                                                     std::vector<std::string>& inputs) {
+  hidden.add_options()("input", po::value(&inputs)->required(), "input files");
+  po::positional_options_description pos;
+  pos.add("input", -1);
+  return pos;
+}
+
 po::variables_map parse_command_line(const std::string& name, const std::string& usage,
                                      const std::string& description,
                                      po::options_description visible,

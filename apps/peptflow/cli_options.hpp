@@ -20,6 +20,11 @@ struct UsageError {
   std::string message;
 };
 
+/// Declares the positional input files (one or more, required) in `hidden`, stored in
+/// `inputs`; returns the positional description to pass to parse_command_line.
+po::positional_options_description positional_inputs(po::options_description& hidden,
+                                                     std::vector<std::string>& inputs);
+
 /// Parses `args` for command `name`. `visible` are the named options (a --help flag is
 /// added); `positional` maps positional arguments to option names. Throws HelpRequested
 /// for --help and UsageError for anything Boost rejects, naming the option.

@@ -38,9 +38,7 @@ int run_convert(const std::vector<std::string>& args) {
       ("chunk", po::value(&chunk)->default_value(chunk), "rows per chunk while streaming");
   po::options_description hidden;
   std::vector<std::string> inputs;
-  hidden.add_options()("input", po::value(&inputs)->required(), "input files");
-  po::positional_options_description pos;
-  pos.add("input", -1);
+  const po::positional_options_description pos = positional_inputs(hidden, inputs);
   parse_command_line("convert", "IN... -o OUT",
                      "Converts LoRs or locations from any readable format to CSV (.csv) or\n"
                      "HDF5 (.h5), streaming. Several inputs are concatenated in order. The\n"

@@ -63,9 +63,7 @@ int run_info(const std::vector<std::string>& args) {
                         "force the input format: auto, birmingham, csv, hdf5, adac");
   po::options_description hidden;
   std::vector<std::string> inputs;
-  hidden.add_options()("input", po::value(&inputs)->required(), "input files");
-  po::positional_options_description pos;
-  pos.add("input", -1);
+  const po::positional_options_description pos = positional_inputs(hidden, inputs);
   parse_command_line("info", "FILE... [--format F]",
                      "Reads each recording to its end and prints its format, rows, time span,\n"
                      "spatial bounds, LoR rate and detector separation where known. Several\n"

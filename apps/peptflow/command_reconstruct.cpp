@@ -63,15 +63,15 @@ int run_reconstruct(const std::vector<std::string>& args) {
        "force the input format: auto, birmingham, csv, hdf5, adac");
   po::options_description hidden;
   std::vector<std::string> inputs;
-  hidden.add_options()("input", po::value(&inputs)->required(), "input files");
-  po::positional_options_description pos;
-  pos.add("input", -1);
+  const po::positional_options_description pos = positional_inputs(hidden, inputs);
   parse_command_line(
       "reconstruct", "IN... -o OUT [options]",
-      "Locates the tracer in every sample of LoRs with the Birmingham method (Parker et\n"
-      "al. 1993, as pept), streaming: several inputs are one recording, in order. Rows\n"
-      "t, x, y, z, error, n_used (ms, mm). Samples that give no trustworthy point are\n"
-      "counted by reason, never written. The output appears only when complete.",
+      "Locates the tracer in every sample of LoRs, streaming: several inputs are one\n"
+      "recording, in order. --method birmingham (Parker et al. 1993, exactly as pept),\n"
+      "robust (Tukey-biweight refinement, for heavily corrupted data) or multi (several\n"
+      "tracers: one location per density cluster of LoR cutpoints). Rows t, x, y, z,\n"
+      "error, n_used (ms, mm). Samples that give no trustworthy point are counted by\n"
+      "reason, never written. The output appears only when complete.",
       visible, hidden, pos, args);
   const bool multi = method == "multi";
   if (multi) {

@@ -55,9 +55,7 @@ int run_track(const std::vector<std::string>& args) {
   add("no-velocity", po::bool_switch(&no_velocity), "only assign tracer ids");
   po::options_description hidden;
   std::vector<std::string> inputs;
-  hidden.add_options()("input", po::value(&inputs)->required(), "input files");
-  po::positional_options_description pos;
-  pos.add("input", -1);
+  const po::positional_options_description pos = positional_inputs(hidden, inputs);
   parse_command_line(
       "track", "IN... -o OUT",
       "Gives every location a stable tracer id (multi-target tracking with optimal\n"

@@ -1,6 +1,8 @@
 // The streaming driver: identical to the in-memory run for every chunk size.
 #include <catch2/catch.hpp>
 
+#include "test_util.hpp"
+
 #include <map>
 
 #include "peptflow/reconstruct/stream.hpp"
@@ -11,25 +13,7 @@ using namespace peptflow::reconstruct;
 
 namespace {
 
-/// A LorReader over an in-memory batch, handing out at most max_rows per call.
-class VectorLorReader : public io::LorReader {
- public:
-  explicit VectorLorReader(const LorBatch& all) : all_(all) {}
-  const io::SourceInfo& info() const noexcept override { return info_; }
-  bool next(LorBatch& out, std::size_t max_rows) override {
-    out.clear();
-    const std::size_t n = std::min(max_rows, all_.size() - pos_);
-    if (n == 0) return false;
-    out.append(all_, pos_, n);
-    pos_ += n;
-    return true;
-  }
-
- private:
-  const LorBatch& all_;
-  std::size_t pos_ = 0;
-  io::SourceInfo info_;
-};
+using VectorLorReader = test::MemoryReader<LorBatch>;
 
 /// A LocationWriter collecting rows and attributes in memory.
 class VectorLocationWriter : public io::LocationWriter {

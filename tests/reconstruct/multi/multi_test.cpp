@@ -318,25 +318,7 @@ TEST_CASE("results identical for 1, 2 and 3 threads", "[multi]") {
 
 namespace {
 
-/// In-memory reader handing out chunks of a batch.
-class MemoryReader final : public io::LorReader {
- public:
-  explicit MemoryReader(const LorBatch& all) : all_(all) {}
-  const io::SourceInfo& info() const noexcept override { return info_; }
-  bool next(LorBatch& out, std::size_t max_rows) override {
-    out.clear();
-    const std::size_t n = std::min(max_rows, all_.size() - pos_);
-    if (n == 0) return false;
-    out.append(all_, pos_, n);
-    pos_ += n;
-    return true;
-  }
-
- private:
-  const LorBatch& all_;
-  std::size_t pos_ = 0;
-  io::SourceInfo info_;
-};
+using MemoryReader = test::MemoryReader<LorBatch>;
 
 class MemoryWriter final : public io::LocationWriter {
  public:
