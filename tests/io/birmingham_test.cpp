@@ -21,7 +21,7 @@ const char* kHeader =
 
 /// The InputError message of reading `text` as a Birmingham file, or "" if it reads.
 std::string error_of(const std::string& name, const std::string& text) {
-  const auto path = test::fresh_dir("birmingham_err") / name;
+  const auto path = test::fresh_dir("birmingham_err_" + name) / name;
   test::write_file(path, text);
   try {
     io::read_all_lors({path}, {io::Format::birmingham});

@@ -13,7 +13,7 @@ namespace fs = std::filesystem;
 
 namespace {
 std::string error_of(const std::string& name, const std::string& text, bool locations = false) {
-  const auto path = test::fresh_dir("csv_err") / name;
+  const auto path = test::fresh_dir("csv_err_" + name) / name;
   test::write_file(path, text);
   try {
     if (locations)
