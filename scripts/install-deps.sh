@@ -2,6 +2,7 @@
 # Installs every Debian package peptflow needs to build, test and run its demo.
 # Idempotent: installs only what is missing; runs apt-get update first when it must install.
 set -euo pipefail
+"$(dirname "$0")/install-liggghts.sh"  # DEM engine for the LIGGGHTS end-to-end test
 
 packages=(
   g++ cmake ninja-build pkg-config

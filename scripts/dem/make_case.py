@@ -1,0 +1,195 @@
+#!/usr/bin/env python3
+"""Writes a LIGGGHTS laboratory-mill case: the shell mesh (ASCII STL) and the case files
+that scripts/dem/in.mill includes.
+
+Frame (LIGGGHTS SI units, metres): the mill axis is +y through the origin; the slice spans
+0 <= y <= L and is periodic along y; gravity is -z. The shell turns about +y with angular
+speed omega = 2*pi/P > 0 (right-hand rule), so the bottom of the shell moves towards -x and
+the charge rises on the -x side. The charge's torque on the shell about +y is then negative: shell power
+= -T_y * omega > 0.
+
+Only the Python standard library is used.
+
+    make_case.py --preset tiny --out CASE_DIR [--set key=value ...]
+
+writes CASE_DIR/shell.stl, CASE_DIR/case_vars.in, CASE_DIR/case_classes.in and
+CASE_DIR/case.json (every parameter, for readers of the dumps: dt, the time the rotation
+starts, omega).
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+
+G = 9.81  # m/s^2
+
+# Presets. Diameters in m; mass fractions sum to 1. E is reduced (1e7 Pa) to allow a time
+# step of 2e-5 s (about 16% of the Rayleigh time of the smallest bead).
+PRESETS = {
+    # A few hundred beads in a 0.1 m mill: runs end to end in well under a minute.
+    "tiny": dict(D=0.10, L=0.012, lifters=4, lifter_h=0.006, lifter_w=0.006,
+                 diameters=[0.004, 0.006], densities=[2500.0, 2500.0], fractions=[0.5, 0.5],
+                 fill=0.30, speed=0.70, dt=2e-5, settle=0.30, rotate=1.20,
+                 dump_every=0.02, torque_every=0.005, segments=48),
+    # The laboratory mill of DEM-NOTES: 0.3 m, 25 mm slice, 3/4/5 mm glass, ~12k beads.
+    "lab": dict(D=0.30, L=0.025, lifters=6, lifter_h=0.010, lifter_w=0.010,
+                diameters=[0.003, 0.004, 0.005], densities=[2500.0, 2500.0, 2500.0],
+                fractions=[1 / 3, 1 / 3, 1 / 3], fill=0.30, speed=0.70, dt=2e-5,
+                settle=0.80, rotate=5.0, dump_every=0.0025, torque_every=0.001,
+                segments=120),
+}
+COMMON = dict(E=1e7, poisson=0.25, restitution=0.85, friction=0.4, bulk_fraction=0.6,
+              seed=15485863)
+
+
+def stl_facet(out, a, b, c):
+    ux, uy, uz = (b[i] - a[i] for i in range(3))
+    vx, vy, vz = (c[i] - a[i] for i in range(3))
+    n = (uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx)
+    norm = math.sqrt(sum(k * k for k in n)) or 1.0
+    out.append("  facet normal %.6e %.6e %.6e\n    outer loop\n" % tuple(k / norm for k in n))
+    for p in (a, b, c):
+        out.append("      vertex %.9e %.9e %.9e\n" % p)
+    out.append("    endloop\n  endfacet\n")
+
+
+def quad(out, a, b, c, d):
+    stl_facet(out, a, b, c)
+    stl_facet(out, a, c, d)
+
+
+def write_stl(path, R, L, segments, lifters, h, w):
+    """Cylinder x^2 + z^2 = R^2, 0 <= y <= L, normals facing the axis; plus `lifters` square
+    bars (height h radially, width w), equally spaced, spanning the slice."""
+    out = ["solid shell\n"]
+    for k in range(segments):
+        a0 = 2 * math.pi * k / segments
+        a1 = 2 * math.pi * (k + 1) / segments
+        p0 = (R * math.cos(a0), 0.0, R * math.sin(a0))
+        p1 = (R * math.cos(a1), 0.0, R * math.sin(a1))
+        quad(out, p0, (p0[0], L, p0[2]), (p1[0], L, p1[2]), p1)
+    for k in range(lifters):
+        phi = 2 * math.pi * k / max(lifters, 1) + math.pi / 2
+        ex, ez = math.cos(phi), math.sin(phi)  # radial unit vector
+        tx, tz = -ez, ex  # tangential unit vector
+        # The bar's sides start a little outside the shell so no gap opens at the chords.
+        r_out, r_in = R + 0.2 * h, R - h
+        def pt(r, s, y):
+            return (r * ex + s * tx, y, r * ez + s * tz)
+        hw = w / 2
+        for s in (-hw, hw):  # the two sides
+            quad(out, pt(r_out, s, 0.0), pt(r_in, s, 0.0), pt(r_in, s, L), pt(r_out, s, L))
+        quad(out, pt(r_in, -hw, 0.0), pt(r_in, hw, 0.0), pt(r_in, hw, L), pt(r_in, -hw, L))
+    out.append("endsolid shell\n")
+    with open(path, "w") as f:
+        f.write("".join(out))
+
+
+def parse_list(text):
+    return [float(v) for v in text.split(",")]
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--preset", choices=sorted(PRESETS), default="tiny")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a parameter, e.g. rotate=0.2 or diameters=0.003,0.005")
+    args = ap.parse_args(argv)
+
+    p = dict(COMMON)
+    p.update(PRESETS[args.preset])
+    p["preset"] = args.preset
+    for item in args.set:
+        if "=" not in item:
+            ap.error("--set expects KEY=VALUE, got %r" % item)
+        k, v = item.split("=", 1)
+        if k not in p:
+            ap.error("unknown parameter %r (known: %s)" % (k, ", ".join(sorted(p))))
+        p[k] = parse_list(v) if isinstance(p[k], list) else type(p[k])(float(v)) \
+            if isinstance(p[k], (int, float)) else v
+    n = len(p["diameters"])
+    if not (len(p["densities"]) == n and len(p["fractions"]) == n and n >= 1):
+        ap.error("diameters, densities and fractions need the same length")
+    if abs(sum(p["fractions"]) - 1.0) > 1e-6:
+        ap.error("fractions must sum to 1")
+
+    R = p["D"] / 2
+    dmax = max(p["diameters"])
+    # Critical speed for the centre of a bead touching the shell: omega_c = sqrt(2 g / (D - d)).
+    omega_c = math.sqrt(2 * G / (p["D"] - dmax))
+    omega = p["speed"] * omega_c
+    period = 2 * math.pi / omega
+    dt = p["dt"]
+    settle_steps = int(round(p["settle"] / dt))
+    rotate_steps = int(round(p["rotate"] / dt))
+    dump_steps = max(1, int(round(p["dump_every"] / dt)))
+    torque_steps = max(1, int(round(p["torque_every"] / dt)))
+    # Mass of the charge: fill fraction of the slice volume at the bulk solid fraction.
+    rho_mean = sum(f * r for f, r in zip(p["fractions"], p["densities"]))
+    mass = p["fill"] * math.pi * R * R * p["L"] * p["bulk_fraction"] * rho_mean
+    lifters = int(p["lifters"])
+    r_insert = R - (p["lifter_h"] if lifters else 0.0) - 0.5 * dmax - 1e-4
+    margin = 0.2 * p["lifter_h"] + 2 * dmax
+
+    os.makedirs(args.out, exist_ok=True)
+    write_stl(os.path.join(args.out, "shell.stl"), R, p["L"], int(p["segments"]), lifters,
+              p["lifter_h"], p["lifter_w"])
+
+    seeds = iter([15485863, 15485867, 32452843, 32452867, 49979687, 49979693, 67867967,
+                  67867979, 86028121, 86028157, 104395301])
+    v = []
+    v.append("# Generated by scripts/dem/make_case.py --preset %s; SI units.\n" % args.preset)
+    for name, val in [("R", R), ("L", p["L"]), ("box", R + margin), ("dt", dt),
+                      ("omega", omega), ("period", period), ("r_insert", r_insert),
+                      ("mass", mass), ("skin", 0.5 * dmax)]:
+        v.append("variable %s equal %.10g\n" % (name, val))
+    for name, val in [("settle_steps", settle_steps), ("rotate_steps", rotate_steps),
+                      ("dump_steps", dump_steps), ("torque_steps", torque_steps),
+                      ("ntypes", n)]:
+        v.append("variable %s equal %d\n" % (name, val))
+    with open(os.path.join(args.out, "case_vars.in"), "w") as f:
+        f.write("".join(v))
+
+    c = ["# Generated by scripts/dem/make_case.py: materials and bead classes (type k = class k).\n"]
+    c.append("fix m1 all property/global youngsModulus peratomtype %s\n"
+             % " ".join(["%g" % p["E"]] * n))
+    c.append("fix m2 all property/global poissonsRatio peratomtype %s\n"
+             % " ".join(["%g" % p["poisson"]] * n))
+    c.append("fix m3 all property/global coefficientRestitution peratomtypepair %d %s\n"
+             % (n, " ".join(["%g" % p["restitution"]] * (n * n))))
+    c.append("fix m4 all property/global coefficientFriction peratomtypepair %d %s\n"
+             % (n, " ".join(["%g" % p["friction"]] * (n * n))))
+    for k in range(n):
+        c.append("fix pts%d all particletemplate/sphere %d atom_type %d density constant %g "
+                 "radius constant %.9g\n"
+                 % (k + 1, next(seeds), k + 1, p["densities"][k], p["diameters"][k] / 2))
+    c.append("fix pdd all particledistribution/discrete/massbased %d %d %s\n"
+             % (next(seeds), n,
+                " ".join("pts%d %.9g" % (k + 1, p["fractions"][k]) for k in range(n))))
+    c.append("variable insert_seed equal %d\n" % next(seeds))
+    with open(os.path.join(args.out, "case_classes.in"), "w") as f:
+        f.write("".join(c))
+
+    meta = dict(p)
+    meta.update(dict(frame="axis +y through origin, periodic 0<=y<=L, gravity -z, "
+                           "rotation +omega about +y, right-hand rule (shell bottom moves to -x, charge rises on -x)",
+                     units="SI (m, s, kg); dump columns id type radius x y z vx vy vz",
+                     omega_rad_s=omega, omega_critical_rad_s=omega_c, speed_rpm=omega * 30 / math.pi,
+                     period_s=period, charge_mass_kg=mass, settle_steps=settle_steps,
+                     rotate_steps=rotate_steps, rotation_start_step=settle_steps,
+                     rotation_start_s=settle_steps * dt, dump_steps=dump_steps,
+                     torque_steps=torque_steps,
+                     torque_file="torque.txt: step Fx Fy Fz Tx Ty Tz (N, N*m, about the origin; "
+                                 "mean over the torque_steps steps ending at step)",
+                     dump_file="dump.mill"))
+    with open(os.path.join(args.out, "case.json"), "w") as f:
+        json.dump(meta, f, indent=2, sort_keys=True)
+        f.write("\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
