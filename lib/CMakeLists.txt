@@ -21,6 +21,7 @@ set(PEPTFLOW_REPORT_SOURCES
 )
 include(src/io/adac/sources.cmake)
 include(src/io/hdf5/sources.cmake)
+include(src/io/liggghts/sources.cmake)
 include(src/reconstruct/sources.cmake)
 include(src/sim/sources.cmake)
 include(src/grid/sources.cmake)

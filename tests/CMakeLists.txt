@@ -33,6 +33,7 @@ peptflow_add_test(test_io
 )
 include(io/adac/tests.cmake)
 include(io/hdf5/tests.cmake)
+include(io/liggghts/tests.cmake)
 include(reconstruct/tests.cmake)
 include(sim/tests.cmake)
 include(grid/tests.cmake)

@@ -1,0 +1,124 @@
+// End to end: LIGGGHTS runs the tiny lab-mill case (scripts/dem/run_case.sh --preset tiny,
+// a few hundred beads, about 10 s), and its dumps and torque log go through the readers.
+// Fails (does not skip) when liggghts is missing: install it with scripts/install-liggghts.sh.
+//
+// Physics checked (frame of scripts/dem: axis +y, gravity -z, shell turning +omega about
+// +y, so the charge rises on the -x side):
+//  - the particle count is conserved and every bead stays inside the shell;
+//  - once turning, the charge's centre of mass moves to the rising side (x < 0);
+//  - the charge's mean torque on the shell about +y is negative (shell power -T omega > 0)
+//    and balances gravity's torque about the axis, T = m g x_com (steady state: the charge's
+//    angular momentum does not grow), from two independent outputs (mesh forces, dump).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "peptflow/io/liggghts.hpp"
+#include "test_util.hpp"
+
+using namespace peptflow;
+using namespace peptflow::io;
+
+namespace {
+
+// "variable NAME equal VALUE" lines of case_vars.in.
+std::map<std::string, double> read_case_vars(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::map<std::string, double> vars;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ss(line);
+    std::string kw, name, eq;
+    double v = 0;
+    if (ss >> kw >> name >> eq >> v && kw == "variable" && eq == "equal") vars[name] = v;
+  }
+  return vars;
+}
+
+}  // namespace
+
+TEST_CASE("liggghts: tiny mill end to end through the readers") {
+  const std::filesystem::path source = test::data_dir().parent_path();
+  const std::filesystem::path dir = test::fresh_dir("liggghts_tiny_mill");
+  const std::string cmd = "bash '" + (source / "scripts/dem/run_case.sh").string() + "' '" + dir.string() +
+                          "' --preset tiny > '" + (dir / "run.txt").string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  INFO("run_case.sh output:\n" << test::read_file(dir / "run.txt"));
+  REQUIRE(status == 0);  // 3 << 8: liggghts not installed (scripts/install-liggghts.sh)
+
+  auto vars = read_case_vars(dir / "case_vars.in");
+  REQUIRE(vars.count("dt"));
+  const double dt = vars["dt"], omega = vars["omega"], R_mm = vars["R"] * 1e3, L_mm = vars["L"] * 1e3;
+  const auto start = static_cast<std::int64_t>(vars["settle_steps"]);
+  const double rotate_s = vars["rotate_steps"] * dt;
+  constexpr double kDensity = 2500.0;  // kg/m^3, the tiny preset's glass
+  constexpr double kG = 9.81;
+
+  DumpReadOptions o;
+  o.dt_s = dt;
+  o.step_origin = start;  // t = 0 when the shell starts to turn
+  LiggghtsDumpReader reader({dir / "dump.mill"}, o);
+  LocationBatch b;
+  DumpStep step;
+  std::uint64_t atoms = 0;
+  std::size_t steps = 0, late_steps = 0;
+  double worst_outside_mm = -1e9, late_xcom = 0, late_zcom = 0, mass = 0;
+  while (reader.next_step(b, step)) {
+    ++steps;
+    if (atoms == 0) atoms = step.atoms;
+    REQUIRE(step.atoms == atoms);
+    REQUIRE(b.size() == atoms);
+    const auto& radius = b.find_extra("radius")->values;
+    double sx = 0, sz = 0, sm = 0;
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      const double x = b(i, LocationBatch::x), y = b(i, LocationBatch::y), z = b(i, LocationBatch::z);
+      worst_outside_mm = std::max(worst_outside_mm, std::hypot(x, z) + radius[i] - R_mm);
+      REQUIRE(y >= 0.0);  // wrapped into the periodic slice
+      REQUIRE(y < L_mm);
+      const double m = kDensity * 4.0 / 3.0 * std::numbers::pi * std::pow(radius[i] * 1e-3, 3);
+      sx += m * x;
+      sz += m * z;
+      sm += m;
+    }
+    mass = sm;
+    // Average the centre of mass over the same window as the torque below.
+    if (step.time_ms > 500.0) {
+      late_xcom += sx / sm;
+      late_zcom += sz / sm;
+      ++late_steps;
+    }
+  }
+  INFO(atoms << " beads, " << steps << " dumps, charge " << mass << " kg");
+  CHECK(atoms > 200);
+  CHECK(atoms < 1000);
+  REQUIRE(late_steps > 10);
+  // Beads may overlap the shell by the Hertz deformation (~0.01 mm here); 0.5 mm is a
+  // quarter of the smallest radius: anything more is a bead through the wall.
+  CHECK(worst_outside_mm < 0.5);
+  late_xcom /= static_cast<double>(late_steps);
+  late_zcom /= static_cast<double>(late_steps);
+  INFO("centre of mass x " << late_xcom << " mm, z " << late_zcom << " mm");
+  // Rising side is -x; 5 mm is 10% of R, well beyond the scatter of a settled bed (< 1 mm).
+  CHECK(late_xcom < -5.0);
+  CHECK(late_zcom < 0.0);
+
+  TorqueReadOptions to;
+  to.dt_s = dt;
+  to.step_origin = start;
+  const TorqueSeries torque = read_torque_log(dir / "torque.txt", to);
+  REQUIRE(torque.time_s.back() == Approx(rotate_s));
+  const ShellPower p = shell_power(torque, omega, 0.5, rotate_s, 0.1);
+  INFO("mean torque " << p.mean_torque_Nm << " N m, power " << p.power_W << " +- " << p.stderr_W << " W");
+  CHECK(p.mean_torque_Nm < 0.0);
+  CHECK(p.power_W > 3.0 * p.stderr_W);
+  // Torque balance about the axis: T_y = m g x_com (x_com < 0 gives T_y < 0). The charge's
+  // angular momentum fluctuates about a mean, so over 0.7 s the balance holds to ~20%.
+  const double expected = mass * kG * late_xcom * 1e-3;
+  CHECK(p.mean_torque_Nm == Approx(expected).epsilon(0.25));
+}
