@@ -118,7 +118,8 @@ TEST_CASE("liggghts: tiny mill end to end through the readers") {
   CHECK(p.mean_torque_Nm < 0.0);
   CHECK(p.power_W > 3.0 * p.stderr_W);
   // Torque balance about the axis: T_y = m g x_com (x_com < 0 gives T_y < 0). The charge's
-  // angular momentum fluctuates about a mean, so over 0.7 s the balance holds to ~20%.
+  // angular momentum fluctuates about a mean; over 0.7 s the block standard error of the
+  // mean torque is ~3%, so 10% is about three standard errors.
   const double expected = mass * kG * late_xcom * 1e-3;
-  CHECK(p.mean_torque_Nm == Approx(expected).epsilon(0.25));
+  CHECK(p.mean_torque_Nm == Approx(expected).epsilon(0.10));
 }

@@ -311,3 +311,44 @@ TEST_CASE("torque log: column by name, SI time, shell power with block standard 
     CHECK(e.position() == 5);
   }
 }
+
+TEST_CASE("dump custom: the stored tiny-mill sample (data-samples/dem/tiny)") {
+  const auto dir = peptflow::test::data_dir() / "dem" / "tiny";
+  DumpReadOptions o = si_options();
+  o.step_origin = 15000;  // case.json: rotation_start_step
+  o.select.ids = {42};    // one bead as a virtual tracer
+  LiggghtsDumpReader tracer({dir / "dump.mill"}, o);
+  LocationBatch b, track;
+  while (tracer.next(b, 7)) track.append(b);
+  // 61 dumps every 1000 steps (20 ms) from the start of rotation to 1.2 s.
+  REQUIRE(track.size() == 61);
+  CHECK(track(0, LocationBatch::t) == Approx(0.0).margin(1e-9));
+  CHECK(track(60, LocationBatch::t) == Approx(1200.0));
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    CHECK(extra(track, "tracer", i) == 42.0);
+    CHECK(std::hypot(track(i, LocationBatch::x), track(i, LocationBatch::z)) < 50.0);
+  }
+  // By class: type 1 = 4 mm, type 2 = 6 mm beads, equal mass fractions, so the count of
+  // small beads is (6/4)^3 = 3.4 times that of large ones (up to the last inserted bead).
+  o.select.ids.clear();
+  std::size_t n[2] = {0, 0};
+  for (int type : {1, 2}) {
+    o.select.types = {type};
+    LiggghtsDumpReader r({dir / "dump.mill"}, o);
+    DumpStep step;
+    REQUIRE(r.next_step(b, step));
+    CHECK(step.atoms == 329);
+    n[type - 1] = b.size();
+    for (std::size_t i = 0; i < b.size(); ++i) CHECK(extra(b, "radius", i) == Approx(type == 1 ? 2.0 : 3.0));
+  }
+  CHECK(n[0] + n[1] == 329);
+  CHECK(static_cast<double>(n[0]) / static_cast<double>(n[1]) == Approx(3.375).epsilon(0.1));
+
+  TorqueReadOptions to;
+  to.dt_s = 2e-5;
+  to.step_origin = 15000;
+  const TorqueSeries s = read_torque_log(dir / "torque.txt", to);
+  REQUIRE(s.time_s.size() == 240);  // every 250 steps (5 ms) for 1.2 s
+  const ShellPower p = shell_power(s, 10.113084004649936, 0.5, 1.2, 0.1);
+  CHECK(p.power_W > 0.0);
+}
