@@ -234,6 +234,11 @@ TEST_CASE("dump custom: errors name the file and line") {
   e = read_error(replace(kDump, "0.001 -1.5 3 0.002 -0.0005 9 1 0.040", "0.001 -1.5 3 0.002 -0.0005 9 1 nan"));
   CHECK(e.position() == 12);
   CHECK(e.reason().find("non-finite") != std::string::npos);
+  // ... also in a row the selection drops (id 3 is not selected).
+  DumpReadOptions only1 = si_options();
+  only1.select.ids = {1};
+  e = read_error(replace(kDump, "0.001 -1.5 3 0.002 -0.0005 9 1 0.040", "0.001 -1.5 3 0.002 -0.0005 9 1 nan"), only1);
+  CHECK(e.position() == 12);
   // A row with a missing field.
   e = read_error(replace(kDump, "0.1 0.2\n-0.015", "0.1\n-0.015"));
   CHECK(e.position() == 10);

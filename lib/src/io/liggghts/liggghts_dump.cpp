@@ -245,6 +245,14 @@ struct LiggghtsDumpReader::Impl {
     double type = 0.0, radius = 0.0;
     if (col[c_type] >= 0) type = field(f.data(), c_type);
     if (col[c_radius] >= 0) radius = field(f.data(), c_radius) * opt.length_to_mm;
+    // Every used field is checked, also in rows the selection drops.
+    const double x = wrap(field(f.data(), c_x) * opt.length_to_mm, 0);
+    const double y = wrap(field(f.data(), c_y) * opt.length_to_mm, 1);
+    const double z = wrap(field(f.data(), c_z) * opt.length_to_mm, 2);
+    std::array<double, 3> vel{};
+    std::size_t nv = 0;
+    for (Col c : {c_vx, c_vy, c_vz})
+      if (col[c] >= 0) vel[nv++] = field(f.data(), c) * opt.velocity_to_m_per_s;
     const auto& sel = opt.select;
     if (!sel.types.empty() &&
         std::find(sel.types.begin(), sel.types.end(), static_cast<int>(type)) == sel.types.end())
@@ -253,20 +261,14 @@ struct LiggghtsDumpReader::Impl {
     if (!ids_sorted.empty() &&
         !std::binary_search(ids_sorted.begin(), ids_sorted.end(), static_cast<std::int64_t>(id)))
       return;
-    std::array<double, 6> row{step.time_ms,
-                              wrap(field(f.data(), c_x) * opt.length_to_mm, 0),
-                              wrap(field(f.data(), c_y) * opt.length_to_mm, 1),
-                              wrap(field(f.data(), c_z) * opt.length_to_mm, 2),
-                              0.0,
-                              0.0};
+    std::array<double, 6> row{step.time_ms, x, y, z, 0.0, 0.0};
     out.push_back(row);
     const std::size_t r = out.size() - 1;
     std::size_t k = 0;
     out.extras()[k++].values[r] = id;
     if (col[c_type] >= 0) out.extras()[k++].values[r] = type;
     if (col[c_radius] >= 0) out.extras()[k++].values[r] = radius;
-    for (Col c : {c_vx, c_vy, c_vz})
-      if (col[c] >= 0) out.extras()[k++].values[r] = field(f.data(), c) * opt.velocity_to_m_per_s;
+    for (std::size_t j = 0; j < nv; ++j) out.extras()[k++].values[r] = vel[j];
     ++n_selected;
   }
 
