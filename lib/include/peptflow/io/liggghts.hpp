@@ -99,7 +99,9 @@ struct DumpStep {
 /// Errors (InputError naming the file and line): a step with fewer rows than its NUMBER OF
 /// ATOMS, a row with the wrong number of fields, a non-numeric or non-finite value, a
 /// missing required column, timesteps running backwards (also across files), a step whose
-/// columns differ from the first step's, an unknown ITEM block.
+/// columns differ from the first step's, an unknown ITEM block. Every used field (id, type,
+/// radius, x, y, z, vx, vy, vz) is checked, also in rows the selection drops; other
+/// columns are skipped unparsed.
 class LiggghtsDumpReader final : public LocationReader {
  public:
   /// Opens `paths` (read in that order as one stream) and reads up to the first step's
