@@ -18,6 +18,7 @@ set(PEPTFLOW_IO_SOURCES
 set(PEPTFLOW_REPORT_SOURCES
   src/report/json.cpp
   src/report/svg.cpp
+  src/report/html.cpp
 )
 include(src/io/adac/sources.cmake)
 include(src/io/hdf5/sources.cmake)
@@ -25,6 +26,7 @@ include(src/reconstruct/sources.cmake)
 include(src/sim/sources.cmake)
 include(src/grid/sources.cmake)
 include(src/power/sources.cmake)
+include(src/config/sources.cmake)
 include(src/track/sources.cmake)
 include(src/reconstruct/multi/sources.cmake)
 

@@ -8,6 +8,8 @@ add_executable(peptflow_cli
   command_reconstruct.cpp
   command_simulate.cpp
   command_track.cpp
+  command_power.cpp
+  command_bin.cpp
 )
 set_target_properties(peptflow_cli PROPERTIES OUTPUT_NAME peptflow)
 target_link_libraries(peptflow_cli PRIVATE peptflow::peptflow Boost::program_options fmt::fmt

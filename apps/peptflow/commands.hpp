@@ -26,5 +26,7 @@ int run_reconstruct(const std::vector<std::string>& args);
 int run_simulate(const std::vector<std::string>& args);
 int run_bench(const std::vector<std::string>& args);
 int run_track(const std::vector<std::string>& args);
+int run_power(const std::vector<std::string>& args);
+int run_bin(const std::vector<std::string>& args);
 
 }  // namespace peptflow::cli

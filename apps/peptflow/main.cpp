@@ -23,6 +23,8 @@ constexpr Command kCommands[] = {
     {"convert", "convert recordings between formats (CSV, HDF5)", peptflow::cli::run_convert},
     {"reconstruct", "tracer locations from LoRs (Birmingham, robust, multi-tracer)", peptflow::cli::run_reconstruct},
     {"track", "tracer ids, filters and velocities for locations", peptflow::cli::run_track},
+    {"bin", "Eulerian cell fields per size class from an experiment file", peptflow::cli::run_bin},
+    {"power", "mill power: every estimator against the torque log, with a report", peptflow::cli::run_power},
     {"bench", "speed against error of the reconstruction methods (simulated)", peptflow::cli::run_bench},
 };
 

@@ -2,4 +2,5 @@ list(APPEND PEPTFLOW_MILL_SOURCES
   src/power/estimators.cpp
   src/power/measured.cpp
   src/power/regime.cpp
+  src/power/experiment.cpp
 )

@@ -1,0 +1,97 @@
+// peptflow/config/experiment.hpp - the experiment configuration of `peptflow power`.
+//
+// An INI file (sections [name], `key = value` lines, `#` or `;` comments, also after a
+// value) describes one mill experiment: the mill ([mill]), the charge ([charge]), one
+// [class] section per size class (repeated), the torque measurement ([measurement]), the
+// Eulerian grid ([grid]), time blocks ([blocks]), the power estimators ([power]), the
+// reconstruction and tracking of raw recordings ([reconstruct], [track]) and the time
+// range ([time]). README.md ("Mill power") lists every key; data-samples/mill/experiment.ini
+// is a commented example.
+//
+// Frames and units: [mill] vectors in the camera frame (mm); masses kg; speeds rpm; torques
+// N m; times in the [time] section in seconds. Relative paths are relative to the folder of
+// the configuration file.
+//
+// Errors: an unknown section or key, a value that is not what the key needs, a repeated
+// key, or a missing required key is an InputError "FILE:line N: key 'section.key': WHAT"
+// (or "FILE: missing key 'section.key'").
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "peptflow/grid/descriptors.hpp"
+#include "peptflow/grid/eulerian.hpp"
+#include "peptflow/grid/mill_frame.hpp"
+#include "peptflow/power/estimators.hpp"
+
+namespace peptflow::config {
+
+/// One size class ([class] section).
+struct ClassConfig {
+  std::string name;
+  double diameter_mm = 0.0;  ///< bead size (mm), > 0
+  double mass_kg = 0.0;      ///< mass of this class in the mill (kg), > 0
+  /// Recordings (`data`, comma-separated, absolute paths): LoRs, locations or trajectories.
+  std::vector<std::filesystem::path> data;
+  std::size_t line = 0;  ///< line of the [class] header (for messages)
+};
+
+/// The torque measurement ([measurement]).
+struct MeasurementConfig {
+  std::filesystem::path torque_log;          ///< time_s, torque_Nm of the loaded mill
+  std::optional<double> empty_torque_nm;     ///< constant empty-mill torque (N m)
+  std::filesystem::path empty_torque_log;    ///< or a logged empty-mill run (time_s, torque_Nm)
+  double empty_torque_stderr_nm = 0.0;       ///< standard error of a constant T_empty (N m)
+  std::size_t revolutions_per_block = 10;    ///< revolutions per standard-error block
+};
+
+/// How raw LoR recordings become locations ([reconstruct]).
+struct ReconstructConfig {
+  std::string method = "birmingham";  ///< birmingham, robust or multi
+  std::size_t sample_size = 200;      ///< LoRs per sample
+  std::size_t overlap = 0;            ///< LoRs shared by consecutive samples
+  double fopt = 0.5;                  ///< fraction of lines kept (Birmingham method)
+  std::size_t threads = 0;            ///< 0: all cores
+};
+
+/// How locations become trajectories ([track]); used for data without vx, vy, vz.
+struct TrackConfig {
+  int expected_tracers = 0;          ///< tracers in the recording (0: as found)
+  double max_error_mm = 1e300;       ///< drop locations with a larger error (mm)
+  double max_gap_ms = 50.0;          ///< longer gaps split a trajectory (ms)
+  double max_speed_m_s = 5.0;        ///< link gate (m/s = mm/ms)
+  int velocity_window = 11;          ///< points of the sliding polynomial fit
+};
+
+/// Everything `peptflow power` needs.
+struct ExperimentConfig {
+  std::filesystem::path source;  ///< the configuration file
+  grid::MillGeometry mill;
+  std::optional<double> speed_rpm;     ///< constant mill speed (rpm)
+  std::filesystem::path speed_log;     ///< or a tachometer log (time_s, speed_rpm)
+  double bulk_density_kg_m3 = 0.0;     ///< [charge] bulk_density: for the filling degree, > 0
+  std::vector<ClassConfig> classes;    ///< at least one
+  MeasurementConfig measurement;
+  grid::GridOptions grid;              ///< radius and length from [mill]
+  grid::BlockOptions blocks;           ///< time blocks for standard errors
+  power::PowerOptions power;           ///< mill_speed_rad_s filled in by the chain
+  grid::DescriptorOptions descriptors;
+  /// The cell-wise estimator shown first in reports ([power] cell_set = all|rising|en_masse).
+  power::CellSet headline_cell_set = power::CellSet::en_masse;
+  ReconstructConfig reconstruct;
+  TrackConfig track;
+  std::optional<double> t_begin_s, t_end_s;  ///< [time] begin, end: the span analysed (s)
+};
+
+/// Reads and validates the configuration at `path`. Throws IoError if it cannot be read
+/// and InputError naming the file, line and key for anything wrong in it.
+ExperimentConfig load_experiment(const std::filesystem::path& path);
+
+/// The same from text; `path` names the file in messages and is the base of relative paths.
+ExperimentConfig parse_experiment(const std::string& text, const std::filesystem::path& path);
+
+}  // namespace peptflow::config

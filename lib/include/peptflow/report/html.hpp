@@ -1,0 +1,59 @@
+// peptflow/report/html.hpp - the outputs of `peptflow power`: report page, summary, tables.
+//
+// render_report: one self-contained HTML page (inline CSS and SVG, no scripts, no external
+// files): the measured power against every estimator with 2-sigma error bars, the operating
+// regime (fraction of critical speed, Froude number, filling degree, Mellmann regimes) next
+// to what the fields show (shares of the charge in free flight, en masse, cascading), and
+// per class and for the whole charge the occupancy map with the descriptors drawn on
+// (equilibrium surface, centre of circulation, shoulder, toe, shell), the velocity map with
+// arrows, and the cell power map (m_i g X_i omega_i, diverging colours).
+//
+// summary_json: machine-readable results (keys listed in README "Mill power"); numbers are
+// finite or null. CSV tables: per-cell fields and the estimators per class.
+//
+// write_power_outputs writes everything into a directory atomically per file: every file is
+// first completed under a temporary name and only then are all of them renamed into place,
+// so an error leaves no half-written output.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "peptflow/grid/eulerian.hpp"
+#include "peptflow/power/experiment.hpp"
+
+namespace peptflow::report {
+
+/// The report page.
+std::string render_report(const power::ExperimentResult& result);
+
+/// summary.json text.
+std::string summary_json(const power::ExperimentResult& result);
+
+/// One named grid for a table of cell fields.
+struct NamedGrid {
+  std::string name;
+  const grid::ClassGrid* grid = nullptr;
+  double mass_kg = 0.0;         ///< for cell mass and power; 0: not given
+  double omega_rad_s = 0.0;     ///< > 0: add the cell power column
+  double g = 9.81;
+};
+
+/// CSV of per-cell fields: class, cell, ir, it, x_mm, y_mm, area_mm2, f, mass_kg, vx, vy, vz,
+/// vt, vr, speed, omega, samples, passes (and cell_power_W when omega_rad_s > 0 for all).
+std::string cell_fields_csv(const std::vector<NamedGrid>& grids);
+
+/// CSV of the estimators: estimator, class ("total" for the sum), power_W, stderr_W,
+/// then the measured power and its standard error on a row of its own.
+std::string estimators_csv(const power::ExperimentResult& result);
+
+/// Writes `text` to `path` atomically (temporary file, then rename). Throws IoError.
+void write_text_atomic(const std::filesystem::path& path, const std::string& text);
+
+/// Writes summary.json, report.html, estimators.csv and cells.csv into `outdir` (created if
+/// missing). Returns the paths written.
+std::vector<std::filesystem::path> write_power_outputs(const power::ExperimentResult& result,
+                                                       const std::filesystem::path& outdir);
+
+}  // namespace peptflow::report

@@ -1,0 +1,3 @@
+list(APPEND PEPTFLOW_MILL_SOURCES
+  src/config/experiment.cpp
+)

@@ -1,0 +1,177 @@
+#!/usr/bin/env python3
+"""Generates the synthetic mill experiment in data-samples/mill/ (standard library only).
+
+Scene (mill frame of lib/include/peptflow/grid/mill_frame.hpp: the shell turns
+counter-clockwise about +Z, X > 0 where the charge rises, Y up; mm, ms):
+  - mill D = 300 mm, L = 280 mm at 55 rpm; its axis (0.2, 0, 1) is tilted against the
+    camera's z axis, the centre is at (300, 250, 356) mm in the camera frame and the
+    rotation is 'cw' about that axis, so every part of the camera->mill transformation
+    (centre, tilt, sense of rotation) is exercised;
+  - two size classes (3 mm: 12 kg, 6 mm: 15 kg), three tracers each, 30 s (27.5 revolutions);
+  - each tracer loops: it rides with the shell in rigid rotation (omega = Omega) on a layer
+    of radius r (drawn per loop; the 6 mm beads sit further out) from the toe angle
+    (about -110 deg) to the shoulder angle (about 35 deg), then cascades back to the toe
+    along the straight chord at 1.2 m/s; Z oscillates slowly along the axis;
+  - samples every 4-6 ms (irregular, as a camera gives them), positions with 0.5 mm
+    Gaussian noise, velocities (exact derivative + 0.02 m/s noise) in the camera frame;
+  - the torque log (100 Hz) is T = P / Omega + T_empty + an 8-lifter ripple + noise,
+    with P the lever-arm power of the noiseless trajectories,
+    P = Omega g sum_k M_k <X>_k (<X>_k: mean over the class's tracers of their time-average
+    X), integrated on a 0.1 ms grid. truth.json records P and its parts.
+Run: python3 scripts/make-mill-sample.py data-samples/mill
+"""
+import json
+import math
+import os
+import random
+import sys
+
+OUT = sys.argv[1] if len(sys.argv) > 1 else "data-samples/mill"
+SEED = 20261214
+R = 150.0
+L = 280.0
+RPM = 55.0
+OMEGA = RPM * 2 * math.pi / 60  # rad/s
+G = 9.81
+T_END_MS = 30000.0
+T_EMPTY = 0.35
+CENTRE = (300.0, 250.0, 356.0)
+AXIS = (0.2, 0.0, 1.0)
+UP = (0.0, 1.0, 0.0)
+ROTATION = "cw"
+CLASSES = [
+    # name, bead mm, mass kg, layer radii (mm), tracers
+    ("3mm", 3.0, 12.0, (55.0, 140.0), 3),
+    ("6mm", 6.0, 15.0, (80.0, 141.0), 3),
+]
+V_CASCADE = 1.2  # m/s = mm/ms
+
+
+def norm(v):
+    n = math.sqrt(sum(c * c for c in v))
+    return tuple(c / n for c in v)
+
+
+def cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+# Mill axes in camera coordinates (mill_frame.hpp): Y = up orthogonalised; X = s (Y x a);
+# Z = s a with s = +1 for ccw, -1 for cw.
+A = norm(AXIS)
+s = 1.0 if ROTATION == "ccw" else -1.0
+Y = norm(tuple(u - dot(UP, A) * a for u, a in zip(UP, A)))
+X = tuple(s * c for c in cross(Y, A))
+Z = tuple(s * c for c in A)
+
+
+def to_camera(p):
+    return tuple(CENTRE[i] + p[0] * X[i] + p[1] * Y[i] + p[2] * Z[i] for i in range(3))
+
+
+def vel_to_camera(v):
+    return tuple(v[0] * X[i] + v[1] * Y[i] + v[2] * Z[i] for i in range(3))
+
+
+class Path:
+    """Piecewise path of one tracer in the transverse plane (mm, ms)."""
+
+    def __init__(self, rng, radii):
+        self.segments = []  # (t0, t1, kind, params)
+        t = rng.uniform(-800.0, 0.0)  # random phase
+        w = OMEGA / 1000.0  # rad/ms
+        while t < T_END_MS:
+            r = rng.uniform(*radii)
+            th_t = math.radians(-110.0 + rng.gauss(0.0, 4.0))
+            th_s = math.radians(35.0 + rng.gauss(0.0, 4.0))
+            dt_arc = (th_s - th_t) / w
+            self.segments.append((t, t + dt_arc, "arc", (r, th_t, w)))
+            t += dt_arc
+            p0 = (r * math.cos(th_s), r * math.sin(th_s))
+            p1 = (r * math.cos(th_t), r * math.sin(th_t))
+            d = math.hypot(p1[0] - p0[0], p1[1] - p0[1])
+            dt_ch = d / V_CASCADE
+            self.segments.append((t, t + dt_ch, "chord", (p0, p1)))
+            t += dt_ch
+        self.k = 0
+
+    def at(self, t):
+        """Position (mm) and velocity (mm/ms) at time t (ms), t non-decreasing."""
+        while self.segments[self.k][1] < t:
+            self.k += 1
+        t0, t1, kind, par = self.segments[self.k]
+        if kind == "arc":
+            r, th0, w = par
+            th = th0 + w * (t - t0)
+            return (r * math.cos(th), r * math.sin(th)), (-r * w * math.sin(th), r * w * math.cos(th))
+        p0, p1 = par
+        u = (t - t0) / (t1 - t0)
+        v = ((p1[0] - p0[0]) / (t1 - t0), (p1[1] - p0[1]) / (t1 - t0))
+        return (p0[0] + u * (p1[0] - p0[0]), p0[1] + u * (p1[1] - p0[1])), v
+
+
+def main():
+    rng = random.Random(SEED)
+    os.makedirs(OUT, exist_ok=True)
+    truth = {"seed": SEED, "omega_rad_s": OMEGA, "g": G, "classes": {}}
+    p_total = 0.0
+    for name, bead, mass, radii, ntracers in CLASSES:
+        rows = []
+        x_means = []
+        for tracer in range(ntracers):
+            path = Path(rng, radii)
+            z0 = rng.uniform(-40.0, 40.0)
+            tz = rng.uniform(6000.0, 9000.0)
+            phz = rng.uniform(0.0, 2 * math.pi)
+            # Exact time-average X on a fine grid (trapezoid, 0.1 ms).
+            fine = Path.__new__(Path)
+            fine.segments, fine.k = path.segments, 0
+            n = int(T_END_MS / 0.1)
+            acc = 0.0
+            prev = fine.at(0.0)[0][0]
+            for i in range(1, n + 1):
+                cur = fine.at(i * 0.1)[0][0]
+                acc += 0.5 * (prev + cur) * 0.1
+                prev = cur
+            x_means.append(acc / T_END_MS)
+            path.k = 0
+            t = 0.0
+            while t <= T_END_MS:
+                (px, py), (vx, vy) = path.at(t)
+                pz = z0 + 60.0 * math.sin(2 * math.pi * t / tz + phz)
+                vz = 60.0 * 2 * math.pi / tz * math.cos(2 * math.pi * t / tz + phz)
+                pc = to_camera((px + rng.gauss(0, 0.5), py + rng.gauss(0, 0.5), pz + rng.gauss(0, 0.5)))
+                vc = vel_to_camera((vx + rng.gauss(0, 0.02), vy + rng.gauss(0, 0.02), vz + rng.gauss(0, 0.02)))
+                err = 1.0 + 0.5 * rng.random()
+                rows.append((t, pc, err, tracer, vc))
+                t += rng.uniform(4.0, 6.0)
+        rows.sort(key=lambda r: (r[0], r[3]))
+        with open(os.path.join(OUT, f"class_{name}.csv"), "w") as f:
+            f.write("t,x,y,z,error,n_used,tracer,vx,vy,vz\n")
+            for t, pc, err, tracer, vc in rows:
+                f.write(f"{t:.3f},{pc[0]:.2f},{pc[1]:.2f},{pc[2]:.2f},{err:.2f},100,{tracer},"
+                        f"{vc[0]:.4f},{vc[1]:.4f},{vc[2]:.4f}\n")
+        x_cm = sum(x_means) / len(x_means)  # mm
+        p = OMEGA * G * mass * x_cm * 1e-3
+        truth["classes"][name] = {"mass_kg": mass, "x_cm_mm": x_cm, "lever_arm_power_W": p}
+        p_total += p
+    truth["lever_arm_power_W"] = p_total
+    truth["empty_torque_Nm"] = T_EMPTY
+    # Torque log: 100 Hz over the same 30 s.
+    with open(os.path.join(OUT, "torque.csv"), "w") as f:
+        f.write("time_s,torque_Nm\n")
+        for i in range(0, 3001):
+            t = i * 0.01
+            T = p_total / OMEGA + T_EMPTY + 0.15 * math.sin(8 * OMEGA * t) + rng.gauss(0, 0.3)
+            f.write(f"{t:.2f},{T:.4f}\n")
+    with open(os.path.join(OUT, "truth.json"), "w") as f:
+        json.dump(truth, f, indent=2)
+        f.write("\n")
+    print(f"lever-arm power {p_total:.3f} W; torque {p_total / OMEGA + T_EMPTY:.4f} N m")
+
+
+main()
