@@ -4,7 +4,8 @@
 #  2. converts it to peptflow's HDF5 schema,
 #  3. reconstructs the tracer's locations from the HDF5 file (Birmingham method) and
 #     summarises them,
-#  4. times the reconstruction methods against their error on a simulated scene.
+#  4. times the reconstruction methods against their error on a simulated scene,
+#  5. runs the mill-power chain on data-samples/mill/ (peptflow power).
 # Outputs go to demo-output/ (or $PEPTFLOW_DEMO_OUT).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -28,4 +29,6 @@ echo "== reconstruct (Birmingham method, 200 LoRs per sample, fopt 0.5)"
 echo "== speed against error on the simulated standard scene"
 "$peptflow" bench --lors 400000 --sample-sizes 100,200,500 --fopts 0.5 --corrupt 0.2,0.6 --repeat 1 \
   --csv "$out/bench.csv" --svg "$out/bench.svg"
-echo "demo: outputs are in $out"
+echo "== mill power of the bundled (synthetic) experiment"
+"$peptflow" power "$root/data-samples/mill/experiment.ini" -o "$out/power"
+echo "demo: outputs are in $out; the mill power report is $out/power/report.html"

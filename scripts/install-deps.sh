@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   g++ cmake ninja-build pkg-config
   libeigen3-dev libhdf5-dev libboost-program-options-dev catch2 libfmt-dev
+  chromium fonts-dejavu-core  # headless rendering test of the power report
 )
 
 missing=()

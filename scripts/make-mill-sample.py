@@ -10,8 +10,9 @@ counter-clockwise about +Z, X > 0 where the charge rises, Y up; mm, ms):
   - two size classes (3 mm: 12 kg, 6 mm: 15 kg), three tracers each, 30 s (27.5 revolutions);
   - each tracer loops: it rides with the shell in rigid rotation (omega = Omega) on a layer
     of radius r (drawn per loop; the 6 mm beads sit further out) from the toe angle
-    (about -110 deg) to the shoulder angle (about 35 deg), then cascades back to the toe
-    along the straight chord at 1.2 m/s; Z oscillates slowly along the axis;
+    (about -120 deg) to the shoulder angle (about 40 deg), then cascades back to the toe
+    along the straight chord (1.2 m/s on average, slowing into the toe so that the
+    cascade's time-average X is zero); Z oscillates slowly along the axis;
   - samples every 4-6 ms (irregular, as a camera gives them), positions with 0.5 mm
     Gaussian noise, velocities (exact derivative + 0.02 m/s noise) in the camera frame;
   - the torque log (100 Hz) is T = P / Omega + T_empty + an 8-lifter ripple + noise,
@@ -86,8 +87,8 @@ class Path:
         w = OMEGA / 1000.0  # rad/ms
         while t < T_END_MS:
             r = rng.uniform(*radii)
-            th_t = math.radians(-110.0 + rng.gauss(0.0, 4.0))
-            th_s = math.radians(35.0 + rng.gauss(0.0, 4.0))
+            th_t = math.radians(-120.0 + rng.gauss(0.0, 4.0))
+            th_s = math.radians(40.0 + rng.gauss(0.0, 4.0))
             dt_arc = (th_s - th_t) / w
             self.segments.append((t, t + dt_arc, "arc", (r, th_t, w)))
             t += dt_arc
@@ -95,7 +96,13 @@ class Path:
             p1 = (r * math.cos(th_t), r * math.sin(th_t))
             d = math.hypot(p1[0] - p0[0], p1[1] - p0[1])
             dt_ch = d / V_CASCADE
-            self.segments.append((t, t + dt_ch, "chord", (p0, p1)))
+            # Progress along the chord u(tau) = tau + c tau (1 - tau) (tau: time fraction):
+            # decelerating into the toe, with c chosen so that the chord's time-average X is
+            # zero (mean u = 1/2 + c/6 = X_s / (X_s - X_t)): the cascade then exerts no net
+            # gravity torque and the charge's torque is that of the en-masse region.
+            u_mean = p0[0] / (p0[0] - p1[0])
+            c = min(1.0, max(0.0, 6.0 * (u_mean - 0.5)))
+            self.segments.append((t, t + dt_ch, "chord", (p0, p1, c)))
             t += dt_ch
         self.k = 0
 
@@ -108,9 +115,11 @@ class Path:
             r, th0, w = par
             th = th0 + w * (t - t0)
             return (r * math.cos(th), r * math.sin(th)), (-r * w * math.sin(th), r * w * math.cos(th))
-        p0, p1 = par
-        u = (t - t0) / (t1 - t0)
-        v = ((p1[0] - p0[0]) / (t1 - t0), (p1[1] - p0[1]) / (t1 - t0))
+        p0, p1, c = par
+        tau = (t - t0) / (t1 - t0)
+        u = tau + c * tau * (1.0 - tau)
+        du = (1.0 + c * (1.0 - 2.0 * tau)) / (t1 - t0)
+        v = ((p1[0] - p0[0]) * du, (p1[1] - p0[1]) * du)
         return (p0[0] + u * (p1[0] - p0[0]), p0[1] + u * (p1[1] - p0[1])), v
 
 

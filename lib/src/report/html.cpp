@@ -278,6 +278,16 @@ std::string render_report(const power::ExperimentResult& r) {
     po.width = 760;
     po.x_min = -0.5;
     po.x_max = 5.8;
+    // Head room above the points for the legend.
+    double lo = r.measured.net_power_w - 2 * r.measured.stderr_w;
+    double hi = r.measured.net_power_w + 2 * r.measured.stderr_w;
+    for (std::size_t i = 0; i < est.y.size(); ++i) {
+      lo = std::min(lo, est.y[i] - est.yerr[i]);
+      hi = std::max(hi, est.y[i] + est.yerr[i]);
+    }
+    const double span = std::max(hi - lo, 1e-3 * std::max(1.0, std::abs(hi)));
+    po.y_min = lo - 0.1 * span;
+    po.y_max = hi + 0.45 * span;
     h += xy_plot_svg(s, po);
   }
 
@@ -314,7 +324,7 @@ std::string render_report(const power::ExperimentResult& r) {
   // Classes.
   h += "<h2>Size classes</h2>\n<table>\n<tr><th class=\"l\">class</th><th>bead (mm)</th><th>mass (kg)</th>"
        "<th class=\"l\">data</th><th>rows read</th><th>rows binned</th><th>tracers</th>"
-       "<th>observed (s)</th><th>outside mill</th></tr>\n";
+       "<th>observed (tracer&middot;s)</th><th>outside mill</th></tr>\n";
   for (const auto& c : r.classes)
     h += fmt::format(
         "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td>"
