@@ -182,3 +182,63 @@ TEST_CASE("locations without velocities are tracked first", "[experiment]") {
   CHECK(r.power[Estimator::cellwise_en_masse].value_w ==
         Approx(r2.power[Estimator::cellwise_en_masse].value_w).epsilon(0.05));
 }
+
+#include "peptflow/sim/scene.hpp"
+#include "peptflow/sim/simulator.hpp"
+
+TEST_CASE("LoR recordings are reconstructed and tracked: same lever arm", "[experiment]") {
+  // One 6 mm tracer's camera-frame path for 10 s, seen by the simulated standard camera
+  // (20,000 LoRs/s, 4 mm blur, 20 % scattered and random LoRs).
+  const fs::path dir = test::fresh_dir("experiment_lors");
+  auto cfg = config::load_experiment(sample_ini());
+  const LocationBatch all = io::read_all_locations({cfg.classes[1].data[0]});
+  const auto* tracer = all.find_extra("tracer");
+  LocationBatch one;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (tracer->values[i] == 0.0 && all(i, LocationBatch::t) <= 10000.0) one.append(all, i, 1);
+  const fs::path given = dir / "given.csv";
+  {
+    auto w = io::create_location_writer(given);
+    w->write(one);
+    w->commit();
+  }
+  one.extras().clear();
+  sim::Scene scene;
+  scene.tracers.push_back(sim::Tracer{sim::trajectories_from_locations(one).at(0), 1.0});
+  sim::SimulationOptions so;
+  so.seed = 7;
+  so.duration_ms = 10000.0;
+  sim::Simulator simulator(scene, so);
+  const fs::path lors_path = dir / "lors.h5";
+  {
+    auto w = io::create_lor_writer(lors_path);
+    LorBatch chunk;
+    while (simulator.next(chunk, 1 << 16)) w->write(chunk);
+    w->commit();
+  }
+  cfg.classes.resize(1);
+  cfg.classes[0].data = {lors_path};
+  cfg.t_end_s = 10.0;
+  cfg.reconstruct.sample_size = 100;
+  cfg.track.expected_tracers = 1;
+  cfg.blocks.count = 5;
+  const auto r = power::run_experiment(cfg);
+  REQUIRE(r.classes[0].source == power::DataSource::lors);
+  CHECK(r.classes[0].rows_read == simulator.summary().lors());
+  // One location per 100 LoRs; tracking drops the few at the ends of velocity windows and
+  // the outliers that scattered and random LoRs pull away.
+  INFO("LoRs " << r.classes[0].rows_read << ", trajectory rows " << r.classes[0].locations);
+  CHECK(r.classes[0].rows_read > 100000);
+  CHECK(static_cast<double>(r.classes[0].locations) >
+        0.8 * static_cast<double>(r.classes[0].rows_read) / 100.0);
+  auto cfg2 = cfg;
+  cfg2.classes[0].data = {given};
+  const auto r2 = power::run_experiment(cfg2);
+  const auto& a = r.power[Estimator::lever_arm];
+  const auto& b = r2.power[Estimator::lever_arm];
+  INFO("from LoRs " << a.value_w << " +- " << a.stderr_w << ", from the path " << b.value_w
+                    << " +- " << b.stderr_w);
+  // The same path: the reconstruction's ~1-2 mm noise moves the mean X by far less than
+  // the block spread of either estimate.
+  CHECK(std::abs(a.value_w - b.value_w) < std::hypot(a.stderr_w, b.stderr_w));
+}
