@@ -30,5 +30,5 @@ echo "== speed against error on the simulated standard scene"
 "$peptflow" bench --lors 400000 --sample-sizes 100,200,500 --fopts 0.5 --corrupt 0.2,0.6 --repeat 1 \
   --csv "$out/bench.csv" --svg "$out/bench.svg"
 echo "== mill power of the bundled (synthetic) experiment"
-"$peptflow" power "$root/data-samples/mill/experiment.ini" -o "$out/power"
+"$peptflow" power "$root/data-samples/mill/experiment.ini" -o "$out/power" --bench-svg "$out/bench.svg"
 echo "demo: outputs are in $out; the mill power report is $out/power/report.html"

@@ -11,9 +11,12 @@ namespace peptflow::cli {
 
 int run_power(const std::vector<std::string>& args) {
   std::string config_path, outdir;
+  std::vector<std::string> bench_svgs;
   po::options_description visible("options");
   visible.add_options()("output,o", po::value(&outdir)->required(),
                         "output directory (created; summary.json, report.html, *.csv)");
+  visible.add_options()("bench-svg", po::value(&bench_svgs)->composing(),
+                        "an SVG of `peptflow bench --svg` to show in the report (repeatable)");
   po::options_description hidden;
   hidden.add_options()("config", po::value(&config_path)->required(), "experiment file");
   po::positional_options_description pos;
@@ -24,12 +27,16 @@ int run_power(const std::vector<std::string>& args) {
       "reconstructs each size class, tracks, bins into the Eulerian grid, evaluates every\n"
       "power estimator with block standard errors, compares them with the net power from\n"
       "the torque log and writes OUTDIR/summary.json, OUTDIR/report.html, estimators.csv\n"
-      "and cells.csv. Nothing is written if any stage fails.",
+      "and cells.csv. Nothing is written if any stage fails. --bench-svg adds the\n"
+      "reconstruction's speed-against-error figure made by `peptflow bench --svg`.",
       visible, hidden, pos, args);
 
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
+  std::vector<report::ReportFigure> figures;
+  for (const auto& path : bench_svgs)
+    figures.push_back(report::read_svg_figure(path, "Speed against error (" + path + ")"));
   const power::ExperimentResult r = power::run_experiment(cfg);
-  report::write_power_outputs(r, outdir);
+  report::write_power_outputs(r, outdir, figures);
 
   fmt::print("measured net power: {:.3f} +- {:.3f} W ({} revolutions at {:.2f} rpm)\n",
              r.measured.net_power_w, r.measured.stderr_w, r.measured.revolutions,

@@ -48,7 +48,15 @@ TEST_CASE("report.html renders in headless Chromium with its plots", "[render]")
   const fs::path dir = peptflow::test::fresh_dir("render_report");
   const fs::path out = dir / "out";
   const std::string ini = (peptflow::test::data_dir() / "mill" / "experiment.ini").string();
-  const auto run = peptflow::test::run_cli("power '" + ini + "' -o '" + out.string() + "'", dir);
+  // The reconstruction's speed-against-error figure, small and fast.
+  const fs::path bench_svg = dir / "bench.svg";
+  const auto bench = peptflow::test::run_cli(
+      "bench --lors 20000 --sample-sizes 100,200 --fopts 0.5 --corrupt 0.2 --repeat 1 --svg '" +
+          bench_svg.string() + "'",
+      dir);
+  REQUIRE(bench.exit_code == 0);
+  const auto run = peptflow::test::run_cli(
+      "power '" + ini + "' -o '" + out.string() + "' --bench-svg '" + bench_svg.string() + "'", dir);
   INFO(run.err);
   REQUIRE(run.exit_code == 0);
   const std::string url = "file://" + fs::absolute(out / "report.html").string();
@@ -58,9 +66,11 @@ TEST_CASE("report.html renders in headless Chromium with its plots", "[render]")
   REQUIRE(shell(chromium_command(dir / "profile1") + " --dump-dom '" + url + "' > '" +
                 dom_path.string() + "' 2>/dev/null") == 0);
   const std::string dom = peptflow::test::read_file(dom_path);
-  // 1 power plot + 3 maps (occupancy, velocity, cell power) x (charge + 2 classes).
-  CHECK(occurrences(dom, "<svg") == 10);
-  CHECK(occurrences(dom, "</svg>") == 10);
+  // 1 power plot + the bench figure + 3 maps (occupancy, velocity, cell power) x (charge +
+  // 2 classes).
+  CHECK(occurrences(dom, "<svg") == 11);
+  CHECK(occurrences(dom, "</svg>") == 11);
+  CHECK_THAT(dom, Catch::Contains("Speed against error"));
   CHECK_THAT(dom, Catch::Contains("Measured against estimated power"));
   CHECK_THAT(dom, Catch::Contains("whole charge: occupancy"));
   CHECK_THAT(dom, Catch::Contains("class 6mm: cell power"));

@@ -197,7 +197,24 @@ std::string join_regimes(const power::OperatingRegime& r) {
 
 }  // namespace
 
-std::string render_report(const power::ExperimentResult& r) {
+ReportFigure read_svg_figure(const std::filesystem::path& path, const std::string& title) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw IoError("open", path.string(), std::strerror(errno));
+  std::string text;
+  char buf[65536];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  const bool bad = std::ferror(f) != 0;
+  std::fclose(f);
+  if (bad) throw IoError("read", path.string(), std::strerror(errno));
+  const auto start = text.find("<svg");
+  const auto end = text.rfind("</svg>");
+  if (start == std::string::npos || end == std::string::npos || end < start)
+    throw InputError::in_file(path.string(), "no <svg> element");
+  return ReportFigure{title, text.substr(start, end + 6 - start)};
+}
+
+std::string render_report(const power::ExperimentResult& r, const std::vector<ReportFigure>& extra) {
   const auto& cfg = r.config;
   std::string h;
   h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
@@ -338,16 +355,23 @@ std::string render_report(const power::ExperimentResult& r) {
     for (const auto& n : r.notes) h += "<li>" + xml_escape(n) + "</li>\n";
     h += "</ul>\n";
   }
-  h += "<p>Reconstruction speed-against-error figures: produced by <code>peptflow bench</code> "
-       "(simulated camera); this experiment's data were given as ";
+  h += "<h2>Reconstruction</h2>\n<p>This experiment's data were given as ";
   {
     std::string kinds;
     for (const auto& c : r.classes) {
       const std::string k(power::to_string(c.source));
       if (kinds.find(k) == std::string::npos) kinds += (kinds.empty() ? "" : ", ") + k;
     }
-    h += xml_escape(kinds) + ".</p>\n";
+    h += xml_escape(kinds) + ".";
   }
+  if (extra.empty())
+    h += " No speed-against-error figure was given (<code>peptflow bench --svg FILE</code>, then "
+         "<code>peptflow power ... --bench-svg FILE</code>).</p>\n";
+  else
+    h += " Speed against error of the reconstruction methods on the simulated camera "
+         "(<code>peptflow bench</code>):</p>\n";
+  for (const auto& fig : extra)
+    h += "<h3>" + xml_escape(fig.title) + "</h3>\n<div>" + fig.svg + "</div>\n";
 
   // Maps.
   h += "<h2>Fields</h2>\n<p>Mill frame: the shell turns counter-clockwise (from +X towards +Y); "
@@ -501,7 +525,8 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& tex
 }
 
 std::vector<std::filesystem::path> write_power_outputs(const power::ExperimentResult& r,
-                                                       const std::filesystem::path& outdir) {
+                                                       const std::filesystem::path& outdir,
+                                                       const std::vector<ReportFigure>& extra) {
   // Render everything first: an error here leaves nothing behind.
   std::vector<NamedGrid> grids;
   for (const auto& c : r.classes)
@@ -510,7 +535,7 @@ std::vector<std::filesystem::path> write_power_outputs(const power::ExperimentRe
     grids.push_back(NamedGrid{"charge", &r.charge, r.charge_mass_kg, r.omega_rad_s, r.config.power.g});
   const std::vector<std::pair<std::string, std::string>> files{
       {"summary.json", summary_json(r)},
-      {"report.html", render_report(r)},
+      {"report.html", render_report(r, extra)},
       {"estimators.csv", estimators_csv(r)},
       {"cells.csv", cell_fields_csv(grids)},
   };

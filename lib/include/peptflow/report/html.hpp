@@ -25,8 +25,19 @@
 
 namespace peptflow::report {
 
-/// The report page.
-std::string render_report(const power::ExperimentResult& result);
+/// An extra figure for the report, e.g. the reconstruction's speed-against-error plot that
+/// `peptflow bench --svg` writes.
+struct ReportFigure {
+  std::string title;
+  std::string svg;  ///< one complete <svg> element (anything before "<svg" is dropped)
+};
+
+/// Reads an SVG file as a ReportFigure; throws IoError, or InputError if it holds no <svg>.
+ReportFigure read_svg_figure(const std::filesystem::path& path, const std::string& title);
+
+/// The report page; `extra` figures go into the section "Reconstruction".
+std::string render_report(const power::ExperimentResult& result,
+                          const std::vector<ReportFigure>& extra = {});
 
 /// summary.json text.
 std::string summary_json(const power::ExperimentResult& result);
@@ -54,6 +65,7 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& tex
 /// Writes summary.json, report.html, estimators.csv and cells.csv into `outdir` (created if
 /// missing). Returns the paths written.
 std::vector<std::filesystem::path> write_power_outputs(const power::ExperimentResult& result,
-                                                       const std::filesystem::path& outdir);
+                                                       const std::filesystem::path& outdir,
+                                                       const std::vector<ReportFigure>& extra = {});
 
 }  // namespace peptflow::report
