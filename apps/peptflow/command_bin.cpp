@@ -14,20 +14,22 @@ namespace peptflow::cli {
 int run_bin(const std::vector<std::string>& args) {
   std::string config_path, output;
   po::options_description visible("options");
-  visible.add_options()("output,o", po::value(&output)->required(), "output CSV file");
+  visible.add_options()("output,o", po::value(&output)->required(), "output file: .csv or .h5");
   po::options_description hidden;
   hidden.add_options()("config", po::value(&config_path)->required(), "experiment file");
   po::positional_options_description pos;
   pos.add("config", 1);
   parse_command_line(
-      "bin", "CONFIG -o FIELDS.csv",
+      "bin", "CONFIG -o FIELDS.(csv|h5)",
       "Reads (reconstructs, tracks) each size class of an experiment file, transforms it\n"
       "into the mill frame and writes the time-weighted Eulerian fields of every cell:\n"
       "class,cell,ir,it,x_mm,y_mm,area_mm2,f,mass_kg,vx,vy,vz,vt,vr,speed,omega,samples,passes.\n"
-      "No torque log is needed.",
+      "No torque log is needed. HDF5: one group per class under /fields, one dataset per\n"
+      "quantity (see report/html.hpp).",
       visible, hidden, pos, args);
-  if (std::filesystem::path(output).extension() != ".csv")
-    throw UsageError{"--output: only .csv is written by 'bin' (got '" + output + "')"};
+  const auto ext = std::filesystem::path(output).extension();
+  if (ext != ".csv" && ext != ".h5" && ext != ".hdf5")
+    throw UsageError{"--output: 'bin' writes .csv or .h5 (got '" + output + "')"};
 
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
   std::vector<grid::BinnedClass> binned;
@@ -39,7 +41,10 @@ int run_bin(const std::vector<std::string>& args) {
   for (std::size_t k = 0; k < cfg.classes.size(); ++k)
     grids.push_back(report::NamedGrid{cfg.classes[k].name, &binned[k].total, cfg.classes[k].mass_kg,
                                       0.0, cfg.power.g});
-  report::write_text_atomic(output, report::cell_fields_csv(grids));
+  if (ext == ".csv")
+    report::write_text_atomic(output, report::cell_fields_csv(grids));
+  else
+    report::write_cell_fields_hdf5(grids, output);
   for (std::size_t k = 0; k < cfg.classes.size(); ++k)
     fmt::print("{}: {} tracers, {:.1f} s observed, {:.4f} outside the mill\n", cfg.classes[k].name,
                binned[k].tracers, binned[k].total.observed_time_s(),

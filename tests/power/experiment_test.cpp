@@ -242,3 +242,31 @@ TEST_CASE("LoR recordings are reconstructed and tracked: same lever arm", "[expe
   // the block spread of either estimate.
   CHECK(std::abs(a.value_w - b.value_w) < std::hypot(a.stderr_w, b.stderr_w));
 }
+
+#include <hdf5.h>
+
+TEST_CASE("cell fields as HDF5 read back equal to the grid", "[experiment]") {
+  const auto& r = sample_result();
+  const fs::path path = test::fresh_dir("fields_hdf5") / "fields.h5";
+  std::vector<report::NamedGrid> grids;
+  for (const auto& c : r.classes) grids.push_back({c.name, &c.binned.total, c.mass_kg, 0.0, 9.81});
+  report::write_cell_fields_hdf5(grids, path);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  REQUIRE(file >= 0);
+  for (const auto& c : r.classes) {
+    for (const char* name : {"f", "vt", "omega"}) {
+      const std::string ds = "/fields/" + c.name + "/" + name;
+      const hid_t set = H5Dopen2(file, ds.c_str(), H5P_DEFAULT);
+      REQUIRE(set >= 0);
+      std::vector<double> v(c.binned.total.cell_count());
+      REQUIRE(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
+      H5Dclose(set);
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const grid::CellField f = c.binned.total.field(i);
+        const double want = name[0] == 'f' ? f.f : name[0] == 'v' ? f.vt : f.omega;
+        REQUIRE(v[i] == want);  // doubles stored exactly
+      }
+    }
+  }
+  H5Fclose(file);
+}

@@ -82,6 +82,8 @@ TEST_CASE("peptflow bin writes the cell fields of every class", "[power_cli]") {
   CHECK(peptflow::test::line_count(csv) == 1 + 2 * 15 * 36);
   CHECK_THAT(csv, Catch::Contains("\n6mm,"));
   CHECK(temporaries(dir) == 0);
-  // Other extensions are a usage error.
-  CHECK(run_cli("bin '" + sample_ini() + "' -o '" + (dir / "f.h5").string() + "'", dir).exit_code == 2);
+  // HDF5: written (its content is checked in test_experiment); other extensions are a usage error.
+  CHECK(run_cli("bin '" + sample_ini() + "' -o '" + (dir / "f.h5").string() + "'", dir).exit_code == 0);
+  CHECK(fs::file_size(dir / "f.h5") > 1000);
+  CHECK(run_cli("bin '" + sample_ini() + "' -o '" + (dir / "f.txt").string() + "'", dir).exit_code == 2);
 }

@@ -55,6 +55,13 @@ struct NamedGrid {
 /// vt, vr, speed, omega, samples, passes (and cell_power_W when omega_rad_s > 0 for all).
 std::string cell_fields_csv(const std::vector<NamedGrid>& grids);
 
+/// The same fields as HDF5 at `path` (atomically): root attributes grid_kind, n1, n2 (nr,
+/// ntheta or nx, ny), radius_mm, length_mm, frame; per class the group /fields/NAME with
+/// attributes mass_kg, observed_s, fraction_outside and 1-D datasets (one value per cell,
+/// in cell order, each with a `units` attribute): f, x, y, area, vx, vy, vz, vt, vr,
+/// speed, omega, samples, passes. Throws IoError.
+void write_cell_fields_hdf5(const std::vector<NamedGrid>& grids, const std::filesystem::path& path);
+
 /// CSV of the estimators: estimator, class ("total" for the sum), power_W, stderr_W,
 /// then the measured power and its standard error on a row of its own.
 std::string estimators_csv(const power::ExperimentResult& result);
