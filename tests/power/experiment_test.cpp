@@ -270,3 +270,37 @@ TEST_CASE("cell fields as HDF5 read back equal to the grid", "[experiment]") {
   }
   H5Fclose(file);
 }
+
+TEST_CASE("a tachometer log and an empty-mill torque log", "[experiment]") {
+  const fs::path dir = test::fresh_dir("experiment_logs");
+  // Speed 55 rpm +- 0.5 rpm ripple (zero mean over whole periods), empty torque 0.35 N m
+  // +- 0.02 ripple: the measured power must stay that of the constant-signal run.
+  std::string speed = "time_s,speed_rpm\n", empty = "time_s,torque_Nm\n";
+  for (int i = 0; i <= 3000; ++i) {
+    const double t = 0.01 * i;
+    speed += std::to_string(t) + "," + std::to_string(55.0 + 0.5 * std::sin(2 * M_PI * t)) + "\n";
+    empty += std::to_string(t) + "," + std::to_string(0.35 + 0.02 * std::sin(2 * M_PI * 3 * t)) + "\n";
+  }
+  test::write_file(dir / "speed.csv", speed);
+  test::write_file(dir / "empty.csv", empty);
+  std::string ini = test::read_file(sample_ini());
+  const std::string mill = (test::data_dir() / "mill").string() + "/";
+  for (const char* f : {"class_3mm.csv", "class_6mm.csv", "torque.csv"}) {
+    const auto pos = ini.find(std::string("= ") + f);
+    REQUIRE(pos != std::string::npos);
+    ini.replace(pos, 2 + std::string(f).size(), "= " + mill + f);
+  }
+  ini.replace(ini.find("speed = 55"), 10, "speed_log = speed.csv");
+  ini.replace(ini.find("empty_torque = 0.35"), 19, "empty_torque_log = empty.csv");
+  test::write_file(dir / "exp.ini", ini);
+  const auto cfg = config::load_experiment(dir / "exp.ini");
+  CHECK(cfg.speed_log == dir / "speed.csv");
+  CHECK(cfg.measurement.empty_torque_log == dir / "empty.csv");
+  const auto r = power::run_experiment(cfg);
+  CHECK(r.empty_torque_nm == Approx(0.35).margin(0.003));
+  CHECK(r.speed_rpm == Approx(55.0).margin(0.05));
+  const auto& ref = sample_result();
+  // The speed ripple correlates with nothing in the torque: the power moves by at most
+  // (ripple / N) x P ~ 1 % within a revolution, far less on average.
+  CHECK(r.measured.net_power_w == Approx(ref.measured.net_power_w).epsilon(0.005));
+}

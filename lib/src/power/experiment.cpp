@@ -37,7 +37,7 @@ LocationBatch reconstruct_lors(const LorBatch& lors, const config::ReconstructCo
 
 LocationBatch track_locations(const LocationBatch& locations, const config::TrackConfig& tc) {
   track::TrackOptions to;
-  if (tc.max_error_mm < 1e299) to.filter.max_error_mm = tc.max_error_mm;
+  if (tc.max_error_mm) to.filter.max_error_mm = *tc.max_error_mm;
   to.link.max_gap_ms = tc.max_gap_ms;
   to.link.max_speed_mm_per_ms = tc.max_speed_m_s;
   to.link.expected_tracers = tc.expected_tracers;

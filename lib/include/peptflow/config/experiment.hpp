@@ -61,7 +61,7 @@ struct ReconstructConfig {
 /// How locations become trajectories ([track]); used for data without vx, vy, vz.
 struct TrackConfig {
   int expected_tracers = 0;          ///< tracers in the recording (0: as found)
-  double max_error_mm = 1e300;       ///< drop locations with a larger error (mm)
+  std::optional<double> max_error_mm;  ///< drop locations with a larger error (mm); unset: keep all
   double max_gap_ms = 50.0;          ///< longer gaps split a trajectory (ms)
   double max_speed_m_s = 5.0;        ///< link gate (m/s = mm/ms)
   int velocity_window = 11;          ///< points of the sliding polynomial fit
