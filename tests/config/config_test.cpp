@@ -134,6 +134,8 @@ TEST_CASE("errors name the file, the line and the key", "[config]") {
   CHECK_THAT(error_of(with("diameter = 300\n", "")),
              Contains("/cfg/exp.ini") && Contains("missing key 'mill.diameter'"));
   CHECK_THAT(error_of(with("data = small.csv\n", "")), Contains("missing key 'class.data'"));
+  CHECK_THAT(error_of(with("centre = 1,2,3\n", "")),
+             Contains("/cfg/exp.ini:1:") && Contains("missing key 'mill.centre'"));
   CHECK_THAT(error_of(with("empty_torque = 0.35\n", "")), Contains("measurement.empty_torque"));
   // Both speed and speed_log.
   CHECK_THAT(error_of(with("speed = 55", "speed = 55\nspeed_log = s.csv")),

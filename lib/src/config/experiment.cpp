@@ -197,7 +197,7 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
   const std::vector<Section> sections = split_sections(text, file);
 
   bool have_mill = false, have_charge = false, have_measurement = false;
-  bool have_diameter = false, have_length = false, have_speed = false;
+  bool have_centre = false, have_diameter = false, have_length = false, have_speed = false;
   bool have_time_begin = false, have_time_end = false;
   std::size_t mill_line = 0;
   std::set<std::string> once;
@@ -208,7 +208,11 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       have_mill = true;
       mill_line = s.line;
       apply(s,
-            {{"centre", [&](const std::string& v) { cfg.mill.centre = vector3(v); }},
+            {{"centre",
+              [&](const std::string& v) {
+                cfg.mill.centre = vector3(v);
+                have_centre = true;
+              }},
              {"axis", [&](const std::string& v) { cfg.mill.axis = vector3(v); }},
              {"up", [&](const std::string& v) { cfg.mill.up = vector3(v); }},
              {"diameter",
@@ -397,6 +401,7 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
   }
 
   if (!have_mill) throw InputError::in_file(file, "missing section [mill]");
+  if (!have_centre) throw InputError::at_line(file, mill_line, "missing key 'mill.centre'");
   if (!have_diameter) throw InputError::at_line(file, mill_line, "missing key 'mill.diameter'");
   if (!have_length) throw InputError::at_line(file, mill_line, "missing key 'mill.length'");
   if (!have_speed)
