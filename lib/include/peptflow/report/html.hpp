@@ -1,0 +1,78 @@
+// peptflow/report/html.hpp - the outputs of `peptflow power`: report page, summary, tables.
+//
+// render_report: one self-contained HTML page (inline CSS and SVG, no scripts, no external
+// files): the measured power against every estimator with 2-sigma error bars, the operating
+// regime (fraction of critical speed, Froude number, filling degree, Mellmann regimes) next
+// to what the fields show (shares of the charge in free flight, en masse, cascading), and
+// per class and for the whole charge the occupancy map with the descriptors drawn on
+// (equilibrium surface, centre of circulation, shoulder, toe, shell), the velocity map with
+// arrows, and the cell power map (m_i g X_i omega_i, diverging colours).
+//
+// summary_json: machine-readable results (keys listed in README "Mill power"); numbers are
+// finite or null. CSV tables: per-cell fields and the estimators per class.
+//
+// write_power_outputs writes everything into a directory atomically per file: every file is
+// first completed under a temporary name and only then are all of them renamed into place,
+// so an error leaves no half-written output.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "peptflow/grid/eulerian.hpp"
+#include "peptflow/power/experiment.hpp"
+
+namespace peptflow::report {
+
+/// An extra figure for the report, e.g. the reconstruction's speed-against-error plot that
+/// `peptflow bench --svg` writes.
+struct ReportFigure {
+  std::string title;
+  std::string svg;  ///< one complete <svg> element (anything before "<svg" is dropped)
+};
+
+/// Reads an SVG file as a ReportFigure; throws IoError, or InputError if it holds no <svg>.
+ReportFigure read_svg_figure(const std::filesystem::path& path, const std::string& title);
+
+/// The report page; `extra` figures go into the section "Reconstruction".
+std::string render_report(const power::ExperimentResult& result,
+                          const std::vector<ReportFigure>& extra = {});
+
+/// summary.json text.
+std::string summary_json(const power::ExperimentResult& result);
+
+/// One named grid for a table of cell fields.
+struct NamedGrid {
+  std::string name;
+  const grid::ClassGrid* grid = nullptr;
+  double mass_kg = 0.0;         ///< for cell mass and power; 0: not given
+  double omega_rad_s = 0.0;     ///< > 0: add the cell power column
+  double g = 9.81;
+};
+
+/// CSV of per-cell fields: class, cell, ir, it, x_mm, y_mm, area_mm2, f, mass_kg, vx, vy, vz,
+/// vt, vr, speed, omega, samples, passes (and cell_power_W when omega_rad_s > 0 for all).
+std::string cell_fields_csv(const std::vector<NamedGrid>& grids);
+
+/// The same fields as HDF5 at `path` (atomically): root attributes grid_kind, n1, n2 (nr,
+/// ntheta or nx, ny), radius_mm, length_mm, frame; per class the group /fields/NAME with
+/// attributes mass_kg, observed_s, fraction_outside and 1-D datasets (one value per cell,
+/// in cell order, each with a `units` attribute): f, x, y, area, vx, vy, vz, vt, vr,
+/// speed, omega, samples, passes. Throws IoError.
+void write_cell_fields_hdf5(const std::vector<NamedGrid>& grids, const std::filesystem::path& path);
+
+/// CSV of the estimators: estimator, class ("total" for the sum), power_W, stderr_W,
+/// then the measured power and its standard error on a row of its own.
+std::string estimators_csv(const power::ExperimentResult& result);
+
+/// Writes `text` to `path` atomically (temporary file, then rename). Throws IoError.
+void write_text_atomic(const std::filesystem::path& path, const std::string& text);
+
+/// Writes summary.json, report.html, estimators.csv and cells.csv into `outdir` (created if
+/// missing). Returns the paths written.
+std::vector<std::filesystem::path> write_power_outputs(const power::ExperimentResult& result,
+                                                       const std::filesystem::path& outdir,
+                                                       const std::vector<ReportFigure>& extra = {});
+
+}  // namespace peptflow::report
