@@ -118,15 +118,6 @@ void print_row(const Row& r, std::size_t cores) {
   std::fflush(stdout);
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  AtomicOutput out(path);
-  std::FILE* f = std::fopen(out.temp_path().c_str(), "wb");
-  if (!f) throw IoError("create", out.temp_path().string(), std::strerror(errno));
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) throw IoError("write", out.temp_path().string(), std::strerror(errno));
-  out.commit();
-}
-
 std::string to_csv(const std::vector<Row>& rows, std::size_t cores) {
   std::string csv = fmt::format(
       "method,corrupt_fraction,sample_size,fopt,lors_per_s_1thread_cpu,lors_per_s_1thread_wall,"
@@ -283,8 +274,8 @@ int run_bench(const std::vector<std::string>& args) {
       }
     }
   }
-  if (!csv.empty()) write_text(csv, to_csv(rows, cores));
-  if (!svg.empty()) write_text(svg, to_svg(rows, corrupt_list.front()));
+  if (!csv.empty()) write_file_atomic(csv, to_csv(rows, cores));
+  if (!svg.empty()) write_file_atomic(svg, to_svg(rows, corrupt_list.front()));
   return 0;
 }
 

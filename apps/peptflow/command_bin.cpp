@@ -3,6 +3,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "peptflow/core/atomic_file.hpp"
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/grid/eulerian.hpp"
@@ -42,7 +43,7 @@ int run_bin(const std::vector<std::string>& args) {
     grids.push_back(report::NamedGrid{cfg.classes[k].name, &binned[k].total, cfg.classes[k].mass_kg,
                                       0.0, cfg.power.g});
   if (ext == ".csv")
-    report::write_text_atomic(output, report::cell_fields_csv(grids));
+    write_file_atomic(output, report::cell_fields_csv(grids));
   else
     report::write_cell_fields_hdf5(grids, output);
   for (std::size_t k = 0; k < cfg.classes.size(); ++k)

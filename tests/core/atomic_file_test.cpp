@@ -39,3 +39,11 @@ TEST_CASE("an output in a missing directory is refused up front", "[core][atomic
   const auto dir = test::fresh_dir("atomic_missing");
   CHECK_THROWS_AS(AtomicOutput(dir / "no" / "such" / "out.csv"), IoError);
 }
+
+TEST_CASE("write_file_atomic writes the exact bytes and refuses a missing folder", "[core][atomic]") {
+  const auto dir = test::fresh_dir("atomic_write_file");
+  const std::string text("a,b\n1,2\n\0binary", 16);
+  write_file_atomic(dir / "t.csv", text);
+  CHECK(test::read_file(dir / "t.csv") == text);
+  CHECK_THROWS_WITH(write_file_atomic(dir / "missing" / "t.csv", text), Catch::Contains("missing"));
+}

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <system_error>
 
@@ -45,6 +46,15 @@ void AtomicOutput::commit() {
   if (std::rename(temp_.c_str(), target_.c_str()) != 0)
     throw IoError("rename onto", target_.string(), std::strerror(errno));
   committed_ = true;
+}
+
+void write_file_atomic(const fs::path& path, const std::string& text) {
+  AtomicOutput out(path);
+  std::FILE* f = std::fopen(out.temp_path().c_str(), "wb");
+  if (!f) throw IoError("create", out.temp_path().string(), std::strerror(errno));
+  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (std::fclose(f) != 0 || !ok) throw IoError("write", out.temp_path().string(), std::strerror(errno));
+  out.commit();
 }
 
 }  // namespace peptflow

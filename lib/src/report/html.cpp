@@ -515,15 +515,6 @@ std::string estimators_csv(const power::ExperimentResult& r) {
   return out;
 }
 
-void write_text_atomic(const std::filesystem::path& path, const std::string& text) {
-  AtomicOutput out(path);
-  std::FILE* f = std::fopen(out.temp_path().c_str(), "wb");
-  if (!f) throw IoError("create", out.temp_path().string(), std::strerror(errno));
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) throw IoError("write", out.temp_path().string(), std::strerror(errno));
-  out.commit();
-}
-
 std::vector<std::filesystem::path> write_power_outputs(const power::ExperimentResult& r,
                                                        const std::filesystem::path& outdir,
                                                        const std::vector<ReportFigure>& extra) {

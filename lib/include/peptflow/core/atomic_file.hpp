@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 namespace peptflow {
 
@@ -31,5 +32,9 @@ class AtomicOutput {
   std::filesystem::path temp_;
   bool committed_ = false;
 };
+
+/// Writes `text` to `path` atomically (AtomicOutput: temporary file, fsync, rename).
+/// Throws IoError naming the file.
+void write_file_atomic(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace peptflow

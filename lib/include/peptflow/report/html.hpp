@@ -66,8 +66,6 @@ void write_cell_fields_hdf5(const std::vector<NamedGrid>& grids, const std::file
 /// then the measured power and its standard error on a row of its own.
 std::string estimators_csv(const power::ExperimentResult& result);
 
-/// Writes `text` to `path` atomically (temporary file, then rename). Throws IoError.
-void write_text_atomic(const std::filesystem::path& path, const std::string& text);
 
 /// Writes summary.json, report.html, estimators.csv and cells.csv into `outdir` (created if
 /// missing). Returns the paths written.
