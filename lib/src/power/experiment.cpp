@@ -6,9 +6,11 @@
 
 #include "peptflow/core/error.hpp"
 #include "peptflow/grid/mill_frame.hpp"
+#include "peptflow/io/memory.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
 #include "peptflow/reconstruct/multi.hpp"
+#include "peptflow/reconstruct/stream.hpp"
 #include "peptflow/track/track.hpp"
 
 namespace peptflow::power {
@@ -18,13 +20,19 @@ bool has_velocity_columns(const LocationBatch& b) {
   return b.find_extra("vx") && b.find_extra("vy") && b.find_extra("vz");
 }
 
-LocationBatch reconstruct_lors(const LorBatch& lors, const config::ReconstructConfig& rc) {
+/// Reconstructs a LoR recording streaming (memory bounded by the chunk size, whatever the
+/// recording's length); only the locations (1 per sample) are kept in memory.
+LocationBatch reconstruct_lors(const std::filesystem::path& path, const config::ReconstructConfig& rc,
+                               std::uint64_t& lors_read) {
+  auto reader = io::open_lors({path});
+  io::MemoryWriter<LocationBatch> writer;
   if (rc.method == "multi") {
     reconstruct::MultiOptions mo;
     mo.sample_size = rc.sample_size;
     mo.overlap = rc.overlap;
     mo.threads = rc.threads;
-    return reconstruct::multi_tracer(lors, mo);
+    lors_read += reconstruct::multi_tracer_stream(*reader, writer, mo).lors;
+    return writer.take_rows();
   }
   reconstruct::BirminghamOptions bo;
   bo.method = reconstruct::method_from_string(rc.method, "reconstruct.method");
@@ -32,7 +40,8 @@ LocationBatch reconstruct_lors(const LorBatch& lors, const config::ReconstructCo
   bo.overlap = rc.overlap;
   bo.fopt = rc.fopt;
   bo.threads = rc.threads;
-  return reconstruct::birmingham(lors, bo);
+  lors_read += reconstruct::reconstruct_stream(*reader, writer, bo).lors_read;
+  return writer.take_rows();
 }
 
 LocationBatch track_locations(const LocationBatch& locations, const config::TrackConfig& tc) {
@@ -111,9 +120,7 @@ LocationBatch class_trajectories(const config::ExperimentConfig& config,
     const io::SourceInfo info = io::probe(path);
     LocationBatch traj;
     if (info.kind == io::DataKind::lors) {
-      const LorBatch lors = io::read_all_lors({path});
-      read += lors.size();
-      const LocationBatch locs = reconstruct_lors(lors, config.reconstruct);
+      const LocationBatch locs = reconstruct_lors(path, config.reconstruct, read);
       if (locs.empty())
         throw InputError::in_file(path.string(), "reconstruction gave no location");
       traj = track_locations(locs, config.track);

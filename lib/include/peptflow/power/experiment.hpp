@@ -1,7 +1,7 @@
 // peptflow/power/experiment.hpp - the whole `peptflow power` chain for one experiment.
 //
 // For every size class of an ExperimentConfig: read its recordings (io::probe decides):
-// LoRs are reconstructed (Birmingham, robust or multi-tracer, in memory) and tracked;
+// LoRs are reconstructed (Birmingham, robust or multi-tracer, streamed) and tracked;
 // locations without vx, vy, vz are tracked (tracer ids, velocities); trajectories with
 // vx, vy, vz are used as they are. Rows outside the configured time range are dropped, the
 // rest is transformed into the mill frame (grid::MillFrame), binned (grid::bin_class with
@@ -10,8 +10,8 @@
 // cropped to the same time range), the operating regime and the agreement of each
 // estimator with the measurement (|P - P_measured| < 2 combined standard errors).
 //
-// Memory: raw LoRs are reconstructed in memory (about 56 bytes per LoR); for recordings
-// beyond a few 10^7 LoRs run `peptflow reconstruct` first and give the locations as data.
+// Memory: raw LoRs are streamed through the reconstruction (bounded by its chunk size);
+// only locations (one per sample, ~100 bytes each) and trajectories are held in memory.
 // The library never prints: everything worth telling is in the result (`notes`).
 #pragma once
 
