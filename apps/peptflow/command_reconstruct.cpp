@@ -86,11 +86,7 @@ int run_reconstruct(const std::vector<std::string>& args) {
     else
       o.validate();
   } catch (const OptionError& e) {
-    // e.what() is "option 'NAME': WHAT"; keep WHAT, name the flag instead.
-    const std::string what = e.what();
-    const auto colon = what.find("': ");
-    throw OptionError(flag_of(e.option()),
-                      colon == std::string::npos ? what : what.substr(colon + 3));
+    throw OptionError(flag_of(e.option()), e.reason());  // name the flag the user typed
   }
 
   io::ReadOptions ropts;

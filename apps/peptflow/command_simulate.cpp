@@ -54,9 +54,7 @@ const std::map<std::string, std::string>& flag_names() {
     if (e.option().ends_with(" trajectory")) flag = "--trajectory";
   }
   if (flag.empty()) throw e;
-  std::string what = e.what();
-  const std::string prefix = fmt::format("option '{}': ", e.option());
-  if (what.rfind(prefix, 0) == 0) what = what.substr(prefix.size());
+  std::string what = e.reason();
   if (single_scene && e.option().ends_with(" trajectory")) what = e.option() + ": " + what;
   throw OptionError(flag, what);
 }

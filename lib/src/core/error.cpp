@@ -31,6 +31,6 @@ IoError::IoError(const std::string& action, const std::string& path, const std::
     : Error(fmt::format("cannot {} {}: {}", action, path, reason)), path_(path) {}
 
 OptionError::OptionError(const std::string& option, const std::string& what)
-    : Error(fmt::format("option '{}': {}", option, what)), option_(option) {}
+    : Error(fmt::format("option '{}': {}", option, what)), option_(option), reason_(what) {}
 
 }  // namespace peptflow

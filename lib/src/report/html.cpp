@@ -79,6 +79,16 @@ CellMap make_map(const grid::ClassGrid& g, F value) {
   return m;
 }
 
+Overlay point_overlay(const char* label, const char* colour, double x_mm, double y_mm) {
+  Overlay o;
+  o.kind = Overlay::Kind::points;
+  o.label = label;
+  o.colour = colour;
+  o.x = {x_mm};
+  o.y = {y_mm};
+  return o;
+}
+
 std::vector<Overlay> descriptor_overlays(const grid::ChargeDescriptors& d) {
   std::vector<Overlay> out;
   if (!d.equilibrium_surface.empty()) {
@@ -92,30 +102,12 @@ std::vector<Overlay> descriptor_overlays(const grid::ChargeDescriptors& d) {
     }
     out.push_back(eq);
   }
-  if (d.centre_of_circulation) {
-    Overlay c;
-    c.kind = Overlay::Kind::points;
-    c.label = "centre of circulation";
-    c.colour = "#ff00ff";
-    c.x = {d.centre_of_circulation->x_mm};
-    c.y = {d.centre_of_circulation->y_mm};
-    out.push_back(c);
-  }
+  if (d.centre_of_circulation)
+    out.push_back(point_overlay("centre of circulation", "#ff00ff", d.centre_of_circulation->x_mm,
+                                d.centre_of_circulation->y_mm));
   if (d.has_contact_arc) {
-    Overlay s;
-    s.kind = Overlay::Kind::points;
-    s.label = "shoulder";
-    s.colour = "#d62728";
-    s.x = {d.shoulder_x_mm};
-    s.y = {d.shoulder_y_mm};
-    out.push_back(s);
-    Overlay t;
-    t.kind = Overlay::Kind::points;
-    t.label = "toe";
-    t.colour = "#1f77b4";
-    t.x = {d.toe_x_mm};
-    t.y = {d.toe_y_mm};
-    out.push_back(t);
+    out.push_back(point_overlay("shoulder", "#d62728", d.shoulder_x_mm, d.shoulder_y_mm));
+    out.push_back(point_overlay("toe", "#1f77b4", d.toe_x_mm, d.toe_y_mm));
   }
   return out;
 }

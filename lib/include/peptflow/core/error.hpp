@@ -64,9 +64,12 @@ class OptionError : public Error {
  public:
   OptionError(const std::string& option, const std::string& what);
   const std::string& option() const noexcept { return option_; }
+  /// The description without the "option 'NAME': " prefix (to re-throw under another name).
+  const std::string& reason() const noexcept { return reason_; }
 
  private:
   std::string option_;
+  std::string reason_;
 };
 
 }  // namespace peptflow
