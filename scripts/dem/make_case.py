@@ -32,13 +32,14 @@ PRESETS = {
     "tiny": dict(D=0.10, L=0.012, lifters=4, lifter_h=0.006, lifter_w=0.006,
                  diameters=[0.004, 0.006], densities=[2500.0, 2500.0], fractions=[0.5, 0.5],
                  fill=0.30, speed=0.70, dt=2e-5, settle=0.30, rotate=1.20,
-                 dump_every=0.02, torque_every=0.005, segments=48),
+                 dump_every=0.02, torque_every=0.005, segments=48,
+                 tracer_stride=0, tracer_every=0.001),
     # The laboratory mill of DEM-NOTES: 0.3 m, 25 mm slice, 3/4/5 mm glass, ~12k beads.
     "lab": dict(D=0.30, L=0.025, lifters=6, lifter_h=0.010, lifter_w=0.010,
                 diameters=[0.003, 0.004, 0.005], densities=[2500.0, 2500.0, 2500.0],
                 fractions=[1 / 3, 1 / 3, 1 / 3], fill=0.30, speed=0.70, dt=2e-5,
                 settle=0.80, rotate=5.0, dump_every=0.0025, torque_every=0.001,
-                segments=120),
+                segments=120, tracer_stride=200, tracer_every=0.001),
 }
 COMMON = dict(E=1e7, poisson=0.25, restitution=0.85, friction=0.4, bulk_fraction=0.6)
 # LIGGGHTS wants primes > 10000 as seeds; fixed ones make every run of a case identical.
@@ -131,6 +132,11 @@ def main(argv):
     rotate_steps = int(round(p["rotate"] / dt))
     dump_steps = max(1, int(round(p["dump_every"] / dt)))
     torque_steps = max(1, int(round(p["torque_every"] / dt)))
+    # Every tracer_stride-th bead (id % stride == 1; fix insert/pack numbers the beads class
+    # by class, so a stride samples every class in proportion to its bead count) is also
+    # dumped every tracer_every into tracers.mill: the candidates for virtual PEPT tracers.
+    tracer_stride = int(p["tracer_stride"])
+    tracer_steps = max(1, int(round(p["tracer_every"] / dt)))
     # Mass of the charge: fill fraction of the slice volume at the bulk solid fraction.
     rho_mean = sum(f * r for f, r in zip(p["fractions"], p["densities"]))
     mass = p["fill"] * math.pi * R * R * p["L"] * p["bulk_fraction"] * rho_mean
@@ -151,7 +157,8 @@ def main(argv):
         v.append("variable %s equal %.10g\n" % (name, val))
     for name, val in [("settle_steps", settle_steps), ("rotate_steps", rotate_steps),
                       ("dump_steps", dump_steps), ("torque_steps", torque_steps),
-                      ("ntypes", n)]:
+                      ("ntypes", n), ("tracer_stride", tracer_stride),
+                      ("tracer_steps", tracer_steps)]:
         v.append("variable %s equal %d\n" % (name, val))
     with open(os.path.join(args.out, "case_vars.in"), "w") as f:
         f.write("".join(v))
@@ -184,7 +191,10 @@ def main(argv):
                      period_s=period, charge_mass_kg=mass, settle_steps=settle_steps,
                      rotate_steps=rotate_steps, rotation_start_step=settle_steps,
                      rotation_start_s=settle_steps * dt, dump_steps=dump_steps,
-                     torque_steps=torque_steps,
+                     torque_steps=torque_steps, tracer_stride=tracer_stride,
+                     tracer_steps=tracer_steps,
+                     tracer_file="tracers.mill: beads with id % tracer_stride == 1 every "
+                                 "tracer_steps (same columns as dump.mill)" if tracer_stride else "",
                      torque_file="torque.txt: step Fx Fy Fz Tx Ty Tz (N, N*m, about the origin; "
                                  "mean over the torque_steps steps ending at step)",
                      dump_file="dump.mill"))

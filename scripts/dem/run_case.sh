@@ -38,7 +38,7 @@ PYTHON="${PYTHON:-python3}"
 command -v "$PYTHON" >/dev/null 2>&1 || { echo "run_case.sh: python3 not found" >&2; exit 3; }
 
 mkdir -p "$case_dir"
-rm -f "$case_dir/dump.mill" "$case_dir/torque.txt" "$case_dir/log.liggghts"
+rm -f "$case_dir/dump.mill" "$case_dir/tracers.mill" "$case_dir/torque.txt" "$case_dir/log.liggghts"
 "$PYTHON" "$here/make_case.py" --preset "$preset" --out "$case_dir" ${sets[@]+"${sets[@]}"}
 cp "$here/in.mill" "$case_dir/in.mill"
 
