@@ -1,0 +1,130 @@
+#!/usr/bin/env python3
+"""Cuts a compact DEM sample (a few MB) out of a LIGGGHTS lab-mill case for data-samples/.
+
+    make_sample.py CASE_DIR OUT_DIR [--begin S] [--frame-every S] [--tracers-per-class N]
+
+From CASE_DIR (scripts/dem/run_case.sh --preset lab, so with dump.mill, tracers.mill,
+torque.txt and case.json) it writes into OUT_DIR:
+
+  dump.mill     every bead at steps --frame-every apart from --begin s after the start of
+                rotation (dump custom: id type radius x y z vx vy vz, SI), positions
+                rounded to 1 µm and velocities to 0.1 mm/s;
+  tracers.mill  the first --tracers-per-class virtual-PEPT candidates of each class, every
+                tracer step (1 ms) over the same span, same rounding;
+  torque.csv    time_s, torque_Nm: the torque the drive supplies, -T_y, from --begin on
+                (t = 0 at the start of rotation);
+  case.json     the case's parameters (dt, rotation_start_step, omega, ...).
+
+The rounding (1 µm, 0.1 mm/s) is far below what any estimator resolves. The DEM frame and
+units are those of docs/dem.md. Only the Python standard library is used.
+"""
+
+import argparse
+import json
+import os
+import shutil
+import sys
+
+
+def steps(path):
+    """Yields (timestep, header lines, columns, rows as lists of strings) of a dump."""
+    with open(path) as f:
+        while True:
+            line = f.readline()
+            if not line:
+                return
+            if not line.startswith("ITEM: TIMESTEP"):
+                raise SystemExit("make_sample.py: %s: expected ITEM: TIMESTEP, got %r" % (path, line))
+            step = int(f.readline())
+            head = [line, "%d\n" % step]
+            head.append(f.readline())  # ITEM: NUMBER OF ATOMS
+            n = int(f.readline())
+            bounds = [f.readline() for _ in range(4)]
+            cols_line = f.readline()
+            rows = [f.readline().split() for _ in range(n)]
+            yield step, bounds, cols_line, rows
+
+
+def rounded(cols, row):
+    out = []
+    for c, v in zip(cols, row):
+        if c in ("id", "type"):
+            out.append(v)
+        elif c == "radius":
+            out.append("%.6g" % float(v))
+        elif c in ("x", "y", "z"):
+            out.append("%.6f" % float(v))
+        else:
+            out.append("%.4f" % float(v))
+    return " ".join(out)
+
+
+def write_steps(src, dst, keep_step, keep_row):
+    tmp = dst + ".tmp"
+    frames = 0
+    with open(tmp, "w") as out:
+        for step, bounds, cols_line, rows in steps(src):
+            if not keep_step(step):
+                continue
+            cols = cols_line.split()[2:]
+            iid = cols.index("id")
+            kept = [r for r in rows if keep_row(int(r[iid]))]
+            out.write("ITEM: TIMESTEP\n%d\nITEM: NUMBER OF ATOMS\n%d\n" % (step, len(kept)))
+            out.writelines(bounds)
+            out.write("ITEM: ATOMS %s\n" % " ".join(cols))
+            for r in kept:
+                out.write(rounded(cols, r) + "\n")
+            frames += 1
+    os.replace(tmp, dst)
+    return frames
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("case")
+    ap.add_argument("out")
+    ap.add_argument("--begin", type=float, default=1.5, help="s after the start of rotation")
+    ap.add_argument("--frame-every", type=float, default=0.4, help="s between kept bead frames")
+    ap.add_argument("--tracers-per-class", type=int, default=3)
+    args = ap.parse_args(argv)
+    with open(os.path.join(args.case, "case.json")) as f:
+        meta = json.load(f)
+    dt, start = meta["dt"], meta["rotation_start_step"]
+    first = start + int(round(args.begin / dt))
+    every = max(1, int(round(args.frame_every / dt)))
+    os.makedirs(args.out, exist_ok=True)
+
+    n = write_steps(os.path.join(args.case, "dump.mill"), os.path.join(args.out, "dump.mill"),
+                    lambda s: s >= first and (s - first) % every == 0, lambda i: True)
+    # The candidates of each class, in id order, from the first step of tracers.mill.
+    _, _, cols_line, rows = next(steps(os.path.join(args.case, "tracers.mill")))
+    cols = cols_line.split()[2:]
+    by_type = {}
+    for r in rows:
+        by_type.setdefault(int(r[cols.index("type")]), []).append(int(r[cols.index("id")]))
+    keep = set()
+    for ids in by_type.values():
+        keep.update(sorted(ids)[: args.tracers_per_class])
+    m = write_steps(os.path.join(args.case, "tracers.mill"), os.path.join(args.out, "tracers.mill"),
+                    lambda s: s >= first, lambda i: i in keep)
+
+    n_torque = meta["torque_steps"]
+    with open(os.path.join(args.case, "torque.txt")) as f, \
+            open(os.path.join(args.out, "torque.csv.tmp"), "w") as out:
+        out.write("time_s,torque_Nm\n")
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            v = line.split()
+            t = (int(v[0]) - start - 0.5 * n_torque) * dt
+            if t >= args.begin:
+                out.write("%.6f,%.9g\n" % (t, -float(v[5])))
+    os.replace(os.path.join(args.out, "torque.csv.tmp"), os.path.join(args.out, "torque.csv"))
+    shutil.copyfile(os.path.join(args.case, "case.json"), os.path.join(args.out, "case.json"))
+    print("make_sample.py: %s: %d bead frames, %d tracer steps of %d tracers (%s)" %
+          (args.out, n, m, len(keep), ",".join(str(i) for i in sorted(keep))))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
