@@ -21,9 +21,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
-if(PEPTFLOW_BUILD_APPS)
-  find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
-endif()
+# The library reads experiment configurations with it; the CLI parses its flags with it.
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 
 # Warnings on, for our own targets only.
 add_library(peptflow_warnings INTERFACE)

@@ -51,7 +51,8 @@ target_include_directories(peptflow
 # Public headers use only the standard library and Eigen; the rest is private.
 target_link_libraries(peptflow
   PUBLIC Eigen3::Eigen
-  PRIVATE fmt::fmt hdf5::hdf5 Threads::Threads $<BUILD_INTERFACE:peptflow_warnings>)
+  PRIVATE fmt::fmt hdf5::hdf5 Boost::program_options Threads::Threads
+          $<BUILD_INTERFACE:peptflow_warnings>)
 
 # Installation: headers, library, CMake package peptflow::peptflow.
 include(CMakePackageConfigHelpers)

@@ -1,20 +1,27 @@
-// Experiment configuration: a small INI reader with line numbers in every message.
+// Experiment configuration on Boost.ProgramOptions, with line numbers in every message.
 //
-// Boost.ProgramOptions' config-file parser neither keeps line numbers nor allows the
-// repeated [class] sections this format needs, so the file is split into sections here
-// and each key is parsed by its own handler from a table; a handler throws BadValue and
-// the reader turns it into "FILE:line N: key 'section.key': WHAT".
+// Boost's config-file parser knows neither line numbers nor repeated sections, so the file
+// is first split into sections here (comments stripped, each `key = value` line
+// remembered with its line). Each section is then handed to po::parse_config_file as its
+// own small stream, against an options_description of that section whose values are typed
+// (Positive, Vec3, Count<min>, ...: each type's validate() below converts and checks the
+// text). Boost's errors are translated into InputError "FILE:line N: key 'section.key':
+// WHAT": unknown_option -> "unknown key", multiple_occurrences -> "given twice", a
+// ValueError thrown by a validate() -> its reason. Checks across keys (speed or speed_log,
+// overlap < sample_size, ...) follow on the stored values.
 #include "peptflow/config/experiment.hpp"
 
+#include <algorithm>
 #include <cerrno>
-#include <cstring>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <functional>
-#include <map>
 #include <set>
 #include <sstream>
+
+#include <boost/program_options.hpp>
 
 #include "peptflow/core/error.hpp"
 
@@ -22,9 +29,22 @@ namespace peptflow::config {
 namespace {
 
 namespace fs = std::filesystem;
+namespace po = boost::program_options;
 
+/// A value that is not what its key needs (thrown by the converters below).
 struct BadValue {
   std::string what;
+};
+
+/// The same inside Boost's parsing: po::store names the option (get_option_name()).
+class ValueError : public po::error_with_option_name {
+ public:
+  explicit ValueError(const std::string& reason)
+      : po::error_with_option_name("invalid value"), reason_(reason) {}
+  const std::string& reason() const noexcept { return reason_; }
+
+ private:
+  std::string reason_;
 };
 
 std::string trim(std::string_view s) {
@@ -43,24 +63,13 @@ double parse_number(const std::string& v) {
   return out;
 }
 
-double positive(const std::string& v) {
-  const double x = parse_number(v);
-  if (!(x > 0.0)) throw BadValue{"must be > 0, got '" + trim(v) + "'"};
-  return x;
-}
-
-double non_negative(const std::string& v) {
-  const double x = parse_number(v);
-  if (x < 0.0) throw BadValue{"must be >= 0, got '" + trim(v) + "'"};
-  return x;
-}
-
-std::size_t count(const std::string& v, std::size_t min) {
-  const double x = parse_number(v);
-  if (x != std::floor(x) || x < static_cast<double>(min) || x > 1e9)
-    throw BadValue{"expected a whole number >= " + std::to_string(min) + ", got '" + trim(v) +
-                   "'"};
-  return static_cast<std::size_t>(x);
+std::int64_t parse_integer(const std::string& v) {
+  const std::string t = trim(v);
+  std::int64_t out = 0;
+  const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), out);
+  if (t.empty() || ec != std::errc() || ptr != t.data() + t.size())
+    throw BadValue{"expected a whole number, got '" + t + "'"};
+  return out;
 }
 
 std::vector<std::string> split_commas(const std::string& v) {
@@ -78,14 +87,152 @@ std::vector<std::string> split_commas(const std::string& v) {
   return parts;
 }
 
-Eigen::Vector3d vector3(const std::string& v) {
-  const auto parts = split_commas(v);
-  if (parts.size() != 3)
-    throw BadValue{"expected 3 comma-separated numbers (x,y,z), got '" + trim(v) + "'"};
-  Eigen::Vector3d out;
-  for (int k = 0; k < 3; ++k) out[k] = parse_number(parts[static_cast<std::size_t>(k)]);
-  return out;
+// ---- Typed values: each has parse(text) and gets a validate() for Boost (found by ADL).
+
+/// Any finite number.
+struct Number {
+  double v = 0.0;
+  static Number parse(const std::string& s) { return {parse_number(s)}; }
+};
+/// A number > 0.
+struct Positive {
+  double v = 0.0;
+  static Positive parse(const std::string& s) {
+    const double x = parse_number(s);
+    if (!(x > 0.0)) throw BadValue{"must be > 0, got '" + trim(s) + "'"};
+    return {x};
+  }
+};
+/// A number >= 0.
+struct NonNegative {
+  double v = 0.0;
+  static NonNegative parse(const std::string& s) {
+    const double x = parse_number(s);
+    if (x < 0.0) throw BadValue{"must be >= 0, got '" + trim(s) + "'"};
+    return {x};
+  }
+};
+/// A number in (0, 1].
+struct UnitFraction {
+  double v = 0.0;
+  static UnitFraction parse(const std::string& s) {
+    const double x = Positive::parse(s).v;
+    if (x > 1.0) throw BadValue{"must be in (0, 1], got '" + trim(s) + "'"};
+    return {x};
+  }
+};
+/// A number in [0, 1].
+struct Fraction {
+  double v = 0.0;
+  static Fraction parse(const std::string& s) {
+    const double x = NonNegative::parse(s).v;
+    if (x > 1.0) throw BadValue{"must be in [0, 1], got '" + trim(s) + "'"};
+    return {x};
+  }
+};
+/// A whole number >= Min (written as a number: "10", "1e3").
+template <std::size_t Min>
+struct Count {
+  std::size_t v = 0;
+  static Count parse(const std::string& s) {
+    const double x = parse_number(s);
+    if (x != std::floor(x) || x < static_cast<double>(Min) || x > 1e9)
+      throw BadValue{"expected a whole number >= " + std::to_string(Min) + ", got '" + trim(s) +
+                     "'"};
+    return {static_cast<std::size_t>(x)};
+  }
+};
+/// A whole number >= 0 (64 bits: time steps, seeds).
+struct Index {
+  std::int64_t v = 0;
+  static Index parse(const std::string& s) {
+    const std::int64_t x = parse_integer(s);
+    if (x < 0) throw BadValue{"must be >= 0, got '" + trim(s) + "'"};
+    return {x};
+  }
+};
+/// x,y,z.
+struct Vec3 {
+  Eigen::Vector3d v;
+  static Vec3 parse(const std::string& s) {
+    const auto parts = split_commas(s);
+    if (parts.size() != 3)
+      throw BadValue{"expected 3 comma-separated numbers (x,y,z), got '" + trim(s) + "'"};
+    Vec3 out;
+    for (int k = 0; k < 3; ++k) out.v[k] = parse_number(parts[static_cast<std::size_t>(k)]);
+    return out;
+  }
+};
+/// min,max with 0 <= min <= max.
+struct Range {
+  double lo = 0.0, hi = 0.0;
+  static Range parse(const std::string& s) {
+    const auto parts = split_commas(s);
+    if (parts.size() != 2) throw BadValue{"expected min,max, got '" + trim(s) + "'"};
+    Range r{parse_number(parts[0]), parse_number(parts[1])};
+    if (r.lo < 0.0 || r.hi < r.lo)
+      throw BadValue{"expected 0 <= min <= max, got '" + trim(s) + "'"};
+    return r;
+  }
+};
+/// A comma list of whole numbers >= 1 (LIGGGHTS atom types and ids start at 1).
+struct IdList {
+  std::vector<std::int64_t> v;
+  static IdList parse(const std::string& s) {
+    IdList out;
+    for (const auto& part : split_commas(s)) {
+      const std::int64_t x = parse_integer(part);
+      if (x < 1) throw BadValue{"expected whole numbers >= 1, got '" + trim(s) + "'"};
+      if (std::find(out.v.begin(), out.v.end(), x) != out.v.end())
+        throw BadValue{"'" + part + "' listed twice in '" + trim(s) + "'"};
+      out.v.push_back(x);
+    }
+    return out;
+  }
+};
+/// true/false (also yes/no, on/off, 1/0).
+struct Flag {
+  bool v = false;
+  static Flag parse(const std::string& s) {
+    const std::string t = trim(s);
+    if (t == "true" || t == "yes" || t == "on" || t == "1") return {true};
+    if (t == "false" || t == "no" || t == "off" || t == "0") return {false};
+    throw BadValue{"expected true or false, got '" + t + "'"};
+  }
+};
+/// Free text (trimmed); names, paths, choices checked after parsing.
+struct Text {
+  std::string v;
+  static Text parse(const std::string& s) { return {trim(s)}; }
+};
+/// A comma list of file names (none empty).
+struct PathList {
+  std::vector<std::string> v;
+  static PathList parse(const std::string& s) {
+    PathList out;
+    for (const auto& part : split_commas(s)) {
+      if (part.empty()) throw BadValue{"empty file name in '" + trim(s) + "'"};
+      out.v.push_back(part);
+    }
+    return out;
+  }
+};
+
+/// Boost's hook for the types above: converts the single string of a key or throws
+/// ValueError (or multiple_occurrences for a repeated key).
+template <class T>
+  requires requires(const std::string& s) { T::parse(s); }
+void validate(boost::any& out, const std::vector<std::string>& values, T*, int) {
+  po::validators::check_first_occurrence(out);
+  const std::string& s = po::validators::get_single_string(values);
+  try {
+    out = boost::any(T::parse(s));
+  } catch (const BadValue& b) {
+    throw ValueError(b.what);
+  }
 }
+
+// ---- Sections.
 
 /// One `key = value` line.
 struct Entry {
@@ -132,50 +279,104 @@ std::vector<Section> split_sections(const std::string& text, const std::string& 
   return sections;
 }
 
-using Handler = std::function<void(const std::string&)>;
+/// Line of `key` in section `s` (its `nth` occurrence, 0-based), or the section's line.
+std::size_t line_of(const Section& s, const std::string& key, std::size_t nth = 0) {
+  for (const Entry& e : s.entries)
+    if (e.key == key && nth-- == 0) return e.line;
+  return s.line;
+}
 
-/// Applies `handlers` to the entries of `s`; unknown or repeated keys are errors.
-void apply(const Section& s, const std::map<std::string, Handler>& handlers,
-           const std::string& file) {
-  std::set<std::string> seen;
-  for (const Entry& e : s.entries) {
-    const std::string full = s.name + "." + e.key;
-    const auto it = handlers.find(e.key);
-    if (it == handlers.end()) {
-      std::string known;
-      for (const auto& [k, h] : handlers) known += (known.empty() ? "" : ", ") + k;
-      throw InputError::at_line(file, e.line,
-                                "unknown key '" + full + "' (known in [" + s.name + "]: " + known +
-                                    ")");
-    }
-    if (!seen.insert(e.key).second)
-      throw InputError::at_line(file, e.line, "key '" + full + "' given twice");
+/// The keys of one section, typed, and the values Boost stored for them.
+class SectionReader {
+ public:
+  SectionReader(const Section& section, const std::string& file)
+      : section_(section), file_(file), desc_("[" + section.name + "]") {}
+
+  /// Declares `key` with value type T.
+  template <class T>
+  SectionReader& key(const std::string& key) {
+    desc_.add_options()((section_.name + "." + key).c_str(), po::value<T>(), "");
+    keys_.push_back(key);
+    return *this;
+  }
+
+  /// Parses the section with Boost and translates its errors (file, line, key).
+  void parse() {
+    std::ostringstream text;
+    text << "[" << section_.name << "]\n";
+    for (const Entry& e : section_.entries) text << e.key << " = " << e.value << "\n";
+    std::istringstream in(text.str());
     try {
-      it->second(e.value);
-    } catch (const BadValue& b) {
-      throw InputError::at_line(file, e.line, "key '" + full + "': " + b.what);
-    } catch (const OptionError& o) {
-      throw InputError::at_line(file, e.line, "key '" + full + "': " + o.what());
+      po::store(po::parse_config_file(in, desc_, /*allow_unregistered=*/false), vm_);
+    } catch (const po::unknown_option& e) {
+      const std::string full = e.get_option_name();
+      std::string known;
+      std::vector<std::string> sorted = keys_;
+      std::sort(sorted.begin(), sorted.end());
+      for (const auto& k : sorted) known += (known.empty() ? "" : ", ") + k;
+      throw InputError::at_line(file_, line_of(section_, short_name(full)),
+                                "unknown key '" + full + "' (known in [" + section_.name +
+                                    "]: " + known + ")");
+    } catch (const po::multiple_occurrences& e) {
+      const std::string full = e.get_option_name();
+      throw InputError::at_line(file_, line_of(section_, short_name(full), 1),
+                                "key '" + full + "' given twice");
+    } catch (const ValueError& e) {
+      const std::string full = e.get_option_name();
+      throw InputError::at_line(file_, line_of(section_, short_name(full)),
+                                "key '" + full + "': " + e.reason());
+    } catch (const po::error& e) {
+      throw InputError::at_line(file_, section_.line, std::string("[") + section_.name +
+                                                          "]: " + e.what());
     }
   }
-}
+
+  bool has(const std::string& key) const { return vm_.count(section_.name + "." + key) > 0; }
+
+  /// The stored value of `key`, if given.
+  template <class T>
+  std::optional<T> get(const std::string& key) const {
+    const auto it = vm_.find(section_.name + "." + key);
+    if (it == vm_.end()) return std::nullopt;
+    return it->second.as<T>();
+  }
+
+  /// Applies `set` to the value of `key` if given; a BadValue or OptionError it throws
+  /// becomes an InputError at the key's line.
+  template <class T>
+  void with(const std::string& key, const std::function<void(const T&)>& set) const {
+    const auto v = get<T>(key);
+    if (!v) return;
+    try {
+      set(*v);
+    } catch (const BadValue& b) {
+      fail(key, b.what);
+    } catch (const OptionError& o) {
+      fail(key, o.what());
+    }
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InputError::at_line(file_, line_of(section_, key),
+                              "key '" + section_.name + "." + key + "': " + what);
+  }
+  std::size_t line(const std::string& key) const { return line_of(section_, key); }
+
+ private:
+  std::string short_name(const std::string& full) const {
+    const std::string prefix = section_.name + ".";
+    return full.rfind(prefix, 0) == 0 ? full.substr(prefix.size()) : full;
+  }
+  const Section& section_;
+  const std::string& file_;
+  po::options_description desc_;
+  std::vector<std::string> keys_;
+  po::variables_map vm_;
+};
 
 fs::path resolve(const fs::path& base, const std::string& value) {
   const fs::path p(trim(value));
   return p.is_absolute() ? p : (base / p).lexically_normal();
-}
-
-/// Line of `key` in section `s`, or the section's line.
-std::size_t line_of(const Section& s, const std::string& key) {
-  for (const Entry& e : s.entries)
-    if (e.key == key) return e.line;
-  return s.line;
-}
-
-bool has(const Section& s, const std::string& key) {
-  for (const Entry& e : s.entries)
-    if (e.key == key) return true;
-  return false;
 }
 
 }  // namespace
@@ -198,205 +399,210 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
 
   bool have_mill = false, have_charge = false, have_measurement = false;
   bool have_centre = false, have_diameter = false, have_length = false, have_speed = false;
-  bool have_time_begin = false, have_time_end = false;
   std::size_t mill_line = 0;
   std::set<std::string> once;
   for (const Section& s : sections) {
     if (s.name != "class" && !once.insert(s.name).second)
       throw InputError::at_line(file, s.line, "section [" + s.name + "] given twice");
+    SectionReader r(s, file);
     if (s.name == "mill") {
       have_mill = true;
       mill_line = s.line;
-      apply(s,
-            {{"centre",
-              [&](const std::string& v) {
-                cfg.mill.centre = vector3(v);
-                have_centre = true;
-              }},
-             {"axis", [&](const std::string& v) { cfg.mill.axis = vector3(v); }},
-             {"up", [&](const std::string& v) { cfg.mill.up = vector3(v); }},
-             {"diameter",
-              [&](const std::string& v) {
-                cfg.mill.diameter_mm = positive(v);
-                have_diameter = true;
-              }},
-             {"length",
-              [&](const std::string& v) {
-                cfg.mill.length_mm = positive(v);
-                have_length = true;
-              }},
-             {"speed",
-              [&](const std::string& v) {
-                cfg.speed_rpm = positive(v);
-                have_speed = true;
-              }},
-             {"speed_log",
-              [&](const std::string& v) {
-                cfg.speed_log = resolve(base, v);
-                have_speed = true;
-              }},
-             {"rotation",
-              [&](const std::string& v) {
-                const std::string t = trim(v);
-                if (t != "ccw" && t != "cw")
-                  throw BadValue{"expected ccw or cw, got '" + t + "'"};
-                cfg.mill.rotation = grid::rotation_from_string(t, "mill.rotation");
-              }}},
-            file);
-      if (has(s, "speed") && has(s, "speed_log"))
-        throw InputError::at_line(file, line_of(s, "speed_log"),
-                                  "key 'mill.speed_log': give either speed or speed_log, not both");
+      r.key<Vec3>("centre").key<Vec3>("axis").key<Vec3>("up").key<Positive>("diameter");
+      r.key<Positive>("length").key<Positive>("speed").key<Text>("speed_log").key<Text>("rotation");
+      r.parse();
+      have_centre = r.has("centre");
+      have_diameter = r.has("diameter");
+      have_length = r.has("length");
+      have_speed = r.has("speed") || r.has("speed_log");
+      r.with<Vec3>("centre", [&](const Vec3& v) { cfg.mill.centre = v.v; });
+      r.with<Vec3>("axis", [&](const Vec3& v) { cfg.mill.axis = v.v; });
+      r.with<Vec3>("up", [&](const Vec3& v) { cfg.mill.up = v.v; });
+      r.with<Positive>("diameter", [&](const Positive& v) { cfg.mill.diameter_mm = v.v; });
+      r.with<Positive>("length", [&](const Positive& v) { cfg.mill.length_mm = v.v; });
+      r.with<Positive>("speed", [&](const Positive& v) { cfg.speed_rpm = v.v; });
+      r.with<Text>("speed_log", [&](const Text& v) { cfg.speed_log = resolve(base, v.v); });
+      r.with<Text>("rotation", [&](const Text& v) {
+        if (v.v != "ccw" && v.v != "cw") throw BadValue{"expected ccw or cw, got '" + v.v + "'"};
+        cfg.mill.rotation = grid::rotation_from_string(v.v, "mill.rotation");
+      });
+      if (r.has("speed") && r.has("speed_log"))
+        r.fail("speed_log", "give either speed or speed_log, not both");
     } else if (s.name == "charge") {
       have_charge = true;
-      apply(s, {{"bulk_density", [&](const std::string& v) { cfg.bulk_density_kg_m3 = positive(v); }}},
-            file);
+      r.key<Positive>("bulk_density").parse();
+      r.with<Positive>("bulk_density", [&](const Positive& v) { cfg.bulk_density_kg_m3 = v.v; });
     } else if (s.name == "class") {
       ClassConfig c;
       c.line = s.line;
-      apply(s,
-            {{"name", [&](const std::string& v) { c.name = trim(v); }},
-             {"diameter", [&](const std::string& v) { c.diameter_mm = positive(v); }},
-             {"mass", [&](const std::string& v) { c.mass_kg = positive(v); }},
-             {"data",
-              [&](const std::string& v) {
-                for (const auto& part : split_commas(v)) {
-                  if (part.empty()) throw BadValue{"empty file name in '" + trim(v) + "'"};
-                  c.data.push_back(resolve(base, part));
-                }
-              }}},
-            file);
+      r.key<Text>("name").key<Positive>("diameter").key<Positive>("mass").key<PathList>("data");
+      r.key<IdList>("select_type").key<Range>("select_radius_mm").key<IdList>("tracer_ids");
+      r.key<Positive>("dem_dt_s").key<Index>("dem_step_origin").key<Positive>("dem_length_to_mm");
+      r.key<Flag>("virtual_pept");
+      r.parse();
       for (const char* key : {"name", "diameter", "mass", "data"})
-        if (!has(s, key))
+        if (!r.has(key))
           throw InputError::at_line(file, s.line,
                                     std::string("missing key 'class.") + key + "' in this [class]");
+      c.name = r.get<Text>("name")->v;
+      c.diameter_mm = r.get<Positive>("diameter")->v;
+      c.mass_kg = r.get<Positive>("mass")->v;
+      // A named copy: a range-for over a member of the temporary optional would dangle.
+      const PathList data = *r.get<PathList>("data");
+      for (const auto& p : data.v) c.data.push_back(resolve(base, p));
+      // DEM keys: how dumps are read and which particles they contribute.
+      io::DumpReadOptions& d = c.dump;
+      r.with<IdList>("select_type", [&](const IdList& v) {
+        for (auto t : v.v) {
+          if (t > 1000000) throw BadValue{"atom type " + std::to_string(t) + " is not plausible"};
+          d.select.types.push_back(static_cast<int>(t));
+        }
+      });
+      r.with<Range>("select_radius_mm", [&](const Range& v) {
+        d.select.radius_min_mm = v.lo;
+        d.select.radius_max_mm = v.hi;
+      });
+      r.with<IdList>("tracer_ids", [&](const IdList& v) { d.select.ids = v.v; });
+      r.with<Positive>("dem_dt_s", [&](const Positive& v) { d.dt_s = v.v; });
+      r.with<Index>("dem_step_origin", [&](const Index& v) { d.step_origin = v.v; });
+      r.with<Positive>("dem_length_to_mm", [&](const Positive& v) { d.length_to_mm = v.v; });
+      r.with<Flag>("virtual_pept", [&](const Flag& v) {
+        if (v.v && d.select.ids.empty())
+          throw BadValue{"needs tracer_ids (the DEM particles to pass through the camera)"};
+        c.virtual_pept = v.v;
+      });
+      for (const char* key : {"select_type", "select_radius_mm", "tracer_ids", "dem_dt_s",
+                              "dem_step_origin", "dem_length_to_mm", "virtual_pept"})
+        if (r.has(key)) {
+          const std::size_t l = r.line(key);
+          if (c.dem_key_line == 0 || l < c.dem_key_line) c.dem_key_line = l;
+        }
       for (const auto& other : cfg.classes)
-        if (other.name == c.name)
-          throw InputError::at_line(file, line_of(s, "name"),
-                                    "key 'class.name': class '" + c.name + "' given twice");
+        if (other.name == c.name) r.fail("name", "class '" + c.name + "' given twice");
       cfg.classes.push_back(std::move(c));
     } else if (s.name == "measurement") {
       have_measurement = true;
       auto& m = cfg.measurement;
-      apply(s,
-            {{"torque_log", [&](const std::string& v) { m.torque_log = resolve(base, v); }},
-             {"empty_torque", [&](const std::string& v) { m.empty_torque_nm = non_negative(v); }},
-             {"empty_torque_log",
-              [&](const std::string& v) { m.empty_torque_log = resolve(base, v); }},
-             {"empty_torque_stderr",
-              [&](const std::string& v) { m.empty_torque_stderr_nm = non_negative(v); }},
-             {"revolutions_per_block",
-              [&](const std::string& v) { m.revolutions_per_block = count(v, 1); }}},
-            file);
-      if (!has(s, "torque_log"))
+      r.key<Text>("torque_log").key<NonNegative>("empty_torque").key<Text>("empty_torque_log");
+      r.key<NonNegative>("empty_torque_stderr").key<Count<1>>("revolutions_per_block");
+      r.key<Text>("torque_column").key<Positive>("dem_dt_s").key<Index>("dem_step_origin");
+      r.parse();
+      r.with<Text>("torque_log", [&](const Text& v) { m.torque_log = resolve(base, v.v); });
+      r.with<NonNegative>("empty_torque", [&](const NonNegative& v) { m.empty_torque_nm = v.v; });
+      r.with<Text>("empty_torque_log", [&](const Text& v) { m.empty_torque_log = resolve(base, v.v); });
+      r.with<NonNegative>("empty_torque_stderr",
+                          [&](const NonNegative& v) { m.empty_torque_stderr_nm = v.v; });
+      r.with<Count<1>>("revolutions_per_block",
+                       [&](const Count<1>& v) { m.revolutions_per_block = v.v; });
+      r.with<Text>("torque_column", [&](const Text& v) { m.torque_column = v.v; });
+      r.with<Positive>("dem_dt_s", [&](const Positive& v) { m.dem_dt_s = v.v; });
+      r.with<Index>("dem_step_origin", [&](const Index& v) { m.dem_step_origin = v.v; });
+      if (!r.has("torque_log"))
         throw InputError::at_line(file, s.line, "missing key 'measurement.torque_log'");
-      if (has(s, "empty_torque") == has(s, "empty_torque_log"))
+      if (r.has("empty_torque") == r.has("empty_torque_log"))
         throw InputError::at_line(file, s.line,
                                   "give exactly one of 'measurement.empty_torque' and "
                                   "'measurement.empty_torque_log'");
     } else if (s.name == "grid") {
       auto& g = cfg.grid;
-      apply(s,
-            {{"kind", [&](const std::string& v) { g.kind = grid::grid_kind_from_string(trim(v), "grid.kind"); }},
-             {"nr", [&](const std::string& v) { g.nr = count(v, 1); }},
-             {"ntheta", [&](const std::string& v) { g.ntheta = count(v, 4); }},
-             {"nx", [&](const std::string& v) { g.nx = count(v, 1); }},
-             {"ny", [&](const std::string& v) { g.ny = count(v, 1); }},
-             {"max_gap_ms", [&](const std::string& v) { g.max_gap_ms = positive(v); }},
-             {"weighting",
-              [&](const std::string& v) {
-                g.weighting = grid::tracer_weighting_from_string(trim(v), "grid.weighting");
-              }},
-             {"threads", [&](const std::string& v) { g.threads = count(v, 0); }}},
-            file);
+      r.key<Text>("kind").key<Count<1>>("nr").key<Count<4>>("ntheta").key<Count<1>>("nx");
+      r.key<Count<1>>("ny").key<Positive>("max_gap_ms").key<Text>("weighting").key<Count<0>>("threads");
+      r.parse();
+      r.with<Text>("kind", [&](const Text& v) { g.kind = grid::grid_kind_from_string(v.v, "grid.kind"); });
+      r.with<Count<1>>("nr", [&](const Count<1>& v) { g.nr = v.v; });
+      r.with<Count<4>>("ntheta", [&](const Count<4>& v) { g.ntheta = v.v; });
+      r.with<Count<1>>("nx", [&](const Count<1>& v) { g.nx = v.v; });
+      r.with<Count<1>>("ny", [&](const Count<1>& v) { g.ny = v.v; });
+      r.with<Positive>("max_gap_ms", [&](const Positive& v) { g.max_gap_ms = v.v; });
+      r.with<Text>("weighting", [&](const Text& v) {
+        g.weighting = grid::tracer_weighting_from_string(v.v, "grid.weighting");
+      });
+      r.with<Count<0>>("threads", [&](const Count<0>& v) { g.threads = v.v; });
     } else if (s.name == "blocks") {
-      apply(s,
-            {{"count", [&](const std::string& v) { cfg.blocks.count = count(v, 1); }},
-             {"block_s", [&](const std::string& v) { cfg.blocks.block_ms = 1000.0 * positive(v); }}},
-            file);
+      r.key<Count<1>>("count").key<Positive>("block_s").parse();
+      r.with<Count<1>>("count", [&](const Count<1>& v) { cfg.blocks.count = v.v; });
+      r.with<Positive>("block_s", [&](const Positive& v) { cfg.blocks.block_ms = 1000.0 * v.v; });
     } else if (s.name == "power") {
-      apply(s,
-            {{"g", [&](const std::string& v) { cfg.power.g = positive(v); }},
-             {"en_masse_tolerance",
-              [&](const std::string& v) {
-                const double x = positive(v);
-                if (x > 1.0) throw BadValue{"must be in (0, 1], got '" + trim(v) + "'"};
-                cfg.power.en_masse_tolerance = x;
-              }},
-             {"rising_min_vy", [&](const std::string& v) { cfg.power.rising_min_vy = non_negative(v); }},
-             {"cell_set",
-              [&](const std::string& v) {
-                const std::string t = trim(v);
-                if (t == "all") cfg.headline_cell_set = power::CellSet::all;
-                else if (t == "rising") cfg.headline_cell_set = power::CellSet::rising;
-                else if (t == "en_masse") cfg.headline_cell_set = power::CellSet::en_masse;
-                else throw BadValue{"expected all, rising or en_masse, got '" + t + "'"};
-              }},
-             {"charge_fraction",
-              [&](const std::string& v) {
-                const double x = positive(v);
-                if (x > 1.0) throw BadValue{"must be in (0, 1], got '" + trim(v) + "'"};
-                cfg.descriptors.charge_fraction = x;
-              }},
-             {"contact_fraction",
-              [&](const std::string& v) {
-                const double x = positive(v);
-                if (x > 1.0) throw BadValue{"must be in (0, 1], got '" + trim(v) + "'"};
-                cfg.descriptors.contact_fraction = x;
-              }}},
-            file);
+      r.key<Positive>("g").key<UnitFraction>("en_masse_tolerance").key<NonNegative>("rising_min_vy");
+      r.key<Text>("cell_set").key<UnitFraction>("charge_fraction").key<UnitFraction>("contact_fraction");
+      r.parse();
+      r.with<Positive>("g", [&](const Positive& v) { cfg.power.g = v.v; });
+      r.with<UnitFraction>("en_masse_tolerance",
+                           [&](const UnitFraction& v) { cfg.power.en_masse_tolerance = v.v; });
+      r.with<NonNegative>("rising_min_vy", [&](const NonNegative& v) { cfg.power.rising_min_vy = v.v; });
+      r.with<Text>("cell_set", [&](const Text& v) {
+        if (v.v == "all") cfg.headline_cell_set = power::CellSet::all;
+        else if (v.v == "rising") cfg.headline_cell_set = power::CellSet::rising;
+        else if (v.v == "en_masse") cfg.headline_cell_set = power::CellSet::en_masse;
+        else throw BadValue{"expected all, rising or en_masse, got '" + v.v + "'"};
+      });
+      r.with<UnitFraction>("charge_fraction",
+                           [&](const UnitFraction& v) { cfg.descriptors.charge_fraction = v.v; });
+      r.with<UnitFraction>("contact_fraction",
+                           [&](const UnitFraction& v) { cfg.descriptors.contact_fraction = v.v; });
     } else if (s.name == "reconstruct") {
-      auto& r = cfg.reconstruct;
-      apply(s,
-            {{"method",
-              [&](const std::string& v) {
-                const std::string t = trim(v);
-                if (t != "birmingham" && t != "robust" && t != "multi")
-                  throw BadValue{"expected birmingham, robust or multi, got '" + t + "'"};
-                r.method = t;
-              }},
-             {"sample_size", [&](const std::string& v) { r.sample_size = count(v, 2); }},
-             {"overlap", [&](const std::string& v) { r.overlap = count(v, 0); }},
-             {"fopt",
-              [&](const std::string& v) {
-                const double x = positive(v);
-                if (x > 1.0) throw BadValue{"must be in (0, 1], got '" + trim(v) + "'"};
-                r.fopt = x;
-              }},
-             {"threads", [&](const std::string& v) { r.threads = count(v, 0); }}},
-            file);
-      if (r.overlap >= r.sample_size)
-        throw InputError::at_line(file, line_of(s, "overlap"),
-                                  "key 'reconstruct.overlap': must be < sample_size");
+      auto& rc = cfg.reconstruct;
+      r.key<Text>("method").key<Count<2>>("sample_size").key<Count<0>>("overlap");
+      r.key<UnitFraction>("fopt").key<Count<0>>("threads");
+      r.parse();
+      r.with<Text>("method", [&](const Text& v) {
+        if (v.v != "birmingham" && v.v != "robust" && v.v != "multi")
+          throw BadValue{"expected birmingham, robust or multi, got '" + v.v + "'"};
+        rc.method = v.v;
+      });
+      r.with<Count<2>>("sample_size", [&](const Count<2>& v) { rc.sample_size = v.v; });
+      r.with<Count<0>>("overlap", [&](const Count<0>& v) { rc.overlap = v.v; });
+      r.with<UnitFraction>("fopt", [&](const UnitFraction& v) { rc.fopt = v.v; });
+      r.with<Count<0>>("threads", [&](const Count<0>& v) { rc.threads = v.v; });
+      if (rc.overlap >= rc.sample_size) r.fail("overlap", "must be < sample_size");
     } else if (s.name == "track") {
       auto& t = cfg.track;
-      apply(s,
-            {{"tracers", [&](const std::string& v) { t.expected_tracers = static_cast<int>(count(v, 0)); }},
-             {"max_error_mm", [&](const std::string& v) { t.max_error_mm = positive(v); }},
-             {"max_gap_ms", [&](const std::string& v) { t.max_gap_ms = positive(v); }},
-             {"max_speed", [&](const std::string& v) { t.max_speed_m_s = positive(v); }},
-             {"velocity_window",
-              [&](const std::string& v) { t.velocity_window = static_cast<int>(count(v, 3)); }}},
-            file);
+      r.key<Count<0>>("tracers").key<Positive>("max_error_mm").key<Positive>("max_gap_ms");
+      r.key<Positive>("max_speed").key<Count<3>>("velocity_window");
+      r.parse();
+      r.with<Count<0>>("tracers", [&](const Count<0>& v) { t.expected_tracers = static_cast<int>(v.v); });
+      r.with<Positive>("max_error_mm", [&](const Positive& v) { t.max_error_mm = v.v; });
+      r.with<Positive>("max_gap_ms", [&](const Positive& v) { t.max_gap_ms = v.v; });
+      r.with<Positive>("max_speed", [&](const Positive& v) { t.max_speed_m_s = v.v; });
+      r.with<Count<3>>("velocity_window",
+                       [&](const Count<3>& v) { t.velocity_window = static_cast<int>(v.v); });
     } else if (s.name == "time") {
-      apply(s,
-            {{"begin",
-              [&](const std::string& v) {
-                cfg.t_begin_s = parse_number(v);
-                have_time_begin = true;
-              }},
-             {"end",
-              [&](const std::string& v) {
-                cfg.t_end_s = parse_number(v);
-                have_time_end = true;
-              }}},
-            file);
-      if (have_time_begin && have_time_end && !(*cfg.t_end_s > *cfg.t_begin_s))
-        throw InputError::at_line(file, line_of(s, "end"), "key 'time.end': must be > time.begin");
+      r.key<Number>("begin").key<Number>("end").parse();
+      r.with<Number>("begin", [&](const Number& v) { cfg.t_begin_s = v.v; });
+      r.with<Number>("end", [&](const Number& v) { cfg.t_end_s = v.v; });
+      if (cfg.t_begin_s && cfg.t_end_s && !(*cfg.t_end_s > *cfg.t_begin_s))
+        r.fail("end", "must be > time.begin");
+    } else if (s.name == "virtual_pept") {
+      auto& vp = cfg.virtual_pept;
+      auto& cam = vp.camera;
+      r.key<Vec3>("offset_mm").key<Positive>("separation_mm").key<Positive>("face_width_mm");
+      r.key<Positive>("face_height_mm").key<NonNegative>("blur_fwhm_mm").key<Positive>("lor_rate_per_s");
+      r.key<Fraction>("scatter_fraction").key<Fraction>("random_fraction");
+      r.key<NonNegative>("positron_range_mm").key<Index>("seed");
+      r.parse();
+      r.with<Vec3>("offset_mm", [&](const Vec3& v) { vp.offset_mm = v.v; });
+      r.with<Positive>("separation_mm", [&](const Positive& v) { cam.separation_mm = v.v; });
+      r.with<Positive>("face_width_mm", [&](const Positive& v) { cam.face_width_mm = v.v; });
+      r.with<Positive>("face_height_mm", [&](const Positive& v) { cam.face_height_mm = v.v; });
+      r.with<NonNegative>("blur_fwhm_mm", [&](const NonNegative& v) { cam.blur_fwhm_mm = v.v; });
+      r.with<Positive>("lor_rate_per_s", [&](const Positive& v) { cam.lor_rate_per_s = v.v; });
+      r.with<Fraction>("scatter_fraction", [&](const Fraction& v) { cam.scatter_fraction = v.v; });
+      r.with<Fraction>("random_fraction", [&](const Fraction& v) { cam.random_fraction = v.v; });
+      r.with<NonNegative>("positron_range_mm",
+                          [&](const NonNegative& v) { cam.positron_range_mm = v.v; });
+      r.with<Index>("seed", [&](const Index& v) { vp.seed = static_cast<std::uint64_t>(v.v); });
+      try {
+        cam.validate();
+      } catch (const OptionError& e) {
+        // CameraOptions names its members, which are the keys of this section.
+        if (r.has(e.option())) r.fail(e.option(), e.reason());
+        throw InputError::at_line(file, s.line, "[virtual_pept]: " + std::string(e.what()));
+      }
     } else {
       throw InputError::at_line(file, s.line,
                                 "unknown section [" + s.name +
                                     "] (known: mill, charge, class, measurement, grid, blocks, "
-                                    "power, reconstruct, track, time)");
+                                    "power, reconstruct, track, time, virtual_pept)");
     }
   }
 

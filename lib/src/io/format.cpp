@@ -12,12 +12,13 @@
 namespace peptflow::io {
 
 namespace {
-constexpr std::array<std::pair<Format, std::string_view>, 5> kFormatNames{{
+constexpr std::array<std::pair<Format, std::string_view>, 6> kFormatNames{{
     {Format::automatic, "auto"},
     {Format::birmingham, "birmingham"},
     {Format::csv, "csv"},
     {Format::hdf5, "hdf5"},
     {Format::adac, "adac"},
+    {Format::liggghts, "liggghts"},
 }};
 
 std::string lower(std::string s) {
@@ -36,7 +37,7 @@ Format format_from_string(std::string_view name, std::string_view option) {
   for (const auto& [format, n] : kFormatNames)
     if (n == name) return format;
   throw OptionError(std::string(option),
-                    fmt::format("unknown format '{}' (expected auto, birmingham, csv, hdf5 or adac)", name));
+                    fmt::format("unknown format '{}' (expected auto, birmingham, csv, hdf5, adac or liggghts)", name));
 }
 
 std::string_view to_string(DataKind k) noexcept {
@@ -74,6 +75,12 @@ Format detect_format(const std::filesystem::path& path) {
   const std::string_view text(head.data(), n);
   if (text.find('\0') != std::string_view::npos)
     throw InputError::in_file(path.string(), "unrecognised binary file (use --format to force one)");
+  // LIGGGHTS / LAMMPS `dump custom`: every step starts with "ITEM: TIMESTEP", so the first
+  // non-blank line of a dump is that line (no other format starts with "ITEM:").
+  {
+    std::size_t a = text.find_first_not_of(" \t\r\n");
+    if (a != std::string_view::npos && text.substr(a, 14) == "ITEM: TIMESTEP") return Format::liggghts;
+  }
   if (text.find("Separation=") != std::string_view::npos ||
       text.find("separation=") != std::string_view::npos)
     return Format::birmingham;

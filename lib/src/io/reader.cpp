@@ -5,6 +5,7 @@
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/adac.hpp"
 #include "peptflow/io/hdf5.hpp"
+#include "peptflow/io/liggghts.hpp"
 #include "peptflow/io/text.hpp"
 
 namespace peptflow::io {
@@ -94,6 +95,9 @@ std::unique_ptr<LorReader> open_one_lor_file(const fs::path& path, const ReadOpt
       return open_hdf5_lors(path);
     case Format::adac:
       return open_adac({path});
+    case Format::liggghts:
+      throw InputError::in_file(path.string(),
+                                "is a LIGGGHTS dump: it holds particle positions, not LoRs");
     case Format::automatic:
       break;
   }
@@ -130,6 +134,15 @@ SourceInfo probe(const fs::path& path, const ReadOptions& options) {
       return probe_hdf5(path);
     case Format::adac:
       return probe_adac(adac_parts(path));
+    case Format::liggghts: {
+      // The header of the first step is enough; its time is not needed, so a dump without
+      // ITEM: TIME can be probed without a time step.
+      DumpReadOptions o = options.dump;
+      if (!(o.dt_s > 0.0)) o.dt_s = 1.0;
+      SourceInfo info = LiggghtsDumpReader({path}, o).info();
+      info.attributes["dt_s"] = fmt::format("{}", options.dump.dt_s);
+      return info;
+    }
     case Format::automatic:
       break;
   }
@@ -153,6 +166,13 @@ std::unique_ptr<LorReader> open_lors(const std::vector<fs::path>& paths, const R
 std::unique_ptr<LocationReader> open_locations(const std::vector<fs::path>& paths,
                                                const ReadOptions& options) {
   require_paths(paths);
+  // DEM dumps: one reader over all files (timesteps must keep increasing across them).
+  if (resolve(paths.front(), options) == Format::liggghts) {
+    for (const auto& p : paths)
+      if (resolve(p, options) != Format::liggghts)
+        throw InputError::in_file(p.string(), "is not a LIGGGHTS dump like " + paths.front().string());
+    return std::make_unique<LiggghtsDumpReader>(paths, options.dump);
+  }
   if (paths.size() == 1) return open_one_location_file(paths.front(), options);
   return std::make_unique<ConcatReader<LocationBatch>>(paths, options, &open_one_location_file);
 }

@@ -18,15 +18,20 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "peptflow/grid/descriptors.hpp"
 #include "peptflow/grid/eulerian.hpp"
 #include "peptflow/grid/mill_frame.hpp"
+#include "peptflow/io/dump_options.hpp"
 #include "peptflow/power/estimators.hpp"
+#include "peptflow/sim/camera.hpp"
 
 namespace peptflow::config {
 
@@ -35,9 +40,40 @@ struct ClassConfig {
   std::string name;
   double diameter_mm = 0.0;  ///< bead size (mm), > 0
   double mass_kg = 0.0;      ///< mass of this class in the mill (kg), > 0
-  /// Recordings (`data`, comma-separated, absolute paths): LoRs, locations or trajectories.
+  /// Recordings (`data`, comma-separated, absolute paths): LoRs, locations or trajectories,
+  /// or LIGGGHTS `dump custom` files (recognised by content; several = one run in order).
   std::vector<std::filesystem::path> data;
   std::size_t line = 0;  ///< line of the [class] header (for messages)
+  /// How DEM dumps of this class are read: dem_dt_s -> dt_s, dem_step_origin ->
+  /// step_origin, dem_length_to_mm -> length_to_mm (default 1000: SI dumps), select_type ->
+  /// select.types, select_radius_mm -> select.radius_min_mm/max_mm, tracer_ids -> select.ids.
+  io::DumpReadOptions dump;
+  /// Line of the first DEM key (select_*, tracer_ids, dem_*) or 0 if none is given: such
+  /// keys need `data` to be DEM dumps.
+  std::size_t dem_key_line = 0;
+  /// Pass each of `tracer_ids` through the simulated camera ([virtual_pept]), the
+  /// reconstruction ([reconstruct]) and tracking ([track]) instead of using its DEM
+  /// trajectory directly.
+  bool virtual_pept = false;
+};
+
+/// The simulated camera of virtual PEPT ([virtual_pept]): DEM tracers are seen by it.
+struct VirtualPeptConfig {
+  /// Camera geometry and response. Defaults as sim::CameraOptions (faces 600 x 500 mm,
+  /// 600 mm apart, blur sigma 4 mm, 10 % scattered and 10 % random LoRs) except the rate:
+  /// 10,000 recorded LoRs/s at the centre of the field of view (a glass-bead tracer in an
+  /// ADAC Forte gives some 5-10 kHz of useful LoRs).
+  sim::CameraOptions camera = [] {
+    sim::CameraOptions c;
+    c.lor_rate_per_s = 10000.0;
+    return c;
+  }();
+  /// Added to DEM positions (mm, after dem_length_to_mm) to place the mill in the camera;
+  /// unset: the [mill] centre goes to the centre of the field of view. Locations are moved
+  /// back by the same offset, so [mill] stays in the DEM frame.
+  std::optional<Eigen::Vector3d> offset_mm;
+  /// Seed of the simulation; tracer id k is simulated with seed + k (one run per tracer).
+  std::uint64_t seed = 1;
 };
 
 /// The torque measurement ([measurement]).
@@ -47,6 +83,14 @@ struct MeasurementConfig {
   std::filesystem::path empty_torque_log;    ///< or a logged empty-mill run (time_s, torque_Nm)
   double empty_torque_stderr_nm = 0.0;       ///< standard error of a constant T_empty (N m)
   std::size_t revolutions_per_block = 10;    ///< revolutions per standard-error block
+  /// A LIGGGHTS `fix ave/time` torque log (recognised by its '#' comment header, as
+  /// scripts/dem writes torque.txt) is read with these: the column of the charge's torque
+  /// on the shell about the direction the shell turns (+omega), the time step (s) and the
+  /// step taken as t = 0. The drive torque used as T_loaded is minus that column, so that
+  /// P = -T omega (docs/dem.md).
+  std::string torque_column = "f_shell[5]";
+  double dem_dt_s = 0.0;
+  std::int64_t dem_step_origin = 0;
 };
 
 /// How raw LoR recordings become locations ([reconstruct]).
@@ -84,6 +128,7 @@ struct ExperimentConfig {
   power::CellSet headline_cell_set = power::CellSet::en_masse;
   ReconstructConfig reconstruct;
   TrackConfig track;
+  VirtualPeptConfig virtual_pept;
   std::optional<double> t_begin_s, t_end_s;  ///< [time] begin, end: the span analysed (s)
 };
 

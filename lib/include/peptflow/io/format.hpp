@@ -12,9 +12,11 @@
 namespace peptflow::io {
 
 /// A file format. `automatic` means: decide from the content, then the extension.
-enum class Format { automatic, birmingham, csv, hdf5, adac };
+/// `liggghts` is a LIGGGHTS / LAMMPS `dump custom` text file (DEM particles; read only),
+/// recognised by its first line `ITEM: TIMESTEP`.
+enum class Format { automatic, birmingham, csv, hdf5, adac, liggghts };
 
-/// "auto", "birmingham", "csv", "hdf5", "adac".
+/// "auto", "birmingham", "csv", "hdf5", "adac", "liggghts".
 std::string_view to_string(Format f) noexcept;
 /// Inverse of to_string; throws OptionError naming `option` for an unknown name.
 Format format_from_string(std::string_view name, std::string_view option = "--format");

@@ -18,6 +18,7 @@
 
 #include "peptflow/core/batch.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/io/dump_options.hpp"
 #include "peptflow/io/format.hpp"
 
 namespace peptflow::io {
@@ -43,6 +44,9 @@ using LocationReader = BatchReader<LocationBatch>;
 struct ReadOptions {
   /// Force a format instead of detecting it.
   Format format = Format::automatic;
+  /// How to read LIGGGHTS / LAMMPS dumps (Format::liggghts): time step, units, selection.
+  /// A dump without `ITEM: TIME` needs dump.dt_s > 0 to be opened (probe() does not).
+  DumpReadOptions dump;
 };
 
 /// Opens `paths` as one stream of LoRs, in order. For ADAC, `x.da01` alone also brings in
@@ -50,7 +54,9 @@ struct ReadOptions {
 std::unique_ptr<LorReader> open_lors(const std::vector<std::filesystem::path>& paths,
                                      const ReadOptions& options = {});
 
-/// Opens `paths` as one stream of locations (CSV or HDF5 location files).
+/// Opens `paths` as one stream of locations (CSV or HDF5 location files, or LIGGGHTS dumps:
+/// several dump files are one run in order, read by io::LiggghtsDumpReader with
+/// options.dump; see liggghts.hpp for its rows).
 std::unique_ptr<LocationReader> open_locations(const std::vector<std::filesystem::path>& paths,
                                                const ReadOptions& options = {});
 

@@ -289,7 +289,7 @@ LiggghtsDumpReader::LiggghtsDumpReader(std::vector<std::filesystem::path> paths,
   if (!impl_->read_header())
     throw InputError::in_file(impl_->paths.front().string(), "holds no dump step (no ITEM: TIMESTEP)");
   SourceInfo& info = impl_->info;
-  info.format = Format::automatic;  // no Format enumerator for DEM dumps (yet)
+  info.format = Format::liggghts;
   info.kind = DataKind::locations;
   info.paths = impl_->paths;
   info.columns.assign(LocationBatch::column_names.begin(), LocationBatch::column_names.end());
