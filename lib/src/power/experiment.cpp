@@ -3,14 +3,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <map>
 
 #include "peptflow/core/error.hpp"
 #include "peptflow/grid/mill_frame.hpp"
+#include "peptflow/io/liggghts.hpp"
 #include "peptflow/io/memory.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
 #include "peptflow/reconstruct/multi.hpp"
 #include "peptflow/reconstruct/stream.hpp"
+#include "peptflow/sim/scene.hpp"
+#include "peptflow/sim/simulator.hpp"
 #include "peptflow/track/track.hpp"
 
 namespace peptflow::power {
@@ -20,11 +25,11 @@ bool has_velocity_columns(const LocationBatch& b) {
   return b.find_extra("vx") && b.find_extra("vy") && b.find_extra("vz");
 }
 
-/// Reconstructs a LoR recording streaming (memory bounded by the chunk size, whatever the
-/// recording's length); only the locations (1 per sample) are kept in memory.
-LocationBatch reconstruct_lors(const std::filesystem::path& path, const config::ReconstructConfig& rc,
+/// Reconstructs a LoR stream (memory bounded by the chunk size, whatever the recording's
+/// length); only the locations (1 per sample) are kept in memory.
+LocationBatch reconstruct_lors(io::LorReader& source, const config::ReconstructConfig& rc,
                                std::uint64_t& lors_read) {
-  auto reader = io::open_lors({path});
+  io::LorReader* reader = &source;
   io::MemoryWriter<LocationBatch> writer;
   if (rc.method == "multi") {
     reconstruct::MultiOptions mo;
@@ -42,6 +47,12 @@ LocationBatch reconstruct_lors(const std::filesystem::path& path, const config::
   bo.threads = rc.threads;
   lors_read += reconstruct::reconstruct_stream(*reader, writer, bo).lors_read;
   return writer.take_rows();
+}
+
+LocationBatch reconstruct_lors(const std::filesystem::path& path, const config::ReconstructConfig& rc,
+                               std::uint64_t& lors_read) {
+  auto reader = io::open_lors({path});
+  return reconstruct_lors(*reader, rc, lors_read);
 }
 
 LocationBatch track_locations(const LocationBatch& locations, const config::TrackConfig& tc) {
@@ -93,6 +104,163 @@ TimeSeries crop(const TimeSeries& ts, std::optional<double> begin_s, std::option
   return out;
 }
 
+/// The camera simulator as a LoR stream. LoR times are moved by t0_ms (the simulation
+/// starts at 0, the DEM tracer's time line at t0_ms).
+class SimulatedLors final : public io::LorReader {
+ public:
+  SimulatedLors(sim::Scene scene, sim::SimulationOptions options, double t0_ms)
+      : sim_(std::move(scene), options), t0_ms_(t0_ms) {
+    info_.format = io::Format::automatic;
+    info_.kind = io::DataKind::lors;
+    info_.separation_mm = options.camera.separation_mm;
+    info_.columns = {"t", "x1", "y1", "z1", "x2", "y2", "z2", sim::kOriginColumn};
+  }
+  const io::SourceInfo& info() const noexcept override { return info_; }
+  bool next(LorBatch& out, std::size_t max_rows) override {
+    if (!sim_.next(out, max_rows)) return false;
+    for (std::size_t i = 0; i < out.size(); ++i) out(i, LorBatch::t) += t0_ms_;
+    return true;
+  }
+  const sim::SimulationSummary& summary() const noexcept { return sim_.summary(); }
+
+ private:
+  sim::Simulator sim_;
+  double t0_ms_;
+  io::SourceInfo info_;
+};
+
+/// Whether `path` is a LIGGGHTS fix ave/time log (a '#' comment first, as scripts/dem
+/// writes torque.txt) rather than a CSV with a header row.
+bool is_liggghts_torque_log(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char c = 0;
+  while (in.get(c))
+    if (c != ' ' && c != '\t' && c != '\r' && c != '\n') return c == '#';
+  return false;
+}
+
+/// The loaded-mill torque log: CSV (time_s, torque_Nm), or a LIGGGHTS fix ave/time log whose
+/// column is the charge's torque on the shell; the drive supplies minus that (P = -T omega).
+TimeSeries read_loaded_torque(const config::MeasurementConfig& mc) {
+  if (!is_liggghts_torque_log(mc.torque_log)) return read_torque_log(mc.torque_log);
+  if (!(mc.dem_dt_s > 0.0))
+    throw OptionError("measurement.dem_dt_s",
+                      mc.torque_log.string() + " is a LIGGGHTS fix ave/time log: give its time step (s)");
+  io::TorqueReadOptions o;
+  o.dt_s = mc.dem_dt_s;
+  o.step_origin = mc.dem_step_origin;
+  o.column = mc.torque_column;
+  const io::TorqueSeries dem = io::read_torque_log(mc.torque_log, o);
+  TimeSeries ts;
+  ts.source = mc.torque_log.string();
+  ts.t_s = dem.time_s;
+  ts.value.reserve(dem.torque_Nm.size());
+  for (double v : dem.torque_Nm) ts.value.push_back(-v);
+  return ts;
+}
+
+/// Drops the dump's `type` and `radius` columns (the binning does not use them; a DEM class
+/// of thousands of particles is many rows).
+void drop_dem_columns(LocationBatch& b) {
+  auto& ex = b.extras();
+  ex.erase(std::remove_if(ex.begin(), ex.end(),
+                          [](const ExtraColumn& e) { return e.name == "type" || e.name == "radius"; }),
+           ex.end());
+}
+
+/// A DEM class: all selected particles as trajectories (the dump's vx, vy, vz), or each of
+/// tracer_ids through the simulated camera, reconstruction and tracking (virtual PEPT).
+/// Returns camera-frame (= DEM-frame) trajectories with `tracer` = particle id.
+LocationBatch dem_trajectories(const config::ExperimentConfig& config, const config::ClassConfig& cls,
+                               DataSource& kind, std::uint64_t& read) {
+  io::ReadOptions ro;
+  ro.format = io::Format::liggghts;
+  ro.dump = cls.dump;
+  std::unique_ptr<io::LocationReader> reader;
+  try {
+    reader = io::open_locations(cls.data, ro);
+  } catch (const InputError& e) {
+    if (!(cls.dump.dt_s > 0.0) && e.reason().find("ITEM: TIME") != std::string::npos)
+      throw InputError::at_line(config.source.string(), cls.line,
+                                "class '" + cls.name + "': " + e.path() +
+                                    " has no ITEM: TIME: give its time step as class.dem_dt_s");
+    throw;
+  }
+  LocationBatch chunk;
+  if (!cls.virtual_pept) {
+    kind = DataSource::dem;
+    LocationBatch all;
+    while (reader->next(chunk, 1 << 16)) {
+      drop_dem_columns(chunk);
+      all.append(chunk);
+    }
+    read += reader->counters()["selected"];
+    if (!has_velocity_columns(all) && !all.empty())
+      throw InputError::in_file(cls.data.front().string(),
+                                "the dump has no vx, vy, vz columns (dump custom ... vx vy vz)");
+    return all;
+  }
+
+  // Virtual PEPT: gather each tracer's DEM path (small: one row per dump step and tracer).
+  kind = DataSource::virtual_pept;
+  std::map<std::int64_t, sim::Trajectory> paths;
+  while (reader->next(chunk, 1 << 16)) {
+    const ExtraColumn* id = chunk.find_extra("tracer");
+    for (std::size_t i = 0; i < chunk.size(); ++i) {
+      sim::Trajectory& tr = paths[static_cast<std::int64_t>(id->values[i])];
+      const double t = chunk(i, LocationBatch::t);
+      // A step repeated at the seam of two dump files is the same state: keep the first.
+      if (!tr.times_ms.empty() && t <= tr.times_ms.back()) continue;
+      tr.times_ms.push_back(t);
+      tr.positions.emplace_back(chunk(i, LocationBatch::x), chunk(i, LocationBatch::y),
+                                chunk(i, LocationBatch::z));
+    }
+  }
+  const auto& vp = config.virtual_pept;
+  const Eigen::Vector3d offset = vp.offset_mm ? *vp.offset_mm : Eigen::Vector3d(vp.camera.centre() - config.mill.centre);
+  config::TrackConfig tc = config.track;
+  tc.expected_tracers = 1;  // one tracer per run
+  LocationBatch all;
+  for (const std::int64_t id : cls.dump.select.ids) {
+    auto it = paths.find(id);
+    if (it == paths.end() || it->second.times_ms.size() < 2)
+      throw InputError::in_file(cls.data.front().string(),
+                                "class '" + cls.name + "': tracer id " + std::to_string(id) +
+                                    " is in fewer than two dump steps (or not selected)");
+    sim::Trajectory tr = std::move(it->second);
+    const double t0 = tr.times_ms.front();
+    const double duration = tr.times_ms.back() - t0;
+    for (double& t : tr.times_ms) t -= t0;
+    for (auto& p : tr.positions) p += offset;
+    sim::Scene scene;
+    scene.tracers.push_back(sim::Tracer{std::move(tr), 1.0});
+    sim::SimulationOptions so;
+    so.camera = vp.camera;
+    so.seed = vp.seed + static_cast<std::uint64_t>(id);
+    so.duration_ms = duration;
+    SimulatedLors lors(std::move(scene), so, t0);
+    LocationBatch locs = reconstruct_lors(lors, config.reconstruct, read);
+    if (locs.empty())
+      throw Error("class '" + cls.name + "': virtual PEPT of tracer " + std::to_string(id) +
+                  " gave no location (is it inside the camera's field of view? see "
+                  "virtual_pept.offset_mm)");
+    for (std::size_t i = 0; i < locs.size(); ++i) {
+      locs(i, LocationBatch::x) -= offset.x();
+      locs(i, LocationBatch::y) -= offset.y();
+      locs(i, LocationBatch::z) -= offset.z();
+    }
+    LocationBatch traj = track_locations(locs, tc);
+    if (traj.empty())
+      throw Error("class '" + cls.name + "': tracking the virtual PEPT locations of tracer " +
+                  std::to_string(id) + " gave no trajectory");
+    // One virtual tracer = one id, whatever pieces tracking cut the path into.
+    traj.add_extra("tracer");
+    for (double& v : traj.find_extra("tracer")->values) v = static_cast<double>(id);
+    all.append(traj);
+  }
+  return all;
+}
+
 }  // namespace
 
 std::string_view to_string(DataSource s) noexcept {
@@ -100,6 +268,8 @@ std::string_view to_string(DataSource s) noexcept {
     case DataSource::trajectories: return "trajectories";
     case DataSource::locations: return "locations";
     case DataSource::lors: return "lors";
+    case DataSource::dem: return "dem";
+    case DataSource::virtual_pept: return "virtual_pept";
   }
   return "?";
 }
@@ -116,7 +286,26 @@ LocationBatch class_trajectories(const config::ExperimentConfig& config,
   double next_tracer = 0.0;
   DataSource kind = DataSource::trajectories;
   std::uint64_t read = 0;
+  // DEM dumps: all files of the class are one run (io::LiggghtsDumpReader reads them in order).
+  std::size_t dumps = 0;
+  for (const auto& path : cls.data) dumps += io::detect_format(path) == io::Format::liggghts;
+  if (dumps > 0 && dumps < cls.data.size())
+    throw InputError::at_line(config.source.string(), cls.line,
+                              "class '" + cls.name + "': data mixes LIGGGHTS dumps with other files");
+  if (dumps == 0 && cls.dem_key_line > 0)
+    throw InputError::at_line(config.source.string(), cls.dem_key_line,
+                              "class '" + cls.name + "': DEM keys (select_*, tracer_ids, dem_*, "
+                              "virtual_pept) need LIGGGHTS dumps as data, but " +
+                                  cls.data.front().string() + " is " +
+                                  std::string(io::to_string(io::detect_format(cls.data.front()))));
+  if (dumps > 0) {
+    all = dem_trajectories(config, cls, kind, read);
+    if (all.empty())
+      throw InputError::in_file(cls.data.front().string(),
+                                "class '" + cls.name + "': the selection keeps no particle");
+  }
   for (const auto& path : cls.data) {
+    if (dumps > 0) break;
     const io::SourceInfo info = io::probe(path);
     LocationBatch traj;
     if (info.kind == io::DataKind::lors) {
@@ -166,7 +355,7 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config) {
 
   // Measured power first: it fixes the mean speed.
   const auto& mc = config.measurement;
-  const TimeSeries torque = crop(read_torque_log(mc.torque_log), config.t_begin_s, config.t_end_s);
+  const TimeSeries torque = crop(read_loaded_torque(mc), config.t_begin_s, config.t_end_s);
   Signal speed;
   double speed_guess_rpm = 0.0;
   if (config.speed_rpm) {

@@ -30,9 +30,11 @@
 
 namespace peptflow::power {
 
-/// What a class's recordings held.
-enum class DataSource { trajectories, locations, lors };
-/// "trajectories", "locations", "lors".
+/// What a class's recordings held: trajectories (with vx, vy, vz), locations (tracked
+/// here), LoRs (reconstructed and tracked), DEM particles (dump trajectories used as they
+/// are) or virtual PEPT (DEM tracers through the simulated camera, reconstructed, tracked).
+enum class DataSource { trajectories, locations, lors, dem, virtual_pept };
+/// "trajectories", "locations", "lors", "dem", "virtual_pept".
 std::string_view to_string(DataSource s) noexcept;
 
 /// One size class after reading, tracking and binning.
@@ -41,7 +43,7 @@ struct ClassRun {
   double mass_kg = 0.0;
   double diameter_mm = 0.0;
   DataSource source = DataSource::trajectories;
-  std::uint64_t rows_read = 0;      ///< LoRs or locations read from the files
+  std::uint64_t rows_read = 0;      ///< LoRs or locations read (simulated LoRs for virtual PEPT)
   std::uint64_t locations = 0;      ///< trajectory rows binned (after the time range)
   grid::BinnedClass binned;         ///< mill frame, with time blocks
   std::optional<grid::ChargeDescriptors> descriptors;  ///< polar grids with velocities
