@@ -158,3 +158,79 @@ TEST_CASE("a missing configuration file is an IoError naming it", "[config]") {
   CHECK_THROWS_WITH(load_experiment("/nonexistent/exp.ini"),
                     Catch::Contains("/nonexistent/exp.ini"));
 }
+
+TEST_CASE("DEM keys of a class and the [virtual_pept] camera", "[config]") {
+  const std::string dem = kMinimal +
+                          "[class]\nname = dem\ndiameter = 4\nmass = 0.02\ndata = dump.mill\n"
+                          "select_type = 1,2\nselect_radius_mm = 1.5, 2.5\ntracer_ids = 41,241\n"
+                          "dem_dt_s = 2e-5\ndem_step_origin = 15000\ndem_length_to_mm = 1\n"
+                          "virtual_pept = true\n"
+                          "[virtual_pept]\noffset_mm = 300,250,300\nseparation_mm = 500\n"
+                          "blur_fwhm_mm = 6\nlor_rate_per_s = 8000\nscatter_fraction = 0.2\n"
+                          "random_fraction = 0.05\nseed = 5\n";
+  const auto cfg = parse_experiment(dem, "/cfg/exp.ini");
+  REQUIRE(cfg.classes.size() == 2);
+  const auto& c = cfg.classes[1];
+  CHECK(cfg.classes[0].dem_key_line == 0);
+  CHECK(c.dem_key_line == 24);  // the line of select_type
+  CHECK(c.dump.select.types == std::vector<int>{1, 2});
+  CHECK(c.dump.select.radius_min_mm == 1.5);
+  CHECK(c.dump.select.radius_max_mm == 2.5);
+  CHECK(c.dump.select.ids == std::vector<std::int64_t>{41, 241});
+  CHECK(c.dump.dt_s == 2e-5);
+  CHECK(c.dump.step_origin == 15000);
+  CHECK(c.dump.length_to_mm == 1.0);
+  CHECK(c.virtual_pept);
+  CHECK(!cfg.classes[0].virtual_pept);
+  CHECK(cfg.classes[0].dump.length_to_mm == 1000.0);  // default: SI dumps
+  const auto& vp = cfg.virtual_pept;
+  REQUIRE(vp.offset_mm);
+  CHECK(vp.offset_mm->isApprox(Eigen::Vector3d(300, 250, 300)));
+  CHECK(vp.camera.separation_mm == 500.0);
+  CHECK(vp.camera.face_width_mm == 600.0);  // sim::CameraOptions default
+  CHECK(vp.camera.blur_fwhm_mm == 6.0);
+  CHECK(vp.camera.lor_rate_per_s == 8000.0);
+  CHECK(vp.camera.scatter_fraction == 0.2);
+  CHECK(vp.seed == 5u);
+  // Defaults of the section when it is absent.
+  const auto plain = parse_experiment(kMinimal, "/cfg/exp.ini");
+  CHECK(!plain.virtual_pept.offset_mm);
+  CHECK(plain.virtual_pept.camera.lor_rate_per_s == 10000.0);
+  CHECK(plain.virtual_pept.seed == 1u);
+
+  using Catch::Contains;
+  const std::string kDem = kMinimal + "[class]\nname = dem\ndiameter = 4\nmass = 0.02\ndata = d.mill\n";
+  // virtual_pept needs tracer_ids (line 24 of this text).
+  CHECK_THAT(error_of(kDem + "virtual_pept = true\n"),
+             Contains("/cfg/exp.ini:24:") && Contains("'class.virtual_pept'") &&
+                 Contains("tracer_ids"));
+  CHECK_THAT(error_of(kDem + "tracer_ids = 3,0\n"),
+             Contains("/cfg/exp.ini:24:") && Contains("'class.tracer_ids'") && Contains(">= 1"));
+  CHECK_THAT(error_of(kDem + "tracer_ids = 3,3\n"), Contains("listed twice"));
+  CHECK_THAT(error_of(kDem + "select_radius_mm = 3,1\n"),
+             Contains("/cfg/exp.ini:24:") && Contains("'class.select_radius_mm'") && Contains("'3,1'"));
+  CHECK_THAT(error_of(kDem + "dem_step_origin = 1.5\n"),
+             Contains("'class.dem_step_origin'") && Contains("whole number"));
+  CHECK_THAT(error_of(kDem + "virtual_pept = maybe\n"), Contains("true or false"));
+  // The camera's own check (fractions summing above 1), named with the key and its line.
+  CHECK_THAT(error_of(kMinimal + "[virtual_pept]\nscatter_fraction = 0.6\nrandom_fraction = 0.6\n"),
+             Contains("/cfg/exp.ini:20:") && Contains("'virtual_pept.scatter_fraction'"));
+  CHECK_THAT(error_of(kMinimal + "[virtual_pept]\nlor_rate = 5\n"),
+             Contains("/cfg/exp.ini:20:") && Contains("unknown key 'virtual_pept.lor_rate'") &&
+                 Contains("lor_rate_per_s"));
+  // A repeated key inside a repeated [class] section: the line of the second one.
+  CHECK_THAT(error_of(kDem + "select_type = 1\nselect_type = 2\n"),
+             Contains("/cfg/exp.ini:25:") && Contains("'class.select_type' given twice"));
+}
+
+TEST_CASE("the LIGGGHTS torque-log keys of [measurement]", "[config]") {
+  const auto cfg = parse_experiment(
+      with("empty_torque = 0.35", "empty_torque = 0\ntorque_column = f_shell[4]\ndem_dt_s = 1e-5\n"
+                                  "dem_step_origin = 400"),
+      "/cfg/exp.ini");
+  CHECK(cfg.measurement.torque_column == "f_shell[4]");
+  CHECK(cfg.measurement.dem_dt_s == 1e-5);
+  CHECK(cfg.measurement.dem_step_origin == 400);
+  const auto plain = parse_experiment(kMinimal, "/cfg/exp.ini");
+  CHECK(plain.measurement.torque_column == "f_shell[5]");
+}
