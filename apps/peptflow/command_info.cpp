@@ -59,17 +59,26 @@ void print_range(const char* name, const Range& r) {
 int run_info(const std::vector<std::string>& args) {
   po::options_description visible("options");
   std::string format = "auto";
+  io::ReadOptions options;
   visible.add_options()("format", po::value(&format)->default_value("auto"),
-                        "force the input format: auto, birmingham, csv, hdf5, adac");
+                        "force the input format: auto, birmingham, csv, hdf5, adac, liggghts")(
+      "dem-dt", po::value(&options.dump.dt_s),
+      "LIGGGHTS dumps: the simulation time step (s); t = (step - origin) * dt. Needed unless "
+      "the dump has ITEM: TIME")(
+      "dem-step-origin", po::value(&options.dump.step_origin)->default_value(0),
+      "LIGGGHTS dumps: the timestep taken as t = 0")(
+      "dem-length-to-mm", po::value(&options.dump.length_to_mm)->default_value(1000.0),
+      "LIGGGHTS dumps: mm per dump length unit (1000 for SI)");
   po::options_description hidden;
   std::vector<std::string> inputs;
   const po::positional_options_description pos = positional_inputs(hidden, inputs);
   parse_command_line("info", "FILE... [--format F]",
                      "Reads each recording to its end and prints its format, rows, time span,\n"
                      "spatial bounds, LoR rate and detector separation where known. Several\n"
-                     "parts of one ADAC recording (x.da01 x.da02 ...) are one recording.",
+                     "parts of one ADAC recording (x.da01 x.da02 ...) are one recording. A\n"
+                     "LIGGGHTS dump (first line ITEM: TIMESTEP) is described as particle\n"
+                     "locations (in mm and ms; give --dem-dt) with its step count.",
                      visible, hidden, pos, args);
-  io::ReadOptions options;
   options.format = io::format_from_string(format);
 
   // Each argument is its own recording, except that ADAC parts come in as one.
@@ -97,7 +106,15 @@ int run_info(const std::vector<std::string>& args) {
       for (const auto& [name, count] : reader->counters())
         fmt::print("  counted     {}: {}\n", name, count);
     } else {
-      auto reader = io::open_locations({input}, options);
+      std::unique_ptr<io::LocationReader> reader;
+      try {
+        reader = io::open_locations({input}, options);
+      } catch (const InputError& e) {
+        if (probed.format == io::Format::liggghts && !(options.dump.dt_s > 0.0) &&
+            e.reason().find("ITEM: TIME") != std::string::npos)
+          throw InputError::in_file(e.path(), "a dump without ITEM: TIME: give its time step with --dem-dt");
+        throw;
+      }
       LocationBatch batch;
       Stats<LocationBatch> s;
       while (reader->next(batch, 1 << 16)) {
@@ -112,6 +129,8 @@ int run_info(const std::vector<std::string>& args) {
       fmt::print("{}\n", input);
       print_common(reader->info(), s.rows, s.t);
       print_range("x", s.x), print_range("y", s.y), print_range("z", s.z);
+      for (const auto& [name, count] : reader->counters())
+        fmt::print("  counted     {}: {}\n", name, count);
     }
   }
   return 0;
