@@ -174,38 +174,15 @@ std::string to_svg(const std::vector<Row>& rows, double standard_corrupt) {
 
 }  // namespace
 
-int run_bench(const std::vector<std::string>& args) {
-  po::options_description visible("options");
-  std::size_t lors = 2'000'000, threads = 0;
-  int repeat = 3;
-  std::uint64_t seed = 2024;
-  std::string sizes = "50,100,200,500,1000", fopts = "0.3,0.5,0.7", corrupt = "0.2,0.5,0.6",
-              methods = "birmingham,robust,multi", csv, svg;
-  visible.add_options()
-      ("lors", po::value(&lors)->default_value(lors), "LoRs simulated per scene")
-      ("sample-sizes", po::value(&sizes)->default_value(sizes), "LoRs per sample, comma separated")
-      ("fopts", po::value(&fopts)->default_value(fopts), "fractions of lines kept (Birmingham method)")
-      ("corrupt", po::value(&corrupt)->default_value(corrupt),
-       "corrupt fractions; the first is the standard scene (all sizes and fopts), the others run N = 200, fopt 0.5")
-      ("methods", po::value(&methods)->default_value(methods), "methods: birmingham, robust, multi")
-      ("threads", po::value(&threads)->default_value(threads), "threads of the multi-thread runs (0 = all cores)")
-      ("repeat", po::value(&repeat)->default_value(repeat), "timing runs per row (the best is kept)")
-      ("seed", po::value(&seed)->default_value(seed), "simulation seed")
-      ("csv", po::value(&csv), "also write the table as CSV")
-      ("svg", po::value(&svg), "also write speed against error as an SVG plot");
-  parse_command_line("bench", "[options]",
-                     "Simulates the standard scene and times every reconstruction method against its\n"
-                     "RMS error (per axis and 3-D) with one thread and all threads; an oracle row (a fit\n"
-                     "of only the true LoRs of each sample) gives the floor for one sample.",
-                     visible, {}, {}, args);
-  const auto n_list = parse_list<std::size_t>(sizes, "--sample-sizes");
-  const auto fopt_list = parse_list<double>(fopts, "--fopts");
-  const auto corrupt_list = parse_list<double>(corrupt, "--corrupt");
-  if (repeat < 1) throw UsageError{"bench: option '--repeat' must be at least 1"};
-  const std::size_t cores = threads ? threads : std::max(1u, std::thread::hardware_concurrency());
+BenchResult run_benchmark(const BenchSettings& b, bool print) {
+  const auto n_list = parse_list<std::size_t>(b.sample_sizes, "--sample-sizes");
+  const auto fopt_list = parse_list<double>(b.fopts, "--fopts");
+  const auto corrupt_list = parse_list<double>(b.corrupt, "--corrupt");
+  if (b.repeat < 1) throw UsageError{"bench: option '--repeat' must be at least 1"};
+  const std::size_t cores = b.threads ? b.threads : std::max(1u, std::thread::hardware_concurrency());
 
   std::vector<Method> list;
-  std::stringstream ms(methods);
+  std::stringstream ms(b.methods);
   for (std::string name; std::getline(ms, name, ',');) {
     if (name == "multi") {  // cutpoints + density clustering: no fopt
       list.push_back({name, 0.0, [](const LorBatch& l, std::size_t n, std::size_t t) {
@@ -231,29 +208,31 @@ int run_bench(const std::vector<std::string>& args) {
   }
 
   const sim::Scene scene = standard_scene();
-  fmt::print("peptflow bench: standard scene, {} LoRs per scene, best of {} runs, {} threads for the multi-thread column\n",
-             lors, repeat, cores);
-  fmt::print("LoRs/s in millions (one thread per CPU-second, one thread and {} threads wall clock); "
-             "locations/s per CPU-second; RMS in mm against truth\n\n", cores);
-  fmt::print("| method     | corr. |     N | fopt | 1t cpu  | 1t wall | {}t wall | locs/s    | rms x  | rms y  | rms z  | rms 3D | rej. |\n", cores);
-  fmt::print("|------------|-------|-------|------|---------|---------|---------|-----------|--------|--------|--------|--------|------|\n");
+  if (print) {
+    fmt::print("peptflow bench: standard scene, {} LoRs per scene, best of {} runs, {} threads for the multi-thread column\n",
+               b.lors, b.repeat, cores);
+    fmt::print("LoRs/s in millions (one thread per CPU-second, one thread and {} threads wall clock); "
+               "locations/s per CPU-second; RMS in mm against truth\n\n", cores);
+    fmt::print("| method     | corr. |     N | fopt | 1t cpu  | 1t wall | {}t wall | locs/s    | rms x  | rms y  | rms z  | rms 3D | rej. |\n", cores);
+    fmt::print("|------------|-------|-------|------|---------|---------|---------|-----------|--------|--------|--------|--------|------|\n");
+  }
 
   std::vector<Row> rows;
   for (std::size_t ci = 0; ci < corrupt_list.size(); ++ci) {
     const double c = corrupt_list[ci];
-    const LorBatch data = simulate(scene, c, lors, seed + ci);
+    const LorBatch data = simulate(scene, c, b.lors, b.seed + ci);
     for (std::size_t n : n_list) {
       if (ci > 0 && n != 200) continue;
       Row o{.method = "oracle", .corrupt = c, .sample_size = n, .fopt = 1.0, .timed = false};
       o.err = sim::errors_against_scene(oracle(data, n), scene);
-      print_row(o, cores);
+      if (print) print_row(o, cores);
       rows.push_back(o);
       for (const auto& m : list) {
         if (ci > 0 && m.fopt != 0.5 && m.fopt != 0.0) continue;
         Row r{.method = m.name, .corrupt = c, .sample_size = n, .fopt = m.fopt};
         LocationBatch one, all;
         double best_wall = 1e300, best_cpu = 1e300, best_all = 1e300;
-        for (int k = 0; k < repeat; ++k) {
+        for (int k = 0; k < b.repeat; ++k) {
           const double c0 = thread_cpu_seconds();
           const auto t0 = std::chrono::steady_clock::now();
           one = m.run(data, n, 1);
@@ -269,13 +248,38 @@ int run_bench(const std::vector<std::string>& args) {
         r.locations_per_s = static_cast<double>(one.size()) / best_cpu;
         r.err = sim::errors_against_scene(one, scene);
         r.rejected = data.size() / n > one.size() ? data.size() / n - one.size() : 0;
-        print_row(r, cores);
+        if (print) print_row(r, cores);
         rows.push_back(r);
       }
     }
   }
-  if (!csv.empty()) write_file_atomic(csv, to_csv(rows, cores));
-  if (!svg.empty()) write_file_atomic(svg, to_svg(rows, corrupt_list.front()));
+  return BenchResult{to_csv(rows, cores), to_svg(rows, corrupt_list.front())};
+}
+
+int run_bench(const std::vector<std::string>& args) {
+  po::options_description visible("options");
+  BenchSettings b;
+  std::string csv, svg;
+  visible.add_options()
+      ("lors", po::value(&b.lors)->default_value(b.lors), "LoRs simulated per scene")
+      ("sample-sizes", po::value(&b.sample_sizes)->default_value(b.sample_sizes), "LoRs per sample, comma separated")
+      ("fopts", po::value(&b.fopts)->default_value(b.fopts), "fractions of lines kept (Birmingham method)")
+      ("corrupt", po::value(&b.corrupt)->default_value(b.corrupt),
+       "corrupt fractions; the first is the standard scene (all sizes and fopts), the others run N = 200, fopt 0.5")
+      ("methods", po::value(&b.methods)->default_value(b.methods), "methods: birmingham, robust, multi")
+      ("threads", po::value(&b.threads)->default_value(b.threads), "threads of the multi-thread runs (0 = all cores)")
+      ("repeat", po::value(&b.repeat)->default_value(b.repeat), "timing runs per row (the best is kept)")
+      ("seed", po::value(&b.seed)->default_value(b.seed), "simulation seed")
+      ("csv", po::value(&csv), "also write the table as CSV")
+      ("svg", po::value(&svg), "also write speed against error as an SVG plot");
+  parse_command_line("bench", "[options]",
+                     "Simulates the standard scene and times every reconstruction method against its\n"
+                     "RMS error (per axis and 3-D) with one thread and all threads; an oracle row (a fit\n"
+                     "of only the true LoRs of each sample) gives the floor for one sample.",
+                     visible, {}, {}, args);
+  const BenchResult r = run_benchmark(b, true);
+  if (!csv.empty()) write_file_atomic(csv, r.csv);
+  if (!svg.empty()) write_file_atomic(svg, r.svg);
   return 0;
 }
 

@@ -1,4 +1,6 @@
 // peptflow power CONFIG -o OUTDIR : the whole mill-power chain from an experiment file.
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "cli_options.hpp"
@@ -12,11 +14,16 @@ namespace peptflow::cli {
 int run_power(const std::vector<std::string>& args) {
   std::string config_path, outdir;
   std::vector<std::string> bench_svgs;
+  bool no_bench = false;
   po::options_description visible("options");
   visible.add_options()("output,o", po::value(&outdir)->required(),
                         "output directory (created; summary.json, report.html, *.csv)");
   visible.add_options()("bench-svg", po::value(&bench_svgs)->composing(),
                         "an SVG of `peptflow bench --svg` to show in the report (repeatable)");
+  visible.add_options()("no-bench", po::bool_switch(&no_bench),
+                        "do not run the built-in benchmark for the report's speed-against-error "
+                        "figure (run when a class was reconstructed from LoRs and no --bench-svg "
+                        "is given)");
   po::options_description hidden;
   hidden.add_options()("config", po::value(&config_path)->required(), "experiment file");
   po::positional_options_description pos;
@@ -27,8 +34,11 @@ int run_power(const std::vector<std::string>& args) {
       "reconstructs each size class, tracks, bins into the Eulerian grid, evaluates every\n"
       "power estimator with block standard errors, compares them with the net power from\n"
       "the torque log and writes OUTDIR/summary.json, OUTDIR/report.html, estimators.csv\n"
-      "and cells.csv. Nothing is written if any stage fails. --bench-svg adds the\n"
-      "reconstruction's speed-against-error figure made by `peptflow bench --svg`.",
+      "and cells.csv. Nothing is written if any stage fails. When a class was\n"
+      "reconstructed from LoRs (a LoR recording or virtual PEPT), a small built-in\n"
+      "benchmark (the standard scene of `peptflow bench`, 100,000 LoRs, a few seconds)\n"
+      "puts the reconstruction's speed-against-error figure in the report; --bench-svg\n"
+      "shows a figure made by `peptflow bench --svg` instead, --no-bench skips it.",
       visible, hidden, pos, args);
 
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
@@ -36,6 +46,24 @@ int run_power(const std::vector<std::string>& args) {
   for (const auto& path : bench_svgs)
     figures.push_back(report::read_svg_figure(path, "Speed against error (" + path + ")"));
   const power::ExperimentResult r = power::run_experiment(cfg);
+  bool reconstructed = false;
+  for (const auto& c : r.classes)
+    reconstructed |= c.source == power::DataSource::lors || c.source == power::DataSource::virtual_pept;
+  if (reconstructed && figures.empty() && !no_bench) {
+    // The standard scene with fewer LoRs (the full `peptflow bench` takes minutes): the
+    // methods' relative speeds and errors at the configured sample size and around it.
+    BenchSettings b;
+    b.lors = 100'000;
+    const std::size_t n = cfg.reconstruct.sample_size;
+    b.sample_sizes = fmt::format("{},{},{}", std::max<std::size_t>(n / 2, 10), n, 2 * n);
+    b.fopts = fmt::format("{}", cfg.reconstruct.fopt);
+    b.corrupt = "0.2";
+    b.repeat = 1;
+    b.threads = cfg.reconstruct.threads;
+    figures.push_back(report::ReportFigure{
+        fmt::format("Speed against error on the standard scene (built-in benchmark, {} LoRs)", b.lors),
+        run_benchmark(b, false).svg});
+  }
   report::write_power_outputs(r, outdir, figures);
 
   fmt::print("measured net power: {:.3f} +- {:.3f} W ({} revolutions at {:.2f} rpm)\n",

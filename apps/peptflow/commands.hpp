@@ -6,6 +6,8 @@
 // and main() turns them into one line on stderr.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -28,5 +30,21 @@ int run_bench(const std::vector<std::string>& args);
 int run_track(const std::vector<std::string>& args);
 int run_power(const std::vector<std::string>& args);
 int run_bin(const std::vector<std::string>& args);
+
+/// What `peptflow bench` runs (its flags; defaults = the full benchmark).
+struct BenchSettings {
+  std::size_t lors = 2'000'000;  ///< LoRs simulated per scene
+  std::string sample_sizes = "50,100,200,500,1000", fopts = "0.3,0.5,0.7",
+              corrupt = "0.2,0.5,0.6", methods = "birmingham,robust,multi";
+  std::size_t threads = 0;  ///< multi-thread column (0: all cores)
+  int repeat = 3;           ///< timing runs per row (best kept)
+  std::uint64_t seed = 2024;
+};
+/// The benchmark's table (CSV) and its speed-against-error figure (SVG).
+struct BenchResult {
+  std::string csv, svg;
+};
+/// Runs the benchmark on the standard scene; prints its table on stdout if `print`.
+BenchResult run_benchmark(const BenchSettings& settings, bool print);
 
 }  // namespace peptflow::cli

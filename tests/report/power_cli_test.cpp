@@ -87,3 +87,56 @@ TEST_CASE("peptflow bin writes the cell fields of every class", "[power_cli]") {
   CHECK(fs::file_size(dir / "f.h5") > 1000);
   CHECK(run_cli("bin '" + sample_ini() + "' -o '" + (dir / "f.txt").string() + "'", dir).exit_code == 2);
 }
+
+namespace {
+
+/// The tiny DEM mill (data-samples/dem/tiny) with one virtual PEPT tracer per class.
+std::string dem_virtual_ini() {
+  const fs::path tiny = peptflow::test::data_dir() / "dem" / "tiny";
+  return "[mill]\ncentre = 0,6,0\naxis = 0,1,0\nup = 0,0,1\ndiameter = 100\nlength = 12\n"
+         "speed = 96.5728\nrotation = ccw\n[charge]\nbulk_density = 1500\n"
+         "[class]\nname = 4mm\ndiameter = 4\nmass = 0.0212\ndata = " +
+         (tiny / "dump.mill").string() +
+         "\nselect_type = 1\ntracer_ids = 200\ndem_dt_s = 2e-5\ndem_step_origin = 15000\n"
+         "virtual_pept = true\n"
+         "[measurement]\ntorque_log = " +
+         (tiny / "torque.txt").string() +
+         "\ndem_dt_s = 2e-5\ndem_step_origin = 15000\nempty_torque = 0\n"
+         "[blocks]\ncount = 3\n[reconstruct]\nsample_size = 100\n[time]\nbegin = 0.3\nend = 1.2\n";
+}
+
+}  // namespace
+
+TEST_CASE("peptflow info describes a LIGGGHTS dump", "[power_cli]") {
+  const fs::path dir = peptflow::test::fresh_dir("power_cli_dem_info");
+  const std::string dump = (peptflow::test::data_dir() / "dem" / "tiny" / "dump.mill").string();
+  auto r = run_cli("info '" + dump + "' --dem-dt 2e-5 --dem-step-origin 15000", dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("format      liggghts") && Catch::Contains("holds       locations"));
+  CHECK_THAT(r.out, Catch::Contains("rows        20069"));  // 329 beads x 61 steps
+  CHECK_THAT(r.out, Catch::Contains("time        0 .. 1200 ms"));
+  CHECK_THAT(r.out, Catch::Contains("counted     steps: 61"));
+  // Without the time step: one line naming the file and the flag.
+  r = run_cli("info '" + dump + "'", dir);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.err, Catch::Contains(dump) && Catch::Contains("--dem-dt"));
+}
+
+TEST_CASE("peptflow power on virtual PEPT shows the built-in benchmark figure", "[power_cli]") {
+  const fs::path dir = peptflow::test::fresh_dir("power_cli_dem_virtual");
+  peptflow::test::write_file(dir / "dem.ini", dem_virtual_ini());
+  auto r = run_cli("power '" + (dir / "dem.ini").string() + "' -o '" + (dir / "out").string() + "'", dir);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const std::string html = peptflow::test::read_file(dir / "out" / "report.html");
+  CHECK_THAT(html, Catch::Contains("virtual_pept") && Catch::Contains("built-in benchmark"));
+  CHECK_THAT(html, Catch::Contains("million LoRs/s"));  // the figure's axis
+  r = run_cli("power '" + (dir / "dem.ini").string() + "' -o '" + (dir / "out2").string() +
+                  "' --no-bench",
+              dir);
+  REQUIRE(r.exit_code == 0);
+  const std::string plain = peptflow::test::read_file(dir / "out2" / "report.html");
+  CHECK_THAT(plain, !Catch::Contains("built-in benchmark"));
+  CHECK_THAT(plain, Catch::Contains("No speed-against-error figure"));
+}
