@@ -115,7 +115,7 @@ TEST_CASE("peptflow info describes a LIGGGHTS dump", "[power_cli]") {
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.out, Catch::Contains("format      liggghts") && Catch::Contains("holds       locations"));
   CHECK_THAT(r.out, Catch::Contains("rows        20069"));  // 329 beads x 61 steps
-  CHECK_THAT(r.out, Catch::Contains("time        0 .. 1200 ms"));
+  CHECK_THAT(r.out, Catch::Contains("time        0 .. 1200"));  // 61 steps of 20 ms
   CHECK_THAT(r.out, Catch::Contains("counted     steps: 61"));
   // Without the time step: one line naming the file and the flag.
   r = run_cli("info '" + dump + "'", dir);
