@@ -159,6 +159,18 @@ TEST_CASE("DEM classes: lever-arm power of the tiny mill equals the shell power 
   INFO("measured " << r.measured.net_power_w << " W over " << r.measured.revolutions << " rev");
   CHECK(r.measured.net_power_w > 0.0);
   CHECK(std::abs(r.measured.net_power_w - shell.power_W) < 2.0 * 2.0 * shell.stderr_W);
+
+  // Every 3rd dump step (steps 0, 3, ..., 60: 21 of 61): a third of the rows, the same
+  // lever arm within the noise (the 60 ms sampling still resolves the 621 ms revolution).
+  std::string every3 = tiny_ini(m1, m2);
+  every3.replace(every3.find("select_type = 1\n"), 16, "select_type = 1\ndem_every = 3\n");
+  every3.replace(every3.find("select_radius_mm"), 0, "dem_every = 3\n");
+  test::write_file(dir / "every3.ini", every3);
+  const auto r3 = power::run_experiment(config::load_experiment(dir / "every3.ini"));
+  CHECK(r3.classes[0].rows_read * 61 == r.classes[0].rows_read * 21);
+  const auto& lever3 = r3.power[Estimator::lever_arm];
+  INFO("every 3rd step: lever arm " << lever3.value_w << " +- " << lever3.stderr_w << " W");
+  CHECK(std::abs(lever3.value_w - shell.power_W) < 2.0 * std::hypot(shell.stderr_W, lever3.stderr_w));
 }
 
 TEST_CASE("DEM keys need a dump; a dump without a time step names the key", "[dem]") {

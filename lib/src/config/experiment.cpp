@@ -438,7 +438,7 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       r.key<Text>("name").key<Positive>("diameter").key<Positive>("mass").key<PathList>("data");
       r.key<IdList>("select_type").key<Range>("select_radius_mm").key<IdList>("tracer_ids");
       r.key<Positive>("dem_dt_s").key<Index>("dem_step_origin").key<Positive>("dem_length_to_mm");
-      r.key<Flag>("virtual_pept");
+      r.key<Flag>("virtual_pept").key<Count<1>>("dem_every");
       r.parse();
       for (const char* key : {"name", "diameter", "mass", "data"})
         if (!r.has(key))
@@ -466,13 +466,14 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       r.with<Positive>("dem_dt_s", [&](const Positive& v) { d.dt_s = v.v; });
       r.with<Index>("dem_step_origin", [&](const Index& v) { d.step_origin = v.v; });
       r.with<Positive>("dem_length_to_mm", [&](const Positive& v) { d.length_to_mm = v.v; });
+      r.with<Count<1>>("dem_every", [&](const Count<1>& v) { c.dem_every = v.v; });
       r.with<Flag>("virtual_pept", [&](const Flag& v) {
         if (v.v && d.select.ids.empty())
           throw BadValue{"needs tracer_ids (the DEM particles to pass through the camera)"};
         c.virtual_pept = v.v;
       });
       for (const char* key : {"select_type", "select_radius_mm", "tracer_ids", "dem_dt_s",
-                              "dem_step_origin", "dem_length_to_mm", "virtual_pept"})
+                              "dem_step_origin", "dem_length_to_mm", "dem_every", "virtual_pept"})
         if (r.has(key)) {
           const std::size_t l = r.line(key);
           if (c.dem_key_line == 0 || l < c.dem_key_line) c.dem_key_line = l;

@@ -190,11 +190,16 @@ LocationBatch dem_trajectories(const config::ExperimentConfig& config, const con
   if (!cls.virtual_pept) {
     kind = DataSource::dem;
     LocationBatch all;
-    while (reader->next(chunk, 1 << 16)) {
+    // Step by step, keeping every dem_every-th step (the first one included).
+    auto* dump = dynamic_cast<io::LiggghtsDumpReader*>(reader.get());
+    if (!dump) throw Error("io::open_locations did not return the dump reader for a dump");
+    io::DumpStep step;
+    for (std::size_t k = 0; dump->next_step(chunk, step); ++k) {
+      if (k % cls.dem_every != 0) continue;
       drop_dem_columns(chunk);
+      read += chunk.size();
       all.append(chunk);
     }
-    read += reader->counters()["selected"];
     if (!has_velocity_columns(all) && !all.empty())
       throw InputError::in_file(cls.data.front().string(),
                                 "the dump has no vx, vy, vz columns (dump custom ... vx vy vz)");

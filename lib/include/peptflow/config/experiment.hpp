@@ -48,6 +48,9 @@ struct ClassConfig {
   /// step_origin, dem_length_to_mm -> length_to_mm (default 1000: SI dumps), select_type ->
   /// select.types, select_radius_mm -> select.radius_min_mm/max_mm, tracer_ids -> select.ids.
   io::DumpReadOptions dump;
+  /// `dem_every`: use every n-th dump step only (>= 1; all-particle classes): a lab mill
+  /// dumped every 2.5 ms gives far more rows than the fields need.
+  std::size_t dem_every = 1;
   /// Line of the first DEM key (select_*, tracer_ids, dem_*) or 0 if none is given: such
   /// keys need `data` to be DEM dumps.
   std::size_t dem_key_line = 0;

@@ -3,7 +3,12 @@
 // For every size class of an ExperimentConfig: read its recordings (io::probe decides):
 // LoRs are reconstructed (Birmingham, robust or multi-tracer, streamed) and tracked;
 // locations without vx, vy, vz are tracked (tracer ids, velocities); trajectories with
-// vx, vy, vz are used as they are. Rows outside the configured time range are dropped, the
+// vx, vy, vz are used as they are. LIGGGHTS dumps (DEM) give the selected particles'
+// trajectories (the dump's velocities), or, with ClassConfig::virtual_pept, each of
+// tracer_ids is simulated as its own PEPT run: its DEM path plus [virtual_pept] offset_mm
+// drives sim::Simulator, whose LoRs stream into the reconstruction; the locations are moved
+// back by the offset, tracked and labelled with the particle id (docs/dem.md). The torque
+// log may be a LIGGGHTS fix ave/time log (drive torque = minus its column). Rows outside the configured time range are dropped, the
 // rest is transformed into the mill frame (grid::MillFrame), binned (grid::bin_class with
 // time blocks) and described (grid::describe_charge). Then every power estimator
 // (estimate_power), the measured net power from the torque and speed logs (measured_power,
