@@ -3,7 +3,12 @@
 // For every size class of an ExperimentConfig: read its recordings (io::probe decides):
 // LoRs are reconstructed (Birmingham, robust or multi-tracer, streamed) and tracked;
 // locations without vx, vy, vz are tracked (tracer ids, velocities); trajectories with
-// vx, vy, vz are used as they are. Rows outside the configured time range are dropped, the
+// vx, vy, vz are used as they are. LIGGGHTS dumps (DEM) give the selected particles'
+// trajectories (the dump's velocities), or, with ClassConfig::virtual_pept, each of
+// tracer_ids is simulated as its own PEPT run: its DEM path plus [virtual_pept] offset_mm
+// drives sim::Simulator, whose LoRs stream into the reconstruction; the locations are moved
+// back by the offset, tracked and labelled with the particle id (docs/dem.md). The torque
+// log may be a LIGGGHTS fix ave/time log (drive torque = minus its column). Rows outside the configured time range are dropped, the
 // rest is transformed into the mill frame (grid::MillFrame), binned (grid::bin_class with
 // time blocks) and described (grid::describe_charge). Then every power estimator
 // (estimate_power), the measured net power from the torque and speed logs (measured_power,
@@ -30,9 +35,11 @@
 
 namespace peptflow::power {
 
-/// What a class's recordings held.
-enum class DataSource { trajectories, locations, lors };
-/// "trajectories", "locations", "lors".
+/// What a class's recordings held: trajectories (with vx, vy, vz), locations (tracked
+/// here), LoRs (reconstructed and tracked), DEM particles (dump trajectories used as they
+/// are) or virtual PEPT (DEM tracers through the simulated camera, reconstructed, tracked).
+enum class DataSource { trajectories, locations, lors, dem, virtual_pept };
+/// "trajectories", "locations", "lors", "dem", "virtual_pept".
 std::string_view to_string(DataSource s) noexcept;
 
 /// One size class after reading, tracking and binning.
@@ -41,7 +48,7 @@ struct ClassRun {
   double mass_kg = 0.0;
   double diameter_mm = 0.0;
   DataSource source = DataSource::trajectories;
-  std::uint64_t rows_read = 0;      ///< LoRs or locations read from the files
+  std::uint64_t rows_read = 0;      ///< LoRs or locations read (simulated LoRs for virtual PEPT)
   std::uint64_t locations = 0;      ///< trajectory rows binned (after the time range)
   grid::BinnedClass binned;         ///< mill frame, with time blocks
   std::optional<grid::ChargeDescriptors> descriptors;  ///< polar grids with velocities
