@@ -2,6 +2,8 @@
 // shell torque, and virtual PEPT of a DEM tracer whose path is known exactly.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -171,6 +173,55 @@ TEST_CASE("DEM classes: lever-arm power of the tiny mill equals the shell power 
   const auto& lever3 = r3.power[Estimator::lever_arm];
   INFO("every 3rd step: lever arm " << lever3.value_w << " +- " << lever3.stderr_w << " W");
   CHECK(std::abs(lever3.value_w - shell.power_W) < 2.0 * std::hypot(shell.stderr_W, lever3.stderr_w));
+}
+
+TEST_CASE("DEM classes carry the dump's velocities, turned into the mill frame, in every step", "[dem]") {
+  // Regression: the rows of later steps once had their velocity columns filled from the
+  // dump's type and radius. Check every row against the dump itself: the mill frame of
+  // this config maps DEM (x, y, z) to mill (X, Y, Z) = (x, z, -y) up to the centre, so the
+  // velocities must be (vx, vz, -vy) of the same particle at the same time.
+  const fs::path dir = test::fresh_dir("dem_tiny_velocities");
+  test::write_file(dir / "tiny.ini", tiny_ini(0.02, 0.02));
+  const auto cfg = config::load_experiment(dir / "tiny.ini");
+  const LocationBatch mill = power::class_trajectories(cfg, cfg.classes[0]);
+  io::DumpReadOptions o;
+  o.dt_s = kDt;
+  o.step_origin = kOrigin;
+  o.select.types = {1};
+  io::LiggghtsDumpReader r({tiny() / "dump.mill"}, o);
+  std::map<std::pair<long long, long long>, std::array<double, 3>> truth;  // (t us, id) -> v
+  LocationBatch b;
+  io::DumpStep step;
+  while (r.next_step(b, step)) {
+    const auto* id = b.find_extra("tracer");
+    const auto *vx = b.find_extra("vx"), *vy = b.find_extra("vy"), *vz = b.find_extra("vz");
+    for (std::size_t i = 0; i < b.size(); ++i)
+      truth[{std::llround(1000.0 * b(i, LocationBatch::t)), std::llround(id->values[i])}] = {
+          vx->values[i], vy->values[i], vz->values[i]};
+  }
+  const auto* id = mill.find_extra("tracer");
+  const auto *vx = mill.find_extra("vx"), *vy = mill.find_extra("vy"), *vz = mill.find_extra("vz");
+  REQUIRE(id);
+  REQUIRE(vx);
+  REQUIRE(mill.size() > 1000);
+  std::size_t checked = 0, steps_late = 0;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < mill.size(); ++i) {
+    const auto it = truth.find({std::llround(1000.0 * mill(i, LocationBatch::t)), std::llround(id->values[i])});
+    REQUIRE(it != truth.end());
+    const auto& v = it->second;
+    // Mill axes: X horizontal (rising side), Y up = DEM +z, Z along the axis = DEM +y.
+    const double speed_dem = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    const double speed_mill = std::sqrt(vx->values[i] * vx->values[i] + vy->values[i] * vy->values[i] +
+                                        vz->values[i] * vz->values[i]);
+    worst = std::max({worst, std::abs(speed_mill - speed_dem), std::abs(vy->values[i] - v[2]),
+                      std::abs(std::abs(vz->values[i]) - std::abs(v[1]))});
+    if (mill(i, LocationBatch::t) > 100.0) ++steps_late;
+    ++checked;
+  }
+  INFO(checked << " rows, " << steps_late << " after 0.1 s; worst velocity difference " << worst << " m/s");
+  CHECK(steps_late > checked / 2);
+  CHECK(worst < 1e-12);
 }
 
 TEST_CASE("DEM keys need a dump; a dump without a time step names the key", "[dem]") {

@@ -196,9 +196,12 @@ LocationBatch dem_trajectories(const config::ExperimentConfig& config, const con
     io::DumpStep step;
     for (std::size_t k = 0; dump->next_step(chunk, step); ++k) {
       if (k % cls.dem_every != 0) continue;
-      drop_dem_columns(chunk);
-      read += chunk.size();
-      all.append(chunk);
+      // A copy: next_step refills `chunk` in place by column position, so its own columns
+      // must stay as the reader laid them out.
+      LocationBatch rows = chunk;
+      drop_dem_columns(rows);
+      read += rows.size();
+      all.append(rows);
     }
     if (!has_velocity_columns(all) && !all.empty())
       throw InputError::in_file(cls.data.front().string(),
