@@ -1,2 +1,30 @@
 add_subdirectory(peptflow)
 add_subdirectory(bench)
+add_subdirectory(capi)
+# The Python module: ON when pybind11 (Debian pybind11-dev) and Python's headers are found.
+# Prefer the Debian interpreter (where python3-numpy and python3-pytest live) over a
+# python3 earlier on PATH (pyenv, conda) that may lack numpy; -DPython_EXECUTABLE=... wins.
+if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  execute_process(COMMAND /usr/bin/python3 -c "import numpy" RESULT_VARIABLE _peptflow_numpy
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(_peptflow_numpy EQUAL 0)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+endif()
+find_package(Python 3 COMPONENTS Interpreter Development.Module QUIET)
+if(Python_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(pybind11_FOUND)
+  set(_peptflow_python_default ON)
+else()
+  set(_peptflow_python_default OFF)
+endif()
+option(PEPTFLOW_PYTHON "Build the Python module (needs pybind11, Python 3 and numpy)"
+       ${_peptflow_python_default})
+if(PEPTFLOW_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "PEPTFLOW_PYTHON is ON but pybind11 was not found (scripts/install-deps.sh)")
+  endif()
+  add_subdirectory(python)
+endif()

@@ -20,6 +20,7 @@ set(PEPTFLOW_REPORT_SOURCES
   src/report/svg.cpp
   src/report/html.cpp
   src/report/fields_hdf5.cpp
+  src/report/vtk.cpp
 )
 include(src/io/adac/sources.cmake)
 include(src/io/hdf5/sources.cmake)

@@ -9,5 +9,6 @@ packages=(
   g++ cmake ninja-build pkg-config
   libeigen3-dev libhdf5-dev libboost-program-options-dev catch2 libfmt-dev
   chromium fonts-dejavu-core  # headless rendering test of the power report
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module and its tests
 )
 "$here/apt-install-missing.sh" install-deps "${packages[@]}"

@@ -56,3 +56,21 @@ if(PEPTFLOW_BUILD_APPS)
   target_compile_definitions(test_power_cli PRIVATE PEPTFLOW_CLI="$<TARGET_FILE:peptflow_cli>")
   add_dependencies(test_power_cli peptflow_cli)
 endif()
+
+# The C interface, from a program compiled as C (tests/capi/).
+if(PEPTFLOW_BUILD_APPS)
+  add_executable(test_capi capi/capi_test.c)
+  set_target_properties(test_capi PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+  target_compile_options(test_capi PRIVATE -Wall -Wextra -Wpedantic -Wconversion -Wno-sign-conversion)
+  target_link_libraries(test_capi PRIVATE peptflow_c m)
+  add_test(NAME test_capi COMMAND test_capi ${PROJECT_SOURCE_DIR}/data-samples)
+  set_tests_properties(test_capi PROPERTIES TIMEOUT 600)
+endif()
+
+# The Python module, with pytest (tests/python/), from the build tree.
+if(PEPTFLOW_BUILD_APPS AND PEPTFLOW_PYTHON)
+  add_test(NAME test_python
+    COMMAND ${PEPTFLOW_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(test_python PROPERTIES TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${PEPTFLOW_PYTHON_DIR};PEPTFLOW_DATA_DIR=${PROJECT_SOURCE_DIR}/data-samples;PEPTFLOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};PEPTFLOW_CLI=$<TARGET_FILE:peptflow_cli>;PEPTFLOW_C_LIBRARY=$<TARGET_FILE:peptflow_c>;PEPTFLOW_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endif()

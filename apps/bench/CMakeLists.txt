@@ -3,3 +3,7 @@ add_executable(peptflow_bench_io bench_io.cpp)
 target_link_libraries(peptflow_bench_io PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)
 include(hdf5.cmake)
 include(multi.cmake)
+# The C++ side of the Python-overhead benchmark (scripts/bench-python.sh).
+add_executable(peptflow_bench_python_overhead bench_python_overhead.cpp)
+target_link_libraries(peptflow_bench_python_overhead PRIVATE peptflow::peptflow fmt::fmt
+                      peptflow_warnings)

@@ -10,6 +10,7 @@ add_executable(peptflow_cli
   command_track.cpp
   command_power.cpp
   command_bin.cpp
+  command_export_vtk.cpp
 )
 set_target_properties(peptflow_cli PROPERTIES OUTPUT_NAME peptflow)
 target_link_libraries(peptflow_cli PRIVATE peptflow::peptflow Boost::program_options fmt::fmt

@@ -29,12 +29,14 @@ std::uint64_t copy_rows(Reader& reader, Writer& writer, std::size_t chunk) {
 
 int run_convert(const std::vector<std::string>& args) {
   po::options_description visible("options");
-  std::string format = "auto", output;
+  std::string format = "auto", output, dialect = "standard";
   std::size_t chunk = 1 << 16;
   visible.add_options()
       ("output,o", po::value(&output)->required(), "output file: .csv or .h5")
       ("format", po::value(&format)->default_value("auto"),
        "force the input format: auto, birmingham, csv, hdf5, adac")
+      ("csv-dialect", po::value(&dialect)->default_value(dialect),
+       "CSV layout: standard (comma-separated) or pept (space-separated, for pept.read_csv)")
       ("chunk", po::value(&chunk)->default_value(chunk), "rows per chunk while streaming");
   po::options_description hidden;
   std::vector<std::string> inputs;
@@ -53,6 +55,7 @@ int run_convert(const std::vector<std::string>& args) {
   io::WriteOptions wopts;
   wopts.provenance.sources = inputs;
   wopts.provenance.command = "peptflow convert";
+  wopts.csv_dialect = io::csv_dialect_from_string(dialect);
   io::output_format(output, wopts);  // reject a bad extension before reading anything
 
   const io::SourceInfo probed = io::probe(paths.front(), options);

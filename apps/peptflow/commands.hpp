@@ -28,5 +28,6 @@ int run_bench(const std::vector<std::string>& args);
 int run_track(const std::vector<std::string>& args);
 int run_power(const std::vector<std::string>& args);
 int run_bin(const std::vector<std::string>& args);
+int run_export_vtk(const std::vector<std::string>& args);
 
 }  // namespace peptflow::cli

@@ -25,6 +25,7 @@ constexpr Command kCommands[] = {
     {"track", "tracer ids, filters and velocities for locations", peptflow::cli::run_track},
     {"bin", "Eulerian cell fields per size class from an experiment file", peptflow::cli::run_bin},
     {"power", "mill power: every estimator against the torque log, with a report", peptflow::cli::run_power},
+    {"export-vtk", "trajectories (.vtp) and Eulerian grids (.vtu) for ParaView", peptflow::cli::run_export_vtk},
     {"bench", "speed against error of the reconstruction methods (simulated)", peptflow::cli::run_bench},
 };
 

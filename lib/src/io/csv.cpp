@@ -201,7 +201,8 @@ class CsvWriter final : public BatchWriter<Batch> {
   static constexpr std::size_t N = Batch::kCoreColumns;
 
  public:
-  explicit CsvWriter(const std::filesystem::path& path) : out_(path) {
+  CsvWriter(const std::filesystem::path& path, CsvDialect dialect)
+      : out_(path), delim_(dialect == CsvDialect::pept ? ' ' : ',') {
     file_ = std::fopen(out_.temp_path().c_str(), "wb");
     if (!file_) throw IoError("create", out_.temp_path().string(), std::strerror(errno));
     buf_.reserve(kFlushBytes + 4096);
@@ -219,11 +220,11 @@ class CsvWriter final : public BatchWriter<Batch> {
     for (std::size_t i = 0; i < batch.size(); ++i) {
       const double* row = batch.data() + i * N;
       for (std::size_t c = 0; c < N; ++c) {
-        if (c) buf_.push_back(',');
+        if (c) buf_.push_back(delim_);
         put(row[c]);
       }
       for (std::size_t k = 0; k < ne; ++k) {
-        buf_.push_back(',');
+        buf_.push_back(delim_);
         put(extras[k][i]);
       }
       buf_.push_back('\n');
@@ -248,10 +249,16 @@ class CsvWriter final : public BatchWriter<Batch> {
   void write_header(std::vector<std::string> extras) {
     extra_order_ = std::move(extras);
     for (std::size_t c = 0; c < N; ++c) {
-      if (c) buf_.push_back(',');
+      if (c) buf_.push_back(delim_);
       buf_.append(Batch::column_names[c]);
     }
-    for (const auto& e : extra_order_) buf_.append(",").append(e);
+    for (const auto& e : extra_order_) {
+      if (e.find_first_of(" \t,;") != std::string::npos)
+        throw OptionError("columns", fmt::format("{}: column name '{}' contains a separator",
+                                                 out_.target().string(), e));
+      buf_.push_back(delim_);
+      buf_.append(e);
+    }
     buf_.push_back('\n');
     header_written_ = true;
   }
@@ -279,6 +286,7 @@ class CsvWriter final : public BatchWriter<Batch> {
   }
 
   AtomicOutput out_;
+  char delim_ = ',';
   std::FILE* file_ = nullptr;
   std::string buf_;
   bool header_written_ = false;
@@ -302,13 +310,14 @@ std::unique_ptr<LocationReader> open_csv_locations(const std::filesystem::path& 
   return std::make_unique<CsvReader<LocationBatch>>(path);
 }
 
-std::unique_ptr<LorWriter> create_csv_lor_writer(const std::filesystem::path& path, const WriteOptions&) {
-  return std::make_unique<CsvWriter<LorBatch>>(path);
+std::unique_ptr<LorWriter> create_csv_lor_writer(const std::filesystem::path& path,
+                                                 const WriteOptions& options) {
+  return std::make_unique<CsvWriter<LorBatch>>(path, options.csv_dialect);
 }
 
 std::unique_ptr<LocationWriter> create_csv_location_writer(const std::filesystem::path& path,
-                                                           const WriteOptions&) {
-  return std::make_unique<CsvWriter<LocationBatch>>(path);
+                                                           const WriteOptions& options) {
+  return std::make_unique<CsvWriter<LocationBatch>>(path, options.csv_dialect);
 }
 
 }  // namespace peptflow::io

@@ -8,6 +8,17 @@
 
 namespace peptflow::io {
 
+std::string_view to_string(CsvDialect d) noexcept {
+  return d == CsvDialect::pept ? "pept" : "standard";
+}
+
+CsvDialect csv_dialect_from_string(std::string_view name, std::string_view option) {
+  if (name == "standard") return CsvDialect::standard;
+  if (name == "pept") return CsvDialect::pept;
+  throw OptionError(std::string(option),
+                    fmt::format("unknown CSV dialect '{}' (standard or pept)", name));
+}
+
 Format output_format(const std::filesystem::path& path, const WriteOptions& options) {
   if (options.format == Format::csv || options.format == Format::hdf5) return options.format;
   if (options.format != Format::automatic)

@@ -236,7 +236,7 @@ void Runner::run(const double* rows, const std::vector<SampleRange>& ranges, Loc
 
 }  // namespace detail
 
-LocationBatch birmingham(const LorBatch& lors, const BirminghamOptions& options,
+LocationBatch birmingham(LorView lors, const BirminghamOptions& options,
                          ReconstructSummary* summary) {
   options.validate();
   const auto t_start = std::chrono::steady_clock::now();

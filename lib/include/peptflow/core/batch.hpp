@@ -160,6 +160,40 @@ class RowBatch {
   std::vector<ExtraColumn> extras_;
 };
 
+/// A read-only, non-owning view of rows of N doubles stored row-major and contiguously
+/// (element (i, c) at data()[i * N + c]): a RowBatch's core block, a C-contiguous (n, N)
+/// numpy float64 array, a C caller's buffer. Algorithms that only read core columns take a
+/// view, so data that already lie in this layout are never copied.
+///
+/// Lifetime: the view does not own its memory; the memory must outlive every use of the
+/// view and must not change while an algorithm reads it. A RowBatch converts implicitly.
+template <std::size_t N>
+class RowView {
+ public:
+  static constexpr std::size_t kCoreColumns = N;
+  RowView() = default;
+  /// `rows` points at `count` * N doubles (may be null when count == 0).
+  RowView(const double* rows, std::size_t count) noexcept : rows_(rows), count_(count) {}
+  /// The core block of `batch` (valid until the batch is modified or destroyed).
+  RowView(const RowBatch<N>& batch) noexcept  // NOLINT: implicit on purpose
+      : rows_(batch.data()), count_(batch.size()) {}
+
+  std::size_t size() const noexcept { return count_; }
+  bool empty() const noexcept { return count_ == 0; }
+  const double* data() const noexcept { return rows_; }
+  double operator()(std::size_t row, std::size_t col) const noexcept { return rows_[row * N + col]; }
+  std::span<const double, N> row(std::size_t i) const noexcept {
+    return std::span<const double, N>(rows_ + i * N, N);
+  }
+
+ private:
+  const double* rows_ = nullptr;
+  std::size_t count_ = 0;
+};
+
+/// Read-only view of LoR rows t, x1, y1, z1, x2, y2, z2 (ms, mm) in LorBatch's layout.
+using LorView = RowView<7>;
+
 /// Lines of response: t (ms), x1, y1, z1, x2, y2, z2 (mm, camera frame).
 class LorBatch : public RowBatch<7> {
  public:

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "peptflow/core/batch.hpp"
@@ -23,12 +24,28 @@ struct Provenance {
   std::string options;               ///< the options that made the data, as text
 };
 
+/// Layout of CSV output.
+enum class CsvDialect {
+  standard,  ///< comma-separated, a header row of column names
+  /// What pept reads back with its own reader: pept.read_csv (pandas, sep="\\s+", the
+  /// first line names the columns) gives exactly the columns written, in order. Values are
+  /// separated by one space and the header row has no '#' (numpy's "# t x1 ..." header would
+  /// make pandas see one column more than there are values). docs/formats-pept.md.
+  pept,
+};
+/// "standard", "pept".
+std::string_view to_string(CsvDialect d) noexcept;
+/// Inverse of to_string; throws OptionError naming `option` for an unknown name.
+CsvDialect csv_dialect_from_string(std::string_view name, std::string_view option = "--csv-dialect");
+
 struct WriteOptions {
   /// Output format; automatic: by extension (.csv/.tsv/.txt -> csv, .h5/.hdf5 -> hdf5).
   Format format = Format::automatic;
   Provenance provenance;
   /// Detector separation (mm) to record, if known.
   std::optional<double> separation_mm;
+  /// CSV only: the layout (pept: space-separated for pept.read_csv).
+  CsvDialect csv_dialect = CsvDialect::standard;
 };
 
 template <class Batch>

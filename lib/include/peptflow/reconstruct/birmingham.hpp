@@ -176,11 +176,12 @@ SampleResult locate_sample(const double* rows, std::size_t count, const Birmingh
 SampleResult locate_sample(const LorBatch& lors, std::size_t first, std::size_t count,
                            const BirminghamOptions& options);
 
-/// Reconstructs all samples of an in-memory batch (times non-decreasing for time
-/// windows). Returns one location per valid sample, in sample order; fills `summary`
-/// if given. Throws OptionError for invalid options, InputError for decreasing or
-/// non-finite times when samples are time windows.
-LocationBatch birmingham(const LorBatch& lors, const BirminghamOptions& options = {},
+/// Reconstructs all samples of in-memory LoRs (times non-decreasing for time windows).
+/// `lors` is a view: a LorBatch converts to it, and any row-major (n, 7) buffer (a numpy
+/// array, a C array) is read in place, without a copy. Returns one location per valid
+/// sample, in sample order; fills `summary` if given. Throws OptionError for invalid
+/// options, InputError for decreasing or non-finite times when samples are time windows.
+LocationBatch birmingham(LorView lors, const BirminghamOptions& options = {},
                          ReconstructSummary* summary = nullptr);
 
 }  // namespace peptflow::reconstruct

@@ -194,11 +194,12 @@ struct MultiSummary {
   std::string brief() const;
 };
 
-/// Reconstructs the tracer locations of every complete sample of `lors` (in memory).
+/// Reconstructs the tracer locations of every complete sample of `lors` (in memory; a
+/// view, so a LorBatch or any row-major (n, 7) buffer is read in place without a copy).
 /// Samples are cut from the whole batch, so a sample is never split. Throws OptionError
 /// for invalid options; for time windows, InputError when times decrease or are not finite.
 /// `summary` (optional) receives the counts.
-LocationBatch multi_tracer(const LorBatch& lors, const MultiOptions& options,
+LocationBatch multi_tracer(LorView lors, const MultiOptions& options,
                            MultiSummary* summary = nullptr);
 
 /// The same over a stream: reads `reader` in chunks of options.chunk_rows, keeps the lines

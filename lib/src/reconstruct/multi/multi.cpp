@@ -136,7 +136,7 @@ std::string MultiSummary::brief() const {
 
 namespace multi_detail {
 
-std::vector<SampleRows> cut_samples(const LorBatch& lors, const MultiOptions& o, bool final,
+std::vector<SampleRows> cut_samples(LorView lors, const MultiOptions& o, bool final,
                                     double t0, std::uint64_t& k_next, std::size_t& next_keep) {
   std::vector<SampleRows> out;
   const std::size_t n = lors.size();
@@ -190,7 +190,7 @@ std::vector<SampleRows> cut_samples(const LorBatch& lors, const MultiOptions& o,
 
 namespace {
 
-void check_times(const LorBatch& lors, double previous) {
+void check_times(LorView lors, double previous) {
   for (std::size_t i = 0; i < lors.size(); ++i) {
     const double t = lors(i, LorBatch::t);
     if (!std::isfinite(t))
@@ -205,7 +205,7 @@ void check_times(const LorBatch& lors, double previous) {
 }
 
 /// Runs `samples` over threads in contiguous blocks; appends rows in sample order.
-void run_samples(const LorBatch& lors, const std::vector<SampleRows>& samples,
+void run_samples(LorView lors, const std::vector<SampleRows>& samples,
                  const MultiOptions& o, LocationBatch& out, std::size_t cluster_column,
                  MultiSummary& summary) {
   std::size_t threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
@@ -251,7 +251,7 @@ void run_samples(const LorBatch& lors, const std::vector<SampleRows>& samples,
 }  // namespace
 }  // namespace multi_detail
 
-LocationBatch multi_tracer(const LorBatch& lors, const MultiOptions& options,
+LocationBatch multi_tracer(LorView lors, const MultiOptions& options,
                            MultiSummary* summary) {
   using namespace multi_detail;
   options.validate();

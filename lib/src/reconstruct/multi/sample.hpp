@@ -71,7 +71,7 @@ struct Workspace {
 
 /// Locations of one sample, appended to `out` (sorted by time then cluster); counts go to
 /// `summary` (samples, cutpoints, clusters...).
-void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOptions& options,
+void process_sample(LorView lors, const SampleRows& rows, const MultiOptions& options,
                     Workspace& ws, std::vector<Found>& out, MultiSummary& summary);
 
 /// Cuts `lors` into samples. `final`: no more LoRs follow (the last time window is then
@@ -80,7 +80,7 @@ void process_sample(const LorBatch& lors, const SampleRows& rows, const MultiOpt
 /// t0 + k (window - overlap); a window is complete when a row at or after its end exists
 /// or `final`. On return `k_next` is the first window not cut and `next_keep` the first
 /// row that any later sample may use (rows before it can be dropped by a stream).
-std::vector<SampleRows> cut_samples(const LorBatch& lors, const MultiOptions& options, bool final,
+std::vector<SampleRows> cut_samples(LorView lors, const MultiOptions& options, bool final,
                                     double t0, std::uint64_t& k_next, std::size_t& next_keep);
 
 }  // namespace peptflow::reconstruct::multi_detail

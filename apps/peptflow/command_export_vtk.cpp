@@ -1,0 +1,83 @@
+// peptflow export-vtk : trajectories and Eulerian grids as VTK XML files for ParaView.
+//
+//   peptflow export-vtk --trajectories TRACKS.csv -o tracks.vtp   (any location file)
+//   peptflow export-vtk --config experiment.ini -o OUTDIR         (grid.vtu + one .vtp per class)
+#include <fmt/format.h>
+
+#include "cli_options.hpp"
+#include "commands.hpp"
+#include "peptflow/config/experiment.hpp"
+#include "peptflow/core/error.hpp"
+#include "peptflow/grid/eulerian.hpp"
+#include "peptflow/io/reader.hpp"
+#include "peptflow/power/estimators.hpp"
+#include "peptflow/power/experiment.hpp"
+#include "peptflow/report/vtk.hpp"
+
+namespace peptflow::cli {
+
+int run_export_vtk(const std::vector<std::string>& args) {
+  std::string trajectories, config_path, output;
+  std::size_t arc_segments = report::VtkGridOptions{}.arc_segments;
+  po::options_description visible("options");
+  visible.add_options()("trajectories", po::value(&trajectories),
+                        "location/trajectory file (CSV, HDF5) -> one .vtp (-o FILE.vtp)");
+  visible.add_options()("config", po::value(&config_path),
+                        "experiment file -> OUTDIR/grid.vtu and OUTDIR/trajectories_CLASS.vtp");
+  visible.add_options()("output,o", po::value(&output)->required(), "output .vtp file or directory");
+  visible.add_options()("arc-segments", po::value(&arc_segments)->default_value(arc_segments),
+                        "straight segments per arc of a polar cell");
+  po::options_description hidden;
+  po::positional_options_description pos;
+  parse_command_line(
+      "export-vtk", "(--trajectories FILE -o OUT.vtp | --config CONFIG -o OUTDIR)",
+      "Writes VTK XML files that ParaView opens (README \"Open it in ParaView\").\n"
+      "--trajectories: one polyline per tracer with point data time (ms), tracer, error,\n"
+      "velocity and speed (m/s, when the file has vx, vy, vz).\n"
+      "--config: reads and tracks every size class as `peptflow bin` does and writes\n"
+      "OUTDIR/grid.vtu (mill frame, Z = 0 plane; cell data CLASS_occupancy, _velocity,\n"
+      "_speed, _omega, _samples, _mass_kg and, with a constant [mill] speed, _power_W) and\n"
+      "OUTDIR/trajectories_CLASS.vtp (mill frame).",
+      visible, hidden, pos, args);
+  if (trajectories.empty() == config_path.empty())
+    throw UsageError{"give exactly one of --trajectories and --config"};
+  report::VtkGridOptions vo;
+  vo.arc_segments = arc_segments;
+  try {
+    vo.validate();
+  } catch (const OptionError& e) {
+    throw OptionError("--arc-segments", e.reason());
+  }
+
+  if (!trajectories.empty()) {
+    if (std::filesystem::path(output).extension() != ".vtp")
+      throw UsageError{"--output: trajectories are written as .vtp (got '" + output + "')"};
+    const LocationBatch b = io::read_all_locations({trajectories});
+    report::write_trajectories_vtp(b, output);
+    fmt::print("{} points -> {}\n", b.size(), output);
+    return 0;
+  }
+
+  const config::ExperimentConfig cfg = config::load_experiment(config_path);
+  std::filesystem::create_directories(output);
+  const double omega = cfg.speed_rpm ? power::rpm_to_rad_s(*cfg.speed_rpm) : 0.0;
+  std::vector<grid::BinnedClass> binned;
+  for (const auto& cls : cfg.classes) {
+    const LocationBatch traj = power::class_trajectories(cfg, cls);
+    binned.push_back(grid::bin_class(traj, cfg.grid, cfg.blocks));
+    const auto path = std::filesystem::path(output) / ("trajectories_" + cls.name + ".vtp");
+    report::write_trajectories_vtp(traj, path);
+    fmt::print("{}: {} points -> {}\n", cls.name, traj.size(), path.string());
+  }
+  std::vector<report::NamedGrid> grids;
+  for (std::size_t k = 0; k < cfg.classes.size(); ++k)
+    grids.push_back(report::NamedGrid{cfg.classes[k].name, &binned[k].total, cfg.classes[k].mass_kg,
+                                      omega, cfg.power.g});
+  const auto grid_path = std::filesystem::path(output) / "grid.vtu";
+  report::write_grids_vtu(grids, grid_path, vo);
+  fmt::print("grid: {} cells x {} classes -> {}{}\n", binned.front().total.cell_count(), grids.size(),
+             grid_path.string(), omega > 0.0 ? "" : " (no cell power: [mill] speed is a log)");
+  return 0;
+}
+
+}  // namespace peptflow::cli

@@ -1,0 +1,357 @@
+// peptflow._core: the pybind11 binding of the library (the Python layer is peptflow/__init__.py).
+//
+// Arrays in: a C-contiguous float64 (n, 7) LoR array is read in place (a LorView, no copy);
+// anything else is converted once by numpy.ascontiguousarray. Arrays out: the batch's
+// std::vector storage is moved onto the heap and owned by a capsule that is the numpy
+// array's base, so results are never copied. Long calls release the GIL. Library errors
+// become peptflow.InputError / IoError / OptionError (subclasses of peptflow.Error and of
+// ValueError / OSError) with the library's message, which is what the CLI prints.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "peptflow/config/experiment.hpp"
+#include "peptflow/core/error.hpp"
+#include "peptflow/core/version.hpp"
+#include "peptflow/grid/eulerian.hpp"
+#include "peptflow/io/reader.hpp"
+#include "peptflow/io/writer.hpp"
+#include "peptflow/power/experiment.hpp"
+#include "peptflow/reconstruct/birmingham.hpp"
+#include "peptflow/reconstruct/multi.hpp"
+#include "peptflow/report/html.hpp"
+#include "peptflow/report/vtk.hpp"
+#include "peptflow/sim/simulator.hpp"
+#include "peptflow/track/track.hpp"
+
+namespace py = pybind11;
+using namespace peptflow;
+
+namespace {
+
+/// A 1-D or 2-D float64 array owning `values` (moved, never copied) through a capsule.
+py::array_t<double> adopt(std::vector<double>&& values, std::size_t rows, std::size_t cols) {
+  auto* heap = new std::vector<double>(std::move(values));
+  py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+  if (cols == 0)
+    return py::array_t<double>({static_cast<py::ssize_t>(rows)}, {sizeof(double)}, heap->data(), owner);
+  return py::array_t<double>({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)},
+                             {static_cast<py::ssize_t>(cols * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))},
+                             heap->data(), owner);
+}
+
+/// (core (n, N) array, {extra name: (n,) array}) from a batch, moving its storage.
+template <std::size_t N>
+py::tuple to_python(RowBatch<N>&& batch) {
+  const std::size_t rows = batch.size();
+  py::dict extras;
+  for (auto& e : batch.extras()) extras[py::str(e.name)] = adopt(std::move(e.values), rows, 0);
+  py::array_t<double> core = adopt(std::move(batch.storage()), rows, N);
+  return py::make_tuple(core, extras);
+}
+
+/// The array as C-contiguous float64 with N columns: the same object when it already is.
+template <std::size_t N>
+py::array_t<double, py::array::c_style> as_rows(const py::array& a, const char* what) {
+  auto rows = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!rows) throw py::type_error(std::string(what) + ": expected a float array");
+  if (rows.ndim() != 2 || rows.shape(1) != static_cast<py::ssize_t>(N))
+    throw py::value_error(std::string(what) + ": expected an array of shape (n, " + std::to_string(N) +
+                          ")");
+  return rows;
+}
+
+/// A LocationBatch (copy: track and bin need an owning batch) from core rows and extras.
+LocationBatch location_batch(const py::array& core, const py::dict& extras) {
+  auto rows = as_rows<6>(core, "locations");
+  LocationBatch b;
+  const std::size_t n = static_cast<std::size_t>(rows.shape(0));
+  b.storage().assign(rows.data(), rows.data() + n * 6);
+  for (auto item : extras) {
+    auto col = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(item.second);
+    if (!col || col.ndim() != 1 || static_cast<std::size_t>(col.shape(0)) != n)
+      throw py::value_error("extra column '" + py::str(item.first).cast<std::string>() +
+                            "': expected a 1-D array of " + std::to_string(n) + " values");
+    const std::size_t k = b.add_extra(py::str(item.first).cast<std::string>());
+    b.extras()[k].values.assign(col.data(), col.data() + n);
+  }
+  return b;
+}
+
+io::ReadOptions read_options(const std::string& format) {
+  io::ReadOptions o;
+  o.format = io::format_from_string(format, "format");
+  return o;
+}
+
+py::dict fields_dict(const grid::ClassGrid& g, double mass_kg, double gravity) {
+  const std::size_t n = g.cell_count();
+  std::vector<double> f(n), x(n), y(n), vx(n), vy(n), vz(n), vt(n), vr(n), speed(n), omega(n),
+      samples(n), power(n), cx(n), cy(n), area(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const grid::CellField c = g.field(i);
+    const grid::CellGeometry geo = g.geometry(i);
+    f[i] = c.f, x[i] = c.x_mm, y[i] = c.y_mm, vx[i] = c.vx, vy[i] = c.vy, vz[i] = c.vz;
+    vt[i] = c.vt, vr[i] = c.vr, speed[i] = c.speed, omega[i] = c.omega;
+    samples[i] = static_cast<double>(c.samples);
+    cx[i] = geo.x_mm, cy[i] = geo.y_mm, area[i] = geo.area_mm2;
+    power[i] = c.occupied ? mass_kg * c.f * gravity * 1e-3 * c.x_mm * c.omega : 0.0;
+  }
+  py::dict d;
+  auto put = [&](const char* name, std::vector<double>& v) { d[name] = adopt(std::move(v), n, 0); };
+  put("f", f), put("x_mm", x), put("y_mm", y), put("vx", vx), put("vy", vy), put("vz", vz);
+  put("vt", vt), put("vr", vr), put("speed", speed), put("omega", omega), put("samples", samples);
+  put("cell_x_mm", cx), put("cell_y_mm", cy), put("area_mm2", area);
+  if (mass_kg > 0.0) put("power_W", power);
+  d["has_velocity"] = g.has_velocity();
+  d["observed_s"] = g.observed_time_s();
+  d["fraction_outside"] = g.fraction_outside();
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "peptflow C++ core (use the `peptflow` package)";
+  m.attr("__version__") = std::string(version());
+
+  // Exceptions: peptflow.Error and its subclasses, created here so the C++ translator can
+  // raise them; bases make `except ValueError` / `except OSError` work too.
+  static py::handle error = PyErr_NewException("peptflow.Error", PyExc_Exception, nullptr);
+  static py::handle input_error = PyErr_NewException(
+      "peptflow.InputError", py::make_tuple(error, py::handle(PyExc_ValueError)).release().ptr(), nullptr);
+  static py::handle option_error = PyErr_NewException(
+      "peptflow.OptionError", py::make_tuple(error, py::handle(PyExc_ValueError)).release().ptr(), nullptr);
+  static py::handle io_error = PyErr_NewException(
+      "peptflow.IoError", py::make_tuple(error, py::handle(PyExc_OSError)).release().ptr(), nullptr);
+  m.attr("Error") = error;
+  m.attr("InputError") = input_error;
+  m.attr("OptionError") = option_error;
+  m.attr("IoError") = io_error;
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const IoError& e) {
+      PyErr_SetString(io_error.ptr(), e.what());
+    } catch (const OptionError& e) {
+      PyErr_SetString(option_error.ptr(), e.what());
+    } catch (const Error& e) {
+      PyErr_SetString(error.ptr(), e.what());
+    }
+  });
+
+  m.def(
+      "read_lors",
+      [](const std::vector<std::filesystem::path>& paths, const std::string& format) {
+        LorBatch b;
+        {
+          py::gil_scoped_release nogil;
+          b = io::read_all_lors(paths, read_options(format));
+        }
+        return to_python(std::move(b));
+      },
+      py::arg("paths"), py::arg("format") = "auto",
+      "Reads LoR files (ADAC, Birmingham, CSV, HDF5) into ((n, 7) array, extras).");
+  m.def(
+      "read_locations",
+      [](const std::vector<std::filesystem::path>& paths, const std::string& format) {
+        LocationBatch b;
+        {
+          py::gil_scoped_release nogil;
+          b = io::read_all_locations(paths, read_options(format));
+        }
+        return to_python(std::move(b));
+      },
+      py::arg("paths"), py::arg("format") = "auto",
+      "Reads location files (CSV, HDF5) into ((n, 6) array, extras).");
+  m.def(
+      "probe",
+      [](const std::filesystem::path& path) {
+        const io::SourceInfo info = io::probe(path);
+        py::dict d;
+        d["format"] = std::string(io::to_string(info.format));
+        d["kind"] = std::string(io::to_string(info.kind));
+        d["columns"] = info.columns;
+        d["separation_mm"] = info.separation_mm;
+        d["declared_rows"] = info.declared_rows;
+        d["attributes"] = info.attributes;
+        return d;
+      },
+      py::arg("path"), "Format, kind and columns of a file without reading its rows.");
+
+  m.def(
+      "write_lors",
+      [](const py::array& core, const std::filesystem::path& path, const std::string& dialect) {
+        auto rows = as_rows<7>(core, "lors");
+        LorBatch b;
+        b.storage().assign(rows.data(), rows.data() + rows.shape(0) * 7);
+        io::WriteOptions o;
+        o.csv_dialect = io::csv_dialect_from_string(dialect, "dialect");
+        py::gil_scoped_release nogil;
+        auto w = io::create_lor_writer(path, o);
+        w->write(b);
+        w->commit();
+      },
+      py::arg("lors"), py::arg("path"), py::arg("dialect") = "standard");
+  m.def(
+      "write_locations",
+      [](const py::array& core, const py::dict& extras, const std::filesystem::path& path,
+         const std::string& dialect) {
+        LocationBatch b = location_batch(core, extras);
+        io::WriteOptions o;
+        o.csv_dialect = io::csv_dialect_from_string(dialect, "dialect");
+        py::gil_scoped_release nogil;
+        auto w = io::create_location_writer(path, o);
+        w->write(b);
+        w->commit();
+      },
+      py::arg("locations"), py::arg("extras"), py::arg("path"), py::arg("dialect") = "standard");
+
+  m.def(
+      "reconstruct",
+      [](const py::array& lors, const std::string& method, std::size_t sample_size,
+         std::size_t overlap, double time_window_ms, double fopt, std::size_t threads,
+         std::size_t tracers) {
+        auto rows = as_rows<7>(lors, "lors");
+        const LorView view(rows.data(), static_cast<std::size_t>(rows.shape(0)));
+        LocationBatch out;
+        if (method == "multi") {
+          reconstruct::MultiOptions o;
+          o.sample_size = sample_size, o.overlap = overlap, o.time_window_ms = time_window_ms;
+          o.threads = threads, o.tracers = tracers;
+          py::gil_scoped_release nogil;
+          out = reconstruct::multi_tracer(view, o);
+        } else {
+          reconstruct::BirminghamOptions o;
+          o.method = reconstruct::method_from_string(method, "method");
+          o.sample_size = sample_size, o.overlap = overlap, o.time_window_ms = time_window_ms;
+          o.fopt = fopt, o.threads = threads;
+          py::gil_scoped_release nogil;
+          out = reconstruct::birmingham(view, o);
+        }
+        return to_python(std::move(out));
+      },
+      py::arg("lors"), py::arg("method") = "birmingham", py::arg("sample_size") = 200,
+      py::arg("overlap") = 0, py::arg("time_window_ms") = 0.0, py::arg("fopt") = 0.5,
+      py::arg("threads") = 0, py::arg("tracers") = 0,
+      "Tracer locations from an (n, 7) LoR array (read in place when C-contiguous float64).");
+
+  m.def(
+      "track",
+      [](const py::array& core, const py::dict& extras, int expected_tracers, double max_gap_ms,
+         double max_speed_m_s, std::optional<double> max_error_mm, int velocity_window,
+         bool compute_velocity) {
+        LocationBatch in = location_batch(core, extras);
+        track::TrackOptions o;
+        o.link.expected_tracers = expected_tracers;
+        o.link.max_gap_ms = max_gap_ms;
+        o.link.max_speed_mm_per_ms = max_speed_m_s;
+        o.velocity.max_gap_ms = max_gap_ms;
+        o.velocity.window = velocity_window;
+        if (max_error_mm) o.filter.max_error_mm = *max_error_mm;
+        o.compute_velocity = compute_velocity;
+        track::TrackResult r;
+        {
+          py::gil_scoped_release nogil;
+          o.validate();
+          r = track::track(in, o);
+        }
+        return to_python(std::move(r.trajectories));
+      },
+      py::arg("locations"), py::arg("extras"), py::arg("expected_tracers") = 0,
+      py::arg("max_gap_ms") = 50.0, py::arg("max_speed_m_s") = 5.0,
+      py::arg("max_error_mm") = py::none(), py::arg("velocity_window") = 11,
+      py::arg("compute_velocity") = true);
+
+  m.def(
+      "bin_config",
+      [](const std::filesystem::path& config_path) {
+        std::vector<grid::BinnedClass> binned;
+        config::ExperimentConfig cfg;
+        {
+          py::gil_scoped_release nogil;
+          cfg = config::load_experiment(config_path);
+          for (const auto& cls : cfg.classes)
+            binned.push_back(grid::bin_class(power::class_trajectories(cfg, cls), cfg.grid, cfg.blocks));
+        }
+        py::dict out;
+        for (std::size_t k = 0; k < cfg.classes.size(); ++k) {
+          py::dict d = fields_dict(binned[k].total, 0.0, cfg.power.g);
+          d["tracers"] = binned[k].tracers;
+          out[py::str(cfg.classes[k].name)] = d;
+        }
+        return out;
+      },
+      py::arg("config"), "Per size class of an experiment file: the Eulerian cell fields.");
+
+  m.def(
+      "power",
+      [](const std::filesystem::path& config_path, std::optional<std::filesystem::path> report_dir,
+         std::optional<std::filesystem::path> vtk_dir) {
+        std::string json;
+        {
+          py::gil_scoped_release nogil;
+          const auto cfg = config::load_experiment(config_path);
+          const power::ExperimentResult r = power::run_experiment(cfg);
+          if (report_dir) report::write_power_outputs(r, *report_dir);
+          if (vtk_dir) {
+            std::vector<report::NamedGrid> grids;
+            for (const auto& c : r.classes)
+              grids.push_back({c.name, &c.binned.total, c.mass_kg, r.omega_rad_s, r.config.power.g});
+            grids.push_back({"charge", &r.charge, r.charge_mass_kg, r.omega_rad_s, r.config.power.g});
+            std::filesystem::create_directories(*vtk_dir);
+            report::write_grids_vtu(grids, *vtk_dir / "grid.vtu");
+          }
+          json = report::summary_json(r);
+        }
+        return json;
+      },
+      py::arg("config"), py::arg("report_dir") = py::none(), py::arg("vtk_dir") = py::none(),
+      "Runs the power chain; returns summary.json as text (the Python layer parses it).");
+
+  m.def(
+      "simulate",
+      [](const std::vector<std::string>& tracers, std::optional<double> duration_ms,
+         std::optional<std::uint64_t> max_lors, std::uint64_t seed, double lor_rate_per_s,
+         double blur_fwhm_mm, double scatter_fraction, double random_fraction, unsigned threads) {
+        sim::Scene scene;
+        for (const auto& spec : tracers) scene.tracers.push_back(sim::parse_tracer(spec, "tracers"));
+        sim::SimulationOptions o;
+        o.seed = seed, o.duration_ms = duration_ms, o.max_lors = max_lors, o.threads = threads;
+        o.camera.lor_rate_per_s = lor_rate_per_s;
+        o.camera.blur_fwhm_mm = blur_fwhm_mm;
+        o.camera.scatter_fraction = scatter_fraction;
+        o.camera.random_fraction = random_fraction;
+        if (!duration_ms && !max_lors)
+          throw OptionError("duration_ms", "give duration_ms or max_lors (the stream is endless)");
+        LorBatch all, chunk;
+        {
+          py::gil_scoped_release nogil;
+          sim::Simulator s(scene, o);
+          while (s.next(chunk, 1 << 18)) all.append(chunk);
+        }
+        return to_python(std::move(all));
+      },
+      py::arg("tracers"), py::arg("duration_ms") = py::none(), py::arg("max_lors") = py::none(),
+      py::arg("seed") = 1, py::arg("lor_rate_per_s") = 20000.0,
+      py::arg("blur_fwhm_mm") = sim::CameraOptions{}.blur_fwhm_mm,
+      py::arg("scatter_fraction") = 0.1, py::arg("random_fraction") = 0.1, py::arg("threads") = 1);
+
+  m.def(
+      "write_vtp",
+      [](const py::array& core, const py::dict& extras, const std::filesystem::path& path) {
+        LocationBatch b = location_batch(core, extras);
+        py::gil_scoped_release nogil;
+        report::write_trajectories_vtp(b, path);
+      },
+      py::arg("locations"), py::arg("extras"), py::arg("path"));
+}

@@ -1,0 +1,195 @@
+"""peptflow: Positron Emission Particle Tracking for tumbling mills, from Python.
+
+The heavy lifting is done by the C++ library (module ``peptflow._core``); this layer gives
+the results a small table type and parses the power summary.
+
+Arrays: LoRs are ``(n, 7)`` float64 arrays with columns t, x1, y1, z1, x2, y2, z2 (ms, mm,
+camera frame) - pept's LineData layout; locations are ``(n, 6)`` arrays t, x, y, z, error,
+n_used plus named extra columns (tracer, vx, vy, vz in mm/ms = m/s, cluster, origin, ...).
+A C-contiguous float64 LoR array is read in place by :func:`reconstruct`; every array the
+library returns is its own buffer handed over without a copy.
+
+Errors: :class:`Error` and its subclasses :class:`InputError` (also a ValueError; bad
+content of a file, named with its line or byte offset), :class:`OptionError` (also a
+ValueError; an option with an unusable value, named) and :class:`IoError` (also an
+OSError). Their messages are the ones the ``peptflow`` command line prints.
+"""
+from __future__ import annotations
+
+import json as _json
+import os as _os
+from typing import Dict, Iterable, Optional, Sequence, Union
+
+import numpy as _np
+
+from . import _core
+from ._core import Error, InputError, IoError, OptionError
+
+__version__ = _core.__version__
+__all__ = [
+    "Error", "InputError", "IoError", "OptionError", "Table", "LOR_COLUMNS",
+    "LOCATION_COLUMNS", "read_lors", "read_locations", "probe", "write_csv", "reconstruct",
+    "track", "bin", "power", "simulate", "write_vtp",
+]
+
+LOR_COLUMNS = ("t", "x1", "y1", "z1", "x2", "y2", "z2")
+LOCATION_COLUMNS = ("t", "x", "y", "z", "error", "n_used")
+
+PathLike = Union[str, "_os.PathLike[str]"]
+
+
+class Table:
+    """Rows of LoRs or locations: ``data`` (n, 7) or (n, 6) float64 plus ``extras``.
+
+    ``table["x"]`` is a column (a view for core columns), ``numpy.asarray(table)`` the core
+    block, ``table.columns`` every column name, ``table.to_structured()`` a numpy
+    structured array (a copy) with every column.
+    """
+
+    def __init__(self, data: _np.ndarray, extras: Optional[Dict[str, _np.ndarray]] = None,
+                 kind: Optional[str] = None):
+        data = _np.asarray(data, dtype=_np.float64)
+        if data.ndim != 2 or data.shape[1] not in (6, 7):
+            raise ValueError(f"Table: expected an (n, 6) or (n, 7) array, got {data.shape}")
+        self.data = data
+        self.kind = kind or ("lors" if data.shape[1] == 7 else "locations")
+        self.extras = dict(extras or {})
+        for name, col in self.extras.items():
+            if len(col) != len(data):
+                raise ValueError(f"Table: extra column '{name}' has {len(col)} values, "
+                                 f"not {len(data)}")
+
+    @property
+    def core_columns(self) -> Sequence[str]:
+        return LOR_COLUMNS if self.kind == "lors" else LOCATION_COLUMNS
+
+    @property
+    def columns(self) -> list:
+        return list(self.core_columns) + list(self.extras)
+
+    def __len__(self) -> int:
+        return len(self.data)
+
+    def __getitem__(self, name: str) -> _np.ndarray:
+        if name in self.extras:
+            return self.extras[name]
+        return self.data[:, list(self.core_columns).index(name)]
+
+    def __array__(self, dtype=None, copy=None):
+        return self.data if dtype is None else self.data.astype(dtype)
+
+    def __repr__(self) -> str:
+        return f"peptflow.Table({self.kind}, {len(self)} rows, columns={self.columns})"
+
+    def to_structured(self) -> _np.ndarray:
+        out = _np.empty(len(self), dtype=[(c, _np.float64) for c in self.columns])
+        for c in self.columns:
+            out[c] = self[c]
+        return out
+
+
+def _table(result, kind: str) -> Table:
+    data, extras = result
+    return Table(data, extras, kind)
+
+
+def _paths(paths) -> list:
+    if isinstance(paths, (str, bytes, _os.PathLike)):
+        return [_os.fspath(paths)]
+    return [_os.fspath(p) for p in paths]
+
+
+def _core_and_extras(rows, columns: int):
+    if isinstance(rows, Table):
+        return rows.data, rows.extras
+    rows = _np.asarray(rows)
+    if rows.ndim != 2 or rows.shape[1] != columns:
+        raise ValueError(f"expected a Table or an (n, {columns}) array, got shape {rows.shape}")
+    return rows, {}
+
+
+def read_lors(paths, format: str = "auto") -> Table:
+    """Reads LoRs from ADAC (.da01 and its parts), Birmingham, CSV (also pept's) or HDF5."""
+    return _table(_core.read_lors(_paths(paths), format), "lors")
+
+
+def read_locations(paths, format: str = "auto") -> Table:
+    """Reads locations or trajectories from CSV (also pept's PointData files) or HDF5."""
+    return _table(_core.read_locations(_paths(paths), format), "locations")
+
+
+def probe(path: PathLike) -> dict:
+    """Format, kind ("lors"/"locations"), columns and attributes of a file."""
+    return _core.probe(_os.fspath(path))
+
+
+def write_csv(table: Table, path: PathLike, dialect: str = "standard") -> None:
+    """Writes a table as CSV (by extension: .csv; .h5 writes HDF5). ``dialect="pept"``
+    writes the space-separated layout that ``pept.read_csv`` reads back (docs/formats-pept.md)."""
+    if table.kind == "lors":
+        _core.write_lors(table.data, _os.fspath(path), dialect)
+    else:
+        _core.write_locations(table.data, table.extras, _os.fspath(path), dialect)
+
+
+def reconstruct(lors, method: str = "birmingham", sample_size: int = 200, overlap: int = 0,
+                time_window_ms: float = 0.0, fopt: float = 0.5, threads: int = 0,
+                tracers: int = 0) -> Table:
+    """Tracer locations from LoRs (a Table or an (n, 7) array, read in place when it is
+    C-contiguous float64). ``method``: "birmingham", "robust" or "multi" (several tracers;
+    adds the column ``cluster``). The GIL is released while it runs."""
+    data, _ = _core_and_extras(lors, 7)
+    return _table(_core.reconstruct(data, method, sample_size, overlap, time_window_ms, fopt,
+                                    threads, tracers), "locations")
+
+
+def track(locations, expected_tracers: int = 0, max_gap_ms: float = 50.0,
+          max_speed_m_s: float = 5.0, max_error_mm: Optional[float] = None,
+          velocity_window: int = 11, compute_velocity: bool = True) -> Table:
+    """Tracer ids (``tracer``), filters and velocities (``vx, vy, vz`` in m/s)."""
+    data, extras = _core_and_extras(locations, 6)
+    return _table(_core.track(data, extras, expected_tracers, max_gap_ms, max_speed_m_s,
+                              max_error_mm, velocity_window, compute_velocity), "locations")
+
+
+def bin(config: PathLike) -> Dict[str, dict]:
+    """The Eulerian cell fields of every size class of an experiment file (as ``peptflow
+    bin``): {class: {"f", "vx", "vy", "vz", "vt", "vr", "speed", "omega", "samples",
+    "x_mm", "y_mm", "cell_x_mm", "cell_y_mm", "area_mm2": arrays per cell, ...}}."""
+    return _core.bin_config(_os.fspath(config))
+
+
+def power(config: PathLike, report_dir: Optional[PathLike] = None,
+          vtk_dir: Optional[PathLike] = None) -> dict:
+    """Runs the mill-power chain of an experiment file (as ``peptflow power``) and returns
+    its summary (the content of summary.json) as a dict. ``report_dir``: also write
+    summary.json, report.html, estimators.csv and cells.csv there; ``vtk_dir``: also write
+    the cell fields with per-cell power as grid.vtu for ParaView."""
+    text = _core.power(_os.fspath(config),
+                       None if report_dir is None else _os.fspath(report_dir),
+                       None if vtk_dir is None else _os.fspath(vtk_dir))
+    return _json.loads(text)
+
+
+def simulate(tracers: Iterable[str] = ("circle",), duration_ms: Optional[float] = None,
+             max_lors: Optional[int] = None, seed: int = 1, lor_rate_per_s: float = 20000.0,
+             blur_fwhm_mm: Optional[float] = None, scatter_fraction: float = 0.1,
+             random_fraction: float = 0.1, threads: int = 1) -> Table:
+    """Synthetic LoRs of a scene seen by the standard two-face camera (extra column
+    ``origin``: k > 0 true LoR of tracer k, < 0 scattered, 0 random). Tracers as in
+    ``peptflow simulate --tracer``, e.g. "circle centre=300,250,300 radius=60 rev_per_s=1"
+    or "static position=300,250,300". Same seed, same rows."""
+    kwargs = {}
+    if blur_fwhm_mm is not None:
+        kwargs["blur_fwhm_mm"] = blur_fwhm_mm
+    return _table(_core.simulate(list(tracers), duration_ms, max_lors, seed, lor_rate_per_s,
+                                 scatter_fraction=scatter_fraction,
+                                 random_fraction=random_fraction, threads=threads, **kwargs),
+                  "lors")
+
+
+def write_vtp(trajectories, path: PathLike) -> None:
+    """Writes trajectories (a locations Table, with ``tracer`` and ``vx, vy, vz`` when
+    known) as VTK XML PolyData for ParaView: one polyline per tracer."""
+    data, extras = _core_and_extras(trajectories, 6)
+    _core.write_vtp(data, extras, _os.fspath(path))
