@@ -9,7 +9,12 @@ set_target_properties(peptflow_python PROPERTIES OUTPUT_NAME _core
 target_link_libraries(peptflow_python PRIVATE peptflow::peptflow peptflow_warnings)
 # The library's own warnings, but pybind11's headers trip -Wshadow/-Wconversion.
 target_compile_options(peptflow_python PRIVATE -Wno-shadow -Wno-conversion)
-configure_file(peptflow/__init__.py ${PEPTFLOW_PYTHON_DIR}/peptflow/__init__.py COPYONLY)
+# Copied at build time, so an edit of __init__.py reaches build/python on the next build.
+add_custom_command(OUTPUT ${PEPTFLOW_PYTHON_DIR}/peptflow/__init__.py
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/peptflow/__init__.py
+          ${PEPTFLOW_PYTHON_DIR}/peptflow/__init__.py
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/peptflow/__init__.py)
+target_sources(peptflow_python PRIVATE ${PEPTFLOW_PYTHON_DIR}/peptflow/__init__.py)
 
 if(NOT PEPTFLOW_PYTHON_INSTALL_DIR)
   # e.g. lib/python3/dist-packages on Debian, lib/python3.11/site-packages elsewhere.

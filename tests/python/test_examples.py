@@ -1,13 +1,20 @@
 """The documented examples run: docs/examples/power_report.py and the README's Python block."""
 import json
+import os
+import pathlib
 import re
 import subprocess
 import sys
 
+import peptflow
+
+# The children import the same module as this process (PYTHONPATH may be relative).
+ENV = dict(os.environ, PYTHONPATH=str(pathlib.Path(peptflow.__file__).resolve().parents[1]))
+
 
 def test_power_report_example(source_dir, scratch):
     run = subprocess.run([sys.executable, str(source_dir / "docs" / "examples" / "power_report.py"),
-                          str(scratch)], capture_output=True, text=True)
+                          str(scratch)], capture_output=True, text=True, env=ENV)
     assert run.returncode == 0, run.stderr
     assert "measured net power:" in run.stdout and "lever_arm" in run.stdout
     summary = json.loads((scratch / "report" / "summary.json").read_text())
@@ -21,6 +28,6 @@ def test_readme_python_example(source_dir, scratch):
     section = readme.split("## Use it from Python", 1)[1]
     code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     run = subprocess.run([sys.executable, "-c", code], cwd=source_dir, capture_output=True,
-                         text=True)
+                         text=True, env=ENV)
     assert run.returncode == 0, run.stderr
     assert "locations" in run.stdout

@@ -107,7 +107,7 @@ def test_errors_are_typed_and_say_what_the_cli_says(scratch, cli):
     with pytest.raises(peptflow.InputError) as info:
         peptflow.read_lors(bad)
     assert isinstance(info.value, ValueError) and isinstance(info.value, peptflow.Error)
-    assert f"{bad}:line 3" in str(info.value)
+    assert str(info.value) == f"{bad}:3: column z1: 'oops' is not a number"
     run = subprocess.run([cli, "convert", str(bad), "-o", str(scratch / "out.csv")],
                          capture_output=True, text=True)
     assert run.returncode == 1
