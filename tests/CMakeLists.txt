@@ -47,6 +47,7 @@ endif()
 include(package/CMakeLists.txt)
 peptflow_add_test(test_report
   report/report_test.cpp
+  report/vtk_test.cpp
 )
 peptflow_add_test(test_config config/config_test.cpp)
 peptflow_add_test(test_experiment power/experiment_test.cpp)

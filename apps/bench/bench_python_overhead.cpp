@@ -22,10 +22,14 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     const auto v = std::strtoull(argv[i + 1], nullptr, 10);
-    if (a == "--lors") lors = v;
-    else if (a == "--seed") seed = v;
-    else if (a == "--threads") threads = v;
-    else if (a == "--repeat") repeat = v;
+    if (a == "--lors")
+      lors = v;
+    else if (a == "--seed")
+      seed = v;
+    else if (a == "--threads")
+      threads = v;
+    else if (a == "--repeat")
+      repeat = v;
     else {
       fmt::print(stderr, "usage: {} [--lors N] [--seed S] [--threads T] [--repeat R]\n", argv[0]);
       return 2;

@@ -1,13 +1,12 @@
 // The C interface (peptflow.h): catches every exception at the boundary and turns it into a
 // pf_status plus the message kept in the caller's pf_context.
-#include "peptflow.h"
-
 #include <exception>
 #include <memory>
 #include <new>
 #include <string>
 #include <vector>
 
+#include "peptflow.h"
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/core/version.hpp"
@@ -118,8 +117,10 @@ pf_status pf_reconstruct(pf_context* context, const double* lors, size_t n,
       b.threads = o.threads;
       batch = peptflow::reconstruct::birmingham(view, b);
     } else {
-      throw peptflow::OptionError("method", "must be PF_METHOD_BIRMINGHAM (0), PF_METHOD_ROBUST (1) "
-                                            "or PF_METHOD_MULTI (2), got " + std::to_string(o.method));
+      throw peptflow::OptionError("method",
+                                  "must be PF_METHOD_BIRMINGHAM (0), PF_METHOD_ROBUST (1) "
+                                  "or PF_METHOD_MULTI (2), got " +
+                                      std::to_string(o.method));
     }
     auto table = std::make_unique<pf_locations>();
     for (auto name : peptflow::LocationBatch::column_names) table->names.emplace_back(name);

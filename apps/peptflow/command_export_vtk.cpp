@@ -24,7 +24,8 @@ int run_export_vtk(const std::vector<std::string>& args) {
                         "location/trajectory file (CSV, HDF5) -> one .vtp (-o FILE.vtp)");
   visible.add_options()("config", po::value(&config_path),
                         "experiment file -> OUTDIR/grid.vtu and OUTDIR/trajectories_CLASS.vtp");
-  visible.add_options()("output,o", po::value(&output)->required(), "output .vtp file or directory");
+  visible.add_options()("output,o", po::value(&output)->required(),
+                        "output .vtp file or directory");
   visible.add_options()("arc-segments", po::value(&arc_segments)->default_value(arc_segments),
                         "straight segments per arc of a polar cell");
   po::options_description hidden;
@@ -75,8 +76,9 @@ int run_export_vtk(const std::vector<std::string>& args) {
                                       omega, cfg.power.g});
   const auto grid_path = std::filesystem::path(output) / "grid.vtu";
   report::write_grids_vtu(grids, grid_path, vo);
-  fmt::print("grid: {} cells x {} classes -> {}{}\n", binned.front().total.cell_count(), grids.size(),
-             grid_path.string(), omega > 0.0 ? "" : " (no cell power: [mill] speed is a log)");
+  fmt::print("grid: {} cells x {} classes -> {}{}\n", binned.front().total.cell_count(),
+             grids.size(), grid_path.string(),
+             omega > 0.0 ? "" : " (no cell power: [mill] speed is a log)");
   return 0;
 }
 

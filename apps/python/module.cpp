@@ -41,10 +41,12 @@ py::array_t<double> adopt(std::vector<double>&& values, std::size_t rows, std::s
   auto* heap = new std::vector<double>(std::move(values));
   py::capsule owner(heap, [](void* p) { delete static_cast<std::vector<double>*>(p); });
   if (cols == 0)
-    return py::array_t<double>({static_cast<py::ssize_t>(rows)}, {sizeof(double)}, heap->data(), owner);
-  return py::array_t<double>({static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)},
-                             {static_cast<py::ssize_t>(cols * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))},
-                             heap->data(), owner);
+    return py::array_t<double>({static_cast<py::ssize_t>(rows)}, {sizeof(double)}, heap->data(),
+                               owner);
+  return py::array_t<double>(
+      {static_cast<py::ssize_t>(rows), static_cast<py::ssize_t>(cols)},
+      {static_cast<py::ssize_t>(cols * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))},
+      heap->data(), owner);
 }
 
 /// (core (n, N) array, {extra name: (n,) array}) from a batch, moving its storage.
@@ -63,8 +65,8 @@ py::array_t<double, py::array::c_style> as_rows(const py::array& a, const char* 
   auto rows = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
   if (!rows) throw py::type_error(std::string(what) + ": expected a float array");
   if (rows.ndim() != 2 || rows.shape(1) != static_cast<py::ssize_t>(N))
-    throw py::value_error(std::string(what) + ": expected an array of shape (n, " + std::to_string(N) +
-                          ")");
+    throw py::value_error(std::string(what) + ": expected an array of shape (n, " +
+                          std::to_string(N) + ")");
   return rows;
 }
 
@@ -126,11 +128,14 @@ PYBIND11_MODULE(_core, m) {
   // raise them; bases make `except ValueError` / `except OSError` work too.
   static py::handle error = PyErr_NewException("peptflow.Error", PyExc_Exception, nullptr);
   static py::handle input_error = PyErr_NewException(
-      "peptflow.InputError", py::make_tuple(error, py::handle(PyExc_ValueError)).release().ptr(), nullptr);
+      "peptflow.InputError", py::make_tuple(error, py::handle(PyExc_ValueError)).release().ptr(),
+      nullptr);
   static py::handle option_error = PyErr_NewException(
-      "peptflow.OptionError", py::make_tuple(error, py::handle(PyExc_ValueError)).release().ptr(), nullptr);
-  static py::handle io_error = PyErr_NewException(
-      "peptflow.IoError", py::make_tuple(error, py::handle(PyExc_OSError)).release().ptr(), nullptr);
+      "peptflow.OptionError", py::make_tuple(error, py::handle(PyExc_ValueError)).release().ptr(),
+      nullptr);
+  static py::handle io_error =
+      PyErr_NewException("peptflow.IoError",
+                         py::make_tuple(error, py::handle(PyExc_OSError)).release().ptr(), nullptr);
   m.attr("Error") = error;
   m.attr("InputError") = input_error;
   m.attr("OptionError") = option_error;
@@ -281,7 +286,8 @@ PYBIND11_MODULE(_core, m) {
           py::gil_scoped_release nogil;
           cfg = config::load_experiment(config_path);
           for (const auto& cls : cfg.classes)
-            binned.push_back(grid::bin_class(power::class_trajectories(cfg, cls), cfg.grid, cfg.blocks));
+            binned.push_back(
+                grid::bin_class(power::class_trajectories(cfg, cls), cfg.grid, cfg.blocks));
         }
         py::dict out;
         for (std::size_t k = 0; k < cfg.classes.size(); ++k) {
@@ -306,8 +312,10 @@ PYBIND11_MODULE(_core, m) {
           if (vtk_dir) {
             std::vector<report::NamedGrid> grids;
             for (const auto& c : r.classes)
-              grids.push_back({c.name, &c.binned.total, c.mass_kg, r.omega_rad_s, r.config.power.g});
-            grids.push_back({"charge", &r.charge, r.charge_mass_kg, r.omega_rad_s, r.config.power.g});
+              grids.push_back(
+                  {c.name, &c.binned.total, c.mass_kg, r.omega_rad_s, r.config.power.g});
+            grids.push_back(
+                {"charge", &r.charge, r.charge_mass_kg, r.omega_rad_s, r.config.power.g});
             std::filesystem::create_directories(*vtk_dir);
             report::write_grids_vtu(grids, *vtk_dir / "grid.vtu");
           }
@@ -324,7 +332,8 @@ PYBIND11_MODULE(_core, m) {
          std::optional<std::uint64_t> max_lors, std::uint64_t seed, double lor_rate_per_s,
          double blur_fwhm_mm, double scatter_fraction, double random_fraction, unsigned threads) {
         sim::Scene scene;
-        for (const auto& spec : tracers) scene.tracers.push_back(sim::parse_tracer(spec, "tracers"));
+        for (const auto& spec : tracers)
+          scene.tracers.push_back(sim::parse_tracer(spec, "tracers"));
         sim::SimulationOptions o;
         o.seed = seed, o.duration_ms = duration_ms, o.max_lors = max_lors, o.threads = threads;
         o.camera.lor_rate_per_s = lor_rate_per_s;

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <random>
 
 #include "peptflow/core/error.hpp"
@@ -131,4 +132,41 @@ TEST_CASE("a writer refuses batches whose extra columns change", "[io][csv]") {
   LorBatch plain;
   plain.push_back({100, 0, 0, 0, 0, 0, 600});
   CHECK_THROWS_AS(w->write(plain), OptionError);
+}
+
+TEST_CASE("CSV pept dialect: blank-separated, header without '#', exact round trip", "[io][csv][pept]") {
+  const auto dir = test::fresh_dir("csv_pept");
+  const LorBatch lors = awkward_lors(300);
+  io::WriteOptions o;
+  o.csv_dialect = io::CsvDialect::pept;
+  {
+    auto w = io::create_lor_writer(dir / "lines.csv", o);
+    w->write(lors);
+    w->commit();
+  }
+  const std::string text = test::read_file(dir / "lines.csv");
+  // pept.read_csv (pandas, sep=r"\s+") takes the first line as the names: it must hold
+  // exactly as many fields as every row, so no '#'.
+  CHECK(text.rfind("t x1 y1 z1 x2 y2 z2 energy_kev\n", 0) == 0);
+  CHECK(text.find(',') == std::string::npos);
+  const std::string row1 = text.substr(text.find('\n') + 1, text.find('\n', text.find('\n') + 1) - text.find('\n') - 1);
+  CHECK(std::count(row1.begin(), row1.end(), ' ') == 7);  // 8 fields
+  CHECK(io::read_all_lors({dir / "lines.csv"}) == lors);
+
+  // pept's own PointData.to_csv: numpy.savetxt(header="t x y z error", delimiter=" ", "%.18e").
+  test::write_file(dir / "points.csv",
+                   "# t x y z error cluster_size\n"
+                   "0.000000000000000000e+00 3.105000000000000000e+02 2.400000000000000000e+02 "
+                   "2.900000000000000000e+02 1.250000000000000000e+00 4.200000000000000000e+01\n"
+                   "1.000000000000000000e+00 3.110000000000000000e+02 2.410000000000000000e+02 "
+                   "2.910000000000000000e+02 7.500000000000000000e-01 3.000000000000000000e+01\n");
+  const LocationBatch p = io::read_all_locations({dir / "points.csv"});
+  REQUIRE(p.size() == 2);
+  CHECK(p(1, LocationBatch::x) == 311.0);
+  CHECK(p(0, LocationBatch::error) == 1.25);
+  CHECK(p(0, LocationBatch::n_used) == 0.0);  // pept has no n_used
+  CHECK(p.find_extra("cluster_size")->values[1] == 30.0);
+
+  CHECK(io::csv_dialect_from_string("pept") == io::CsvDialect::pept);
+  CHECK_THROWS_AS(io::csv_dialect_from_string("excel"), OptionError);
 }

@@ -7,5 +7,6 @@ add_test(NAME package:find_package_consumer
     -DWORK_DIR=${PROJECT_BINARY_DIR}/package_test
     -DGENERATOR=${CMAKE_GENERATOR}
     -DSAMPLE=${PROJECT_SOURCE_DIR}/data-samples/birmingham/sample_2p_static.csv
+    "-DPYTHON=${PEPTFLOW_PYTHON_EXECUTABLE}" "-DPYTHON_INSTALL_DIR=${PEPTFLOW_PYTHON_INSTALL_DIR}"
     -P ${PROJECT_SOURCE_DIR}/tests/package/run_package_test.cmake)
 set_tests_properties(package:find_package_consumer PROPERTIES TIMEOUT 600)

@@ -20,3 +20,19 @@ if(NOT last_output STREQUAL "30026 712\n")
   message(FATAL_ERROR "consumer printed '${last_output}', expected '30026 712'")
 endif()
 message(STATUS "consumer built against the installed peptflow and read the sample")
+
+# The C interface and the Python package are installed too.
+if(NOT EXISTS ${prefix}/include/peptflow.h OR NOT EXISTS ${prefix}/lib/libpeptflow_c.so)
+  message(FATAL_ERROR "install did not place peptflow.h and libpeptflow_c.so under ${prefix}")
+endif()
+if(PYTHON AND PYTHON_INSTALL_DIR)
+  # The installed package imports and works without the build tree.
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/${PYTHON_INSTALL_DIR}
+    ${PYTHON} -c "import peptflow, sys; t = peptflow.read_lors(sys.argv[1]); print(len(t), peptflow.__file__)"
+    ${SAMPLE}
+    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "^30026 ${prefix}/")
+    message(FATAL_ERROR "the installed Python package failed (${rc}): ${out}\n${err}")
+  endif()
+  message(STATUS "the installed Python package read the sample: ${out}")
+endif()

@@ -30,9 +30,10 @@ void check_finite(double v, const char* what, std::size_t row) {
 /// One <DataArray> of doubles with `components` values per tuple.
 void data_array(std::string& out, const std::string& name, std::size_t components,
                 const std::vector<double>& values) {
-  out += fmt::format("        <DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\" "
-                     "format=\"ascii\">\n          ",
-                     name, components);
+  out += fmt::format(
+      "        <DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\" "
+      "format=\"ascii\">\n          ",
+      name, components);
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (i) out.push_back(i % (6 * components) == 0 ? '\n' : ' ');
     put(out, values[i]);
@@ -42,8 +43,8 @@ void data_array(std::string& out, const std::string& name, std::size_t component
 
 void int_array(std::string& out, const char* type, const std::string& name,
                const std::vector<std::int64_t>& values) {
-  out += fmt::format("        <DataArray type=\"{}\" Name=\"{}\" format=\"ascii\">\n          ", type,
-                     name);
+  out += fmt::format("        <DataArray type=\"{}\" Name=\"{}\" format=\"ascii\">\n          ",
+                     type, name);
   for (std::size_t i = 0; i < values.size(); ++i) {
     if (i) out.push_back(i % 12 == 0 ? '\n' : ' ');
     out += fmt::format("{}", values[i]);
@@ -105,11 +106,13 @@ std::string trajectories_vtp(const LocationBatch& b) {
   out.reserve(64 * b.size() + 1024);
   out += "<?xml version=\"1.0\"?>\n";
   out += "<!-- peptflow trajectories: points in mm, time in ms, velocity and speed in m/s -->\n";
-  out += "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" "
-         "header_type=\"UInt64\">\n  <PolyData>\n";
-  out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" "
-                     "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
-                     order.size(), offsets.size());
+  out +=
+      "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n  <PolyData>\n";
+  out += fmt::format(
+      "    <Piece NumberOfPoints=\"{}\" NumberOfVerts=\"0\" NumberOfLines=\"{}\" "
+      "NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n",
+      order.size(), offsets.size());
   out += with_velocity ? "      <PointData Scalars=\"speed\" Vectors=\"velocity\">\n"
                        : "      <PointData Scalars=\"time\">\n";
   data_array(out, "time", 1, time);
@@ -140,8 +143,7 @@ void VtkGridOptions::validate() const {
 
 std::string grids_vtu(const std::vector<NamedGrid>& grids, const VtkGridOptions& options) {
   options.validate();
-  if (grids.empty() || grids.front().grid == nullptr)
-    throw Error("VTK export: no grid to write");
+  if (grids.empty() || grids.front().grid == nullptr) throw Error("VTK export: no grid to write");
   const grid::ClassGrid& first = *grids.front().grid;
   const grid::GridOptions& go = first.options();
   for (const auto& g : grids) {
@@ -171,14 +173,16 @@ std::string grids_vtu(const std::vector<NamedGrid>& grids, const VtkGridOptions&
     if (go.kind == grid::GridKind::polar) {
       // Outer arc counter-clockwise, then the inner arc back (a single point at r = 0).
       for (std::size_t k = 0; k <= m; ++k) {
-        const double th = c.theta0 + (c.theta1 - c.theta0) * static_cast<double>(k) / static_cast<double>(m);
+        const double th =
+            c.theta0 + (c.theta1 - c.theta0) * static_cast<double>(k) / static_cast<double>(m);
         add_point(c.r1_mm * std::cos(th), c.r1_mm * std::sin(th));
       }
       if (c.r0_mm <= 0.0) {
         add_point(0.0, 0.0);
       } else {
         for (std::size_t k = 0; k <= m; ++k) {
-          const double th = c.theta1 + (c.theta0 - c.theta1) * static_cast<double>(k) / static_cast<double>(m);
+          const double th =
+              c.theta1 + (c.theta0 - c.theta1) * static_cast<double>(k) / static_cast<double>(m);
           add_point(c.r0_mm * std::cos(th), c.r0_mm * std::sin(th));
         }
       }
@@ -198,8 +202,9 @@ std::string grids_vtu(const std::vector<NamedGrid>& grids, const VtkGridOptions&
       "<!-- peptflow Eulerian grid ({}): mill frame, mm, Z = 0 plane; fields integrated over "
       "the mill length; velocities m/s, omega rad/s, power W -->\n",
       grid::to_string(go.kind));
-  out += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-         "header_type=\"UInt64\">\n  <UnstructuredGrid>\n";
+  out +=
+      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n  <UnstructuredGrid>\n";
   out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", points.size() / 3,
                      cells);
   out += fmt::format("      <CellData Scalars=\"{}_occupancy\" Vectors=\"{}_velocity\">\n",
@@ -220,7 +225,8 @@ std::string grids_vtu(const std::vector<NamedGrid>& grids, const VtkGridOptions&
       mass[i] = ng.mass_kg * c.f;
       // Cell-wise power m_i g X_i omega_i (X in m): as report::cell_fields_csv.
       power[i] = c.occupied ? ng.mass_kg * c.f * ng.g * 1e-3 * c.x_mm * c.omega : 0.0;
-      for (double v : {f[i], vel[3 * i], vel[3 * i + 1], vel[3 * i + 2], speed[i], omega[i], power[i]})
+      for (double v :
+           {f[i], vel[3 * i], vel[3 * i + 1], vel[3 * i + 2], speed[i], omega[i], power[i]})
         check_finite(v, "a cell field", i);
     }
     data_array(out, ng.name + "_occupancy", 1, f);
