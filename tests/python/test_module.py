@@ -177,3 +177,52 @@ def test_ctypes_calls_the_c_library(c_library, static_lors):
     lib.pf_locations_free(out)
     lib.pf_context_free(ctx)
     assert np.array_equal(got, peptflow.reconstruct(static_lors).data)
+
+
+def gil_free_samples(call):
+    """Runs call() in a thread; returns (seconds of the call, the share of the call's
+    milliseconds in which this thread took a sample). With the GIL held through the call,
+    this thread cannot run inside it: a share near 0; released, this thread runs whenever
+    the OS gives it a core."""
+    import threading
+    import time
+
+    go = threading.Event()
+    span = {}
+
+    def work():
+        go.wait()
+        span["t0"] = time.perf_counter()
+        call()
+        span["t1"] = time.perf_counter()
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    stamps, last = [], 0.0
+    go.set()
+    while worker.is_alive():
+        now = time.perf_counter()
+        if now - last > 1e-3:
+            stamps.append(now)
+            last = now
+    worker.join()
+    t0, t1 = span["t0"], span["t1"]
+    inside = sum(1 for s in stamps if t0 + 0.01 < s < t1 - 0.01)
+    return t1 - t0, inside / max(1.0, (t1 - t0 - 0.02) * 1e3)
+
+
+def test_reconstruct_releases_the_gil():
+    """Python keeps running while a reconstruction runs in another thread."""
+    import re
+
+    lors = peptflow.simulate(["static position=300,250,300"], max_lors=2_000_000, seed=9)
+    data = np.ascontiguousarray(lors.data)
+    seconds, inside = gil_free_samples(lambda: peptflow.reconstruct(data, method="robust",
+                                                                    threads=1))
+    assert seconds > 0.1
+    assert inside > 0.05  # idle machine: ~1; two cores loaded 4x over: ~0.25
+    # The check can fail: a regex that backtracks holds the GIL for its whole run.
+    backtracking = re.compile(r"(a+)+b")  # compiled first: the call is then C throughout
+    text = "a" * 23
+    seconds, inside = gil_free_samples(lambda: backtracking.match(text))
+    assert seconds > 0.1 and inside < 0.02
