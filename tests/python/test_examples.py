@@ -31,3 +31,40 @@ def test_readme_python_example(source_dir, scratch):
                          text=True, env=ENV)
     assert run.returncode == 0, run.stderr
     assert "locations" in run.stdout
+
+
+def test_readme_c_example(source_dir, scratch, c_library):
+    """The README's C block, wrapped in a main() that makes 400 LoRs through one point."""
+    readme = (source_dir / "README.md").read_text()
+    section = readme.split("## Use it from C / MATLAB", 1)[1]
+    block = re.search(r"```c\n(.*?)```", section, re.S).group(1)
+    includes = "\n".join(l for l in block.splitlines() if l.startswith("#include"))
+    body = "\n".join(l for l in block.splitlines() if not l.startswith("#include"))
+    program = f"""#include <stdio.h>
+#include <stdlib.h>
+{includes}
+int main(void) {{
+  size_t n = 400, i;
+  double* lors = malloc(n * 7 * sizeof(double));
+  for (i = 0; i < n; ++i) {{ /* lines through (300, 250, 300) between the faces z = 0, 600 */
+    double x = 100.0 + (double)(i % 20) * 20.0, y = 50.0 + (double)(i / 20) * 20.0;
+    double* r = lors + 7 * i;
+    r[0] = (double)i; r[1] = x; r[2] = y; r[3] = 0.0;
+    r[4] = 600.0 - x; r[5] = 500.0 - y; r[6] = 600.0;
+  }}
+{body}
+  free(lors);
+  return 0;
+}}
+"""
+    src = scratch / "readme_example.c"
+    src.write_text(program)
+    exe = scratch / "readme_example"
+    lib_dir = pathlib.Path(c_library).parent
+    subprocess.run(["cc", "-std=c99", "-Wall", "-Werror", "-o", str(exe), str(src),
+                    f"-I{source_dir / 'apps' / 'capi'}", f"-L{lib_dir}", "-lpeptflow_c",
+                    f"-Wl,-rpath,{lib_dir}"], check=True, capture_output=True, text=True)
+    run = subprocess.run([str(exe)], cwd=source_dir, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.splitlines()[0] == "2 locations"  # 400 LoRs / 200 per sample
+    assert run.stdout.splitlines()[1].startswith("lever arm ")
