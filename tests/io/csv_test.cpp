@@ -167,6 +167,13 @@ TEST_CASE("CSV pept dialect: blank-separated, header without '#', exact round tr
   CHECK(p(0, LocationBatch::n_used) == 0.0);  // pept has no n_used
   CHECK(p.find_extra("cluster_size")->values[1] == 30.0);
 
+  // A column name with a blank cannot be written blank-separated (it would shift columns).
+  LocationBatch named;
+  named.add_extra("cluster size");
+  named.push_back({0, 1, 2, 3, 0, 0});
+  auto w = io::create_location_writer(dir / "named.csv", o);
+  CHECK_THROWS_AS(w->write(named), OptionError);
+
   CHECK(io::csv_dialect_from_string("pept") == io::CsvDialect::pept);
   CHECK_THROWS_AS(io::csv_dialect_from_string("excel"), OptionError);
 }

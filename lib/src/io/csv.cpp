@@ -253,7 +253,8 @@ class CsvWriter final : public BatchWriter<Batch> {
       buf_.append(Batch::column_names[c]);
     }
     for (const auto& e : extra_order_) {
-      if (e.find_first_of(" \t,;") != std::string::npos)
+      // A name holding the separator would shift every column after it when read back.
+      if (e.find_first_of(delim_ == ' ' ? " \t" : ",") != std::string::npos)
         throw OptionError("columns", fmt::format("{}: column name '{}' contains a separator",
                                                  out_.target().string(), e));
       buf_.push_back(delim_);
