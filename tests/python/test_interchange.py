@@ -170,5 +170,14 @@ def test_cli_export_vtk(data_dir, scratch, cli):
     root = ET.parse(out / "trajectories_3mm.vtp").getroot()
     piece, pd = vtk_arrays(root, "PointData")
     assert int(piece.get("NumberOfLines")) == 3  # three tracers per class
+    # Any trajectory file, as it is (here in the camera frame): one polyline per tracer.
+    vtp = scratch / "class_3mm.vtp"
+    subprocess.run([cli, "export-vtk", "--trajectories", str(data_dir / "mill" / "class_3mm.csv"),
+                    "-o", str(vtp)], check=True, capture_output=True)
+    rows = peptflow.read_locations(data_dir / "mill" / "class_3mm.csv")
+    piece, pd = vtk_arrays(ET.parse(vtp).getroot(), "PointData")
+    assert int(piece.get("NumberOfPoints")) == len(rows)
+    assert int(piece.get("NumberOfLines")) == len(np.unique(rows["tracer"]))
+    assert np.array_equal(np.sort(pd["time"][1]), np.sort(rows["t"]))
     bad = subprocess.run([cli, "export-vtk", "-o", str(out)], capture_output=True, text=True)
     assert bad.returncode == 2 and "--trajectories" in bad.stderr
