@@ -357,6 +357,103 @@ LocationBatch class_trajectories(const config::ExperimentConfig& config,
   return ranged;
 }
 
+namespace {
+
+/// Tracer groups for the scatter between tracers: at most this many, tracer rank mod G.
+constexpr std::size_t kTracerGroups = 16;
+
+/// A class's tracers in G = min(tracers, kTracerGroups) groups (by the rank of the tracer
+/// id, modulo G), each binned on its own over the whole time line: independent repeats of
+/// the experiment with fewer tracers. Empty for a class of one tracer. Groups that give no
+/// usable grid (too few samples) are left out.
+std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& traj, const grid::GridOptions& go,
+                                                const grid::BlockOptions& blocks) {
+  std::vector<grid::ClassGrid> out;
+  const ExtraColumn* tr = traj.find_extra("tracer");
+  if (!tr) return out;
+  std::vector<double> ids(tr->values.begin(), tr->values.end());
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  if (ids.size() < 2) return out;
+  const std::size_t groups = std::min(ids.size(), kTracerGroups);
+  std::vector<LocationBatch> rows(groups);
+  for (auto& g : rows)
+    for (const auto& e : traj.extras()) g.add_extra(e.name);
+  for (std::size_t i = 0; i < traj.size();) {
+    const double id = tr->values[i];
+    std::size_t j = i + 1;
+    while (j < traj.size() && tr->values[j] == id) ++j;  // a run of one tracer's rows
+    const auto rank = static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
+    rows[rank % groups].append(traj, i, j - i);
+    i = j;
+  }
+  grid::BlockOptions one = blocks;
+  one.count = 1;
+  one.block_ms = 0.0;
+  for (auto& g : rows) {
+    try {
+      out.push_back(grid::bin_class(g, go, one).total);
+    } catch (const OptionError&) {
+      throw;
+    } catch (const Error&) {
+      // A group without usable samples is no repeat of the experiment: leave it out.
+    }
+  }
+  if (out.size() < 2) out.clear();
+  return out;
+}
+
+/// Raises each class's standard errors to the scatter between its tracer groups where that
+/// is larger (a tracer keeps to its layer of the charge for longer than a time block, so
+/// time blocks alone understate the uncertainty of a class seen through a few tracers),
+/// then recombines the totals in quadrature. Returns the notes to report.
+std::vector<std::string> apply_tracer_scatter(PowerResult& power, const std::vector<std::vector<grid::ClassGrid>>& groups,
+                                              const grid::ClassGrid& charge, const PowerOptions& po) {
+  std::vector<std::string> notes;
+  std::array<std::vector<char>, 3> masks;
+  if (power.has_velocity) {
+    masks[0] = cell_set(charge, CellSet::all, po);
+    masks[1] = cell_set(charge, CellSet::rising, po);
+    masks[2] = cell_set(charge, CellSet::en_masse, po);
+  }
+  for (std::size_t k = 0; k < power.classes.size(); ++k) {
+    if (groups[k].size() < 2) continue;
+    ClassPower& cp = power.classes[k];
+    std::string raised;
+    for (std::size_t e = 0; e < kEstimators.size(); ++e) {
+      const Estimator est = kEstimators[e];
+      if (!power.has_velocity && est != Estimator::lever_arm) continue;
+      std::vector<double> v;
+      for (const grid::ClassGrid& g : groups[k]) {
+        switch (est) {
+          case Estimator::cellwise_all: v.push_back(cellwise_power(g, cp.mass_kg, masks[0], po)); break;
+          case Estimator::cellwise_rising: v.push_back(cellwise_power(g, cp.mass_kg, masks[1], po)); break;
+          case Estimator::cellwise_en_masse: v.push_back(cellwise_power(g, cp.mass_kg, masks[2], po)); break;
+          case Estimator::lever_arm: v.push_back(lever_arm_power(g, cp.mass_kg, po)); break;
+          case Estimator::energy: v.push_back(energy_power(g, cp.mass_kg, masks[1], po).total()); break;
+        }
+      }
+      const double se = block_stderr(v);
+      if (se > cp.estimates[e].stderr_w) {
+        cp.estimates[e].stderr_w = se;
+        raised += (raised.empty() ? "" : ", ") + std::string(to_string(est));
+      }
+    }
+    if (!raised.empty())
+      notes.push_back("class '" + cp.name + "': the scatter between " + std::to_string(groups[k].size()) +
+                      " groups of its tracers is larger than the time-block standard error of " + raised +
+                      "; the larger is reported");
+  }
+  for (std::size_t e = 0; e < kEstimators.size(); ++e) {
+    double ss = 0.0;
+    for (const ClassPower& cp : power.classes) ss += cp.estimates[e].stderr_w * cp.estimates[e].stderr_w;
+    power.total[e].stderr_w = std::sqrt(ss);
+  }
+  return notes;
+}
+
+}  // namespace
+
 ExperimentResult run_experiment(const config::ExperimentConfig& config) {
   ExperimentResult res;
   res.config = config;
@@ -396,6 +493,7 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config) {
   grid::BlockOptions blocks = config.blocks;
   if (config.t_begin_s) blocks.t_begin_ms = 1000.0 * *config.t_begin_s;
   if (config.t_end_s) blocks.t_end_ms = 1000.0 * *config.t_end_s;
+  std::vector<std::vector<grid::ClassGrid>> tracer_groups;  // per class, see tracer_group_grids
   for (const auto& cls : config.classes) {
     ClassRun run;
     run.name = cls.name;
@@ -405,6 +503,7 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config) {
     run.locations = traj.size();
     try {
       run.binned = grid::bin_class(traj, config.grid, blocks);
+      tracer_groups.push_back(tracer_group_grids(traj, config.grid, blocks));
     } catch (const OptionError&) {
       throw;
     } catch (const Error& e) {
@@ -433,6 +532,7 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config) {
   PowerOptions po = config.power;
   po.mill_speed_rad_s = res.omega_rad_s;
   res.power = estimate_power(sizes, po);
+  for (auto& note : apply_tracer_scatter(res.power, tracer_groups, res.charge, po)) res.notes.push_back(std::move(note));
   for (std::size_t k = 0; k < kEstimators.size(); ++k) {
     const Estimator e = kEstimators[k];
     if (!res.power.has_velocity && e != Estimator::lever_arm) continue;

@@ -128,7 +128,7 @@ struct ExperimentConfig {
   power::PowerOptions power;           ///< mill_speed_rad_s filled in by the chain
   grid::DescriptorOptions descriptors;
   /// The cell-wise estimator shown first in reports ([power] cell_set = all|rising|en_masse).
-  power::CellSet headline_cell_set = power::CellSet::en_masse;
+  power::CellSet headline_cell_set = power::CellSet::rising;
   ReconstructConfig reconstruct;
   TrackConfig track;
   VirtualPeptConfig virtual_pept;
