@@ -13,6 +13,7 @@ endif()
 option(PEPTFLOW_BUILD_TESTS "Build the tests" ON)
 option(PEPTFLOW_BUILD_APPS "Build the peptflow command-line tool" ON)
 option(PEPTFLOW_NATIVE "Optimise for this machine's processor (-march=native)" OFF)
+option(PEPTFLOW_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; instruments the library)" OFF)
 
 include(GNUInstallDirs)
 
@@ -34,6 +35,17 @@ if(PEPTFLOW_NATIVE)
   target_compile_options(peptflow_warnings INTERFACE -march=native)
 endif()
 
+if(PEPTFLOW_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "PEPTFLOW_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++; scripts/install-fuzz-deps.sh)")
+  endif()
+  # Everything, the library included, is instrumented for coverage and sanitised; only the
+  # fuzz targets link the libFuzzer driver (tests/fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(lib)
 if(PEPTFLOW_BUILD_APPS)
   add_subdirectory(apps)
@@ -41,4 +53,7 @@ endif()
 if(PEPTFLOW_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(PEPTFLOW_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

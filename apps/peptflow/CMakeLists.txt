@@ -1,6 +1,7 @@
 # The CLI: a thin shell over the library, one file per command.
 add_executable(peptflow_cli
   main.cpp
+  interrupt.cpp
   cli_options.cpp
   command_info.cpp
   command_convert.cpp

@@ -3,6 +3,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/core/error.hpp"
@@ -35,13 +36,14 @@ int run_bin(const std::vector<std::string>& args) {
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
   std::vector<grid::BinnedClass> binned;
   for (const auto& cls : cfg.classes) {
-    const LocationBatch traj = power::class_trajectories(cfg, cls);
+    const LocationBatch traj = power::class_trajectories(cfg, cls, nullptr, nullptr, interrupt_flag());
     binned.push_back(grid::bin_class(traj, cfg.grid, cfg.blocks));
   }
   std::vector<report::NamedGrid> grids;
   for (std::size_t k = 0; k < cfg.classes.size(); ++k)
     grids.push_back(report::NamedGrid{cfg.classes[k].name, &binned[k].total, cfg.classes[k].mass_kg,
                                       0.0, cfg.power.g});
+  check_interrupted();
   if (ext == ".csv")
     write_file_atomic(output, report::cell_fields_csv(grids));
   else

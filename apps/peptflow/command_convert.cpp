@@ -3,6 +3,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "progress.hpp"
 #include "peptflow/core/version.hpp"
 #include "peptflow/io/reader.hpp"
@@ -17,7 +18,9 @@ std::uint64_t copy_rows(Reader& reader, Writer& writer, std::size_t chunk) {
   Batch batch;
   std::uint64_t rows = 0;
   Progress progress("convert");
-  while (reader.next(batch, chunk)) {
+  while (true) {
+    check_interrupted();
+    if (!reader.next(batch, chunk)) break;
     writer.write(batch);
     rows += batch.size();
     progress.add(batch.size());
@@ -62,11 +65,13 @@ int run_convert(const std::vector<std::string>& args) {
     wopts.separation_mm = reader->info().separation_mm;
     auto writer = io::create_lor_writer(output, wopts);
     rows = copy_rows<LorBatch>(*reader, *writer, chunk);
+    check_interrupted();
     writer->commit();
   } else {
     auto reader = io::open_locations(paths, options);
     auto writer = io::create_location_writer(output, wopts);
     rows = copy_rows<LocationBatch>(*reader, *writer, chunk);
+    check_interrupted();
     writer->commit();
   }
   fmt::print("wrote {} {} to {}\n", rows, io::to_string(probed.kind), output);

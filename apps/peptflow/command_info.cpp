@@ -7,6 +7,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "progress.hpp"
 #include "peptflow/io/reader.hpp"
 
@@ -81,6 +82,7 @@ int run_info(const std::vector<std::string>& args) {
       Stats<LorBatch> s;
       Progress progress("info");
       while (reader->next(batch, 1 << 16)) {
+        check_interrupted();
         s.rows += batch.size();
         progress.add(batch.size());
         for (std::size_t i = 0; i < batch.size(); ++i) {
@@ -101,6 +103,7 @@ int run_info(const std::vector<std::string>& args) {
       LocationBatch batch;
       Stats<LocationBatch> s;
       while (reader->next(batch, 1 << 16)) {
+        check_interrupted();
         s.rows += batch.size();
         for (std::size_t i = 0; i < batch.size(); ++i) {
           s.t.add(batch(i, LocationBatch::t));

@@ -3,6 +3,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/power/experiment.hpp"
 #include "peptflow/report/html.hpp"
@@ -35,7 +36,8 @@ int run_power(const std::vector<std::string>& args) {
   std::vector<report::ReportFigure> figures;
   for (const auto& path : bench_svgs)
     figures.push_back(report::read_svg_figure(path, "Speed against error (" + path + ")"));
-  const power::ExperimentResult r = power::run_experiment(cfg);
+  const power::ExperimentResult r = power::run_experiment(cfg, interrupt_flag());
+  check_interrupted();
   report::write_power_outputs(r, outdir, figures);
 
   fmt::print("measured net power: {:.3f} +- {:.3f} W ({} revolutions at {:.2f} rpm)\n",

@@ -6,6 +6,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
@@ -74,6 +75,8 @@ int run_reconstruct(const std::vector<std::string>& args) {
       "reason, never written. The output appears only when complete.",
       visible, hidden, pos, args);
   const bool multi = method == "multi";
+  o.cancel = interrupt_flag();
+  mo.cancel = interrupt_flag();
   if (multi) {
     mo.sample_size = o.sample_size, mo.overlap = o.overlap, mo.time_window_ms = o.time_window_ms;
     mo.time_overlap_ms = o.time_overlap_ms, mo.threads = o.threads, mo.chunk_rows = o.chunk_rows;
@@ -103,12 +106,14 @@ int run_reconstruct(const std::vector<std::string>& args) {
   auto writer = io::create_location_writer(output, wopts);
   if (multi) {
     const reconstruct::MultiSummary ms = reconstruct::multi_tracer_stream(*reader, *writer, mo);
+    check_interrupted();
     writer->commit();
     fmt::print("{}\n", ms.brief());
     fmt::print("wrote {} locations to {}\n", ms.locations, output);
     return 0;
   }
   const reconstruct::ReconstructSummary s = reconstruct::reconstruct_stream(*reader, *writer, o);
+  check_interrupted();
   writer->commit();
 
   fmt::print("{}\n", s.brief());

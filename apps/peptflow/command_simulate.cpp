@@ -10,6 +10,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
@@ -243,11 +244,13 @@ int run_simulate(const std::vector<std::string>& args) {
   LorBatch batch;
   double last_t = 0.0;
   while (simulator->next(batch, chunk)) {
+    check_interrupted();
     last_t = batch(batch.size() - 1, LorBatch::t);
     if (writer) writer->write(batch);
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  check_interrupted();
   if (writer) writer->commit();
 
   const sim::SimulationSummary& s = simulator->summary();
@@ -265,6 +268,7 @@ int run_simulate(const std::vector<std::string>& args) {
     LocationBatch rows;
     std::uint64_t n = 0;
     while (stream.next(rows, chunk)) {
+      check_interrupted();
       truth_writer->write(rows);
       n += rows.size();
     }

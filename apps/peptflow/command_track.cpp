@@ -5,6 +5,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/track/track.hpp"
@@ -91,13 +92,18 @@ int run_track(const std::vector<std::string>& args) {
   const auto start = std::chrono::steady_clock::now();
   auto reader = io::open_locations(paths, ropts);
   LocationBatch all, chunk;
-  while (reader->next(chunk, 1 << 16)) all.append(chunk);
+  while (reader->next(chunk, 1 << 16)) {
+    check_interrupted();
+    all.append(chunk);
+  }
   const track::TrackResult result = track::track(all, o);
+  check_interrupted();
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   auto writer = io::create_location_writer(output, wopts);
   writer->set_attribute("track_report", result.report());
   writer->write(result.trajectories);
+  check_interrupted();
   writer->commit();
   fmt::print("{}", result.report());
   fmt::print("wrote {} locations of {} tracers to {} ({:.3g} s, {:.3g} locations/s)\n",

@@ -10,6 +10,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/core/version.hpp"
 
@@ -56,6 +57,7 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "peptflow: error: unknown command '{}' (see 'peptflow --help')\n", args[0]);
     return 2;
   }
+  peptflow::cli::install_interrupt_handler();
   try {
     return command->run(std::vector<std::string>(args.begin() + 1, args.end()));
   } catch (const peptflow::cli::HelpRequested& h) {
@@ -64,6 +66,11 @@ int main(int argc, char** argv) {
   } catch (const peptflow::cli::UsageError& u) {
     fmt::print(stderr, "peptflow: error: {}\n", u.message);
     return 2;
+  } catch (const peptflow::Cancelled&) {
+    // Stopped by Ctrl-C / SIGTERM: outputs not committed were discarded on the way here.
+    fmt::print(stderr, "peptflow: interrupted\n");
+    const int signo = peptflow::cli::interrupt_signal();
+    return 128 + (signo ? signo : 2);
   } catch (const peptflow::Error& e) {
     fmt::print(stderr, "peptflow: error: {}\n", e.what());
     return 1;

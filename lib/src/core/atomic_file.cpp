@@ -1,6 +1,7 @@
 #include "peptflow/core/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -17,6 +18,36 @@ namespace peptflow {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+/// Removes the temporaries ".NAME.tmp-PID-N" of `target` left by processes that no longer
+/// exist (killed before they could commit or clean up). A live process's temporary is left
+/// alone: it may be another run writing the same output. Best effort: errors are ignored.
+void remove_stale_temporaries(const fs::path& dir, const fs::path& target) {
+  const std::string prefix = "." + target.filename().string() + ".tmp-";
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string rest = name.substr(prefix.size());  // "PID-N"
+    const std::size_t dash = rest.find('-');
+    if (dash == 0 || dash == std::string::npos || dash > 9) continue;
+    long pid = 0;
+    bool digits = true;
+    for (std::size_t k = 0; k < dash; ++k) {
+      if (rest[k] < '0' || rest[k] > '9') digits = false;
+      else pid = pid * 10 + (rest[k] - '0');
+    }
+    if (!digits || pid <= 0 || pid == static_cast<long>(::getpid())) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == -1 && errno == ESRCH) {
+      std::error_code rm;
+      fs::remove(it->path(), rm);
+    }
+  }
+}
+
+}  // namespace
+
 AtomicOutput::AtomicOutput(fs::path target) : target_(std::move(target)) {
   static std::atomic<unsigned> counter{0};
   fs::path dir = target_.parent_path();
@@ -26,6 +57,7 @@ AtomicOutput::AtomicOutput(fs::path target) : target_(std::move(target)) {
     throw IoError("write", target_.string(), fmt::format("directory {} does not exist", dir.string()));
   if (fs::is_directory(target_, ec))
     throw IoError("write", target_.string(), "it is a directory");
+  remove_stale_temporaries(dir, target_);
   temp_ = dir / fmt::format(".{}.tmp-{}-{}", target_.filename().string(), ::getpid(),
                             counter.fetch_add(1));
 }

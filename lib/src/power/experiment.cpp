@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "peptflow/core/cancel.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/grid/mill_frame.hpp"
 #include "peptflow/io/memory.hpp"
@@ -23,7 +24,7 @@ bool has_velocity_columns(const LocationBatch& b) {
 /// Reconstructs a LoR recording streaming (memory bounded by the chunk size, whatever the
 /// recording's length); only the locations (1 per sample) are kept in memory.
 LocationBatch reconstruct_lors(const std::filesystem::path& path, const config::ReconstructConfig& rc,
-                               std::uint64_t& lors_read) {
+                               std::uint64_t& lors_read, CancelFlag cancel) {
   auto reader = io::open_lors({path});
   io::MemoryWriter<LocationBatch> writer;
   if (rc.method == "multi") {
@@ -31,6 +32,7 @@ LocationBatch reconstruct_lors(const std::filesystem::path& path, const config::
     mo.sample_size = rc.sample_size;
     mo.overlap = rc.overlap;
     mo.threads = rc.threads;
+    mo.cancel = cancel;
     lors_read += reconstruct::multi_tracer_stream(*reader, writer, mo).lors;
     return writer.take_rows();
   }
@@ -40,6 +42,7 @@ LocationBatch reconstruct_lors(const std::filesystem::path& path, const config::
   bo.overlap = rc.overlap;
   bo.fopt = rc.fopt;
   bo.threads = rc.threads;
+  bo.cancel = cancel;
   lors_read += reconstruct::reconstruct_stream(*reader, writer, bo).lors_read;
   return writer.take_rows();
 }
@@ -111,16 +114,17 @@ double ExperimentResult::combined_stderr_w(Estimator e) const {
 
 LocationBatch class_trajectories(const config::ExperimentConfig& config,
                                  const config::ClassConfig& cls, DataSource* source,
-                                 std::uint64_t* rows_read) {
+                                 std::uint64_t* rows_read, CancelFlag cancel) {
   LocationBatch all;
   double next_tracer = 0.0;
   DataSource kind = DataSource::trajectories;
   std::uint64_t read = 0;
   for (const auto& path : cls.data) {
+    throw_if_cancelled(cancel);
     const io::SourceInfo info = io::probe(path);
     LocationBatch traj;
     if (info.kind == io::DataKind::lors) {
-      const LocationBatch locs = reconstruct_lors(path, config.reconstruct, read);
+      const LocationBatch locs = reconstruct_lors(path, config.reconstruct, read, cancel);
       if (locs.empty())
         throw InputError::in_file(path.string(), "reconstruction gave no location");
       traj = track_locations(locs, config.track);
@@ -160,7 +164,7 @@ LocationBatch class_trajectories(const config::ExperimentConfig& config,
   return ranged;
 }
 
-ExperimentResult run_experiment(const config::ExperimentConfig& config) {
+ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFlag cancel) {
   ExperimentResult res;
   res.config = config;
 
@@ -204,7 +208,8 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config) {
     run.name = cls.name;
     run.mass_kg = cls.mass_kg;
     run.diameter_mm = cls.diameter_mm;
-    const LocationBatch traj = class_trajectories(config, cls, &run.source, &run.rows_read);
+    const LocationBatch traj = class_trajectories(config, cls, &run.source, &run.rows_read, cancel);
+    throw_if_cancelled(cancel);
     run.locations = traj.size();
     try {
       run.binned = grid::bin_class(traj, config.grid, blocks);

@@ -34,6 +34,7 @@ ReconstructSummary reconstruct_stream(io::LorReader& source, io::LocationWriter&
   std::size_t last_end = 0;  // end of the last sample within the buffer (count mode)
   bool any_sample = false;
   while (more) {
+    throw_if_cancelled(options.cancel);
     more = reader.next(chunk, options.chunk_rows);
     if (more) {
       s.lors_read += chunk.size();

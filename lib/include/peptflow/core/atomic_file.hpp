@@ -3,7 +3,10 @@
 // Every output file is first written under a temporary name in the same directory
 // (".NAME.tmp-PID-N") and renamed onto NAME only by commit(), so a reader never sees a
 // half-written file and a failed or interrupted run leaves the previous output intact.
-// If the object is destroyed without commit(), the temporary file is removed.
+// If the object is destroyed without commit(), the temporary file is removed. A process
+// killed outright (SIGKILL, power cut) cannot remove it: the next AtomicOutput for the same
+// target removes every ".NAME.tmp-PID-N" whose process PID no longer exists, so stray
+// temporaries never accumulate (docs/robustness.md, "No data lost").
 #pragma once
 
 #include <filesystem>

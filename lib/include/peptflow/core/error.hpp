@@ -72,4 +72,12 @@ class OptionError : public Error {
   std::string reason_;
 };
 
+/// A run stopped because its caller asked it to (a cancellation flag it polls was set,
+/// e.g. by Ctrl-C in the CLI). Outputs not yet committed were discarded: no half-written
+/// file is left behind. Message: "interrupted".
+class Cancelled : public Error {
+ public:
+  Cancelled() : Error("interrupted") {}
+};
+
 }  // namespace peptflow

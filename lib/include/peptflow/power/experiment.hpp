@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "peptflow/config/experiment.hpp"
+#include "peptflow/core/cancel.hpp"
 #include "peptflow/grid/descriptors.hpp"
 #include "peptflow/grid/eulerian.hpp"
 #include "peptflow/power/estimators.hpp"
@@ -77,14 +78,16 @@ struct ExperimentResult {
   double combined_stderr_w(Estimator e) const;
 };
 
-/// Runs the chain. Throws the typed errors of the stages (files and lines named).
-ExperimentResult run_experiment(const config::ExperimentConfig& config);
+/// Runs the chain. Throws the typed errors of the stages (files and lines named), and
+/// Cancelled once `cancel` is set (polled between classes, files and reconstruction chunks).
+ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFlag cancel = nullptr);
 
 /// Reads one class's recordings and returns its trajectories in the MILL frame (t in ms,
 /// positions mm, velocities m/s when available), with the time range applied; `source`
 /// and `rows_read` receive what the files held.
 LocationBatch class_trajectories(const config::ExperimentConfig& config,
                                  const config::ClassConfig& cls, DataSource* source = nullptr,
-                                 std::uint64_t* rows_read = nullptr);
+                                 std::uint64_t* rows_read = nullptr,
+                                 CancelFlag cancel = nullptr);
 
 }  // namespace peptflow::power

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "peptflow/core/batch.hpp"
+#include "peptflow/core/cancel.hpp"
 
 namespace peptflow::reconstruct {
 
@@ -113,6 +114,9 @@ struct BirminghamOptions {
   /// Streaming: read the next chunk on a background thread while the current one is
   /// reconstructed (the output does not depend on it).
   bool prefetch = true;
+  /// Streaming: polled before every chunk; once set, reconstruct_stream() throws
+  /// Cancelled (core/cancel.hpp). Not part of to_string(): it does not change the output.
+  CancelFlag cancel = nullptr;
 
   /// Throws OptionError naming the first invalid option.
   void validate() const;

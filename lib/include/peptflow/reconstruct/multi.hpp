@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "peptflow/core/batch.hpp"
+#include "peptflow/core/cancel.hpp"
 
 namespace peptflow::io {
 template <class Batch>
@@ -164,6 +165,9 @@ struct MultiOptions {
   std::size_t threads = 0;
   /// Streaming (multi_tracer_stream): LoRs asked of the reader per call.
   std::size_t chunk_rows = std::size_t{1} << 16;
+  /// Streaming: polled before every chunk; once set, multi_tracer_stream() throws
+  /// Cancelled (core/cancel.hpp). Not part of to_string(): it does not change the output.
+  CancelFlag cancel = nullptr;
 
   /// Throws OptionError naming the first invalid option.
   void validate() const;

@@ -281,6 +281,7 @@ MultiSummary multi_tracer_stream(io::LorReader& reader, io::LocationWriter& writ
   std::uint64_t k = 0;
   bool more = true;
   while (more) {
+    throw_if_cancelled(options.cancel);
     more = reader.next(chunk, options.chunk_rows);
     if (more) {
       if (options.time_window_ms > 0) {
