@@ -1,8 +1,35 @@
 #!/usr/bin/env bash
-# Installs what is needed, builds, and runs every test. This is what CI runs.
+# Installs what is needed, builds, and runs every test. This is what CI runs:
+#   1. the Release build (build/) and its whole test suite;
+#   2. the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer (preset
+#      asan-ubsan, build-asan/, -O1, only the test targets and the CLI), except the
+#      installed-package consumer test (it builds a project of its own, unsanitised);
+#   3. every libFuzzer target for a short time (scripts/fuzz-smoke.sh, build-fuzz/).
+# Each phase prints its duration. PEPTFLOW_SKIP_SANITIZERS=1 / PEPTFLOW_SKIP_FUZZ=1 leave
+# out phase 2 / 3 (for a quick local run); PEPTFLOW_FUZZ_SECONDS sets the time per target.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+jobs=$(nproc)
+phase_start=$SECONDS
+phase() { echo "test.sh: $1 took $((SECONDS - phase_start)) s"; phase_start=$SECONDS; }
+
 "$root/scripts/install-deps.sh"
 "$root/scripts/build.sh"
 build=${PEPTFLOW_BUILD_DIR:-$root/build}
-ctest --test-dir "$build" --output-on-failure --parallel "$(nproc)"
+ctest --test-dir "$build" --output-on-failure --parallel "$jobs"
+phase "release build and tests"
+
+if [ "${PEPTFLOW_SKIP_SANITIZERS:-0}" != 1 ]; then
+  asan=$root/build-asan
+  if [ ! -f "$asan/CMakeCache.txt" ]; then
+    (cd "$root" && cmake --preset asan-ubsan)
+  fi
+  cmake --build "$asan" --parallel "$jobs" --target peptflow_tests
+  (cd "$root" && ctest --preset asan-ubsan --parallel "$jobs" -E '^package:')
+  phase "sanitizer (asan-ubsan) build and tests"
+fi
+
+if [ "${PEPTFLOW_SKIP_FUZZ:-0}" != 1 ]; then
+  "$root/scripts/fuzz-smoke.sh" "${PEPTFLOW_FUZZ_SECONDS:-20}"
+  phase "fuzz smoke"
+fi

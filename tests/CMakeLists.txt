@@ -11,8 +11,15 @@ set(PEPTFLOW_TEST_DEFINITIONS
   PEPTFLOW_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
 
+# Every test executable (and the CLI the CLI tests run): what the sanitizer CI builds.
+add_custom_target(peptflow_tests)
+if(PEPTFLOW_BUILD_APPS)
+  add_dependencies(peptflow_tests peptflow_cli)
+endif()
+
 function(peptflow_add_test name)
   add_executable(${name} ${ARGN})
+  add_dependencies(peptflow_tests ${name})
   target_link_libraries(${name} PRIVATE peptflow::peptflow peptflow_catch_main fmt::fmt
                         hdf5::hdf5 peptflow_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests
@@ -40,6 +47,7 @@ include(grid/tests.cmake)
 include(power/tests.cmake)
 include(track/tests.cmake)
 include(reconstruct/multi/tests.cmake)
+include(robustness/tests.cmake)
 
 if(PEPTFLOW_BUILD_APPS)
   include(cli/CMakeLists.txt)

@@ -16,6 +16,8 @@
 #include <set>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "peptflow/core/error.hpp"
 
 namespace peptflow::config {
@@ -160,6 +162,9 @@ void apply(const Section& s, const std::map<std::string, Handler>& handlers,
   }
 }
 
+/// Largest experiment file read (bytes).
+constexpr std::uintmax_t kMaxConfigBytes = 1 << 20;
+
 fs::path resolve(const fs::path& base, const std::string& value) {
   const fs::path p(trim(value));
   return p.is_absolute() ? p : (base / p).lexically_normal();
@@ -183,6 +188,15 @@ bool has(const Section& s, const std::string& key) {
 ExperimentConfig load_experiment(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError("open", path.string(), std::strerror(errno));
+  // An experiment file is a page of text: refuse to load a huge file (a recording passed
+  // by mistake) into memory.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IoError("read", path.string(), "it is a directory");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxConfigBytes)
+    throw InputError::in_file(path.string(),
+                              fmt::format("{} bytes is too large for an experiment file (at most {}): "
+                                          "is it a recording?", size, kMaxConfigBytes));
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw IoError("read", path.string(), std::strerror(errno));

@@ -24,7 +24,8 @@ namespace {
 /// exist (killed before they could commit or clean up). A live process's temporary is left
 /// alone: it may be another run writing the same output. Best effort: errors are ignored.
 void remove_stale_temporaries(const fs::path& dir, const fs::path& target) {
-  const std::string prefix = "." + target.filename().string() + ".tmp-";
+  std::string prefix(1, '.');  // built by appends: GCC 12 warns falsely on "." + string
+  prefix.append(target.filename().string()).append(".tmp-");
   std::error_code ec;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();

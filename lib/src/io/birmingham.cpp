@@ -18,6 +18,9 @@ using detail::TextSource;
 
 /// Largest detector separation accepted (mm): anything larger is a corrupt header.
 constexpr double kMaxSeparationMm = 10000.0;
+/// Smallest (mm): no PEPT camera has its faces 1 cm apart; a value below is almost surely in
+/// metres or cm (600 mm written 0.6), which would squash every LoR flat.
+constexpr double kMinSeparationMm = 10.0;
 constexpr std::string_view kNames[5] = {"t", "x1", "y1", "x2", "y2"};
 
 /// Parses `line` as a data row; false if it is not five numbers (used to find the
@@ -60,6 +63,10 @@ bool read_header(TextSource& src, SourceInfo& info, std::string_view& first_row)
       if (!std::isfinite(s) || s <= 0 || s > kMaxSeparationMm)
         throw InputError::at_line(src.path(), src.line_number(),
                                   fmt::format("separation {} mm is not in (0, {}] mm", s, kMaxSeparationMm));
+      if (s < kMinSeparationMm)
+        throw InputError::at_line(src.path(), src.line_number(),
+                                  fmt::format("separation {} mm is below {} mm: is it in metres or cm? "
+                                              "(the format wants mm)", s, kMinSeparationMm));
       info.separation_mm = s;
       have_separation = true;
     }

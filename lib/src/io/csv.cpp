@@ -25,6 +25,8 @@ namespace {
 using detail::TextSource;
 
 constexpr std::size_t kMaxColumns = 256;
+/// Most distinct values of a `tracer` column (PEPT follows a handful of tracers at once).
+constexpr std::size_t kMaxTracers = 100000;
 
 struct CsvLayout {
   char delim = ',';
@@ -175,7 +177,16 @@ class CsvReader final : public BatchReader<Batch> {
       double tracer = 0;
       for (std::size_t j = 0; j < names_.size(); ++j)
         if (names_[j] == "tracer") tracer = v[j];
-      auto it = last_by_tracer_.try_emplace(tracer, -std::numeric_limits<double>::infinity()).first;
+      auto it = last_by_tracer_.find(tracer);
+      if (it == last_by_tracer_.end()) {
+        // One entry per tracer id: bound it, so that a column of arbitrary numbers cannot
+        // make memory grow with the file.
+        if (last_by_tracer_.size() >= kMaxTracers)
+          throw InputError::at_line(src_.path(), no,
+                                    fmt::format("more than {} different tracer ids: is the 'tracer' "
+                                                "column really tracer ids?", kMaxTracers));
+        it = last_by_tracer_.emplace(tracer, -std::numeric_limits<double>::infinity()).first;
+      }
       last = &it->second;
     }
     if (t < *last)

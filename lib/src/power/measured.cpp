@@ -121,6 +121,13 @@ void MeasuredOptions::validate() const {
     throw OptionError("measured.empty_torque_stderr_nm", "must be >= 0 N m");
 }
 
+namespace {
+/// 10^7 revolutions: 115 days at 60 rpm, far beyond any logged experiment.
+constexpr double kMaxRevolutions = 1e7;
+/// A log that samples a revolution fewer times than this cannot resolve it (Nyquist).
+constexpr double kMinSamplesPerRevolution = 2.0;
+}  // namespace
+
 MeasuredPower measured_power(const TimeSeries& T, const Signal& speed, const Signal& empty,
                              const MeasuredOptions& options) {
   options.validate();
@@ -137,6 +144,22 @@ MeasuredPower measured_power(const TimeSeries& T, const Signal& speed, const Sig
     N[j] = speed.at(T.t_s[j]);
     q[j] = T.value[j] - empty.at(T.t_s[j]);
   }
+  // Revolutions the log spans, before anything is allocated per revolution: a corrupt or
+  // mis-scaled time column (ms or us read as s) must be an error, not a huge allocation or
+  // a near-endless loop over revolution boundaries.
+  double span_revs = 0.0;
+  for (std::size_t j = 1; j < n; ++j)
+    span_revs += 0.5 * (N[j - 1] + N[j]) / 60.0 * (T.t_s[j] - T.t_s[j - 1]);
+  const std::string log_name = T.source.empty() ? std::string("the torque log") : T.source;
+  if (!(span_revs <= kMaxRevolutions))
+    throw Error(fmt::format("measured power: {} spans {:.4g} revolutions (more than {:.0e}): "
+                            "are its times in s?", log_name, span_revs, kMaxRevolutions));
+  if (span_revs >= 1.0 && static_cast<double>(n - 1) < kMinSamplesPerRevolution * span_revs)
+    throw Error(fmt::format("measured power: {} has {:.3g} samples per revolution over {:.4g} "
+                            "revolutions; whole-revolution averages need at least {:.0f} (are its "
+                            "times in ms instead of s?)",
+                            log_name, static_cast<double>(n - 1) / span_revs, span_revs,
+                            kMinSamplesPerRevolution));
   const double c = 2.0 * std::numbers::pi / 60.0;
   // Per revolution: integrals of P, of net torque and of speed over time, and duration.
   struct Acc {

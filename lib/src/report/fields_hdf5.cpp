@@ -51,7 +51,10 @@ void dataset(hid_t group, const char* name, const std::vector<double>& values, c
              const std::string& path) {
   const hsize_t n = values.size();
   Id space(H5Screate_simple(1, &n, nullptr), H5Sclose, "write dataset", path);
-  Id set(H5Dcreate2(group, name, H5T_IEEE_F64LE, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  // No object times: the same fields give the same bytes (docs/robustness.md).
+  Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "write dataset", path);
+  check(H5Pset_obj_track_times(dcpl.id, 0), "write dataset", path);
+  Id set(H5Dcreate2(group, name, H5T_IEEE_F64LE, space.id, H5P_DEFAULT, dcpl.id, H5P_DEFAULT),
          H5Dclose, "write dataset", path);
   check(H5Dwrite(set.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
         "write dataset", path);
@@ -77,11 +80,13 @@ void write_cell_fields_hdf5(const std::vector<NamedGrid>& grids, const std::file
     double_attribute(file.id, "length_mm", o.length_mm, path);
     double_attribute(file.id, "n1", static_cast<double>(o.kind == grid::GridKind::polar ? o.nr : o.nx), path);
     double_attribute(file.id, "n2", static_cast<double>(o.kind == grid::GridKind::polar ? o.ntheta : o.ny), path);
-    Id fields(H5Gcreate2(file.id, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+    Id gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, "create group", path);
+    check(H5Pset_obj_track_times(gcpl.id, 0), "create group", path);
+    Id fields(H5Gcreate2(file.id, "fields", H5P_DEFAULT, gcpl.id, H5P_DEFAULT), H5Gclose,
               "create group", path);
     for (const auto& ng : grids) {
       const grid::ClassGrid& g = *ng.grid;
-      Id group(H5Gcreate2(fields.id, ng.name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      Id group(H5Gcreate2(fields.id, ng.name.c_str(), H5P_DEFAULT, gcpl.id, H5P_DEFAULT),
                H5Gclose, "create group", path);
       double_attribute(group.id, "mass_kg", ng.mass_kg, path);
       double_attribute(group.id, "observed_s", g.observed_time_s(), path);

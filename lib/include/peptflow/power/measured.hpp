@@ -90,8 +90,9 @@ struct MeasuredPower {
 /// Signal::of(0.0)) first: its mean_net_torque_nm and net_torque_stderr_nm are the
 /// whole-revolution T_empty and its standard error, to pass as a constant and as
 /// MeasuredOptions::empty_torque_stderr_nm.
-/// Throws Error if the logs hold no whole revolution or the speed/empty logs do not cover
-/// the torque log.
+/// Throws Error if the logs hold no whole revolution, span more than 10^7 revolutions, sample
+/// fewer than 2 points per revolution (a time column in ms read as s), or the speed/empty
+/// logs do not cover the torque log.
 MeasuredPower measured_power(const TimeSeries& loaded_torque_nm, const Signal& speed_rpm,
                              const Signal& empty_torque_nm, const MeasuredOptions& options = {});
 

@@ -60,7 +60,9 @@ constexpr ValueLut make_value_lut() {
     lut[i] = static_cast<std::uint16_t>(decode_bits(i << kLutShift));
   return lut;
 }
-constexpr ValueLut kValueLut = make_value_lut();
+// Not constexpr: 16384 entries exceed clang's default constexpr step limit (GCC may still
+// fold it at compile time; clang fills it at start-up, once).
+const ValueLut kValueLut = make_value_lut();
 
 std::uint32_t le32(const unsigned char* p) noexcept {
   return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |

@@ -150,6 +150,9 @@ class Hdf5Writer final : public BatchWriter<Batch> {
     Dataspace space(H5Screate_simple(2, dims, max_dims));
     PropertyList dcpl(H5Pcreate(H5P_DATASET_CREATE));
     if (!space || !dcpl || H5Pset_chunk(dcpl.get(), 2, chunk) < 0) failed("dataset layout");
+    // No creation/modification times in the object header: the same rows give the same
+    // bytes (determinism, docs/robustness.md).
+    if (H5Pset_obj_track_times(dcpl.get(), 0) < 0) failed("dataset times");
     if (layout_.deflate_level > 0) {
       if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0)
         throw OptionError("deflate_level", "this HDF5 library has no deflate filter");

@@ -1,0 +1,363 @@
+// tests/robustness/hostile_input_test.cpp - bad inputs of every reader, one table.
+//
+// Each case is a file (or configuration text) that a damaged recording, a wrong unit or
+// a hostile header could produce, the reader that opens it, and the error it must get:
+// the message must name the file, carry the expected text, and be thrown before any large
+// allocation (the largest single operator-new request while the case runs is recorded by
+// the replacement below and must stay under kMaxAllocation). docs/robustness.md lists the
+// table with the exact messages; this test writes it to tests/tmp/hostile/table.md.
+#include <atomic>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <new>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <fmt/format.h>
+
+#include "peptflow/config/experiment.hpp"
+#include "peptflow/core/error.hpp"
+#include "peptflow/io/adac.hpp"
+#include "peptflow/io/hdf5.hpp"
+#include "peptflow/io/liggghts.hpp"
+#include "peptflow/io/reader.hpp"
+#include "peptflow/io/text.hpp"
+#include "peptflow/power/measured.hpp"
+#include "test_util.hpp"
+
+// ---- largest allocation --------------------------------------------------------------
+namespace {
+std::atomic<std::size_t> g_largest{0};
+void note(std::size_t n) {
+  std::size_t cur = g_largest.load(std::memory_order_relaxed);
+  while (n > cur && !g_largest.compare_exchange_weak(cur, n, std::memory_order_relaxed)) {
+  }
+}
+}  // namespace
+
+void* operator new(std::size_t n) {
+  note(n);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace peptflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A reader's fixed buffers are a few MiB (TextSource: 4 MiB block + 1 MiB line); anything
+/// near the sizes a hostile header promises (GBs) is a failure.
+constexpr std::size_t kMaxAllocation = std::size_t{64} << 20;
+
+enum class Reader { lors, locations, birmingham, csv_lors, adac, hdf5, dump, ligg_torque, torque_log, speed_log, measured, config_file, config_text };
+
+struct Case {
+  const char* id;
+  const char* what;
+  Reader reader;
+  const char* file;
+  std::function<std::string()> content;
+  const char* expect;  ///< a part of the message (besides the file name)
+};
+
+const char* kBirminghamHeader = "Birmingham test\n\nSeparation=   600\n\n";
+std::string rows(int n, double t0 = 0.0) {
+  std::string s;
+  for (int i = 0; i < n; ++i) s += std::to_string(t0 + 0.1 * i) + "\t190.0\t168.7\t346.3\t142.8\n";
+  return s;
+}
+const char* kCsvHeader = "t,x1,y1,z1,x2,y2,z2\n";
+const char* kCsvRow = "0.5,1,2,0,4,5,600\n";
+
+std::string le32(std::uint32_t v) {
+  std::string s(4, '\0');
+  for (int k = 0; k < 4; ++k) s[static_cast<std::size_t>(k)] = static_cast<char>((v >> (8 * k)) & 0xFF);
+  return s;
+}
+/// An ADAC header: separation, gantry angle, 1000 bytes of text, then the first marker.
+std::string adac_header(std::int32_t separation, std::uint32_t marker = 0xFACEFACEu) {
+  return le32(static_cast<std::uint32_t>(separation)) + le32(0) + std::string(1000, '\0') + le32(marker);
+}
+
+const char* kDumpStep =
+    "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff pp ff\n-0.06 0.06\n0 0.012\n"
+    "-0.06 0.06\nITEM: ATOMS id type radius x y z vx vy vz\n1 1 0.003 0.01 0.005 -0.02 0 0 0\n"
+    "2 1 0.003 0.02 0.006 -0.03 0 0 0\n";
+std::string dump_step(const std::string& timestep, const std::string& atoms, const std::string& columns,
+                      const std::string& body) {
+  return "ITEM: TIMESTEP\n" + timestep + "\nITEM: NUMBER OF ATOMS\n" + atoms +
+         "\nITEM: BOX BOUNDS ff pp ff\n-0.06 0.06\n0 0.012\n-0.06 0.06\nITEM: ATOMS " + columns + "\n" + body;
+}
+const char* kLiggTorque = "# Time-averaged data for fix tq\n# TimeStep f_shell[1] f_shell[5]\n";
+
+std::string torque_rows(double dt, int n) {
+  std::string s = "time_s,torque_Nm\n";
+  for (int i = 0; i < n; ++i) s += std::to_string(dt * i) + ",10.5\n";
+  return s;
+}
+
+const char* kConfig =
+    "[mill]\ncentre = 0,0,0\naxis = 0,0,1\nup = 0,1,0\ndiameter = 300\nlength = 280\nspeed = 55\n"
+    "rotation = cw\n[charge]\nbulk_density = 4650\n[class]\nname = a\ndiameter = 3\nmass = 12\n"
+    "data = a.csv\n[measurement]\ntorque_log = torque.csv\nempty_torque = 0.35\n";
+std::string config_with(const std::string& from, const std::string& to) {
+  std::string s = kConfig;
+  const auto at = s.find(from);
+  REQUIRE(at != std::string::npos);
+  return s.replace(at, from.size(), to);
+}
+
+const std::vector<Case>& cases() {
+  static const std::vector<Case> all = {
+      // --- Birmingham text
+      {"B1", "separation promising 10^12 mm", Reader::birmingham, "b1.txt",
+       [] { return "x\n\nSeparation= 1e12\n\n" + rows(3); }, "separation 1e+12 mm is not in (0, 10000] mm"},
+      {"B2", "separation in metres (0.6 for 600 mm)", Reader::birmingham, "b2.txt",
+       [] { return "x\n\nSeparation= 0.6\n\n" + rows(3); }, "is it in metres or cm?"},
+      {"B3", "separation NaN", Reader::birmingham, "b3.txt",
+       [] { return "x\n\nSeparation= nan\n\n" + rows(3); }, "separation nan mm is not in"},
+      {"B4", "no Separation= line (another text file)", Reader::birmingham, "b4.txt",
+       [] { return std::string("just some notes\nmore notes\n"); }, "no 'Separation=' line"},
+      {"B5", "rows before the Separation= line", Reader::birmingham, "b5.txt",
+       [] { return rows(2) + "Separation= 600\n"; }, "LoR rows start before any 'Separation=' line"},
+      {"B6", "a 2 MB line in the rows", Reader::birmingham, "b6.txt",
+       [] { return kBirminghamHeader + rows(2) + std::string(2 << 20, '7') + "\n" + rows(2, 1.0); },
+       "line longer than 1048576 bytes"},
+      {"B7", "8 MB with no line break at all", Reader::birmingham, "b7.txt",
+       [] { return std::string(8 << 20, 'x'); }, "line longer than 1048576 bytes"},
+      {"B8", "NUL byte (binary garbage) in a row", Reader::birmingham, "b8.txt",
+       [] { return kBirminghamHeader + rows(2) + std::string("1\t2\0\t3\t4\t5\n", 12) + rows(2, 1.0); },
+       "NUL byte in a text file"},
+      {"B9", "high-bit binary garbage between rows", Reader::birmingham, "b9.txt",
+       [] { return kBirminghamHeader + rows(2) + "\xff\xfe\x80\x81\xc3\x28\xa0\xa1\n" + rows(2, 1.0); },
+       "expected 5 fields (t x1 y1 x2 y2), found 1"},
+      {"B10", "time running backwards", Reader::birmingham, "b10.txt",
+       [] { return kBirminghamHeader + rows(3, 5.0) + rows(1, 1.0); }, "time runs backwards: 1 ms after 5.2 ms"},
+      {"B11", "an infinite coordinate", Reader::birmingham, "b11.txt",
+       [] { return kBirminghamHeader + rows(2) + "0.3\tinf\t1\t2\t3\n"; }, "column x1: non-finite value 'inf'"},
+      {"B12", "six fields in a row", Reader::birmingham, "b12.txt",
+       [] { return kBirminghamHeader + rows(2) + "0.3\t1\t2\t3\t4\t5\n" + rows(1, 1.0); }, "found 6"},
+      {"B13", "a header and no rows", Reader::birmingham, "b13.txt",
+       [] { return std::string(kBirminghamHeader); }, "not followed by any LoR rows"},
+      {"B14", "a number too large for a double (1e400)", Reader::birmingham, "b14.txt",
+       [] { return kBirminghamHeader + rows(1) + "1e400\t1\t2\t3\t4\n"; }, "column t: '1e400' is not a number"},
+      // --- CSV
+      {"C1", "a header of 100,000 columns", Reader::csv_lors, "c1.csv",
+       [] {
+         std::string s = "t,x1,y1,z1,x2,y2,z2";
+         for (int k = 0; k < 100000; ++k) s += ",c" + std::to_string(k);
+         return s + "\n";
+       },
+       "100007 columns in the header; at most 256 are supported"},
+      {"C2", "an empty file", Reader::csv_lors, "c2.csv", [] { return std::string("\n\n  \n"); },
+       "empty file: no header row"},
+      {"C3", "numbers where the header should be", Reader::csv_lors, "c3.csv",
+       [] { return std::string(kCsvRow) + kCsvRow; }, "the first row must be a header naming the columns"},
+      {"C4", "a header naming no LoR or location columns", Reader::csv_lors, "c4.csv",
+       [] { return std::string("a,b,c\n1,2,3\n"); }, "names neither LoR columns"},
+      {"C5", "a column named twice", Reader::csv_lors, "c5.csv",
+       [] { return std::string("t,x1,y1,z1,x2,y2,z2,x1\n0,1,2,0,4,5,600,1\n"); }, "column 'x1' appears twice"},
+      {"C6", "a row with too few fields", Reader::csv_lors, "c6.csv",
+       [] { return std::string(kCsvHeader) + kCsvRow + "1,2,3\n"; }, "expected 7 fields, found 3"},
+      {"C7", "a location file given where LoRs are needed", Reader::csv_lors, "c7.csv",
+       [] { return std::string("t,x,y,z\n0,1,2,3\n"); }, "holds locations, not lors"},
+      {"C8", "a non-numeric field", Reader::csv_lors, "c8.csv",
+       [] { return std::string(kCsvHeader) + "0.5,1,2,0,4,five,600\n"; }, "column y2: 'five' is not a number"},
+      {"C9", "an empty field", Reader::locations, "c9.csv",
+       [] { return std::string("t,x,y,z\n0,1,,3\n"); }, "column y: '' is not a number"},
+      {"C10", "a tracer column of 100,001 different ids (memory growing with the file)", Reader::locations,
+       "c10.csv",
+       [] {
+         std::string s = "t,x,y,z,tracer\n";
+         for (int k = 0; k <= 100000; ++k) s += "0,1,2,3," + std::to_string(k) + "\n";
+         return s;
+       },
+       "more than 100000 different tracer ids"},
+      // --- auto-detection
+      {"X1", "binary garbage with NUL bytes", Reader::lors, "x1.bin",
+       [] { return std::string("\x7f\x45\x4c\x46\x02\x01\x01\0\0\0garbage", 17); },
+       "unrecognised binary file (use --format to force one)"},
+      {"X2", "an empty file", Reader::lors, "x2.csv", [] { return std::string(); }, "empty file"},
+      {"X3", "a truncated HDF5 file (signature, then nothing)", Reader::hdf5, "x3.h5",
+       [] { return std::string("\x89HDF\r\n\x1a\n", 8) + std::string(40, '\0'); }, "cannot open it as HDF5"},
+      // --- ADAC list mode
+      {"A1", "shorter than the header", Reader::adac, "a1.da01", [] { return std::string(100, '\0'); },
+       "the file is 100 bytes, shorter than the 1012-byte header"},
+      {"A2", "head separation 2^31-1 mm", Reader::adac, "a2.da01",
+       [] { return adac_header(0x7fffffff) + le32(1) + le32(0) + le32(0xFACEFACEu) + le32(2); },
+       "head separation 2147483647 mm in the header is not in 1..10000 mm"},
+      {"A3", "negative head separation", Reader::adac, "a3.da01",
+       [] { return adac_header(-600) + le32(1) + le32(0); }, "head separation -600 mm"},
+      {"A4", "no buffer marker after the header", Reader::adac, "a4.da01",
+       [] { return adac_header(600, 0x12345678u) + le32(1); }, "expected the buffer marker 0xFACEFACE"},
+      {"A5", "a trailing partial word", Reader::adac, "a5.da01",
+       [] { return adac_header(600) + le32(1) + "ab"; }, "trailing partial word of 2 bytes"},
+      {"A6", "one buffer only (no clock calibration)", Reader::adac, "a6.da01",
+       [] { return adac_header(600) + le32(5) + le32(0); }, "fewer than two buffers"},
+      {"A7", "CPU time running backwards", Reader::adac, "a7.da01",
+       [] { return adac_header(600) + le32(50) + le32(0) + le32(0xFACEFACEu) + le32(10); },
+       "CPU time 10 ms of this buffer is before 50 ms"},
+      // --- LIGGGHTS dump
+      {"D1", "NUMBER OF ATOMS promising 10^15 atoms", Reader::dump, "d1.dump",
+       [] { return dump_step("1000", "1000000000000000", "id type radius x y z vx vy vz",
+                             "1 1 0.003 0.01 0.005 -0.02 0 0 0\n"); },
+       "declares 1000000000000000 atoms but only 1 rows follow"},
+      {"D2", "timesteps running backwards", Reader::dump, "d2.dump",
+       [] { return std::string(kDumpStep) + dump_step("500", "1", "id type radius x y z vx vy vz", "1 1 0.003 0 0 0 0 0 0\n"); },
+       "timestep 500"},
+      {"D3", "an unknown ITEM block", Reader::dump, "d3.dump",
+       [] { return std::string(kDumpStep) + "ITEM: BONDS\n1 2\n"; }, "ITEM: BONDS"},
+      {"D4", "no x column", Reader::dump, "d4.dump",
+       [] { return dump_step("1000", "1", "id type radius y z", "1 1 0.003 0 0\n"); }, "x"},
+      {"D5", "a negative atom count", Reader::dump, "d5.dump",
+       [] { return dump_step("1000", "-5", "id x y z", ""); }, "number of atoms '-5' is not a count"},
+      // --- LIGGGHTS torque log
+      {"T1", "the torque column is missing", Reader::ligg_torque, "t1.txt",
+       [] { return std::string("# x\n# TimeStep f_shell[1]\n100 0.5\n"); }, "f_shell[5]"},
+      {"T2", "a comment line after the data", Reader::ligg_torque, "t2.txt",
+       [] { return std::string(kLiggTorque) + "100 0.5 0.1\n# again\n200 0.5 0.1\n"; }, "comment line after the data rows"},
+      // --- torque / speed logs (power/measured.hpp)
+      {"M1", "no time column", Reader::torque_log, "m1.csv",
+       [] { return std::string("seconds,torque_Nm\n0,1\n1,2\n"); }, "no time column (time_s) in the header"},
+      {"M2", "negative speed", Reader::speed_log, "m2.csv",
+       [] { return std::string("time_s,speed_rpm\n0,55\n1,-55\n"); }, "must be >= 0, got -55"},
+      {"M3", "torque log with times in ms (read as s)", Reader::measured, "m3.csv",
+       [] { return torque_rows(10.0, 300); }, "are its times in ms instead of s?"},
+      {"M4", "torque log promising 10^15 s", Reader::measured, "m4.csv",
+       [] { return std::string("time_s,torque_Nm\n0,10\n1e15,10\n"); }, "spans 9.167e+14 revolutions"},
+      // --- experiment configuration
+      {"G1", "a 2 MB file given as the configuration", Reader::config_file, "g1.ini",
+       [] { return std::string(2 << 20, '#'); }, "too large for an experiment file"},
+      {"G2", "an unknown section", Reader::config_text, "g2.ini",
+       [] { return std::string(kConfig) + "[camera]\nx = 1\n"; }, "[camera]"},
+      {"G3", "a negative mill diameter", Reader::config_text, "g3.ini",
+       [] { return config_with("diameter = 300", "diameter = -300"); }, "mill.diameter"},
+      {"G4", "a key given twice", Reader::config_text, "g4.ini",
+       [] { return config_with("speed = 55", "speed = 55\nspeed = 60"); }, "key 'mill.speed' given twice"},
+      {"G5", "a speed that is not a number", Reader::config_text, "g5.ini",
+       [] { return config_with("speed = 55", "speed = fast"); }, "mill.speed"},
+  };
+  return all;
+}
+
+template <class Batch, class R>
+void drain(R& reader) {
+  Batch b;
+  while (reader.next(b, 1000)) {
+  }
+}
+
+/// Runs one case; returns the message it threw ("" if none).
+std::string run(const Case& c, const fs::path& path) {
+  try {
+    switch (c.reader) {
+      case Reader::lors: {
+        auto r = io::open_lors({path});
+        drain<LorBatch>(*r);
+        break;
+      }
+      case Reader::locations: {
+        auto r = io::open_locations({path});
+        drain<LocationBatch>(*r);
+        break;
+      }
+      case Reader::birmingham: {
+        auto r = io::open_birmingham(path);
+        drain<LorBatch>(*r);
+        break;
+      }
+      case Reader::csv_lors: {
+        auto r = io::open_csv_lors(path);
+        drain<LorBatch>(*r);
+        break;
+      }
+      case Reader::adac: {
+        auto r = io::open_adac({path});
+        drain<LorBatch>(*r);
+        break;
+      }
+      case Reader::hdf5: {
+        auto r = io::open_hdf5_lors(path);
+        drain<LorBatch>(*r);
+        break;
+      }
+      case Reader::dump: {
+        io::DumpReadOptions o;
+        o.dt_s = 1e-5;
+        io::LiggghtsDumpReader r({path}, o);
+        drain<LocationBatch>(r);
+        break;
+      }
+      case Reader::ligg_torque: {
+        io::TorqueReadOptions o;
+        o.dt_s = 1e-5;
+        (void)io::read_torque_log(path, o);
+        break;
+      }
+      case Reader::torque_log:
+        (void)power::read_torque_log(path);
+        break;
+      case Reader::speed_log:
+        (void)power::read_speed_log(path);
+        break;
+      case Reader::measured:
+        (void)power::measured_power(power::read_torque_log(path), power::Signal::of(55.0),
+                                    power::Signal::of(0.0));
+        break;
+      case Reader::config_file:
+        (void)config::load_experiment(path);
+        break;
+      case Reader::config_text:
+        (void)config::parse_experiment(test::read_file(path), path);
+        break;
+    }
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string md_escape(std::string s) {
+  std::string out;
+  for (char ch : s) {
+    if (ch == '|') out += "\\|";
+    else if (ch == '\n') out += ' ';
+    else out += ch;
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("hostile inputs: every case gets its clear error, naming the file, with no large allocation",
+          "[robustness]") {
+  const fs::path dir = test::fresh_dir("hostile");
+  std::string table = "| id | bad input | error (the file is DIR/NAME) | largest allocation |\n|---|---|---|---|\n";
+  REQUIRE(cases().size() >= 30);
+  for (const Case& c : cases()) {
+    INFO(c.id << ": " << c.what);
+    const fs::path path = dir / c.file;
+    test::write_file(path, c.content());
+    g_largest.store(0);
+    const std::string message = run(c, path);
+    const std::size_t largest = g_largest.load();
+    CHECK_THAT(message, Catch::Contains(c.expect));
+    CHECK_THAT(message, Catch::Contains(path.string()));
+    CHECK(largest < kMaxAllocation);
+    std::string shown = message;
+    const std::string prefix = dir.string() + "/";
+    for (std::size_t at; (at = shown.find(prefix)) != std::string::npos;) shown.replace(at, prefix.size(), "");
+    table += fmt::format("| {} | {} | `{}` | {:.1f} MiB |\n", c.id, c.what, md_escape(shown),
+                         static_cast<double>(largest) / (1 << 20));
+  }
+  test::write_file(dir / "table.md", table);
+}
