@@ -120,7 +120,7 @@ const std::vector<Case>& cases() {
   static const std::vector<Case> all = {
       // --- Birmingham text
       {"B1", "separation promising 10^12 mm", Reader::birmingham, "b1.txt",
-       [] { return "x\n\nSeparation= 1e12\n\n" + rows(3); }, "separation 1e+12 mm is not in (0, 10000] mm"},
+       [] { return "x\n\nSeparation= 1e12\n\n" + rows(3); }, "separation 1000000000000 mm is not in (0, 10000] mm"},
       {"B2", "separation in metres (0.6 for 600 mm)", Reader::birmingham, "b2.txt",
        [] { return "x\n\nSeparation= 0.6\n\n" + rows(3); }, "is it in metres or cm?"},
       {"B3", "separation NaN", Reader::birmingham, "b3.txt",
@@ -143,7 +143,7 @@ const std::vector<Case>& cases() {
       {"B10", "time running backwards", Reader::birmingham, "b10.txt",
        [] { return kBirminghamHeader + rows(3, 5.0) + rows(1, 1.0); }, "time runs backwards: 1 ms after 5.2 ms"},
       {"B11", "an infinite coordinate", Reader::birmingham, "b11.txt",
-       [] { return kBirminghamHeader + rows(2) + "0.3\tinf\t1\t2\t3\n"; }, "column x1: non-finite value 'inf'"},
+       [] { return kBirminghamHeader + rows(2) + "0.3\tinf\t1\t2\t3\n"; }, "column x1: non-finite value inf"},
       {"B12", "six fields in a row", Reader::birmingham, "b12.txt",
        [] { return kBirminghamHeader + rows(2) + "0.3\t1\t2\t3\t4\t5\n" + rows(1, 1.0); }, "found 6"},
       {"B13", "a header and no rows", Reader::birmingham, "b13.txt",
@@ -188,10 +188,10 @@ const std::vector<Case>& cases() {
        "unrecognised binary file (use --format to force one)"},
       {"X2", "an empty file", Reader::lors, "x2.csv", [] { return std::string(); }, "empty file"},
       {"X3", "a truncated HDF5 file (signature, then nothing)", Reader::hdf5, "x3.h5",
-       [] { return std::string("\x89HDF\r\n\x1a\n", 8) + std::string(40, '\0'); }, "cannot open it as HDF5"},
+       [] { return std::string("\x89HDF\r\n\x1a\n", 8) + std::string(40, '\0'); }, "cannot open as HDF5: unable to open file"},
       // --- ADAC list mode
       {"A1", "shorter than the header", Reader::adac, "a1.da01", [] { return std::string(100, '\0'); },
-       "the file is 100 bytes, shorter than the 1012-byte header"},
+       "the file is 100 bytes, shorter than the 1016-byte header"},
       {"A2", "head separation 2^31-1 mm", Reader::adac, "a2.da01",
        [] { return adac_header(0x7fffffff) + le32(1) + le32(0) + le32(0xFACEFACEu) + le32(2); },
        "head separation 2147483647 mm in the header is not in 1..10000 mm"},
@@ -213,16 +213,16 @@ const std::vector<Case>& cases() {
        "declares 1000000000000000 atoms but only 1 rows follow"},
       {"D2", "timesteps running backwards", Reader::dump, "d2.dump",
        [] { return std::string(kDumpStep) + dump_step("500", "1", "id type radius x y z vx vy vz", "1 1 0.003 0 0 0 0 0 0\n"); },
-       "timestep 500"},
+       "timestep 500 after 1000: timesteps run backwards"},
       {"D3", "an unknown ITEM block", Reader::dump, "d3.dump",
-       [] { return std::string(kDumpStep) + "ITEM: BONDS\n1 2\n"; }, "ITEM: BONDS"},
+       [] { return std::string(kDumpStep) + "ITEM: BONDS\n1 2\n"; }, "unknown block 'ITEM: BONDS'"},
       {"D4", "no x column", Reader::dump, "d4.dump",
-       [] { return dump_step("1000", "1", "id type radius y z", "1 1 0.003 0 0\n"); }, "x"},
+       [] { return dump_step("1000", "1", "id type radius y z", "1 1 0.003 0 0\n"); }, "missing required column 'x'"},
       {"D5", "a negative atom count", Reader::dump, "d5.dump",
        [] { return dump_step("1000", "-5", "id x y z", ""); }, "number of atoms '-5' is not a count"},
       // --- LIGGGHTS torque log
       {"T1", "the torque column is missing", Reader::ligg_torque, "t1.txt",
-       [] { return std::string("# x\n# TimeStep f_shell[1]\n100 0.5\n"); }, "f_shell[5]"},
+       [] { return std::string("# x\n# TimeStep f_shell[1]\n100 0.5\n"); }, "no column 'f_shell[5]'"},
       {"T2", "a comment line after the data", Reader::ligg_torque, "t2.txt",
        [] { return std::string(kLiggTorque) + "100 0.5 0.1\n# again\n200 0.5 0.1\n"; }, "comment line after the data rows"},
       // --- torque / speed logs (power/measured.hpp)
@@ -238,13 +238,13 @@ const std::vector<Case>& cases() {
       {"G1", "a 2 MB file given as the configuration", Reader::config_file, "g1.ini",
        [] { return std::string(2 << 20, '#'); }, "too large for an experiment file"},
       {"G2", "an unknown section", Reader::config_text, "g2.ini",
-       [] { return std::string(kConfig) + "[camera]\nx = 1\n"; }, "[camera]"},
+       [] { return std::string(kConfig) + "[camera]\nx = 1\n"; }, "unknown section [camera]"},
       {"G3", "a negative mill diameter", Reader::config_text, "g3.ini",
-       [] { return config_with("diameter = 300", "diameter = -300"); }, "mill.diameter"},
+       [] { return config_with("diameter = 300", "diameter = -300"); }, "key 'mill.diameter': must be > 0"},
       {"G4", "a key given twice", Reader::config_text, "g4.ini",
        [] { return config_with("speed = 55", "speed = 55\nspeed = 60"); }, "key 'mill.speed' given twice"},
       {"G5", "a speed that is not a number", Reader::config_text, "g5.ini",
-       [] { return config_with("speed = 55", "speed = fast"); }, "mill.speed"},
+       [] { return config_with("speed = 55", "speed = fast"); }, "key 'mill.speed': expected a number, got 'fast'"},
   };
   return all;
 }

@@ -1,8 +1,8 @@
 // tests/robustness/kill_test.cpp - no data lost: `peptflow convert`, `reconstruct` and
 // `power` killed with SIGKILL at random moments leave at the output path either nothing or
 // the previous complete output (byte for byte), never a truncated file; the only other
-// files left are temporaries ".NAME.tmp-PID-N" of the killed process, which the next run
-// removes. Ctrl-C (SIGINT) stops a run with "interrupted" and exit code 130, leaving the
+// files left are temporaries ".NAME.tmp-PID-N" of killed processes, which the next run that
+// writes NAME removes. Ctrl-C (SIGINT) stops a run with "interrupted" and exit code 130, leaving the
 // previous output and no temporary.
 #include <chrono>
 #include <random>
@@ -56,12 +56,18 @@ void kill_at_random_moments(const std::vector<std::string>& args, const fs::path
   std::uniform_real_distribution<double> when(0.0, 1.3 * secs);
   const std::regex temp_name(R"(\.(.+)\.tmp-(\d+)-(\d+))");
   int killed_mid_run = 0;
+  std::vector<int> killed;  // PIDs of the killed runs
   for (int k = 0; k < kills; ++k) {
     const bool start_empty = k % 2 == 1;
-    if (start_empty)
-      for (const auto& o : outputs) fs::remove(out_dir / o);
+    for (std::size_t j = 0; j < outputs.size(); ++j) {
+      if (start_empty)
+        fs::remove(out_dir / outputs[j]);
+      else if (!fs::exists(out_dir / outputs[j]))
+        peptflow::test::write_file(out_dir / outputs[j], reference[j]);  // the previous output
+    }
     const double delay = when(rng);
     Child child(args, scratch / "kill.err");
+    killed.push_back(child.pid());
     std::this_thread::sleep_for(std::chrono::duration<double>(delay));
     child.signal(SIGKILL);
     const int status = child.wait();
@@ -81,7 +87,8 @@ void kill_at_random_moments(const std::vector<std::string>& args, const fs::path
       INFO("stray file " << name);
       REQUIRE(std::regex_match(name, m, temp_name));
       CHECK(std::find(outputs.begin(), outputs.end(), m[1].str()) != outputs.end());
-      CHECK(std::stoi(m[2].str()) == child.pid());
+      // of a killed run: this one, or an earlier one killed before it reached its output
+      CHECK(std::find(killed.begin(), killed.end(), std::stoi(m[2].str())) != killed.end());
     }
   }
   CHECK(killed_mid_run > 0);  // the moments did hit running processes
