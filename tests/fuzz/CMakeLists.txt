@@ -6,6 +6,7 @@ set(PEPTFLOW_FUZZ_TARGETS
   fuzz_birmingham
   fuzz_csv
   fuzz_hdf5
+  fuzz_hdf5_schema
   fuzz_adac
   fuzz_liggghts_dump
   fuzz_liggghts_torque
@@ -17,6 +18,7 @@ foreach(target IN LISTS PEPTFLOW_FUZZ_TARGETS)
   target_link_libraries(${target} PRIVATE peptflow::peptflow peptflow_warnings)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
+target_link_libraries(fuzz_hdf5_schema PRIVATE hdf5::hdf5)  # writes the files it reads
 add_custom_target(peptflow_fuzz DEPENDS ${PEPTFLOW_FUZZ_TARGETS})
 
 # Writes the binary seeds (ADAC, HDF5) from data-samples/: make_seeds OUT_DIR.

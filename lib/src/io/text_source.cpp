@@ -12,9 +12,14 @@
 namespace peptflow::io::detail {
 
 TextSource::TextSource(const std::filesystem::path& path, std::size_t block_bytes)
-    : path_(path.string()), buf_(block_bytes + kMaxLineBytes + 1) {
+    : path_(path.string()), full_size_(block_bytes + kMaxLineBytes + 1) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw IoError("read", path_, "it is a directory");
+  // A file smaller than one block is read whole into a buffer of its size (small logs and
+  // configuration files need not cost 5 MiB each); refill() grows the buffer to the full
+  // size if the file turns out longer (it grew since).
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  buf_.resize(!ec && size < block_bytes ? static_cast<std::size_t>(size) + 1 : full_size_);
   file_ = std::fopen(path_.c_str(), "rb");
   if (!file_) throw IoError("open", path_, std::strerror(errno));
 }
@@ -30,6 +35,7 @@ bool TextSource::refill() {
   if (tail && begin_) std::memmove(buf_.data(), buf_.data() + begin_, tail);
   begin_ = 0;
   end_ = tail;
+  if (end_ == buf_.size() && buf_.size() < full_size_) buf_.resize(full_size_);
   const std::size_t room = buf_.size() - end_;
   const std::size_t got = std::fread(buf_.data() + end_, 1, room, file_);
   if (got < room) {

@@ -43,6 +43,7 @@ class TextSource {
   bool refill();
   std::string path_;
   std::FILE* file_ = nullptr;
+  std::size_t full_size_;  // block + longest line + 1: the most the buffer ever holds
   std::vector<char> buf_;
   std::size_t begin_ = 0, end_ = 0;  // unread bytes are buf_[begin_, end_)
   bool eof_ = false;
