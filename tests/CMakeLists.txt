@@ -37,6 +37,7 @@ peptflow_add_test(test_io
   io/csv_test.cpp
   io/dispatch_test.cpp
   io/prefetch_test.cpp
+  io/text_source_test.cpp
 )
 include(io/adac/tests.cmake)
 include(io/hdf5/tests.cmake)
