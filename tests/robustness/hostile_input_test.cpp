@@ -356,8 +356,10 @@ TEST_CASE("hostile inputs: every case gets its clear error, naming the file, wit
     std::string shown = message;
     const std::string prefix = dir.string() + "/";
     for (std::size_t at; (at = shown.find(prefix)) != std::string::npos;) shown.replace(at, prefix.size(), "");
-    table += fmt::format("| {} | {} | `{}` | {:.1f} MiB |\n", c.id, c.what, md_escape(shown),
-                         static_cast<double>(largest) / (1 << 20));
+    const std::string size = largest < 10240 ? fmt::format("{} B", largest)
+                             : largest < (10u << 20) ? fmt::format("{:.0f} KiB", static_cast<double>(largest) / 1024.0)
+                                                     : fmt::format("{:.1f} MiB", static_cast<double>(largest) / (1 << 20));
+    table += fmt::format("| {} | {} | `{}` | {} |\n", c.id, c.what, md_escape(shown), size);
   }
   test::write_file(dir / "table.md", table);
 }
