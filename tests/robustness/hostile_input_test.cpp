@@ -31,13 +31,19 @@
 // ---- largest allocation --------------------------------------------------------------
 namespace {
 std::atomic<std::size_t> g_largest{0};
-void note(std::size_t n) {
+[[maybe_unused]] void note(std::size_t n) {
   std::size_t cur = g_largest.load(std::memory_order_relaxed);
   while (n > cur && !g_largest.compare_exchange_weak(cur, n, std::memory_order_relaxed)) {
   }
 }
 }  // namespace
 
+// Not under AddressSanitizer: it replaces operator new itself, and a second replacement
+// mixes allocators (the sanitizer build checks memory errors; the normal build checks sizes).
+#if defined(__SANITIZE_ADDRESS__)
+#define PEPTFLOW_TRACK_ALLOCATIONS 0
+#else
+#define PEPTFLOW_TRACK_ALLOCATIONS 1
 void* operator new(std::size_t n) {
   note(n);
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -48,6 +54,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 using namespace peptflow;
 namespace fs = std::filesystem;
@@ -352,7 +359,7 @@ TEST_CASE("hostile inputs: every case gets its clear error, naming the file, wit
     const std::size_t largest = g_largest.load();
     CHECK_THAT(message, Catch::Contains(c.expect));
     CHECK_THAT(message, Catch::Contains(path.string()));
-    CHECK(largest < kMaxAllocation);
+    if (PEPTFLOW_TRACK_ALLOCATIONS) CHECK(largest < kMaxAllocation);
     std::string shown = message;
     const std::string prefix = dir.string() + "/";
     for (std::size_t at; (at = shown.find(prefix)) != std::string::npos;) shown.replace(at, prefix.size(), "");
