@@ -7,3 +7,5 @@ include(multi.cmake)
 add_executable(peptflow_bench_python_overhead bench_python_overhead.cpp)
 target_link_libraries(peptflow_bench_python_overhead PRIVATE peptflow::peptflow fmt::fmt
                       peptflow_warnings)
+add_executable(peptflow_bench_load bench_load.cpp)
+target_link_libraries(peptflow_bench_load PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)

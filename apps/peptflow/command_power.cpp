@@ -5,6 +5,7 @@
 
 #include "cli_options.hpp"
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/power/experiment.hpp"
 #include "peptflow/report/html.hpp"
@@ -45,7 +46,8 @@ int run_power(const std::vector<std::string>& args) {
   std::vector<report::ReportFigure> figures;
   for (const auto& path : bench_svgs)
     figures.push_back(report::read_svg_figure(path, "Speed against error (" + path + ")"));
-  const power::ExperimentResult r = power::run_experiment(cfg);
+  const power::ExperimentResult r = power::run_experiment(cfg, interrupt_flag());
+  check_interrupted();
   bool reconstructed = false;
   for (const auto& c : r.classes)
     reconstructed |= c.source == power::DataSource::lors || c.source == power::DataSource::virtual_pept;

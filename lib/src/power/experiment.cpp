@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 
+#include "peptflow/core/cancel.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/grid/mill_frame.hpp"
 #include "peptflow/io/liggghts.hpp"
@@ -28,7 +29,7 @@ bool has_velocity_columns(const LocationBatch& b) {
 /// Reconstructs a LoR stream (memory bounded by the chunk size, whatever the recording's
 /// length); only the locations (1 per sample) are kept in memory.
 LocationBatch reconstruct_lors(io::LorReader& source, const config::ReconstructConfig& rc,
-                               std::uint64_t& lors_read) {
+                               std::uint64_t& lors_read, CancelFlag cancel) {
   io::LorReader* reader = &source;
   io::MemoryWriter<LocationBatch> writer;
   if (rc.method == "multi") {
@@ -36,6 +37,7 @@ LocationBatch reconstruct_lors(io::LorReader& source, const config::ReconstructC
     mo.sample_size = rc.sample_size;
     mo.overlap = rc.overlap;
     mo.threads = rc.threads;
+    mo.cancel = cancel;
     lors_read += reconstruct::multi_tracer_stream(*reader, writer, mo).lors;
     return writer.take_rows();
   }
@@ -45,14 +47,15 @@ LocationBatch reconstruct_lors(io::LorReader& source, const config::ReconstructC
   bo.overlap = rc.overlap;
   bo.fopt = rc.fopt;
   bo.threads = rc.threads;
+  bo.cancel = cancel;
   lors_read += reconstruct::reconstruct_stream(*reader, writer, bo).lors_read;
   return writer.take_rows();
 }
 
 LocationBatch reconstruct_lors(const std::filesystem::path& path, const config::ReconstructConfig& rc,
-                               std::uint64_t& lors_read) {
+                               std::uint64_t& lors_read, CancelFlag cancel) {
   auto reader = io::open_lors({path});
-  return reconstruct_lors(*reader, rc, lors_read);
+  return reconstruct_lors(*reader, rc, lors_read, cancel);
 }
 
 LocationBatch track_locations(const LocationBatch& locations, const config::TrackConfig& tc) {
@@ -172,7 +175,7 @@ void drop_dem_columns(LocationBatch& b) {
 /// tracer_ids through the simulated camera, reconstruction and tracking (virtual PEPT).
 /// Returns camera-frame (= DEM-frame) trajectories with `tracer` = particle id.
 LocationBatch dem_trajectories(const config::ExperimentConfig& config, const config::ClassConfig& cls,
-                               DataSource& kind, std::uint64_t& read) {
+                               DataSource& kind, std::uint64_t& read, CancelFlag cancel) {
   io::ReadOptions ro;
   ro.format = io::Format::liggghts;
   ro.dump = cls.dump;
@@ -247,7 +250,7 @@ LocationBatch dem_trajectories(const config::ExperimentConfig& config, const con
     so.seed = vp.seed + static_cast<std::uint64_t>(id);
     so.duration_ms = duration;
     SimulatedLors lors(std::move(scene), so, t0);
-    LocationBatch locs = reconstruct_lors(lors, config.reconstruct, read);
+    LocationBatch locs = reconstruct_lors(lors, config.reconstruct, read, cancel);
     if (locs.empty())
       throw Error("class '" + cls.name + "': virtual PEPT of tracer " + std::to_string(id) +
                   " gave no location (is it inside the camera's field of view? see "
@@ -289,7 +292,7 @@ double ExperimentResult::combined_stderr_w(Estimator e) const {
 
 LocationBatch class_trajectories(const config::ExperimentConfig& config,
                                  const config::ClassConfig& cls, DataSource* source,
-                                 std::uint64_t* rows_read) {
+                                 std::uint64_t* rows_read, CancelFlag cancel) {
   LocationBatch all;
   double next_tracer = 0.0;
   DataSource kind = DataSource::trajectories;
@@ -307,17 +310,18 @@ LocationBatch class_trajectories(const config::ExperimentConfig& config,
                                   cls.data.front().string() + " is " +
                                   std::string(io::to_string(io::detect_format(cls.data.front()))));
   if (dumps > 0) {
-    all = dem_trajectories(config, cls, kind, read);
+    all = dem_trajectories(config, cls, kind, read, cancel);
     if (all.empty())
       throw InputError::in_file(cls.data.front().string(),
                                 "class '" + cls.name + "': the selection keeps no particle");
   }
   for (const auto& path : cls.data) {
     if (dumps > 0) break;
+    throw_if_cancelled(cancel);
     const io::SourceInfo info = io::probe(path);
     LocationBatch traj;
     if (info.kind == io::DataKind::lors) {
-      const LocationBatch locs = reconstruct_lors(path, config.reconstruct, read);
+      const LocationBatch locs = reconstruct_lors(path, config.reconstruct, read, cancel);
       if (locs.empty())
         throw InputError::in_file(path.string(), "reconstruction gave no location");
       traj = track_locations(locs, config.track);
@@ -454,7 +458,7 @@ std::vector<std::string> apply_tracer_scatter(PowerResult& power, const std::vec
 
 }  // namespace
 
-ExperimentResult run_experiment(const config::ExperimentConfig& config) {
+ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFlag cancel) {
   ExperimentResult res;
   res.config = config;
 
@@ -499,7 +503,8 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config) {
     run.name = cls.name;
     run.mass_kg = cls.mass_kg;
     run.diameter_mm = cls.diameter_mm;
-    const LocationBatch traj = class_trajectories(config, cls, &run.source, &run.rows_read);
+    const LocationBatch traj = class_trajectories(config, cls, &run.source, &run.rows_read, cancel);
+    throw_if_cancelled(cancel);
     run.locations = traj.size();
     try {
       run.binned = grid::bin_class(traj, config.grid, blocks);
