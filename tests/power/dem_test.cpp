@@ -280,7 +280,9 @@ TEST_CASE("virtual PEPT of a DEM tracer: locations on its path, lever arm of the
   // A torque log of exactly that power (for the measurement part of the chain).
   {
     std::ofstream t(dir / "torque.csv");
-    t << "time_s,torque_Nm\n0," << exact / omega << "\n4," << exact / omega << "\n";
+    // Sampled every 10 ms: a log needs at least 2 samples per revolution.
+    t << "time_s,torque_Nm\n";
+    for (int k = 0; k <= 400; ++k) t << 0.01 * k << "," << exact / omega << "\n";
   }
   const std::string base = fmt::format(R"([mill]
 centre = 0,6,0

@@ -130,14 +130,20 @@ TEST_CASE("SIGKILL during power leaves each output file previous-and-whole or ab
 
 TEST_CASE("Ctrl-C stops reconstruct cleanly: 'interrupted', exit 130, previous output kept", "[robustness][kill]") {
   const fs::path dir = peptflow::test::fresh_dir("interrupt");
-  const fs::path input = big_recording(dir);
+  // A long simulated recording: 6e6 LoRs through the multi-tracer method (~1.7 M LoRs/s)
+  // on one thread is a run of over 3 s on an idle machine, interrupted after 300 ms.
+  const fs::path input = dir / "long.h5";
+  {
+    const auto [code, secs] = run_to_end({"simulate", "--lors", "6000000", "--seed", "6", "-o", input.string()},
+                                         dir / "simulate_long.err");
+    REQUIRE(code == 0);
+  }
   const fs::path out = dir / "out";
   fs::create_directories(out);
   const std::string previous = "t,x,y,z,error,n_used\n1,2,3,4,5,6\n";
   peptflow::test::write_file(out / "loc.csv", previous);
-  // Single-threaded with small chunks: a run of several seconds, interrupted well inside it.
   const std::vector<std::string> args{"reconstruct", input.string(), "--threads", "1", "--chunk", "4096",
-                                      "--method", "robust", "-o", (out / "loc.csv").string()};
+                                      "--method", "multi", "-o", (out / "loc.csv").string()};
   Child child(args, dir / "int.err");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   child.signal(SIGINT);
