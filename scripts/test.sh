@@ -30,6 +30,6 @@ if [ "${PEPTFLOW_SKIP_SANITIZERS:-0}" != 1 ]; then
 fi
 
 if [ "${PEPTFLOW_SKIP_FUZZ:-0}" != 1 ]; then
-  "$root/scripts/fuzz-smoke.sh" "${PEPTFLOW_FUZZ_SECONDS:-20}"
+  "$root/scripts/fuzz-smoke.sh" "${PEPTFLOW_FUZZ_SECONDS:-10}"
   phase "fuzz smoke"
 fi

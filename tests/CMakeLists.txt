@@ -75,6 +75,7 @@ if(PEPTFLOW_BUILD_APPS)
   target_link_libraries(test_capi PRIVATE peptflow_c m)
   add_test(NAME test_capi COMMAND test_capi ${PROJECT_SOURCE_DIR}/data-samples)
   set_tests_properties(test_capi PROPERTIES TIMEOUT 600)
+  add_dependencies(peptflow_tests test_capi)
 endif()
 
 # The Python module, with pytest (tests/python/), from the build tree.
