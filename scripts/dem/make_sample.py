@@ -25,6 +25,9 @@ import os
 import shutil
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from validate import write_torque_csv  # noqa: E402  (the same conversion as the validation)
+
 
 def steps(path):
     """Yields (timestep, header lines, columns, rows as lists of strings) of a dump."""
@@ -108,18 +111,7 @@ def main(argv):
     m = write_steps(os.path.join(args.case, "tracers.mill"), os.path.join(args.out, "tracers.mill"),
                     lambda s: s >= first, lambda i: i in keep)
 
-    n_torque = meta["torque_steps"]
-    with open(os.path.join(args.case, "torque.txt")) as f, \
-            open(os.path.join(args.out, "torque.csv.tmp"), "w") as out:
-        out.write("time_s,torque_Nm\n")
-        for line in f:
-            if line.startswith("#") or not line.strip():
-                continue
-            v = line.split()
-            t = (int(v[0]) - start - 0.5 * n_torque) * dt
-            if t >= args.begin:
-                out.write("%.6f,%.9g\n" % (t, -float(v[5])))
-    os.replace(os.path.join(args.out, "torque.csv.tmp"), os.path.join(args.out, "torque.csv"))
+    write_torque_csv(args.case, meta, os.path.join(args.out, "torque.csv"), t_min=args.begin)
     shutil.copyfile(os.path.join(args.case, "case.json"), os.path.join(args.out, "case.json"))
     print("make_sample.py: %s: %d bead frames, %d tracer steps of %d tracers (%s)" %
           (args.out, n, m, len(keep), ",".join(str(i) for i in sorted(keep))))

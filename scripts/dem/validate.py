@@ -76,8 +76,10 @@ def class_contents(case_dir, meta):
     return mass, diam, tracers
 
 
-def write_torque_csv(case_dir, meta, out_path):
-    """torque.txt (step Fx Fy Fz Tx Ty Tz, block means ending at step) -> time_s, torque_Nm."""
+def write_torque_csv(case_dir, meta, out_path, t_min=0.0):
+    """torque.txt (step Fx Fy Fz Tx Ty Tz, block means ending at step) -> time_s, torque_Nm:
+    the drive torque -T_y at the centre time of each block, t = 0 at the start of rotation,
+    rows from t_min (s) on. Returns the number of rows written."""
     dt = meta["dt"]
     n = meta["torque_steps"]
     start = meta["rotation_start_step"]
@@ -89,7 +91,7 @@ def write_torque_csv(case_dir, meta, out_path):
             v = line.split()
             step = int(v[0])
             t = (step - start - 0.5 * n) * dt
-            if t < 0:
+            if t < t_min:
                 continue
             rows.append((t, -float(v[5])))
     tmp = out_path + ".tmp"
