@@ -126,18 +126,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   const std::size_t chunk = 1 + (flags2 >> 5);
   try {
-    const peptflow::io::SourceInfo info = peptflow::io::probe_hdf5(path);
-    if (info.kind == peptflow::io::DataKind::lors) {
-      auto reader = peptflow::io::open_hdf5_lors(path);
-      peptflow::LorBatch batch;
-      while (reader->next(batch, chunk)) {
-      }
-    } else {
-      auto reader = peptflow::io::open_hdf5_locations(path);
-      peptflow::LocationBatch batch;
-      while (reader->next(batch, chunk)) {
-      }
-    }
+    peptflow::fuzz::read_hdf5_to_end(path, chunk);
   } catch (const peptflow::Error&) {
   }
   return 0;

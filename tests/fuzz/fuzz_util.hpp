@@ -16,6 +16,8 @@
 #include <filesystem>
 #include <string>
 
+#include "peptflow/io/hdf5.hpp"
+
 namespace peptflow::fuzz {
 
 /// A scratch file `DIR/peptflow-fuzz-PID-NAME` holding the last input; `name` should end
@@ -48,6 +50,23 @@ class ScratchFile {
 /// A chunk size from the input's first byte (1..64 rows), so the fuzzer explores chunking.
 inline std::size_t chunk_of(const std::uint8_t* data, std::size_t size) {
   return size ? 1 + (data[0] & 63u) : 1;
+}
+
+/// Probes the HDF5 file at `path` and streams its /lors or /locations to the end in chunks
+/// of `chunk` rows, as `peptflow info` would. Throws what the readers throw.
+inline void read_hdf5_to_end(const std::filesystem::path& path, std::size_t chunk) {
+  const io::SourceInfo info = io::probe_hdf5(path);
+  if (info.kind == io::DataKind::lors) {
+    auto reader = io::open_hdf5_lors(path);
+    LorBatch batch;
+    while (reader->next(batch, chunk)) {
+    }
+  } else {
+    auto reader = io::open_hdf5_locations(path);
+    LocationBatch batch;
+    while (reader->next(batch, chunk)) {
+    }
+  }
 }
 
 }  // namespace peptflow::fuzz
