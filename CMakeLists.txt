@@ -14,6 +14,7 @@ option(PEPTFLOW_BUILD_TESTS "Build the tests" ON)
 option(PEPTFLOW_BUILD_APPS "Build the peptflow command-line tool" ON)
 option(PEPTFLOW_NATIVE "Optimise for this machine's processor (-march=native)" OFF)
 option(PEPTFLOW_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; instruments the library)" OFF)
+option(PEPTFLOW_WERROR "Treat compiler warnings in peptflow's own code as errors (CI turns it on)" OFF)
 
 include(GNUInstallDirs)
 
@@ -30,6 +31,9 @@ add_library(peptflow_warnings INTERFACE)
 target_compile_options(peptflow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
                        -Wno-missing-field-initializers)  # designated initializers may omit defaulted members
+if(PEPTFLOW_WERROR)
+  target_compile_options(peptflow_warnings INTERFACE -Werror)
+endif()
 if(PEPTFLOW_NATIVE)
   target_compile_options(peptflow_warnings INTERFACE -march=native)
 endif()

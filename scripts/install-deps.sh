@@ -7,6 +7,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 
 packages=(
   g++ cmake ninja-build pkg-config
+  clang-format  # scripts/check-format.sh (CI checks the layout of every source file)
   libeigen3-dev libhdf5-dev libboost-program-options-dev catch2 libfmt-dev
   hdf5-tools  # h5dump: scripts/compare-outputs.py compares HDF5 outputs by content
   chromium fonts-dejavu-core  # headless rendering test of the power report

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is needed, builds, and runs every test. This is what CI runs:
-#   1. the Release build (build/) and its whole test suite;
+#   1. the layout check (scripts/check-format.sh), the Release build (build/, warnings as
+#      errors) and its whole test suite;
 #   2. the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer (preset
 #      asan-ubsan, build-asan/, -O1, only the test targets and the CLI), except the
 #      installed-package consumer test (it builds a project of its own, unsanitised);
@@ -14,7 +15,8 @@ phase_start=$SECONDS
 phase() { echo "test.sh: $1 took $((SECONDS - phase_start)) s"; phase_start=$SECONDS; }
 
 "$root/scripts/install-deps.sh"
-"$root/scripts/build.sh"
+"$root/scripts/check-format.sh"
+PEPTFLOW_WERROR=1 "$root/scripts/build.sh"
 build=${PEPTFLOW_BUILD_DIR:-$root/build}
 ctest --test-dir "$build" --output-on-failure --parallel "$jobs"
 phase "release build and tests"

@@ -12,6 +12,7 @@
 //
 //   peptflow_bench_hdf5 [--rows N] [--file PATH] [--chunk-rows R] [--extras] [--deflate L]
 //                       [--repeat K] [--keep]
+#include <fmt/format.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -24,8 +25,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/hdf5.hpp"
@@ -50,7 +49,9 @@ double peak_rss_mb() {
 double cpu_seconds() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  const auto s = [](const timeval& tv) { return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec); };
+  const auto s = [](const timeval& tv) {
+    return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec);
+  };
   return s(usage.ru_utime) + s(usage.ru_stime);
 }
 
@@ -158,8 +159,10 @@ int run(int argc, char** argv) {
       fmt::print("file        {} ({:.0f} MB, {} LoRs, {} columns, dataset chunks of {} rows{})\n",
                  path.string(), static_cast<double>(fs::file_size(path)) / 1e6, n,
                  with_extras ? 9 : 7, chunk, level ? fmt::format(", deflate {}", level) : "");
-      fmt::print("write       {:.3f} s wall (incl. random numbers and fsync), {:.3f} s CPU, "
-                 "peak RSS {:.1f} MB\n", ws, wcpu, peak_rss_mb());
+      fmt::print(
+          "write       {:.3f} s wall (incl. random numbers and fsync), {:.3f} s CPU, "
+          "peak RSS {:.1f} MB\n",
+          ws, wcpu, peak_rss_mb());
       return 0;
     } else if (a == "--rows") {
       rows = std::stoull(value());
@@ -183,8 +186,9 @@ int run(int argc, char** argv) {
   if (!run_child({"--write", file.string(), std::to_string(rows), std::to_string(chunk_rows),
                   extras ? "1" : "0", std::to_string(deflate)}))
     return 1;
-  fmt::print("\nread rows: rows per next(); wall and CPU (user + system) seconds of the reading\n"
-             "process and the rates they give; peak RSS of the reading process (ru_maxrss)\n\n");
+  fmt::print(
+      "\nread rows: rows per next(); wall and CPU (user + system) seconds of the reading\n"
+      "process and the rates they give; peak RSS of the reading process (ru_maxrss)\n\n");
   fmt::print("{:>10}  {:>8}  {:>8}  {:>8}  {:>8}  {:>12}\n", "read rows", "wall s", "MLoR/s",
              "CPU s", "MLoR/s", "peak RSS MB");
   for (std::size_t max_rows : {std::size_t{1} << 14, std::size_t{1} << 16, std::size_t{1} << 18})

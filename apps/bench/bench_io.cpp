@@ -8,6 +8,7 @@
 // wall and CPU seconds, million LoRs/s by each, MB/s, peak RSS (CPU time is the steadier
 // figure on a loaded machine). Files are read from the page cache (just
 // written), which is what repeated analyses of one recording see.
+#include <fmt/format.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -19,8 +20,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
@@ -55,8 +54,8 @@ void write_birmingham(const fs::path& path, std::size_t rows) {
     fill(b, n, t, rng, 600);
     buf.clear();
     for (std::size_t i = 0; i < n; ++i)
-      fmt::format_to(std::back_inserter(buf), "{:7.1f}\t{:.1f}\t{:.1f}\t{:.1f}\t{:.1f}\n", b(i, 0), b(i, 1),
-                     b(i, 2), b(i, 4), b(i, 5));
+      fmt::format_to(std::back_inserter(buf), "{:7.1f}\t{:.1f}\t{:.1f}\t{:.1f}\t{:.1f}\n", b(i, 0),
+                     b(i, 1), b(i, 2), b(i, 4), b(i, 5));
     std::fwrite(buf.data(), 1, buf.size(), f);
     done += n;
   }
@@ -118,23 +117,32 @@ int main(int argc, char** argv) {
       const std::size_t read_chunk = std::stoul(value("chunk"));
       return read_child(path.c_str(), read_chunk);
     }
-    if (a == "--rows") rows = std::stoul(value("--rows"));
-    else if (a == "--dir") dir_arg = value("--dir");
-    else if (a == "--formats") formats = value("--formats");
-    else if (a == "--chunk") chunk = std::stoul(value("--chunk"));
+    if (a == "--rows")
+      rows = std::stoul(value("--rows"));
+    else if (a == "--dir")
+      dir_arg = value("--dir");
+    else if (a == "--formats")
+      formats = value("--formats");
+    else if (a == "--chunk")
+      chunk = std::stoul(value("--chunk"));
     else {
-      std::fprintf(stderr, "usage: peptflow_bench_io [--rows N] [--dir DIR] [--formats LIST] [--chunk ROWS]\n");
+      std::fprintf(
+          stderr,
+          "usage: peptflow_bench_io [--rows N] [--dir DIR] [--formats LIST] [--chunk ROWS]\n");
       return 2;
     }
   }
-  const fs::path dir = dir_arg.empty() ? fs::temp_directory_path() / fmt::format("peptflow-bench-io-{}", getpid())
-                                       : fs::path(dir_arg);
+  const fs::path dir =
+      dir_arg.empty() ? fs::temp_directory_path() / fmt::format("peptflow-bench-io-{}", getpid())
+                      : fs::path(dir_arg);
   fs::create_directories(dir);
   const std::string self = fs::read_symlink("/proc/self/exe").string();
 
-  fmt::print("peptflow_bench_io: {} LoRs per file, chunk {} rows, {} hardware threads\n\n", rows, chunk,
-             std::thread::hardware_concurrency());
-  fmt::print("| format | file MB | wall s | CPU s | M LoRs/s (wall) | M LoRs/s (CPU) | MB/s (wall) | peak RSS MB |\n");
+  fmt::print("peptflow_bench_io: {} LoRs per file, chunk {} rows, {} hardware threads\n\n", rows,
+             chunk, std::thread::hardware_concurrency());
+  fmt::print(
+      "| format | file MB | wall s | CPU s | M LoRs/s (wall) | M LoRs/s (CPU) | MB/s (wall) | peak "
+      "RSS MB |\n");
   fmt::print("|---|---:|---:|---:|---:|---:|---:|---:|\n");
   std::size_t start = 0;
   while (start <= formats.size()) {
@@ -168,14 +176,16 @@ int main(int argc, char** argv) {
     std::size_t got = 0;
     double s = 0, cpu = 0, checksum = 0;
     long rss_kb = 0;
-    const bool ok = p && std::fscanf(p, "%zu %lf %lf %ld %lf", &got, &s, &cpu, &rss_kb, &checksum) == 5;
+    const bool ok =
+        p && std::fscanf(p, "%zu %lf %lf %ld %lf", &got, &s, &cpu, &rss_kb, &checksum) == 5;
     const int status = p ? pclose(p) : -1;
     if (!ok || status != 0 || got != rows) {
       fmt::print("| {} | {:.0f} | read failed (status {}, rows {}) |\n", format, mb, status, got);
     } else {
       const double n = static_cast<double>(rows);
-      fmt::print("| {} | {:.0f} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {:.0f} | {:.1f} |\n", format, mb, s, cpu,
-                 n / s / 1e6, n / cpu / 1e6, mb / s, static_cast<double>(rss_kb) / 1024.0);
+      fmt::print("| {} | {:.0f} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {:.0f} | {:.1f} |\n", format,
+                 mb, s, cpu, n / s / 1e6, n / cpu / 1e6, mb / s,
+                 static_cast<double>(rss_kb) / 1024.0);
     }
     std::fflush(stdout);
     fs::remove(path);

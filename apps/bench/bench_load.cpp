@@ -10,6 +10,7 @@
 // every tenth of the run, the LoRs done, wall and CPU seconds and the resident memory now,
 // then one summary row: time, LoRs/s and peak RSS (getrusage). --generate-only times the
 // simulator alone (the generator's share of the cost).
+#include <fmt/format.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -17,10 +18,8 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <thread>
 #include <string>
-
-#include <fmt/format.h>
+#include <thread>
 
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
@@ -111,16 +110,24 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--lors") lors = static_cast<std::uint64_t>(std::stod(value()));
-    else if (a == "--threads") threads = std::stoul(value());
-    else if (a == "--sim-threads") sim_threads = static_cast<unsigned>(std::stoul(value()));
-    else if (a == "--chunk") chunk = std::stoul(value());
-    else if (a == "--sample-size") sample = std::stoul(value());
-    else if (a == "--method") method = value();
-    else if (a == "--generate-only") generate_only = true;
+    if (a == "--lors")
+      lors = static_cast<std::uint64_t>(std::stod(value()));
+    else if (a == "--threads")
+      threads = std::stoul(value());
+    else if (a == "--sim-threads")
+      sim_threads = static_cast<unsigned>(std::stoul(value()));
+    else if (a == "--chunk")
+      chunk = std::stoul(value());
+    else if (a == "--sample-size")
+      sample = std::stoul(value());
+    else if (a == "--method")
+      method = value();
+    else if (a == "--generate-only")
+      generate_only = true;
     else {
-      std::fprintf(stderr, "usage: peptflow_bench_load [--lors N] [--threads T] [--sim-threads S] "
-                           "[--chunk ROWS] [--sample-size K] [--method M] [--generate-only]\n");
+      std::fprintf(stderr,
+                   "usage: peptflow_bench_load [--lors N] [--threads T] [--sim-threads S] "
+                   "[--chunk ROWS] [--sample-size K] [--method M] [--generate-only]\n");
       return 2;
     }
   }
@@ -141,11 +148,13 @@ int main(int argc, char** argv) {
     o.sample_size = sample;
     o.threads = threads;
     o.chunk_rows = chunk;
-    fmt::print("peptflow_bench_load: {} LoRs, {} ({} reconstruction threads, {} simulator threads, "
-               "chunk {}, sample {}), {} cores\n",
-               lors, generate_only ? "generate only" : method, threads == 0 ? cores : threads,
-               sim_threads, chunk, sample, cores);
-    fmt::print("{:>14} {:>10} {:>10} {:>12} {:>12}\n", "LoRs", "wall s", "CPU s", "LoRs/s", "RSS MB");
+    fmt::print(
+        "peptflow_bench_load: {} LoRs, {} ({} reconstruction threads, {} simulator threads, "
+        "chunk {}, sample {}), {} cores\n",
+        lors, generate_only ? "generate only" : method, threads == 0 ? cores : threads, sim_threads,
+        chunk, sample, cores);
+    fmt::print("{:>14} {:>10} {:>10} {:>12} {:>12}\n", "LoRs", "wall s", "CPU s", "LoRs/s",
+               "RSS MB");
     const auto t0 = Clock::now();
     const double c0 = cpu_seconds();
     CountingWriter writer;

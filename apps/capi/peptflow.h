@@ -66,12 +66,12 @@ enum { PF_METHOD_BIRMINGHAM = 0, PF_METHOD_ROBUST = 1, PF_METHOD_MULTI = 2 };
 
 /** Options of pf_reconstruct; fill with pf_reconstruct_options_default first. */
 typedef struct pf_reconstruct_options {
-  int method;           /**< PF_METHOD_*; default PF_METHOD_BIRMINGHAM */
-  size_t sample_size;   /**< LoRs per sample; default 200 */
-  size_t overlap;       /**< LoRs shared by consecutive samples; default 0 */
-  double fopt;          /**< Birmingham/robust: fraction of lines kept; default 0.5 */
-  size_t tracers;       /**< multi: largest number of tracers per sample, 0 = as found */
-  size_t threads;       /**< worker threads, 0 = all cores; default 0 */
+  int method;         /**< PF_METHOD_*; default PF_METHOD_BIRMINGHAM */
+  size_t sample_size; /**< LoRs per sample; default 200 */
+  size_t overlap;     /**< LoRs shared by consecutive samples; default 0 */
+  double fopt;        /**< Birmingham/robust: fraction of lines kept; default 0.5 */
+  size_t tracers;     /**< multi: largest number of tracers per sample, 0 = as found */
+  size_t threads;     /**< worker threads, 0 = all cores; default 0 */
 } pf_reconstruct_options;
 
 /** Sets the documented defaults (the library's BirminghamOptions / MultiOptions). */

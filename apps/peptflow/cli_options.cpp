@@ -1,8 +1,8 @@
 #include "cli_options.hpp"
 
-#include <sstream>
-
 #include <fmt/format.h>
+
+#include <sstream>
 
 namespace peptflow::cli {
 

@@ -3,6 +3,7 @@
 // tracer on a 60 mm circle at 1 rev/s in the mid-plane; 20,000 LoRs/s; 20 % corrupt LoRs
 // (half scattered, half random); Gaussian blur sigma = 4 mm. Prints a table and writes it
 // as CSV and as an SVG plot (throughput against RMS error).
+#include <fmt/format.h>
 #include <time.h>
 
 #include <algorithm>
@@ -12,8 +13,6 @@
 #include <functional>
 #include <sstream>
 #include <thread>
-
-#include <fmt/format.h>
 
 #include "cli_options.hpp"
 #include "commands.hpp"
@@ -37,10 +36,12 @@ std::vector<T> parse_list(const std::string& text, const char* option) {
   while (std::getline(ss, item, ',')) {
     std::istringstream is(item);
     T v{};
-    if (!(is >> v) || !is.eof()) throw UsageError{fmt::format("bench: option '{}': '{}' is not a number", option, item)};
+    if (!(is >> v) || !is.eof())
+      throw UsageError{fmt::format("bench: option '{}': '{}' is not a number", option, item)};
     out.push_back(v);
   }
-  if (out.empty()) throw UsageError{fmt::format("bench: option '{}' needs at least one value", option)};
+  if (out.empty())
+    throw UsageError{fmt::format("bench: option '{}' needs at least one value", option)};
   return out;
 }
 
@@ -101,7 +102,8 @@ LocationBatch oracle(const LorBatch& lors, std::size_t n) {
   for (std::size_t s = 0; s + n <= lors.size(); s += n) {
     rows.clear();
     for (std::size_t i = s; i < s + n; ++i)
-      if (origin && origin->values[i] > 0) rows.insert(rows.end(), lors.row(i).begin(), lors.row(i).end());
+      if (origin && origin->values[i] > 0)
+        rows.insert(rows.end(), lors.row(i).begin(), lors.row(i).end());
     const auto r = reconstruct::locate_sample(rows.data(), rows.size() / 7, o, ws);
     if (r.valid) out.push_back({r.t, r.x, r.y, r.z, r.error, static_cast<double>(r.n_used)});
   }
@@ -110,10 +112,13 @@ LocationBatch oracle(const LorBatch& lors, std::size_t n) {
 
 void print_row(const Row& r, std::size_t cores) {
   auto m = [](double v) { return v > 0 ? fmt::format("{:.2f}", v / 1e6) : std::string("-"); };
-  fmt::print("| {:<10} | {:>4.0f}% | {:>5} | {:>4} | {:>7} | {:>7} | {:>7} | {:>9} | {:>6.3f} | {:>6.3f} | {:>6.3f} | {:>6.3f} | {:>4} |\n",
-             r.method, 100 * r.corrupt, r.sample_size, r.fopt > 0 ? fmt::format("{:.2f}", r.fopt) : "-", m(r.cpu_1t), m(r.wall_1t), m(r.wall_all),
-             r.timed ? fmt::format("{:.0f}", r.locations_per_s) : "-", r.err.rms_x, r.err.rms_y, r.err.rms_z,
-             r.err.rms_3d, r.rejected);
+  fmt::print(
+      "| {:<10} | {:>4.0f}% | {:>5} | {:>4} | {:>7} | {:>7} | {:>7} | {:>9} | {:>6.3f} | {:>6.3f} "
+      "| {:>6.3f} | {:>6.3f} | {:>4} |\n",
+      r.method, 100 * r.corrupt, r.sample_size, r.fopt > 0 ? fmt::format("{:.2f}", r.fopt) : "-",
+      m(r.cpu_1t), m(r.wall_1t), m(r.wall_all),
+      r.timed ? fmt::format("{:.0f}", r.locations_per_s) : "-", r.err.rms_x, r.err.rms_y,
+      r.err.rms_z, r.err.rms_3d, r.rejected);
   (void)cores;
   std::fflush(stdout);
 }
@@ -121,12 +126,13 @@ void print_row(const Row& r, std::size_t cores) {
 std::string to_csv(const std::vector<Row>& rows, std::size_t cores) {
   std::string csv = fmt::format(
       "method,corrupt_fraction,sample_size,fopt,lors_per_s_1thread_cpu,lors_per_s_1thread_wall,"
-      "lors_per_s_{}threads_wall,locations_per_s_1thread_cpu,rms_x_mm,rms_y_mm,rms_z_mm,rms_3d_mm,rejected\n",
+      "lors_per_s_{}threads_wall,locations_per_s_1thread_cpu,rms_x_mm,rms_y_mm,rms_z_mm,rms_3d_mm,"
+      "rejected\n",
       cores);
   for (const auto& r : rows)
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.method, r.corrupt, r.sample_size, r.fopt, r.cpu_1t,
-                       r.wall_1t, r.wall_all, r.locations_per_s, r.err.rms_x, r.err.rms_y, r.err.rms_z, r.err.rms_3d,
-                       r.rejected);
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.method, r.corrupt,
+                       r.sample_size, r.fopt, r.cpu_1t, r.wall_1t, r.wall_all, r.locations_per_s,
+                       r.err.rms_x, r.err.rms_y, r.err.rms_z, r.err.rms_3d, r.rejected);
   return csv;
 }
 
@@ -137,7 +143,8 @@ std::string to_svg(const std::vector<Row>& rows, double standard_corrupt) {
   std::vector<std::string> keys;
   for (const auto& r : rows) {
     if (r.corrupt != standard_corrupt || !r.timed) continue;
-    const std::string key = r.method == "multi" ? r.method : fmt::format("{} fopt {}", r.method, r.fopt);
+    const std::string key =
+        r.method == "multi" ? r.method : fmt::format("{} fopt {}", r.method, r.fopt);
     auto it = std::find(keys.begin(), keys.end(), key);
     if (it == keys.end()) {
       keys.push_back(key);
@@ -162,7 +169,8 @@ std::string to_svg(const std::vector<Row>& rows, double standard_corrupt) {
                                       .colour = "#999999",
                                       .dashed = true});
   report::PlotOptions o;
-  o.title = fmt::format("Speed against error, standard scene ({:.0f}% corrupt LoRs)", 100 * standard_corrupt);
+  o.title = fmt::format("Speed against error, standard scene ({:.0f}% corrupt LoRs)",
+                        100 * standard_corrupt);
   o.x_label = "million LoRs/s, one thread (CPU time)";
   o.y_label = "3-D RMS error against truth (mm)";
   o.log_x = true;
@@ -179,7 +187,8 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
   const auto fopt_list = parse_list<double>(b.fopts, "--fopts");
   const auto corrupt_list = parse_list<double>(b.corrupt, "--corrupt");
   if (b.repeat < 1) throw UsageError{"bench: option '--repeat' must be at least 1"};
-  const std::size_t cores = b.threads ? b.threads : std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t cores =
+      b.threads ? b.threads : std::max(1u, std::thread::hardware_concurrency());
 
   std::vector<Method> list;
   std::stringstream ms(b.methods);
@@ -209,12 +218,21 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
 
   const sim::Scene scene = standard_scene();
   if (print) {
-    fmt::print("peptflow bench: standard scene, {} LoRs per scene, best of {} runs, {} threads for the multi-thread column\n",
-               b.lors, b.repeat, cores);
-    fmt::print("LoRs/s in millions (one thread per CPU-second, one thread and {} threads wall clock); "
-               "locations/s per CPU-second; RMS in mm against truth\n\n", cores);
-    fmt::print("| method     | corr. |     N | fopt | 1t cpu  | 1t wall | {}t wall | locs/s    | rms x  | rms y  | rms z  | rms 3D | rej. |\n", cores);
-    fmt::print("|------------|-------|-------|------|---------|---------|---------|-----------|--------|--------|--------|--------|------|\n");
+    fmt::print(
+        "peptflow bench: standard scene, {} LoRs per scene, best of {} runs, {} threads for the "
+        "multi-thread column\n",
+        b.lors, b.repeat, cores);
+    fmt::print(
+        "LoRs/s in millions (one thread per CPU-second, one thread and {} threads wall clock); "
+        "locations/s per CPU-second; RMS in mm against truth\n\n",
+        cores);
+    fmt::print(
+        "| method     | corr. |     N | fopt | 1t cpu  | 1t wall | {}t wall | locs/s    | rms x  | "
+        "rms y  | rms z  | rms 3D | rej. |\n",
+        cores);
+    fmt::print(
+        "|------------|-------|-------|------|---------|---------|---------|-----------|--------|--"
+        "------|--------|--------|------|\n");
   }
 
   std::vector<Row> rows;
@@ -236,13 +254,19 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
           const double c0 = thread_cpu_seconds();
           const auto t0 = std::chrono::steady_clock::now();
           one = m.run(data, n, 1);
-          best_wall = std::min(best_wall, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+          best_wall = std::min(
+              best_wall,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
           best_cpu = std::min(best_cpu, thread_cpu_seconds() - c0);
           const auto t1 = std::chrono::steady_clock::now();
           all = m.run(data, n, cores);
-          best_all = std::min(best_all, std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
+          best_all = std::min(
+              best_all,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
         }
-        if (!(all == one)) throw Error(fmt::format("bench: {} gave different results with 1 and {} threads", m.name, cores));
+        if (!(all == one))
+          throw Error(
+              fmt::format("bench: {} gave different results with 1 and {} threads", m.name, cores));
         const double l = static_cast<double>(data.size());
         r.cpu_1t = l / best_cpu, r.wall_1t = l / best_wall, r.wall_all = l / best_all;
         r.locations_per_s = static_cast<double>(one.size()) / best_cpu;
@@ -260,23 +284,28 @@ int run_bench(const std::vector<std::string>& args) {
   po::options_description visible("options");
   BenchSettings b;
   std::string csv, svg;
-  visible.add_options()
-      ("lors", po::value(&b.lors)->default_value(b.lors), "LoRs simulated per scene")
-      ("sample-sizes", po::value(&b.sample_sizes)->default_value(b.sample_sizes), "LoRs per sample, comma separated")
-      ("fopts", po::value(&b.fopts)->default_value(b.fopts), "fractions of lines kept (Birmingham method)")
-      ("corrupt", po::value(&b.corrupt)->default_value(b.corrupt),
-       "corrupt fractions; the first is the standard scene (all sizes and fopts), the others run N = 200, fopt 0.5")
-      ("methods", po::value(&b.methods)->default_value(b.methods), "methods: birmingham, robust, multi")
-      ("threads", po::value(&b.threads)->default_value(b.threads), "threads of the multi-thread runs (0 = all cores)")
-      ("repeat", po::value(&b.repeat)->default_value(b.repeat), "timing runs per row (the best is kept)")
-      ("seed", po::value(&b.seed)->default_value(b.seed), "simulation seed")
-      ("csv", po::value(&csv), "also write the table as CSV")
-      ("svg", po::value(&svg), "also write speed against error as an SVG plot");
-  parse_command_line("bench", "[options]",
-                     "Simulates the standard scene and times every reconstruction method against its\n"
-                     "RMS error (per axis and 3-D) with one thread and all threads; an oracle row (a fit\n"
-                     "of only the true LoRs of each sample) gives the floor for one sample.",
-                     visible, {}, {}, args);
+  visible.add_options()("lors", po::value(&b.lors)->default_value(b.lors),
+                        "LoRs simulated per scene")(
+      "sample-sizes", po::value(&b.sample_sizes)->default_value(b.sample_sizes),
+      "LoRs per sample, comma separated")("fopts", po::value(&b.fopts)->default_value(b.fopts),
+                                          "fractions of lines kept (Birmingham method)")(
+      "corrupt", po::value(&b.corrupt)->default_value(b.corrupt),
+      "corrupt fractions; the first is the standard scene (all sizes and fopts), the others run N "
+      "= 200, fopt 0.5")("methods", po::value(&b.methods)->default_value(b.methods),
+                         "methods: birmingham, robust, multi")(
+      "threads", po::value(&b.threads)->default_value(b.threads),
+      "threads of the multi-thread runs (0 = all cores)")(
+      "repeat", po::value(&b.repeat)->default_value(b.repeat),
+      "timing runs per row (the best is kept)")("seed", po::value(&b.seed)->default_value(b.seed),
+                                                "simulation seed")("csv", po::value(&csv),
+                                                                   "also write the table as CSV")(
+      "svg", po::value(&svg), "also write speed against error as an SVG plot");
+  parse_command_line(
+      "bench", "[options]",
+      "Simulates the standard scene and times every reconstruction method against its\n"
+      "RMS error (per axis and 3-D) with one thread and all threads; an oracle row (a fit\n"
+      "of only the true LoRs of each sample) gives the floor for one sample.",
+      visible, {}, {}, args);
   const BenchResult r = run_benchmark(b, true);
   if (!csv.empty()) write_file_atomic(csv, r.csv);
   if (!svg.empty()) write_file_atomic(svg, r.svg);

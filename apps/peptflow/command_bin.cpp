@@ -4,8 +4,8 @@
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
-#include "peptflow/core/atomic_file.hpp"
 #include "peptflow/config/experiment.hpp"
+#include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/grid/eulerian.hpp"
 #include "peptflow/power/experiment.hpp"
@@ -36,7 +36,8 @@ int run_bin(const std::vector<std::string>& args) {
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
   std::vector<grid::BinnedClass> binned;
   for (const auto& cls : cfg.classes) {
-    const LocationBatch traj = power::class_trajectories(cfg, cls, nullptr, nullptr, interrupt_flag());
+    const LocationBatch traj =
+        power::class_trajectories(cfg, cls, nullptr, nullptr, interrupt_flag());
     binned.push_back(grid::bin_class(traj, cfg.grid, cfg.blocks));
   }
   std::vector<report::NamedGrid> grids;

@@ -4,10 +4,10 @@
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
-#include "progress.hpp"
 #include "peptflow/core/version.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
+#include "progress.hpp"
 
 namespace peptflow::cli {
 
@@ -34,13 +34,12 @@ int run_convert(const std::vector<std::string>& args) {
   po::options_description visible("options");
   std::string format = "auto", output, dialect = "standard";
   std::size_t chunk = 1 << 16;
-  visible.add_options()
-      ("output,o", po::value(&output)->required(), "output file: .csv or .h5")
-      ("format", po::value(&format)->default_value("auto"),
-       "force the input format: auto, birmingham, csv, hdf5, adac")
-      ("csv-dialect", po::value(&dialect)->default_value(dialect),
-       "CSV layout: standard (comma-separated) or pept (space-separated, for pept.read_csv)")
-      ("chunk", po::value(&chunk)->default_value(chunk), "rows per chunk while streaming");
+  visible.add_options()("output,o", po::value(&output)->required(), "output file: .csv or .h5")(
+      "format", po::value(&format)->default_value("auto"),
+      "force the input format: auto, birmingham, csv, hdf5, adac")(
+      "csv-dialect", po::value(&dialect)->default_value(dialect),
+      "CSV layout: standard (comma-separated) or pept (space-separated, for pept.read_csv)")(
+      "chunk", po::value(&chunk)->default_value(chunk), "rows per chunk while streaming");
   po::options_description hidden;
   std::vector<std::string> inputs;
   const po::positional_options_description pos = positional_inputs(hidden, inputs);

@@ -1,15 +1,15 @@
 // peptflow info FILE... : what a recording holds.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include <fmt/format.h>
-
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
-#include "progress.hpp"
 #include "peptflow/io/reader.hpp"
+#include "progress.hpp"
 
 namespace peptflow::cli {
 
@@ -65,9 +65,9 @@ int run_info(const std::vector<std::string>& args) {
                         "force the input format: auto, birmingham, csv, hdf5, adac, liggghts")(
       "dem-dt", po::value(&options.dump.dt_s),
       "LIGGGHTS dumps: the simulation time step (s); t = (step - origin) * dt. Needed unless "
-      "the dump has ITEM: TIME")(
-      "dem-step-origin", po::value(&options.dump.step_origin)->default_value(0),
-      "LIGGGHTS dumps: the timestep taken as t = 0")(
+      "the dump has ITEM: TIME")("dem-step-origin",
+                                 po::value(&options.dump.step_origin)->default_value(0),
+                                 "LIGGGHTS dumps: the timestep taken as t = 0")(
       "dem-length-to-mm", po::value(&options.dump.length_to_mm)->default_value(1000.0),
       "LIGGGHTS dumps: mm per dump length unit (1000 for SI)");
   po::options_description hidden;
@@ -114,7 +114,8 @@ int run_info(const std::vector<std::string>& args) {
       } catch (const InputError& e) {
         if (probed.format == io::Format::liggghts && !(options.dump.dt_s > 0.0) &&
             e.reason().find("ITEM: TIME") != std::string::npos)
-          throw InputError::in_file(e.path(), "a dump without ITEM: TIME: give its time step with --dem-dt");
+          throw InputError::in_file(e.path(),
+                                    "a dump without ITEM: TIME: give its time step with --dem-dt");
         throw;
       }
       LocationBatch batch;

@@ -1,7 +1,7 @@
 // peptflow power CONFIG -o OUTDIR : the whole mill-power chain from an experiment file.
-#include <algorithm>
-
 #include <fmt/format.h>
+
+#include <algorithm>
 
 #include "cli_options.hpp"
 #include "commands.hpp"
@@ -50,7 +50,8 @@ int run_power(const std::vector<std::string>& args) {
   check_interrupted();
   bool reconstructed = false;
   for (const auto& c : r.classes)
-    reconstructed |= c.source == power::DataSource::lors || c.source == power::DataSource::virtual_pept;
+    reconstructed |=
+        c.source == power::DataSource::lors || c.source == power::DataSource::virtual_pept;
   if (reconstructed && figures.empty() && !no_bench) {
     // The standard scene with fewer LoRs (the full `peptflow bench` takes minutes): the
     // methods' relative speeds and errors at the configured sample size and around it.
@@ -63,7 +64,8 @@ int run_power(const std::vector<std::string>& args) {
     b.repeat = 1;
     b.threads = cfg.reconstruct.threads;
     figures.push_back(report::ReportFigure{
-        fmt::format("Speed against error on the standard scene (built-in benchmark, {} LoRs)", b.lors),
+        fmt::format("Speed against error on the standard scene (built-in benchmark, {} LoRs)",
+                    b.lors),
         run_benchmark(b, false).svg});
   }
   report::write_power_outputs(r, outdir, figures);
@@ -75,8 +77,8 @@ int run_power(const std::vector<std::string>& args) {
   for (power::Estimator e : power::kEstimators) {
     if (!r.power.has_velocity && e != power::Estimator::lever_arm) continue;
     const auto& est = r.power[e];
-    fmt::print("{:<18} {:>12.3f} {:>10.3f} {:>8}\n", power::to_string(e), est.value_w,
-               est.stderr_w, r.agrees[static_cast<std::size_t>(e)] ? "yes" : "no");
+    fmt::print("{:<18} {:>12.3f} {:>10.3f} {:>8}\n", power::to_string(e), est.value_w, est.stderr_w,
+               r.agrees[static_cast<std::size_t>(e)] ? "yes" : "no");
   }
   fmt::print("regime: {:.3f} of critical speed, Fr = {:.4f}, filling {:.3f}\n",
              r.regime.fraction_of_critical, r.regime.froude, r.regime.filling);

@@ -19,12 +19,17 @@ namespace {
 
 /// The CLI flag of a BirminghamOptions / MultiOptions field, for error messages.
 std::string flag_of(const std::string& option) {
-  static const std::map<std::string, std::string> flags{
-      {"sample_size", "--sample-size"}, {"overlap", "--overlap"},
-      {"time_window_ms", "--time-window"}, {"time_overlap_ms", "--time-overlap"},
-      {"fopt", "--fopt"}, {"threads", "--threads"}, {"chunk_rows", "--chunk"},
-      {"robust_sigma_mm", "--robust-sigma"}, {"tracers", "--tracers"},
-      {"max_distance_mm", "--max-distance"}, {"cell_mm", "--cell"}};
+  static const std::map<std::string, std::string> flags{{"sample_size", "--sample-size"},
+                                                        {"overlap", "--overlap"},
+                                                        {"time_window_ms", "--time-window"},
+                                                        {"time_overlap_ms", "--time-overlap"},
+                                                        {"fopt", "--fopt"},
+                                                        {"threads", "--threads"},
+                                                        {"chunk_rows", "--chunk"},
+                                                        {"robust_sigma_mm", "--robust-sigma"},
+                                                        {"tracers", "--tracers"},
+                                                        {"max_distance_mm", "--max-distance"},
+                                                        {"cell_mm", "--cell"}};
   const auto it = flags.find(option);
   return it == flags.end() ? option : it->second;
 }
@@ -36,32 +41,31 @@ int run_reconstruct(const std::vector<std::string>& args) {
   reconstruct::MultiOptions mo;
   po::options_description visible("options");
   std::string output, format = "auto", method = "birmingham";
-  visible.add_options()
-      ("output,o", po::value(&output)->required(), "output location file: .csv or .h5")
-      ("sample-size", po::value(&o.sample_size)->default_value(o.sample_size),
-       "LoRs per sample")
-      ("overlap", po::value(&o.overlap)->default_value(o.overlap),
-       "LoRs shared by consecutive samples (< sample size)")
-      ("time-window", po::value(&o.time_window_ms)->default_value(o.time_window_ms),
-       "> 0: samples are time windows of this many ms instead of LoR counts")
-      ("time-overlap", po::value(&o.time_overlap_ms)->default_value(o.time_overlap_ms),
-       "overlap of consecutive time windows, ms")
-      ("fopt", po::value(&o.fopt)->default_value(o.fopt),
-       "fraction of each sample's LoRs kept for the final fit")
-      ("method", po::value(&method)->default_value(method),
-       "birmingham (classic, as pept), robust (for heavily corrupted data) or multi (several "
-       "tracers: cutpoints clustered by density)")
-      ("tracers", po::value(&mo.tracers)->default_value(mo.tracers),
-       "multi: at most this many locations per sample, the densest (0: as found)")
-      ("max-distance", po::value(&mo.max_distance_mm)->default_value(mo.max_distance_mm),
-       "multi: largest distance between two LoRs whose cutpoint is kept, mm")
-      ("cell", po::value(&mo.cell_mm)->default_value(mo.cell_mm), "multi: clustering cell size, mm")
-      ("robust-sigma", po::value(&o.robust_sigma_mm)->default_value(o.robust_sigma_mm),
-       "robust: per-axis blur scale in mm (0: estimate per sample)")
-      ("threads", po::value(&o.threads)->default_value(o.threads), "worker threads (0: all cores)")
-      ("chunk", po::value(&o.chunk_rows)->default_value(o.chunk_rows), "LoRs read per chunk")
-      ("format", po::value(&format)->default_value(format),
-       "force the input format: auto, birmingham, csv, hdf5, adac");
+  visible.add_options()("output,o", po::value(&output)->required(),
+                        "output location file: .csv or .h5")(
+      "sample-size", po::value(&o.sample_size)->default_value(o.sample_size), "LoRs per sample")(
+      "overlap", po::value(&o.overlap)->default_value(o.overlap),
+      "LoRs shared by consecutive samples (< sample size)")(
+      "time-window", po::value(&o.time_window_ms)->default_value(o.time_window_ms),
+      "> 0: samples are time windows of this many ms instead of LoR counts")(
+      "time-overlap", po::value(&o.time_overlap_ms)->default_value(o.time_overlap_ms),
+      "overlap of consecutive time windows, ms")(
+      "fopt", po::value(&o.fopt)->default_value(o.fopt),
+      "fraction of each sample's LoRs kept for the final fit")(
+      "method", po::value(&method)->default_value(method),
+      "birmingham (classic, as pept), robust (for heavily corrupted data) or multi (several "
+      "tracers: cutpoints clustered by density)")(
+      "tracers", po::value(&mo.tracers)->default_value(mo.tracers),
+      "multi: at most this many locations per sample, the densest (0: as found)")(
+      "max-distance", po::value(&mo.max_distance_mm)->default_value(mo.max_distance_mm),
+      "multi: largest distance between two LoRs whose cutpoint is kept, mm")(
+      "cell", po::value(&mo.cell_mm)->default_value(mo.cell_mm), "multi: clustering cell size, mm")(
+      "robust-sigma", po::value(&o.robust_sigma_mm)->default_value(o.robust_sigma_mm),
+      "robust: per-axis blur scale in mm (0: estimate per sample)")(
+      "threads", po::value(&o.threads)->default_value(o.threads), "worker threads (0: all cores)")(
+      "chunk", po::value(&o.chunk_rows)->default_value(o.chunk_rows), "LoRs read per chunk")(
+      "format", po::value(&format)->default_value(format),
+      "force the input format: auto, birmingham, csv, hdf5, adac");
   po::options_description hidden;
   std::vector<std::string> inputs;
   const po::positional_options_description pos = positional_inputs(hidden, inputs);

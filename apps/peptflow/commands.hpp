@@ -35,8 +35,8 @@ int run_export_vtk(const std::vector<std::string>& args);
 /// What `peptflow bench` runs (its flags; defaults = the full benchmark).
 struct BenchSettings {
   std::size_t lors = 2'000'000;  ///< LoRs simulated per scene
-  std::string sample_sizes = "50,100,200,500,1000", fopts = "0.3,0.5,0.7",
-              corrupt = "0.2,0.5,0.6", methods = "birmingham,robust,multi";
+  std::string sample_sizes = "50,100,200,500,1000", fopts = "0.3,0.5,0.7", corrupt = "0.2,0.5,0.6",
+              methods = "birmingham,robust,multi";
   std::size_t threads = 0;  ///< multi-thread column (0: all cores)
   int repeat = 3;           ///< timing runs per row (best kept)
   std::uint64_t seed = 2024;

@@ -1,12 +1,12 @@
 // apps/peptflow/main.cpp - dispatch from sub-command name to its run function.
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <span>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "cli_options.hpp"
 #include "commands.hpp"
@@ -20,14 +20,19 @@ using peptflow::cli::Command;
 
 constexpr Command kCommands[] = {
     {"simulate", "synthetic LoRs and ground truth of tracer scenes", peptflow::cli::run_simulate},
-    {"info", "describe recordings: format, rows, time span, bounds, LoR rate", peptflow::cli::run_info},
+    {"info", "describe recordings: format, rows, time span, bounds, LoR rate",
+     peptflow::cli::run_info},
     {"convert", "convert recordings between formats (CSV, HDF5)", peptflow::cli::run_convert},
-    {"reconstruct", "tracer locations from LoRs (Birmingham, robust, multi-tracer)", peptflow::cli::run_reconstruct},
+    {"reconstruct", "tracer locations from LoRs (Birmingham, robust, multi-tracer)",
+     peptflow::cli::run_reconstruct},
     {"track", "tracer ids, filters and velocities for locations", peptflow::cli::run_track},
     {"bin", "Eulerian cell fields per size class from an experiment file", peptflow::cli::run_bin},
-    {"power", "mill power: every estimator against the torque log, with a report", peptflow::cli::run_power},
-    {"export-vtk", "trajectories (.vtp) and Eulerian grids (.vtu) for ParaView", peptflow::cli::run_export_vtk},
-    {"bench", "speed against error of the reconstruction methods (simulated)", peptflow::cli::run_bench},
+    {"power", "mill power: every estimator against the torque log, with a report",
+     peptflow::cli::run_power},
+    {"export-vtk", "trajectories (.vtp) and Eulerian grids (.vtu) for ParaView",
+     peptflow::cli::run_export_vtk},
+    {"bench", "speed against error of the reconstruction methods (simulated)",
+     peptflow::cli::run_bench},
 };
 
 void print_help() {

@@ -1,14 +1,13 @@
 // apps/peptflow/progress.hpp - progress of long runs on stderr, only when it is a terminal.
 #pragma once
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <string>
-
-#include <fmt/format.h>
 
 namespace peptflow::cli {
 
@@ -29,7 +28,8 @@ class Progress {
     if (now - last_ < std::chrono::milliseconds(500)) return;
     last_ = now;
     const double s = std::chrono::duration<double>(now - start_).count();
-    fmt::print(stderr, "\r{}: {:.3f} M rows ({:.2f} M/s)   ", what_, static_cast<double>(rows_) / 1e6,
+    fmt::print(stderr, "\r{}: {:.3f} M rows ({:.2f} M/s)   ", what_,
+               static_cast<double>(rows_) / 1e6,
                s > 0 ? static_cast<double>(rows_) / s / 1e6 : 0.0);
     std::fflush(stderr);
     shown_ = true;

@@ -21,12 +21,12 @@
 #include "peptflow.h"
 
 static int failures = 0;
-#define CHECK(cond)                                                  \
-  do {                                                               \
-    if (!(cond)) {                                                   \
+#define CHECK(cond)                                                            \
+  do {                                                                         \
+    if (!(cond)) {                                                             \
       fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond); \
-      ++failures;                                                    \
-    }                                                                \
+      ++failures;                                                              \
+    }                                                                          \
   } while (0)
 
 /* Deterministic uniform numbers in [0, 1) (64-bit LCG, top 53 bits). */
@@ -90,7 +90,8 @@ int main(int argc, char** argv) {
       CHECK(fabs(d[i * cols + 3] - P[2]) < 1.0);
       CHECK(d[i * cols + 5] == 100.0); /* floor(0.5 * 200) lines used */
       /* t = mean time of the lines used, within the sample's span */
-      CHECK(d[i * cols + 0] >= (double)(i * 200) * 0.05 && d[i * cols + 0] <= (double)(i * 200 + 199) * 0.05);
+      CHECK(d[i * cols + 0] >= (double)(i * 200) * 0.05 &&
+            d[i * cols + 0] <= (double)(i * 200 + 199) * 0.05);
     }
     pf_locations_free(loc);
   }
@@ -153,7 +154,9 @@ int main(int argc, char** argv) {
 
   pf_context_free(ctx);
   free(lors);
-  if (failures) fprintf(stderr, "%d check(s) failed\n", failures);
-  else printf("capi_test: all checks passed\n");
+  if (failures)
+    fprintf(stderr, "%d check(s) failed\n", failures);
+  else
+    printf("capi_test: all checks passed\n");
   return failures ? 1 : 0;
 }

@@ -1,6 +1,7 @@
+#include "cli/cli_test.hpp"
+
 #include <catch2/catch.hpp>
 
-#include "cli/cli_test.hpp"
 #include "peptflow/core/version.hpp"
 #include "peptflow/io/adac.hpp"
 #include "peptflow/io/reader.hpp"
@@ -47,21 +48,26 @@ TEST_CASE("peptflow info describes the real recording", "[cli]") {
 
 TEST_CASE("peptflow convert text to CSV and back is exact", "[cli]") {
   const auto dir = test::fresh_dir("cli_convert");
-  auto r = test::run_cli("convert '" + sample("sample_2p_42rpm.csv") + "' -o '" + (dir / "a.csv").string() + "'", dir);
+  auto r = test::run_cli(
+      "convert '" + sample("sample_2p_42rpm.csv") + "' -o '" + (dir / "a.csv").string() + "'", dir);
   REQUIRE(r.exit_code == 0);
   CHECK(r.out == "wrote 80000 lors to " + (dir / "a.csv").string() + "\n");
-  r = test::run_cli("convert '" + (dir / "a.csv").string() + "' -o '" + (dir / "b.csv").string() + "'", dir);
+  r = test::run_cli(
+      "convert '" + (dir / "a.csv").string() + "' -o '" + (dir / "b.csv").string() + "'", dir);
   REQUIRE(r.exit_code == 0);
   CHECK(test::read_file(dir / "a.csv") == test::read_file(dir / "b.csv"));
   CHECK(io::read_all_lors({dir / "b.csv"}) == io::read_all_lors({sample("sample_2p_42rpm.csv")}));
 
   // CSV -> HDF5 -> CSV gives the same bytes; the HDF5 file keeps the separation.
-  r = test::run_cli("convert '" + (dir / "a.csv").string() + "' -o '" + (dir / "c.h5").string() + "'", dir);
+  r = test::run_cli(
+      "convert '" + (dir / "a.csv").string() + "' -o '" + (dir / "c.h5").string() + "'", dir);
   REQUIRE(r.exit_code == 0);
-  r = test::run_cli("convert '" + (dir / "c.h5").string() + "' -o '" + (dir / "d.csv").string() + "'", dir);
+  r = test::run_cli(
+      "convert '" + (dir / "c.h5").string() + "' -o '" + (dir / "d.csv").string() + "'", dir);
   REQUIRE(r.exit_code == 0);
   CHECK(test::read_file(dir / "a.csv") == test::read_file(dir / "d.csv"));
-  r = test::run_cli("convert '" + sample("sample_2p_42rpm.csv") + "' -o '" + (dir / "e.h5").string() + "'", dir);
+  r = test::run_cli(
+      "convert '" + sample("sample_2p_42rpm.csv") + "' -o '" + (dir / "e.h5").string() + "'", dir);
   REQUIRE(r.exit_code == 0);
   r = test::run_cli("info '" + (dir / "e.h5").string() + "'", dir);
   CHECK_THAT(r.out, Catch::Contains("format      hdf5") && Catch::Contains("rows        80000") &&
@@ -86,7 +92,8 @@ TEST_CASE("bad input: one line naming the file, non-zero exit, no output left", 
        "option '-o'"},
       {"info --format nonsense '" + sample("sample_2p_static.csv") + "'", "option '--format'"},
       // Library option errors come back under the flag the user typed.
-      {"reconstruct '" + sample("sample_2p_static.csv") + "' -o '" + (dir / "out.csv").string() + "' --fopt 2",
+      {"reconstruct '" + sample("sample_2p_static.csv") + "' -o '" + (dir / "out.csv").string() +
+           "' --fopt 2",
        "option '--fopt': must be in (0, 1]"},
       {"simulate --radius -1 --lors 10", "option '--radius': must be > 0, not -1"},
   };
@@ -104,7 +111,8 @@ TEST_CASE("bad input: one line naming the file, non-zero exit, no output left", 
   CHECK(files == 3);
 }
 
-TEST_CASE("peptflow reads a multi-part ADAC recording as one, and reports a truncated part", "[cli][adac]") {
+TEST_CASE("peptflow reads a multi-part ADAC recording as one, and reports a truncated part",
+          "[cli][adac]") {
   const auto dir = test::fresh_dir("cli_adac");
   // The real 42 rpm LoRs, re-encoded in the ADAC layout over three parts.
   const LorBatch lors = io::read_all_lors({sample("sample_2p_42rpm.csv")});
@@ -120,7 +128,8 @@ TEST_CASE("peptflow reads a multi-part ADAC recording as one, and reports a trun
   CHECK_THAT(r.out, Catch::Contains("rows        80000"));
   CHECK_THAT(r.out, Catch::Contains("separation  712 mm"));
 
-  r = test::run_cli("convert '" + (dir / "run.da01").string() + "' -o '" + (dir / "run.csv").string() + "'", dir);
+  r = test::run_cli(
+      "convert '" + (dir / "run.da01").string() + "' -o '" + (dir / "run.csv").string() + "'", dir);
   REQUIRE(r.exit_code == 0);
   const LorBatch back = io::read_all_lors({dir / "run.csv"});
   REQUIRE(back.size() == lors.size());
@@ -139,8 +148,10 @@ TEST_CASE("peptflow reads a multi-part ADAC recording as one, and reports a trun
   // Cut the second part mid-word: the error names the file and the byte offset.
   const auto size = std::filesystem::file_size(parts[1]);
   std::filesystem::resize_file(parts[1], size - 2);
-  r = test::run_cli("convert '" + (dir / "run.da01").string() + "' -o '" + (dir / "cut.csv").string() + "'", dir);
+  r = test::run_cli(
+      "convert '" + (dir / "run.da01").string() + "' -o '" + (dir / "cut.csv").string() + "'", dir);
   CHECK(r.exit_code == 1);
-  CHECK_THAT(r.err, Catch::Contains("run.da02: byte ") && Catch::Contains(std::to_string(size - 4)));
+  CHECK_THAT(r.err,
+             Catch::Contains("run.da02: byte ") && Catch::Contains(std::to_string(size - 4)));
   CHECK_FALSE(std::filesystem::exists(dir / "cut.csv"));
 }

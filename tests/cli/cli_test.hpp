@@ -19,7 +19,8 @@ struct CliRun {
 /// Runs `peptflow ARGS` through the shell (ARGS already quoted as needed).
 inline CliRun run_cli(const std::string& args, const std::filesystem::path& scratch) {
   const auto err_path = scratch / "stderr.txt";
-  const std::string cmd = std::string("'") + PEPTFLOW_CLI + "' " + args + " 2>'" + err_path.string() + "'";
+  const std::string cmd =
+      std::string("'") + PEPTFLOW_CLI + "' " + args + " 2>'" + err_path.string() + "'";
   CliRun r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;

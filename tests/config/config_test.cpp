@@ -1,6 +1,5 @@
 // Experiment configuration: values, relative paths, and errors that name file, line and key.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <string>
 
@@ -92,16 +91,16 @@ TEST_CASE("the bundled sample experiment parses", "[config]") {
 }
 
 TEST_CASE("repeated class sections and a comma list of recordings", "[config]") {
-  std::string text = kMinimal +
-                     "[class]\nname = big\ndiameter = 6\nmass = 4\ndata = a.csv, b/c.csv\n";
+  std::string text =
+      kMinimal + "[class]\nname = big\ndiameter = 6\nmass = 4\ndata = a.csv, b/c.csv\n";
   const auto cfg = parse_experiment(text, "/cfg/exp.ini");
   REQUIRE(cfg.classes.size() == 2);
   REQUIRE(cfg.classes[1].data.size() == 2);
   CHECK(cfg.classes[1].data[1] == fs::path("/cfg/b/c.csv"));
   // The same class name twice is an error naming the line of the second name.
   std::string twice = kMinimal + "[class]\nname = small\ndiameter = 6\nmass = 4\ndata = a.csv\n";
-  CHECK_THAT(error_of(twice), Catch::Contains("/cfg/exp.ini:20:") &&
-                                  Catch::Contains("'class.name'"));
+  CHECK_THAT(error_of(twice),
+             Catch::Contains("/cfg/exp.ini:20:") && Catch::Contains("'class.name'"));
 }
 
 TEST_CASE("errors name the file, the line and the key", "[config]") {
@@ -113,8 +112,9 @@ TEST_CASE("errors name the file, the line and the key", "[config]") {
   CHECK_THAT(error_of(with("axis = 0,0,1", "axis = 1,2")),
              Contains("/cfg/exp.ini:3:") && Contains("'mill.axis'") && Contains("'1,2'"));
   // Not a number.
-  CHECK_THAT(error_of(with("length = 280", "length = long")),
-             Contains("/cfg/exp.ini:6:") && Contains("'mill.length'") && Contains("expected a number"));
+  CHECK_THAT(error_of(with("length = 280", "length = long")), Contains("/cfg/exp.ini:6:") &&
+                                                                  Contains("'mill.length'") &&
+                                                                  Contains("expected a number"));
   // Negative mass.
   CHECK_THAT(error_of(with("mass = 2.5", "mass = -2.5")),
              Contains("/cfg/exp.ini:14:") && Contains("'class.mass'") && Contains("> 0"));
@@ -199,16 +199,18 @@ TEST_CASE("DEM keys of a class and the [virtual_pept] camera", "[config]") {
   CHECK(plain.virtual_pept.seed == 1u);
 
   using Catch::Contains;
-  const std::string kDem = kMinimal + "[class]\nname = dem\ndiameter = 4\nmass = 0.02\ndata = d.mill\n";
+  const std::string kDem =
+      kMinimal + "[class]\nname = dem\ndiameter = 4\nmass = 0.02\ndata = d.mill\n";
   // virtual_pept needs tracer_ids (line 24 of this text).
-  CHECK_THAT(error_of(kDem + "virtual_pept = true\n"),
-             Contains("/cfg/exp.ini:24:") && Contains("'class.virtual_pept'") &&
-                 Contains("tracer_ids"));
+  CHECK_THAT(error_of(kDem + "virtual_pept = true\n"), Contains("/cfg/exp.ini:24:") &&
+                                                           Contains("'class.virtual_pept'") &&
+                                                           Contains("tracer_ids"));
   CHECK_THAT(error_of(kDem + "tracer_ids = 3,0\n"),
              Contains("/cfg/exp.ini:24:") && Contains("'class.tracer_ids'") && Contains(">= 1"));
   CHECK_THAT(error_of(kDem + "tracer_ids = 3,3\n"), Contains("listed twice"));
-  CHECK_THAT(error_of(kDem + "select_radius_mm = 3,1\n"),
-             Contains("/cfg/exp.ini:24:") && Contains("'class.select_radius_mm'") && Contains("'3,1'"));
+  CHECK_THAT(
+      error_of(kDem + "select_radius_mm = 3,1\n"),
+      Contains("/cfg/exp.ini:24:") && Contains("'class.select_radius_mm'") && Contains("'3,1'"));
   CHECK_THAT(error_of(kDem + "dem_step_origin = 1.5\n"),
              Contains("'class.dem_step_origin'") && Contains("whole number"));
   CHECK_THAT(error_of(kDem + "virtual_pept = maybe\n"), Contains("true or false"));
@@ -224,10 +226,11 @@ TEST_CASE("DEM keys of a class and the [virtual_pept] camera", "[config]") {
 }
 
 TEST_CASE("the LIGGGHTS torque-log keys of [measurement]", "[config]") {
-  const auto cfg = parse_experiment(
-      with("empty_torque = 0.35", "empty_torque = 0\ntorque_column = f_shell[4]\ndem_dt_s = 1e-5\n"
-                                  "dem_step_origin = 400"),
-      "/cfg/exp.ini");
+  const auto cfg =
+      parse_experiment(with("empty_torque = 0.35",
+                            "empty_torque = 0\ntorque_column = f_shell[4]\ndem_dt_s = 1e-5\n"
+                            "dem_step_origin = 400"),
+                       "/cfg/exp.ini");
   CHECK(cfg.measurement.torque_column == "f_shell[4]");
   CHECK(cfg.measurement.dem_dt_s == 1e-5);
   CHECK(cfg.measurement.dem_step_origin == 400);

@@ -1,8 +1,8 @@
-#include <catch2/catch.hpp>
+#include "peptflow/core/atomic_file.hpp"
 
+#include <catch2/catch.hpp>
 #include <fstream>
 
-#include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
 #include "test_util.hpp"
 
@@ -40,7 +40,8 @@ TEST_CASE("an output in a missing directory is refused up front", "[core][atomic
   CHECK_THROWS_AS(AtomicOutput(dir / "no" / "such" / "out.csv"), IoError);
 }
 
-TEST_CASE("write_file_atomic writes the exact bytes and refuses a missing folder", "[core][atomic]") {
+TEST_CASE("write_file_atomic writes the exact bytes and refuses a missing folder",
+          "[core][atomic]") {
   const auto dir = test::fresh_dir("atomic_write_file");
   const std::string text("a,b\n1,2\n\0binary", 16);
   write_file_atomic(dir / "t.csv", text);

@@ -1,6 +1,6 @@
-#include <catch2/catch.hpp>
-
 #include "peptflow/core/batch.hpp"
+
+#include <catch2/catch.hpp>
 
 using peptflow::LocationBatch;
 using peptflow::LorBatch;

@@ -98,7 +98,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const hsize_t dims[2] = {rows, cols};
     hid_t space = H5Screate_simple(rank, dims, nullptr);
     const hid_t type = (flags2 & 8) ? H5T_STD_I32LE : H5T_IEEE_F64LE;
-    hid_t d = H5Dcreate2(f, lors ? "lors" : "locations", type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t d = H5Dcreate2(f, lors ? "lors" : "locations", type, space, H5P_DEFAULT, H5P_DEFAULT,
+                         H5P_DEFAULT);
     if (d >= 0) {
       if (!values.empty() && rank == 2 && !(flags2 & 8))
         H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
@@ -107,7 +108,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (flags & 32) {
         hid_t s1 = H5Screate(H5S_SCALAR);
         const bool as_int = flags2 & 16;
-        hid_t a = H5Acreate2(d, "rows", as_int ? H5T_STD_I64LE : H5T_IEEE_F64LE, s1, H5P_DEFAULT, H5P_DEFAULT);
+        hid_t a = H5Acreate2(d, "rows", as_int ? H5T_STD_I64LE : H5T_IEEE_F64LE, s1, H5P_DEFAULT,
+                             H5P_DEFAULT);
         if (as_int) {
           std::int64_t r;  // the same 8 bytes as an integer: any count, negative or huge
           std::memcpy(&r, &rows_attr, 8);

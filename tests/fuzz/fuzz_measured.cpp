@@ -19,7 +19,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   try {
     TimeSeries speed = read_speed_log(path);
-    if (!torque.t_s.empty()) (void)measured_power(torque, Signal::of(std::move(speed)), Signal::of(0.1));
+    if (!torque.t_s.empty())
+      (void)measured_power(torque, Signal::of(std::move(speed)), Signal::of(0.1));
   } catch (const peptflow::Error&) {
   }
   return 0;

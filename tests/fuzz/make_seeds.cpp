@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path out = argv[1];
-  const LorBatch all = io::read_all_lors({fs::path(PEPTFLOW_DATA_DIR) / "birmingham/sample_2p_42rpm.csv"});
+  const LorBatch all =
+      io::read_all_lors({fs::path(PEPTFLOW_DATA_DIR) / "birmingham/sample_2p_42rpm.csv"});
   LorBatch few;
   few.append(all, 0, 24);
   fs::create_directories(out / "fuzz_adac");
@@ -31,7 +32,8 @@ int main(int argc, char** argv) {
   LorBatch adac;
   const double t0 = few(0, 0);
   for (std::size_t i = 0; i < few.size(); ++i)
-    adac.push_back({few(i, 0) - t0, few(i, 1), few(i, 2), 0.0, few(i, 4), std::max(few(i, 5), 0.59), 600.0});
+    adac.push_back(
+        {few(i, 0) - t0, few(i, 1), few(i, 2), 0.0, few(i, 4), std::max(few(i, 5), 0.59), 600.0});
   io::AdacEncodeOptions ao;
   ao.separation_mm = 600.0;
   ao.header_text = "peptflow fuzz seed";
@@ -49,7 +51,8 @@ int main(int argc, char** argv) {
   auto lw = io::create_hdf5_lor_writer(out / "fuzz_hdf5/lors.h5", wo, layout);
   lw->write(few);
   lw->commit();
-  const LocationBatch loc = io::read_all_locations({fs::path(PEPTFLOW_DATA_DIR) / "mill/class_3mm.csv"});
+  const LocationBatch loc =
+      io::read_all_locations({fs::path(PEPTFLOW_DATA_DIR) / "mill/class_3mm.csv"});
   LocationBatch some;
   some.append(loc, 0, 16);
   auto locw = io::create_hdf5_location_writer(out / "fuzz_hdf5/locations.h5", wo, layout);

@@ -51,7 +51,8 @@ TEST_CASE("the real fluidised-bed recording reads whole", "[io][birmingham]") {
   CHECK(all(79999, LorBatch::y2) == 552.8);
 }
 
-TEST_CASE("the other real recordings: separation 712 mm, a truncated last row counted", "[io][birmingham]") {
+TEST_CASE("the other real recordings: separation 712 mm, a truncated last row counted",
+          "[io][birmingham]") {
   const LorBatch rot = io::read_all_lors({sample("sample_2p_42rpm.csv")});
   CHECK(rot.size() == 80000);
   CHECK(rot(79999, LorBatch::t) == 1666.0);
@@ -71,7 +72,8 @@ TEST_CASE("the other real recordings: separation 712 mm, a truncated last row co
   CHECK(reader->counters().at("rows: truncated last row dropped") == 1);
 }
 
-TEST_CASE("a chunked read gives the same rows as a whole read, for any chunk size", "[io][birmingham]") {
+TEST_CASE("a chunked read gives the same rows as a whole read, for any chunk size",
+          "[io][birmingham]") {
   const auto path = sample("sample_2p_42rpm.csv");
   const LorBatch whole = io::read_all_lors({path});
   for (std::size_t chunk : {1u, 7u, 1000u, 65536u, 80000u, 1000000u}) {
@@ -89,8 +91,9 @@ TEST_CASE("a chunked read gives the same rows as a whole read, for any chunk siz
 TEST_CASE("bad Birmingham files give one error naming the file and line", "[io][birmingham]") {
   const std::string rows = "  0.0\t1.0\t2.0\t3.0\t4.0\n  0.5\t1.0\t2.0\t3.0\t4.0\n";
   CHECK(error_of("ok.txt", kHeader + rows).empty());
-  CHECK_THAT(error_of("nonnum.txt", std::string(kHeader) + rows + "1.0\t2.0\tabc\t3.0\t4.0\n"),
-             Catch::Contains("nonnum.txt:9:") && Catch::Contains("column y1: 'abc' is not a number"));
+  CHECK_THAT(
+      error_of("nonnum.txt", std::string(kHeader) + rows + "1.0\t2.0\tabc\t3.0\t4.0\n"),
+      Catch::Contains("nonnum.txt:9:") && Catch::Contains("column y1: 'abc' is not a number"));
   CHECK_THAT(error_of("nan.txt", std::string(kHeader) + rows + "1.0\tnan\t2.0\t3.0\t4.0\n"),
              Catch::Contains("nan.txt:9:") && Catch::Contains("non-finite"));
   CHECK_THAT(error_of("inf.txt", std::string(kHeader) + rows + "1.0\t1\t2.0\tinf\t4.0\n"),
@@ -105,11 +108,14 @@ TEST_CASE("bad Birmingham files give one error naming the file and line", "[io][
              Catch::Contains("nosep.txt:3:") && Catch::Contains("Separation="));
   CHECK_THAT(error_of("absurd.txt", "Separation= 1e9\n\n" + rows),
              Catch::Contains("absurd.txt:1:") && Catch::Contains("separation"));
-  CHECK_THAT(error_of("negative.txt", "Separation= -5\n\n" + rows), Catch::Contains("negative.txt:1:"));
-  CHECK_THAT(error_of("header_only.txt", kHeader), Catch::Contains("header_only.txt: ") &&
-                                                       Catch::Contains("not followed by any LoR rows"));
-  CHECK_THAT(error_of("nul.txt", std::string(kHeader) + rows + std::string("1\t2\0\t3\t4\t5\n", 12)),
-             Catch::Contains("nul.txt:9:") && Catch::Contains("NUL"));
+  CHECK_THAT(error_of("negative.txt", "Separation= -5\n\n" + rows),
+             Catch::Contains("negative.txt:1:"));
+  CHECK_THAT(
+      error_of("header_only.txt", kHeader),
+      Catch::Contains("header_only.txt: ") && Catch::Contains("not followed by any LoR rows"));
+  CHECK_THAT(
+      error_of("nul.txt", std::string(kHeader) + rows + std::string("1\t2\0\t3\t4\t5\n", 12)),
+      Catch::Contains("nul.txt:9:") && Catch::Contains("NUL"));
 }
 
 TEST_CASE("a line of megabytes is rejected before it is buffered", "[io][birmingham]") {

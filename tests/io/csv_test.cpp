@@ -1,6 +1,5 @@
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <random>
 
 #include "peptflow/core/error.hpp"
@@ -78,10 +77,12 @@ TEST_CASE("CSV columns in any order, any delimiter, pept's '#' header", "[io][cs
 TEST_CASE("CSV locations: optional columns and per-tracer time order", "[io][csv]") {
   const auto dir = test::fresh_dir("csv_locations");
   // Two tracers listed one after the other: each tracer's time increases.
-  test::write_file(dir / "loc.csv", "t,x,y,z,tracer,vx\n0,1,2,3,1,0.5\n10,1,2,3,1,0.5\n0,4,5,6,2,0\n5,4,5,6,2,0\n");
+  test::write_file(dir / "loc.csv",
+                   "t,x,y,z,tracer,vx\n0,1,2,3,1,0.5\n10,1,2,3,1,0.5\n0,4,5,6,2,0\n5,4,5,6,2,0\n");
   const io::SourceInfo info = io::probe(dir / "loc.csv");
   CHECK(info.kind == io::DataKind::locations);
-  CHECK(info.columns == std::vector<std::string>{"t", "x", "y", "z", "error", "n_used", "tracer", "vx"});
+  CHECK(info.columns ==
+        std::vector<std::string>{"t", "x", "y", "z", "error", "n_used", "tracer", "vx"});
   const LocationBatch loc = io::read_all_locations({dir / "loc.csv"});
   REQUIRE(loc.size() == 4);
   CHECK(loc(2, LocationBatch::x) == 4);
@@ -94,11 +95,13 @@ TEST_CASE("CSV locations: optional columns and per-tracer time order", "[io][csv
 TEST_CASE("bad CSV files give one error naming the file and line", "[io][csv]") {
   const std::string head = "t,x1,y1,z1,x2,y2,z2\n";
   CHECK(error_of("ok.csv", head + "0,1,2,3,4,5,6\n").empty());
-  CHECK_THAT(error_of("nonnum.csv", head + "0,1,2,3,4,5,6\n1,1,2,x3,4,5,6\n"),
-             Catch::Contains("nonnum.csv:3:") && Catch::Contains("column z1: 'x3' is not a number"));
+  CHECK_THAT(
+      error_of("nonnum.csv", head + "0,1,2,3,4,5,6\n1,1,2,x3,4,5,6\n"),
+      Catch::Contains("nonnum.csv:3:") && Catch::Contains("column z1: 'x3' is not a number"));
   CHECK_THAT(error_of("short.csv", head + "0,1,2,3,4,5\n0,1,2,3,4,5,6\n"),
              Catch::Contains("short.csv:2:") && Catch::Contains("expected 7 fields, found 6"));
-  CHECK_THAT(error_of("empty_field.csv", head + "0,1,,3,4,5,6\n"), Catch::Contains("empty_field.csv:2:"));
+  CHECK_THAT(error_of("empty_field.csv", head + "0,1,,3,4,5,6\n"),
+             Catch::Contains("empty_field.csv:2:"));
   CHECK_THAT(error_of("nan.csv", head + "0,1,2,3,4,NaN,6\n"),
              Catch::Contains("nan.csv:2:") && Catch::Contains("column y2: non-finite"));
   CHECK_THAT(error_of("back.csv", head + "5,1,2,3,4,5,6\n4,1,2,3,4,5,6\n"),
@@ -108,8 +111,10 @@ TEST_CASE("bad CSV files give one error naming the file and line", "[io][csv]") 
   CHECK_THAT(error_of("missing.csv", "t,x1,y1,x2,y2\n0,1,2,3,4\n"),
              Catch::Contains("missing.csv:1:") && Catch::Contains("names neither"));
   CHECK_THAT(error_of("twice.csv", "t,x1,x1,y1,z1,x2,y2,z2\n"), Catch::Contains("appears twice"));
-  CHECK_THAT(error_of("blank.csv", "\n\n  \n"), Catch::Contains("blank.csv: ") && Catch::Contains("empty"));
-  CHECK_THAT(error_of("kind.csv", "t,x,y,z\n0,1,2,3\n"), Catch::Contains("holds locations, not lors"));
+  CHECK_THAT(error_of("blank.csv", "\n\n  \n"),
+             Catch::Contains("blank.csv: ") && Catch::Contains("empty"));
+  CHECK_THAT(error_of("kind.csv", "t,x,y,z\n0,1,2,3\n"),
+             Catch::Contains("holds locations, not lors"));
 }
 
 TEST_CASE("a CSV writer that is not committed leaves no file and keeps the old one", "[io][csv]") {
@@ -134,7 +139,8 @@ TEST_CASE("a writer refuses batches whose extra columns change", "[io][csv]") {
   CHECK_THROWS_AS(w->write(plain), OptionError);
 }
 
-TEST_CASE("CSV pept dialect: blank-separated, header without '#', exact round trip", "[io][csv][pept]") {
+TEST_CASE("CSV pept dialect: blank-separated, header without '#', exact round trip",
+          "[io][csv][pept]") {
   const auto dir = test::fresh_dir("csv_pept");
   const LorBatch lors = awkward_lors(300);
   io::WriteOptions o;
@@ -149,7 +155,8 @@ TEST_CASE("CSV pept dialect: blank-separated, header without '#', exact round tr
   // exactly as many fields as every row, so no '#'.
   CHECK(text.rfind("t x1 y1 z1 x2 y2 z2 energy_kev\n", 0) == 0);
   CHECK(text.find(',') == std::string::npos);
-  const std::string row1 = text.substr(text.find('\n') + 1, text.find('\n', text.find('\n') + 1) - text.find('\n') - 1);
+  const std::string row1 =
+      text.substr(text.find('\n') + 1, text.find('\n', text.find('\n') + 1) - text.find('\n') - 1);
   CHECK(std::count(row1.begin(), row1.end(), ' ') == 7);  // 8 fields
   CHECK(io::read_all_lors({dir / "lines.csv"}) == lors);
 

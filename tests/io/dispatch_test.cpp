@@ -9,7 +9,8 @@ using namespace peptflow;
 
 TEST_CASE("formats are detected from content, then extension", "[io][dispatch]") {
   const auto dir = test::fresh_dir("dispatch_detect");
-  CHECK(io::detect_format(test::data_dir() / "birmingham" / "sample_2p_static.csv") == io::Format::birmingham);
+  CHECK(io::detect_format(test::data_dir() / "birmingham" / "sample_2p_static.csv") ==
+        io::Format::birmingham);
   test::write_file(dir / "a.csv", "t,x,y,z\n0,1,2,3\n");
   CHECK(io::detect_format(dir / "a.csv") == io::Format::csv);
   test::write_file(dir / "b.da01", std::string(2000, '\x01'));
@@ -21,12 +22,15 @@ TEST_CASE("formats are detected from content, then extension", "[io][dispatch]")
   test::write_file(dir / "bin.dat", std::string("\x01\x00\x02garbage", 10));
   CHECK_THROWS_WITH(io::detect_format(dir / "bin.dat"), Catch::Contains("unrecognised binary"));
   CHECK_THROWS_AS(io::detect_format(dir / "missing.csv"), IoError);
-  CHECK_THROWS_WITH(io::detect_format(dir / "missing.csv"), Catch::Contains("missing.csv") && Catch::Contains("no such file"));
+  CHECK_THROWS_WITH(io::detect_format(dir / "missing.csv"),
+                    Catch::Contains("missing.csv") && Catch::Contains("no such file"));
   CHECK(io::format_from_string("hdf5") == io::Format::hdf5);
-  CHECK_THROWS_WITH(io::format_from_string("xls"), Catch::Contains("option '--format'") && Catch::Contains("xls"));
+  CHECK_THROWS_WITH(io::format_from_string("xls"),
+                    Catch::Contains("option '--format'") && Catch::Contains("xls"));
 }
 
-TEST_CASE("several files read as one stream and time must keep increasing across them", "[io][dispatch]") {
+TEST_CASE("several files read as one stream and time must keep increasing across them",
+          "[io][dispatch]") {
   const auto dir = test::fresh_dir("dispatch_concat");
   const std::string head = "t,x1,y1,z1,x2,y2,z2\n";
   test::write_file(dir / "1.csv", head + "0,1,1,0,1,1,600\n1,1,1,0,1,1,600\n");
@@ -38,7 +42,8 @@ TEST_CASE("several files read as one stream and time must keep increasing across
   CHECK_THROWS_WITH(io::read_all_lors({dir / "2.csv", dir / "3.csv"}),
                     Catch::Contains("3.csv") && Catch::Contains("before the last time"));
   test::write_file(dir / "loc.csv", "t,x,y,z\n3,1,1,1\n");
-  CHECK_THROWS_WITH(io::read_all_lors({dir / "1.csv", dir / "loc.csv"}), Catch::Contains("loc.csv: holds locations"));
+  CHECK_THROWS_WITH(io::read_all_lors({dir / "1.csv", dir / "loc.csv"}),
+                    Catch::Contains("loc.csv: holds locations"));
   CHECK_THROWS_AS(io::read_all_lors({}), OptionError);
 }
 
@@ -46,5 +51,6 @@ TEST_CASE("the output format comes from the extension", "[io][dispatch]") {
   CHECK(io::output_format("a.csv", {}) == io::Format::csv);
   CHECK(io::output_format("a.H5", {}) == io::Format::hdf5);
   CHECK(io::output_format("a.hdf5", {}) == io::Format::hdf5);
-  CHECK_THROWS_WITH(io::output_format("a.xlsx", {}), Catch::Contains("option '-o'") && Catch::Contains("a.xlsx"));
+  CHECK_THROWS_WITH(io::output_format("a.xlsx", {}),
+                    Catch::Contains("option '-o'") && Catch::Contains("a.xlsx"));
 }

@@ -1,7 +1,8 @@
+#include "peptflow/io/prefetch.hpp"
+
 #include <catch2/catch.hpp>
 
 #include "peptflow/core/error.hpp"
-#include "peptflow/io/prefetch.hpp"
 
 using namespace peptflow;
 
@@ -32,7 +33,8 @@ class CountingReader final : public io::LorReader {
 };
 }  // namespace
 
-TEST_CASE("prefetching gives the same rows in the same order, for any chunk sizes", "[io][prefetch]") {
+TEST_CASE("prefetching gives the same rows in the same order, for any chunk sizes",
+          "[io][prefetch]") {
   for (std::size_t inner_chunk : {1u, 7u, 1000u}) {
     for (std::size_t asked : {1u, 3u, 7u, 5000u}) {
       CountingReader inner(2500, 1u << 30);
@@ -42,7 +44,8 @@ TEST_CASE("prefetching gives the same rows in the same order, for any chunk size
         LorBatch b;
         while (p.next(b, asked)) {
           REQUIRE(b.size() <= asked);
-          for (std::size_t i = 0; i < b.size(); ++i) REQUIRE(b(i, LorBatch::t) == static_cast<double>(expected++));
+          for (std::size_t i = 0; i < b.size(); ++i)
+            REQUIRE(b(i, LorBatch::t) == static_cast<double>(expected++));
         }
         CHECK_FALSE(p.next(b, asked));  // stays at the end
         CHECK(p.counters().at("calls") >= 1);

@@ -1,9 +1,10 @@
 // TextSource: a small file gets a buffer of its own size (its size when opened), and still
 // reads every line if it has grown by the time it is read (a recording still being
 // written): the buffer grows to the full block size.
+#include "io/text_source.hpp"
+
 #include <catch2/catch.hpp>
 
-#include "io/text_source.hpp"
 #include "test_util.hpp"
 
 using peptflow::io::detail::TextSource;

@@ -3,7 +3,6 @@
 // docs/dem-validation.md established (scripts/dem/validate.py on the full runs at 50, 70 and
 // 90% of critical speed).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <map>
 #include <string>
@@ -24,7 +23,8 @@ const power::ExperimentResult& run(const char* ini) {
   static std::map<std::string, power::ExperimentResult> cache;
   auto it = cache.find(ini);
   if (it == cache.end())
-    it = cache.emplace(ini, power::run_experiment(config::load_experiment(sample_dir() / ini))).first;
+    it = cache.emplace(ini, power::run_experiment(config::load_experiment(sample_dir() / ini)))
+             .first;
   return it->second;
 }
 
@@ -44,7 +44,8 @@ constexpr Expected kExpected[] = {
     {Estimator::cellwise_all, 0.225, 0.182, 0.109},
     {Estimator::cellwise_rising, 0.543, 0.422, 0.137},
     {Estimator::cellwise_en_masse, 0.269, 0.067, 0.093},
-    {Estimator::lever_arm, 1.000, 1.000, 0.291},  // exact: 1 (the pooled validation run gave 1.051 +- 0.046)
+    {Estimator::lever_arm, 1.000, 1.000,
+     0.291},  // exact: 1 (the pooled validation run gave 1.051 +- 0.046)
     {Estimator::energy, 0.506, 0.415, 0.130},
 };
 
@@ -59,8 +60,10 @@ TEST_CASE("DEM sample: the measured power is the shell torque of the full run", 
   CHECK(r.regime.fraction_of_critical == Approx(0.70).margin(0.005));
 }
 
-TEST_CASE("DEM sample, all beads: lever arm equals the shell power, the other estimators keep the validated bias",
-          "[dem][sample]") {
+TEST_CASE(
+    "DEM sample, all beads: lever arm equals the shell power, the other estimators keep the "
+    "validated bias",
+    "[dem][sample]") {
   const auto& r = run("all_particles.ini");
   const double p_dem = r.measured.net_power_w;
   for (const Expected& x : kExpected) {
@@ -81,8 +84,10 @@ TEST_CASE("DEM sample, all beads: lever arm equals the shell power, the other es
   }
 }
 
-TEST_CASE("DEM sample, virtual PEPT of three beads per class: within the single-tracer scatter of the validation",
-          "[dem][sample]") {
+TEST_CASE(
+    "DEM sample, virtual PEPT of three beads per class: within the single-tracer scatter of the "
+    "validation",
+    "[dem][sample]") {
   const auto& r = run("experiment.ini");
   const double p_dem = r.measured.net_power_w;
   for (const auto& c : r.classes) {

@@ -1,15 +1,14 @@
 // DEM dumps as class data: the tiny LIGGGHTS mill of data-samples/dem/tiny against its own
 // shell torque, and virtual PEPT of a DEM tracer whose path is known exactly.
-#include <catch2/catch.hpp>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/core/error.hpp"
@@ -46,7 +45,8 @@ double class_mass(int type, double diameter_m) {
   LocationBatch b;
   io::DumpStep step;
   REQUIRE(r.next_step(b, step));
-  return static_cast<double>(b.size()) * kDensity * kPi * diameter_m * diameter_m * diameter_m / 6.0;
+  return static_cast<double>(b.size()) * kDensity * kPi * diameter_m * diameter_m * diameter_m /
+         6.0;
 }
 
 std::string tiny_ini(double m1, double m2) {
@@ -120,7 +120,8 @@ TEST_CASE("a LIGGGHTS dump is recognised, probed and opened as locations", "[dem
   CHECK_THROWS_AS(io::open_lors({dump}), InputError);
 }
 
-TEST_CASE("DEM classes: lever-arm power of the tiny mill equals the shell power -T_y omega", "[dem]") {
+TEST_CASE("DEM classes: lever-arm power of the tiny mill equals the shell power -T_y omega",
+          "[dem]") {
   const double m1 = class_mass(1, 0.004), m2 = class_mass(2, 0.006);
   // The case put equal masses into the two classes (0.0424 kg in all, to bead granularity).
   CHECK(m1 + m2 == Approx(0.0424).epsilon(0.05));
@@ -172,10 +173,12 @@ TEST_CASE("DEM classes: lever-arm power of the tiny mill equals the shell power 
   CHECK(r3.classes[0].rows_read * 61 == r.classes[0].rows_read * 21);
   const auto& lever3 = r3.power[Estimator::lever_arm];
   INFO("every 3rd step: lever arm " << lever3.value_w << " +- " << lever3.stderr_w << " W");
-  CHECK(std::abs(lever3.value_w - shell.power_W) < 2.0 * std::hypot(shell.stderr_W, lever3.stderr_w));
+  CHECK(std::abs(lever3.value_w - shell.power_W) <
+        2.0 * std::hypot(shell.stderr_W, lever3.stderr_w));
 }
 
-TEST_CASE("DEM classes carry the dump's velocities, turned into the mill frame, in every step", "[dem]") {
+TEST_CASE("DEM classes carry the dump's velocities, turned into the mill frame, in every step",
+          "[dem]") {
   // Regression: the rows of later steps once had their velocity columns filled from the
   // dump's type and radius. Check every row against the dump itself: the mill frame of
   // this config maps DEM (x, y, z) to mill (X, Y, Z) = (x, z, -y) up to the centre, so the
@@ -207,19 +210,22 @@ TEST_CASE("DEM classes carry the dump's velocities, turned into the mill frame, 
   std::size_t checked = 0, steps_late = 0;
   double worst = 0.0;
   for (std::size_t i = 0; i < mill.size(); ++i) {
-    const auto it = truth.find({std::llround(1000.0 * mill(i, LocationBatch::t)), std::llround(id->values[i])});
+    const auto it =
+        truth.find({std::llround(1000.0 * mill(i, LocationBatch::t)), std::llround(id->values[i])});
     REQUIRE(it != truth.end());
     const auto& v = it->second;
     // Mill axes: X horizontal (rising side), Y up = DEM +z, Z along the axis = DEM +y.
     const double speed_dem = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    const double speed_mill = std::sqrt(vx->values[i] * vx->values[i] + vy->values[i] * vy->values[i] +
-                                        vz->values[i] * vz->values[i]);
+    const double speed_mill =
+        std::sqrt(vx->values[i] * vx->values[i] + vy->values[i] * vy->values[i] +
+                  vz->values[i] * vz->values[i]);
     worst = std::max({worst, std::abs(speed_mill - speed_dem), std::abs(vy->values[i] - v[2]),
                       std::abs(std::abs(vz->values[i]) - std::abs(v[1]))});
     if (mill(i, LocationBatch::t) > 100.0) ++steps_late;
     ++checked;
   }
-  INFO(checked << " rows, " << steps_late << " after 0.1 s; worst velocity difference " << worst << " m/s");
+  INFO(checked << " rows, " << steps_late << " after 0.1 s; worst velocity difference " << worst
+               << " m/s");
   CHECK(steps_late > checked / 2);
   CHECK(worst < 1e-12);
 }
@@ -257,8 +263,10 @@ void write_circle_dump(const fs::path& path, double cx_mm, double radius_mm, dou
     const double a = omega * t;
     // Rotation about +y: d(x, z)/dt = omega (z, -x) about the centre.
     const double x = 1e-3 * (cx_mm + radius_mm * std::sin(a)), z = 1e-3 * radius_mm * std::cos(a);
-    const double vx = 1e-3 * radius_mm * omega * std::cos(a), vz = -1e-3 * radius_mm * omega * std::sin(a);
-    out << "ITEM: TIMESTEP\n" << 1000 + 50 * k << "\nITEM: NUMBER OF ATOMS\n2\n"
+    const double vx = 1e-3 * radius_mm * omega * std::cos(a),
+                 vz = -1e-3 * radius_mm * omega * std::sin(a);
+    out << "ITEM: TIMESTEP\n"
+        << 1000 + 50 * k << "\nITEM: NUMBER OF ATOMS\n2\n"
         << "ITEM: BOX BOUNDS ff pp ff\n-0.06 0.06\n0 0.012\n-0.06 0.06\n"
         << "ITEM: ATOMS id type radius x y z vx vy vz\n"
         << fmt::format("7 1 0.002 {:.9g} 0.006 {:.9g} {:.9g} 0 {:.9g}\n", x, z, vx, vz)
@@ -268,7 +276,8 @@ void write_circle_dump(const fs::path& path, double cx_mm, double radius_mm, dou
 
 }  // namespace
 
-TEST_CASE("virtual PEPT of a DEM tracer: locations on its path, lever arm of the particle", "[dem]") {
+TEST_CASE("virtual PEPT of a DEM tracer: locations on its path, lever arm of the particle",
+          "[dem]") {
   // Particle 7 circles at 1 rev/s, radius 20 mm, about a point 15 mm on the rising side
   // (x = -15 mm in the DEM frame, X = +15 mm in the mill frame): its time-mean X is 15 mm
   // exactly, so the lever-arm power is Omega M g X = 2 pi (1/s) * 0.01 kg * 9.81 * 0.015 m.

@@ -1,13 +1,13 @@
 // The whole power chain on the bundled synthetic experiment (data-samples/mill/), whose
 // generator (scripts/make-mill-sample.py) records the exact lever-arm power of its
 // noiseless trajectories in truth.json, and made the torque log from that power.
-#include <catch2/catch.hpp>
+#include "peptflow/config/experiment.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <regex>
 #include <string>
 
-#include "peptflow/config/experiment.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
@@ -45,7 +45,8 @@ double truth_total() {
 }
 
 const power::ExperimentResult& sample_result() {
-  static const power::ExperimentResult r = power::run_experiment(config::load_experiment(sample_ini()));
+  static const power::ExperimentResult r =
+      power::run_experiment(config::load_experiment(sample_ini()));
   return r;
 }
 
@@ -279,7 +280,8 @@ TEST_CASE("a tachometer log and an empty-mill torque log", "[experiment]") {
   for (int i = 0; i <= 3000; ++i) {
     const double t = 0.01 * i;
     speed += std::to_string(t) + "," + std::to_string(55.0 + 0.5 * std::sin(2 * M_PI * t)) + "\n";
-    empty += std::to_string(t) + "," + std::to_string(0.35 + 0.02 * std::sin(2 * M_PI * 3 * t)) + "\n";
+    empty +=
+        std::to_string(t) + "," + std::to_string(0.35 + 0.02 * std::sin(2 * M_PI * 3 * t)) + "\n";
   }
   test::write_file(dir / "speed.csv", speed);
   test::write_file(dir / "empty.csv", empty);

@@ -1,13 +1,13 @@
 // Tests of the Birmingham method: against a long-double reference of pept's algorithm,
 // against the known truth of generated scenes, and on the hard cases.
-#include <catch2/catch.hpp>
+#include "peptflow/reconstruct/birmingham.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
 #include <random>
 
 #include "peptflow/core/error.hpp"
-#include "peptflow/reconstruct/birmingham.hpp"
 #include "reconstruct/reference.hpp"
 #include "reconstruct/scene.hpp"
 
@@ -18,7 +18,6 @@ using peptflow::test::make_scene;
 using peptflow::test::Point3;
 
 namespace {
-
 
 /// RMS 3-D distance of locations from the standard circle at their times.
 struct Rms {
@@ -56,8 +55,8 @@ TEST_CASE("fast kernel matches the long-double reference of pept's algorithm", "
   for (double corrupt : {0.0, 0.2, 0.5, 0.9}) {
     const auto scene = make_scene(cam, test::standard_circle, 200 * 60, 20.0, corrupt, 11);
     for (double fopt : {0.05, 0.3, 0.5, 0.7, 1.0}) {
-      for (std::size_t size : {std::size_t{3}, std::size_t{10}, std::size_t{200},
-                               std::size_t{1000}}) {
+      for (std::size_t size :
+           {std::size_t{3}, std::size_t{10}, std::size_t{200}, std::size_t{1000}}) {
         BirminghamOptions o;
         o.fopt = fopt;
         SampleWorkspace ws;
@@ -129,11 +128,10 @@ TEST_CASE("robust method keeps its precision at 60% corrupt LoRs", "[reconstruct
   const Rms c60 = rms_vs_circle(birmingham(dirty.lors, classic));
   const Rms r20 = rms_vs_circle(birmingham(clean.lors, robust));
   const Rms r60 = rms_vs_circle(birmingham(dirty.lors, robust));
-  INFO("classic 20% " << c20.r << " 60% " << c60.r << "; robust 20% " << r20.r << " 60% "
-                      << r60.r);
-  CHECK(c60.r > 1.5 * c20.r);  // the classic method does degrade
-  CHECK(r60.r < 0.6 * c60.r);  // the robust one much less
-  CHECK(r60.r < 1.3 * c20.r);  // near the clean-data classic value
+  INFO("classic 20% " << c20.r << " 60% " << c60.r << "; robust 20% " << r20.r << " 60% " << r60.r);
+  CHECK(c60.r > 1.5 * c20.r);   // the classic method does degrade
+  CHECK(r60.r < 0.6 * c60.r);   // the robust one much less
+  CHECK(r60.r < 1.3 * c20.r);   // near the clean-data classic value
   CHECK(r20.r < 1.05 * c20.r);  // and no worse on clean data
 }
 

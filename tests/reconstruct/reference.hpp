@@ -32,8 +32,8 @@ inline ReferenceResult reference_birmingham(const double* rows, std::size_t coun
     const LD ux = LD(r[4]) - LD(r[1]), uy = LD(r[5]) - LD(r[2]), uz = LD(r[6]) - LD(r[3]);
     const LD len = std::sqrt(ux * ux + uy * uy + uz * uz);
     if (!(len > min_len)) continue;
-    lines.push_back({LD(r[0]), LD(r[1]) - ox, LD(r[2]) - oy, LD(r[3]) - oz, ux / len, uy / len,
-                     uz / len});
+    lines.push_back(
+        {LD(r[0]), LD(r[1]) - ox, LD(r[2]) - oy, LD(r[3]) - oz, ux / len, uy / len, uz / len});
   }
   const std::size_t n = lines.size();
   const auto nfin = static_cast<std::size_t>(static_cast<double>(n) * fopt);

@@ -1,12 +1,11 @@
 // The streaming driver: identical to the in-memory run for every chunk size.
+#include "peptflow/reconstruct/stream.hpp"
+
 #include <catch2/catch.hpp>
-
-#include "test_util.hpp"
-
 #include <map>
 
-#include "peptflow/reconstruct/stream.hpp"
 #include "reconstruct/scene.hpp"
+#include "test_util.hpp"
 
 using namespace peptflow;
 using namespace peptflow::reconstruct;
@@ -51,9 +50,8 @@ TEST_CASE("stream = in memory, for every chunk size and thread count", "[reconst
     o.threads = 1;
     const LocationBatch expected = birmingham(scene.lors, o, &mem_sum);
     REQUIRE(expected.size() > 50);
-    for (std::size_t chunk : {std::size_t{1}, std::size_t{7}, std::size_t{199},
-                              std::size_t{200}, std::size_t{201}, std::size_t{4096},
-                              std::size_t{1} << 16}) {
+    for (std::size_t chunk : {std::size_t{1}, std::size_t{7}, std::size_t{199}, std::size_t{200},
+                              std::size_t{201}, std::size_t{4096}, std::size_t{1} << 16}) {
       for (std::size_t threads : {std::size_t{1}, std::size_t{2}}) {
         if (chunk == 1 && threads == 2) continue;  // slow and adds nothing
         o.chunk_rows = chunk;

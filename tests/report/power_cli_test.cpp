@@ -1,6 +1,5 @@
 // `peptflow power` and `peptflow bin` on the bundled sample: outputs, messages, atomicity.
 #include <catch2/catch.hpp>
-
 #include <string>
 
 #include "cli/cli_test.hpp"
@@ -11,12 +10,15 @@ using peptflow::test::run_cli;
 
 namespace {
 
-std::string sample_ini() { return (peptflow::test::data_dir() / "mill" / "experiment.ini").string(); }
+std::string sample_ini() {
+  return (peptflow::test::data_dir() / "mill" / "experiment.ini").string();
+}
 
 /// Files in `dir` whose names start with '.' (AtomicOutput temporaries).
 int temporaries(const fs::path& dir) {
   int n = 0;
-  for (const auto& e : fs::directory_iterator(dir)) n += e.path().filename().string().front() == '.';
+  for (const auto& e : fs::directory_iterator(dir))
+    n += e.path().filename().string().front() == '.';
   return n;
 }
 
@@ -53,8 +55,8 @@ TEST_CASE("a bad configuration names file, line and key, and writes nothing", "[
   const fs::path out = dir / "out";
   const auto r = run_cli("power '" + ini.string() + "' -o '" + out.string() + "'", dir);
   CHECK(r.exit_code == 1);
-  CHECK_THAT(r.err, Catch::Contains(ini.string() + ":12:") &&
-                        Catch::Contains("'mill.rotation'") && Catch::Contains("sideways"));
+  CHECK_THAT(r.err, Catch::Contains(ini.string() + ":12:") && Catch::Contains("'mill.rotation'") &&
+                        Catch::Contains("sideways"));
   CHECK(!fs::exists(out));
 }
 
@@ -83,9 +85,12 @@ TEST_CASE("peptflow bin writes the cell fields of every class", "[power_cli]") {
   CHECK_THAT(csv, Catch::Contains("\n6mm,"));
   CHECK(temporaries(dir) == 0);
   // HDF5: written (its content is checked in test_experiment); other extensions are a usage error.
-  CHECK(run_cli("bin '" + sample_ini() + "' -o '" + (dir / "f.h5").string() + "'", dir).exit_code == 0);
+  CHECK(run_cli("bin '" + sample_ini() + "' -o '" + (dir / "f.h5").string() + "'", dir).exit_code ==
+        0);
   CHECK(fs::file_size(dir / "f.h5") > 1000);
-  CHECK(run_cli("bin '" + sample_ini() + "' -o '" + (dir / "f.txt").string() + "'", dir).exit_code == 2);
+  CHECK(
+      run_cli("bin '" + sample_ini() + "' -o '" + (dir / "f.txt").string() + "'", dir).exit_code ==
+      2);
 }
 
 namespace {
@@ -113,8 +118,9 @@ TEST_CASE("peptflow info describes a LIGGGHTS dump", "[power_cli]") {
   auto r = run_cli("info '" + dump + "' --dem-dt 2e-5 --dem-step-origin 15000", dir);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.out, Catch::Contains("format      liggghts") && Catch::Contains("holds       locations"));
-  CHECK_THAT(r.out, Catch::Contains("rows        20069"));  // 329 beads x 61 steps
+  CHECK_THAT(r.out,
+             Catch::Contains("format      liggghts") && Catch::Contains("holds       locations"));
+  CHECK_THAT(r.out, Catch::Contains("rows        20069"));      // 329 beads x 61 steps
   CHECK_THAT(r.out, Catch::Contains("time        0 .. 1200"));  // 61 steps of 20 ms
   CHECK_THAT(r.out, Catch::Contains("counted     steps: 61"));
   // Without the time step: one line naming the file and the flag.
@@ -126,15 +132,16 @@ TEST_CASE("peptflow info describes a LIGGGHTS dump", "[power_cli]") {
 TEST_CASE("peptflow power on virtual PEPT shows the built-in benchmark figure", "[power_cli]") {
   const fs::path dir = peptflow::test::fresh_dir("power_cli_dem_virtual");
   peptflow::test::write_file(dir / "dem.ini", dem_virtual_ini());
-  auto r = run_cli("power '" + (dir / "dem.ini").string() + "' -o '" + (dir / "out").string() + "'", dir);
+  auto r = run_cli("power '" + (dir / "dem.ini").string() + "' -o '" + (dir / "out").string() + "'",
+                   dir);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const std::string html = peptflow::test::read_file(dir / "out" / "report.html");
   CHECK_THAT(html, Catch::Contains("virtual_pept") && Catch::Contains("built-in benchmark"));
   CHECK_THAT(html, Catch::Contains("million LoRs/s"));  // the figure's axis
-  r = run_cli("power '" + (dir / "dem.ini").string() + "' -o '" + (dir / "out2").string() +
-                  "' --no-bench",
-              dir);
+  r = run_cli(
+      "power '" + (dir / "dem.ini").string() + "' -o '" + (dir / "out2").string() + "' --no-bench",
+      dir);
   REQUIRE(r.exit_code == 0);
   const std::string plain = peptflow::test::read_file(dir / "out2" / "report.html");
   CHECK_THAT(plain, !Catch::Contains("built-in benchmark"));

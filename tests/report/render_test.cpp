@@ -3,7 +3,6 @@
 // the DOM it built and the screenshot it took. Without chromium the test FAILS: a report
 // nobody checked renders is not tested.
 #include <catch2/catch.hpp>
-
 #include <cstdlib>
 #include <string>
 
@@ -56,7 +55,8 @@ TEST_CASE("report.html renders in headless Chromium with its plots", "[render]")
       dir);
   REQUIRE(bench.exit_code == 0);
   const auto run = peptflow::test::run_cli(
-      "power '" + ini + "' -o '" + out.string() + "' --bench-svg '" + bench_svg.string() + "'", dir);
+      "power '" + ini + "' -o '" + out.string() + "' --bench-svg '" + bench_svg.string() + "'",
+      dir);
   INFO(run.err);
   REQUIRE(run.exit_code == 0);
   const std::string url = "file://" + fs::absolute(out / "report.html").string();
@@ -77,7 +77,8 @@ TEST_CASE("report.html renders in headless Chromium with its plots", "[render]")
   CHECK_THAT(dom, Catch::Contains("equilibrium surface"));
   CHECK_THAT(dom, Catch::Contains("cataracting"));
   // Cells are drawn as shapes: thousands of them (3 x 540 cells per map kind).
-  CHECK(occurrences(dom, "<path") + occurrences(dom, "<polygon") + occurrences(dom, "<rect") > 3000);
+  CHECK(occurrences(dom, "<path") + occurrences(dom, "<polygon") + occurrences(dom, "<rect") >
+        3000);
 
   // A screenshot: a PNG of the requested size, not blank. A blank 1200 x 3000 page
   // compresses to a few kB; the report's colour maps give several hundred kB.

@@ -1,5 +1,4 @@
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <limits>
 #include <regex>
@@ -85,9 +84,16 @@ TEST_CASE("nice ticks are 1-2-5 steps covering the range", "[report][svg]") {
   CHECK(nice_ticks(0, std::nan(""), 5).empty());
 }
 
-TEST_CASE("x-y plot: well-formed, one marker per finite point, error bars, legend", "[report][svg]") {
-  Series a{.label = "measured", .x = {1, 2, 3, 4}, .y = {10, 20, std::nan(""), 40}, .yerr = {1, 2, 3, 4}};
-  Series b{.label = "model & fit <1>", .x = {1, 2, 3, 4}, .y = {12, 18, 31, 39}, .style = Series::Style::line};
+TEST_CASE("x-y plot: well-formed, one marker per finite point, error bars, legend",
+          "[report][svg]") {
+  Series a{.label = "measured",
+           .x = {1, 2, 3, 4},
+           .y = {10, 20, std::nan(""), 40},
+           .yerr = {1, 2, 3, 4}};
+  Series b{.label = "model & fit <1>",
+           .x = {1, 2, 3, 4},
+           .y = {12, 18, 31, 39},
+           .style = Series::Style::line};
   PlotOptions o;
   o.title = "Power";
   o.x_label = "N";
@@ -97,13 +103,15 @@ TEST_CASE("x-y plot: well-formed, one marker per finite point, error bars, legen
   INFO(why);
   CHECK(well_formed(svg, why));
   CHECK(count(svg, "<circle") == 3);  // NaN skipped; series b has no markers
-  CHECK(count(svg, "h8M") == 3);     // error-bar caps for the finite points
+  CHECK(count(svg, "h8M") == 3);      // error-bar caps for the finite points
   CHECK(svg.find("model &amp; fit &lt;1&gt;") != std::string::npos);
   CHECK(svg.find("nan") == std::string::npos);
   // Log axes skip non-positive values instead of plotting garbage.
   PlotOptions lo = o;
   lo.log_x = lo.log_y = true;
-  const std::string log_svg = xy_plot_svg({Series{.label = "s", .x = {0, 10, 100}, .y = {-1, 2, 3}, .style = Series::Style::markers}}, lo);
+  const std::string log_svg = xy_plot_svg(
+      {Series{.label = "s", .x = {0, 10, 100}, .y = {-1, 2, 3}, .style = Series::Style::markers}},
+      lo);
   CHECK(well_formed(log_svg, why));
   CHECK(count(log_svg, "<circle") == 2);
   CHECK(log_svg.find("inf") == std::string::npos);
@@ -124,8 +132,13 @@ TEST_CASE("cell map: polar sectors and Cartesian cells, blanks, overlays", "[rep
   o.circle_radius = 150;
   o.title = "Cell power";
   Overlay toe{.kind = Overlay::Kind::points, .label = "toe", .x = {100}, .y = {-100}};
-  Overlay arrows{.kind = Overlay::Kind::arrows, .x = {0, 50}, .y = {0, 50}, .u = {1, 0}, .v = {0, 1},
-                 .arrow_scale = 10.0, .colour = "#333333"};
+  Overlay arrows{.kind = Overlay::Kind::arrows,
+                 .x = {0, 50},
+                 .y = {0, 50},
+                 .u = {1, 0},
+                 .v = {0, 1},
+                 .arrow_scale = 10.0,
+                 .colour = "#333333"};
   const std::string svg = cell_map_svg(polar, {toe, arrows}, o);
   std::string why;
   INFO(why);
@@ -142,5 +155,6 @@ TEST_CASE("cell map: polar sectors and Cartesian cells, blanks, overlays", "[rep
   cart.values = {1, 2, 3, std::nan("")};
   const std::string c = cell_map_svg(cart, {}, MapOptions{});
   CHECK(well_formed(c, why));
-  CHECK(count(c, "<rect") == 3 + 2 + 64 + 1);  // 3 cells, background + frame, colour bar steps + frame
+  CHECK(count(c, "<rect") ==
+        3 + 2 + 64 + 1);  // 3 cells, background + frame, colour bar steps + frame
 }

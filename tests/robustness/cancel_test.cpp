@@ -1,11 +1,11 @@
 // The streaming stages stop with peptflow::Cancelled once their cancel flag is set, and
 // their output is not committed (what Ctrl-C relies on; the CLI side: kill_test.cpp).
+#include "peptflow/core/cancel.hpp"
+
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <cmath>
 
-#include <catch2/catch.hpp>
-
-#include "peptflow/core/cancel.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/reconstruct/multi.hpp"
 #include "peptflow/reconstruct/stream.hpp"
@@ -20,7 +20,8 @@ LorBatch lines_through_a_point(std::size_t n) {
   LorBatch b;
   for (std::size_t i = 0; i < n; ++i) {
     const double a = 0.01 * static_cast<double>(i), c = std::cos(a), s = std::sin(a);
-    b.push_back({0.1 * static_cast<double>(i), 100 - 300 * c, 200 - 300 * s, 0, 100 + 300 * c, 200 + 300 * s, 600});
+    b.push_back({0.1 * static_cast<double>(i), 100 - 300 * c, 200 - 300 * s, 0, 100 + 300 * c,
+                 200 + 300 * s, 600});
   }
   return b;
 }

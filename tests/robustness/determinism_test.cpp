@@ -38,7 +38,8 @@ TEST_CASE("reconstruct and track give the same bytes for every thread count and 
   const fs::path dir = peptflow::test::fresh_dir("determinism_reconstruct");
   const fs::path lors = dir / "lors.h5";
   // Two tracers, so that the multi-tracer method has something to separate.
-  run_ok({"simulate", "--lors", "40000", "--seed", "11", "--tracer", "circle centre=300,250,300 radius=60 rpm=60", "--tracer", "static position=250,200,280",
+  run_ok({"simulate", "--lors", "40000", "--seed", "11", "--tracer",
+          "circle centre=300,250,300 radius=60 rpm=60", "--tracer", "static position=250,200,280",
           "-o", lors.string()},
          dir);
   struct Variant {
@@ -47,7 +48,8 @@ TEST_CASE("reconstruct and track give the same bytes for every thread count and 
   };
   const std::vector<Variant> variants{
       {"birmingham", {"--method", "birmingham"}},
-      {"birmingham_overlap", {"--method", "birmingham", "--sample-size", "300", "--overlap", "150"}},
+      {"birmingham_overlap",
+       {"--method", "birmingham", "--sample-size", "300", "--overlap", "150"}},
       {"birmingham_time", {"--method", "birmingham", "--time-window", "10", "--time-overlap", "5"}},
       {"robust", {"--method", "robust"}},
       {"multi", {"--method", "multi", "--tracers", "2"}},
@@ -58,8 +60,8 @@ TEST_CASE("reconstruct and track give the same bytes for every thread count and 
       for (const auto& [threads, chunk] : kSettings) {
         INFO(v.name << ext << " threads " << threads << " chunk " << chunk);
         const fs::path out = dir / (v.name + "_" + threads + "_" + chunk + ext);
-        std::vector<std::string> args{"reconstruct", lors.string(), "--threads", threads, "--chunk", chunk,
-                                      "-o", out.string()};
+        std::vector<std::string> args{"reconstruct", lors.string(), "--threads", threads,
+                                      "--chunk",     chunk,         "-o",        out.string()};
         args.insert(args.end(), v.args.begin(), v.args.end());
         run_ok(args, dir);
         const std::string bytes = read_file(out);
@@ -73,7 +75,8 @@ TEST_CASE("reconstruct and track give the same bytes for every thread count and 
   }
   // track: from the CSV and the HDF5 locations of different settings, twice.
   std::string first;
-  for (const std::string in : {"birmingham_1_65536.csv", "birmingham_3_7777.h5", "birmingham_2_1.csv"}) {
+  for (const std::string in :
+       {"birmingham_1_65536.csv", "birmingham_3_7777.h5", "birmingham_2_1.csv"}) {
     const fs::path out = dir / ("track_" + in + ".csv");
     run_ok({"track", (dir / in).string(), "-o", out.string()}, dir);
     const std::string bytes = read_file(out);
@@ -116,7 +119,8 @@ TEST_CASE("bin and power give the same bytes for every thread count", "[robustne
     const std::string e = read_file(out / "estimators.csv"), pc = read_file(out / "cells.csv");
     REQUIRE(c.size() > 1000);
     if (cells_first.empty()) {
-      cells_first = c, fields_first = h, summary_first = s, estimators_first = e, power_cells_first = pc;
+      cells_first = c, fields_first = h, summary_first = s, estimators_first = e,
+      power_cells_first = pc;
       continue;
     }
     CHECK(c == cells_first);

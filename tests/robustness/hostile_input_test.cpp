@@ -6,7 +6,10 @@
 // allocation (the largest single operator-new request while the case runs is recorded by
 // the replacement below and must stay under kMaxAllocation). docs/robustness.md lists the
 // table with the exact messages; this test writes it to tests/tmp/hostile/table.md.
+#include <fmt/format.h>
+
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -14,9 +17,6 @@
 #include <new>
 #include <string>
 #include <vector>
-
-#include <catch2/catch.hpp>
-#include <fmt/format.h>
 
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/core/error.hpp"
@@ -65,7 +65,21 @@ namespace {
 /// near the sizes a hostile header promises (GBs) is a failure.
 constexpr std::size_t kMaxAllocation = std::size_t{64} << 20;
 
-enum class Reader { lors, locations, birmingham, csv_lors, adac, hdf5, dump, ligg_torque, torque_log, speed_log, measured, config_file, config_text };
+enum class Reader {
+  lors,
+  locations,
+  birmingham,
+  csv_lors,
+  adac,
+  hdf5,
+  dump,
+  ligg_torque,
+  torque_log,
+  speed_log,
+  measured,
+  config_file,
+  config_text
+};
 
 struct Case {
   const char* id;
@@ -87,22 +101,26 @@ const char* kCsvRow = "0.5,1,2,0,4,5,600\n";
 
 std::string le32(std::uint32_t v) {
   std::string s(4, '\0');
-  for (int k = 0; k < 4; ++k) s[static_cast<std::size_t>(k)] = static_cast<char>((v >> (8 * k)) & 0xFF);
+  for (int k = 0; k < 4; ++k)
+    s[static_cast<std::size_t>(k)] = static_cast<char>((v >> (8 * k)) & 0xFF);
   return s;
 }
 /// An ADAC header: separation, gantry angle, 1000 bytes of text, then the first marker.
 std::string adac_header(std::int32_t separation, std::uint32_t marker = 0xFACEFACEu) {
-  return le32(static_cast<std::uint32_t>(separation)) + le32(0) + std::string(1000, '\0') + le32(marker);
+  return le32(static_cast<std::uint32_t>(separation)) + le32(0) + std::string(1000, '\0') +
+         le32(marker);
 }
 
 const char* kDumpStep =
-    "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff pp ff\n-0.06 0.06\n0 0.012\n"
+    "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff pp ff\n-0.06 0.06\n0 "
+    "0.012\n"
     "-0.06 0.06\nITEM: ATOMS id type radius x y z vx vy vz\n1 1 0.003 0.01 0.005 -0.02 0 0 0\n"
     "2 1 0.003 0.02 0.006 -0.03 0 0 0\n";
-std::string dump_step(const std::string& timestep, const std::string& atoms, const std::string& columns,
-                      const std::string& body) {
+std::string dump_step(const std::string& timestep, const std::string& atoms,
+                      const std::string& columns, const std::string& body) {
   return "ITEM: TIMESTEP\n" + timestep + "\nITEM: NUMBER OF ATOMS\n" + atoms +
-         "\nITEM: BOX BOUNDS ff pp ff\n-0.06 0.06\n0 0.012\n-0.06 0.06\nITEM: ATOMS " + columns + "\n" + body;
+         "\nITEM: BOX BOUNDS ff pp ff\n-0.06 0.06\n0 0.012\n-0.06 0.06\nITEM: ATOMS " + columns +
+         "\n" + body;
 }
 const char* kLiggTorque = "# Time-averaged data for fix tq\n# TimeStep f_shell[1] f_shell[5]\n";
 
@@ -127,7 +145,8 @@ const std::vector<Case>& cases() {
   static const std::vector<Case> all = {
       // --- Birmingham text
       {"B1", "separation promising 10^12 mm", Reader::birmingham, "b1.txt",
-       [] { return "x\n\nSeparation= 1e12\n\n" + rows(3); }, "separation 1000000000000 mm is not in (0, 10000] mm"},
+       [] { return "x\n\nSeparation= 1e12\n\n" + rows(3); },
+       "separation 1000000000000 mm is not in (0, 10000] mm"},
       {"B2", "separation in metres (0.6 for 600 mm)", Reader::birmingham, "b2.txt",
        [] { return "x\n\nSeparation= 0.6\n\n" + rows(3); }, "is it in metres or cm?"},
       {"B3", "separation NaN", Reader::birmingham, "b3.txt",
@@ -135,28 +154,37 @@ const std::vector<Case>& cases() {
       {"B4", "no Separation= line (another text file)", Reader::birmingham, "b4.txt",
        [] { return std::string("just some notes\nmore notes\n"); }, "no 'Separation=' line"},
       {"B5", "rows before the Separation= line", Reader::birmingham, "b5.txt",
-       [] { return rows(2) + "Separation= 600\n"; }, "LoR rows start before any 'Separation=' line"},
+       [] { return rows(2) + "Separation= 600\n"; },
+       "LoR rows start before any 'Separation=' line"},
       {"B6", "a 2 MB line in the rows", Reader::birmingham, "b6.txt",
        [] { return kBirminghamHeader + rows(2) + std::string(2 << 20, '7') + "\n" + rows(2, 1.0); },
        "line longer than 1048576 bytes"},
       {"B7", "8 MB with no line break at all", Reader::birmingham, "b7.txt",
        [] { return std::string(8 << 20, 'x'); }, "line longer than 1048576 bytes"},
       {"B8", "NUL byte (binary garbage) in a row", Reader::birmingham, "b8.txt",
-       [] { return kBirminghamHeader + rows(2) + std::string("1\t2\0\t3\t4\t5\n", 12) + rows(2, 1.0); },
+       [] {
+         return kBirminghamHeader + rows(2) + std::string("1\t2\0\t3\t4\t5\n", 12) + rows(2, 1.0);
+       },
        "NUL byte in a text file"},
       {"B9", "high-bit binary garbage between rows", Reader::birmingham, "b9.txt",
-       [] { return kBirminghamHeader + rows(2) + "\xff\xfe\x80\x81\xc3\x28\xa0\xa1\n" + rows(2, 1.0); },
+       [] {
+         return kBirminghamHeader + rows(2) + "\xff\xfe\x80\x81\xc3\x28\xa0\xa1\n" + rows(2, 1.0);
+       },
        "expected 5 fields (t x1 y1 x2 y2), found 1"},
       {"B10", "time running backwards", Reader::birmingham, "b10.txt",
-       [] { return kBirminghamHeader + rows(3, 5.0) + rows(1, 1.0); }, "time runs backwards: 1 ms after 5.2 ms"},
+       [] { return kBirminghamHeader + rows(3, 5.0) + rows(1, 1.0); },
+       "time runs backwards: 1 ms after 5.2 ms"},
       {"B11", "an infinite coordinate", Reader::birmingham, "b11.txt",
-       [] { return kBirminghamHeader + rows(2) + "0.3\tinf\t1\t2\t3\n"; }, "column x1: non-finite value inf"},
+       [] { return kBirminghamHeader + rows(2) + "0.3\tinf\t1\t2\t3\n"; },
+       "column x1: non-finite value inf"},
       {"B12", "six fields in a row", Reader::birmingham, "b12.txt",
-       [] { return kBirminghamHeader + rows(2) + "0.3\t1\t2\t3\t4\t5\n" + rows(1, 1.0); }, "found 6"},
+       [] { return kBirminghamHeader + rows(2) + "0.3\t1\t2\t3\t4\t5\n" + rows(1, 1.0); },
+       "found 6"},
       {"B13", "a header and no rows", Reader::birmingham, "b13.txt",
        [] { return std::string(kBirminghamHeader); }, "not followed by any LoR rows"},
       {"B14", "a number too large for a double (1e400)", Reader::birmingham, "b14.txt",
-       [] { return kBirminghamHeader + rows(1) + "1e400\t1\t2\t3\t4\n"; }, "column t: '1e400' is not a number"},
+       [] { return kBirminghamHeader + rows(1) + "1e400\t1\t2\t3\t4\n"; },
+       "column t: '1e400' is not a number"},
       // --- CSV
       {"C1", "a header of 100,000 columns", Reader::csv_lors, "c1.csv",
        [] {
@@ -168,21 +196,24 @@ const std::vector<Case>& cases() {
       {"C2", "an empty file", Reader::csv_lors, "c2.csv", [] { return std::string("\n\n  \n"); },
        "empty file: no header row"},
       {"C3", "numbers where the header should be", Reader::csv_lors, "c3.csv",
-       [] { return std::string(kCsvRow) + kCsvRow; }, "the first row must be a header naming the columns"},
+       [] { return std::string(kCsvRow) + kCsvRow; },
+       "the first row must be a header naming the columns"},
       {"C4", "a header naming no LoR or location columns", Reader::csv_lors, "c4.csv",
        [] { return std::string("a,b,c\n1,2,3\n"); }, "names neither LoR columns"},
       {"C5", "a column named twice", Reader::csv_lors, "c5.csv",
-       [] { return std::string("t,x1,y1,z1,x2,y2,z2,x1\n0,1,2,0,4,5,600,1\n"); }, "column 'x1' appears twice"},
+       [] { return std::string("t,x1,y1,z1,x2,y2,z2,x1\n0,1,2,0,4,5,600,1\n"); },
+       "column 'x1' appears twice"},
       {"C6", "a row with too few fields", Reader::csv_lors, "c6.csv",
        [] { return std::string(kCsvHeader) + kCsvRow + "1,2,3\n"; }, "expected 7 fields, found 3"},
       {"C7", "a location file given where LoRs are needed", Reader::csv_lors, "c7.csv",
        [] { return std::string("t,x,y,z\n0,1,2,3\n"); }, "holds locations, not lors"},
       {"C8", "a non-numeric field", Reader::csv_lors, "c8.csv",
-       [] { return std::string(kCsvHeader) + "0.5,1,2,0,4,five,600\n"; }, "column y2: 'five' is not a number"},
+       [] { return std::string(kCsvHeader) + "0.5,1,2,0,4,five,600\n"; },
+       "column y2: 'five' is not a number"},
       {"C9", "an empty field", Reader::locations, "c9.csv",
        [] { return std::string("t,x,y,z\n0,1,,3\n"); }, "column y: '' is not a number"},
-      {"C10", "a tracer column of 100,001 different ids (memory growing with the file)", Reader::locations,
-       "c10.csv",
+      {"C10", "a tracer column of 100,001 different ids (memory growing with the file)",
+       Reader::locations, "c10.csv",
        [] {
          std::string s = "t,x,y,z,tracer\n";
          for (int k = 0; k <= 100000; ++k) s += "0,1,2,3," + std::to_string(k) + "\n";
@@ -195,9 +226,11 @@ const std::vector<Case>& cases() {
        "unrecognised binary file (use --format to force one)"},
       {"X2", "an empty file", Reader::lors, "x2.csv", [] { return std::string(); }, "empty file"},
       {"X3", "a truncated HDF5 file (signature, then nothing)", Reader::hdf5, "x3.h5",
-       [] { return std::string("\x89HDF\r\n\x1a\n", 8) + std::string(40, '\0'); }, "cannot open as HDF5: unable to open file"},
+       [] { return std::string("\x89HDF\r\n\x1a\n", 8) + std::string(40, '\0'); },
+       "cannot open as HDF5: unable to open file"},
       // --- ADAC list mode
-      {"A1", "shorter than the header", Reader::adac, "a1.da01", [] { return std::string(100, '\0'); },
+      {"A1", "shorter than the header", Reader::adac, "a1.da01",
+       [] { return std::string(100, '\0'); },
        "the file is 100 bytes, shorter than the 1016-byte header"},
       {"A2", "head separation 2^31-1 mm", Reader::adac, "a2.da01",
        [] { return adac_header(0x7fffffff) + le32(1) + le32(0) + le32(0xFACEFACEu) + le32(2); },
@@ -205,7 +238,8 @@ const std::vector<Case>& cases() {
       {"A3", "negative head separation", Reader::adac, "a3.da01",
        [] { return adac_header(-600) + le32(1) + le32(0); }, "head separation -600 mm"},
       {"A4", "no buffer marker after the header", Reader::adac, "a4.da01",
-       [] { return adac_header(600, 0x12345678u) + le32(1); }, "expected the buffer marker 0xFACEFACE"},
+       [] { return adac_header(600, 0x12345678u) + le32(1); },
+       "expected the buffer marker 0xFACEFACE"},
       {"A5", "a trailing partial word", Reader::adac, "a5.da01",
        [] { return adac_header(600) + le32(1) + "ab"; }, "trailing partial word of 2 bytes"},
       {"A6", "one buffer only (no clock calibration)", Reader::adac, "a6.da01",
@@ -215,43 +249,57 @@ const std::vector<Case>& cases() {
        "CPU time 10 ms of this buffer is before 50 ms"},
       // --- LIGGGHTS dump
       {"D1", "NUMBER OF ATOMS promising 10^15 atoms", Reader::dump, "d1.dump",
-       [] { return dump_step("1000", "1000000000000000", "id type radius x y z vx vy vz",
-                             "1 1 0.003 0.01 0.005 -0.02 0 0 0\n"); },
+       [] {
+         return dump_step("1000", "1000000000000000", "id type radius x y z vx vy vz",
+                          "1 1 0.003 0.01 0.005 -0.02 0 0 0\n");
+       },
        "declares 1000000000000000 atoms but only 1 rows follow"},
       {"D2", "timesteps running backwards", Reader::dump, "d2.dump",
-       [] { return std::string(kDumpStep) + dump_step("500", "1", "id type radius x y z vx vy vz", "1 1 0.003 0 0 0 0 0 0\n"); },
+       [] {
+         return std::string(kDumpStep) +
+                dump_step("500", "1", "id type radius x y z vx vy vz", "1 1 0.003 0 0 0 0 0 0\n");
+       },
        "timestep 500 after 1000: timesteps run backwards"},
       {"D3", "an unknown ITEM block", Reader::dump, "d3.dump",
        [] { return std::string(kDumpStep) + "ITEM: BONDS\n1 2\n"; }, "unknown block 'ITEM: BONDS'"},
       {"D4", "no x column", Reader::dump, "d4.dump",
-       [] { return dump_step("1000", "1", "id type radius y z", "1 1 0.003 0 0\n"); }, "missing required column 'x'"},
+       [] { return dump_step("1000", "1", "id type radius y z", "1 1 0.003 0 0\n"); },
+       "missing required column 'x'"},
       {"D5", "a negative atom count", Reader::dump, "d5.dump",
-       [] { return dump_step("1000", "-5", "id x y z", ""); }, "number of atoms '-5' is not a count"},
+       [] { return dump_step("1000", "-5", "id x y z", ""); },
+       "number of atoms '-5' is not a count"},
       // --- LIGGGHTS torque log
       {"T1", "the torque column is missing", Reader::ligg_torque, "t1.txt",
-       [] { return std::string("# x\n# TimeStep f_shell[1]\n100 0.5\n"); }, "no column 'f_shell[5]'"},
+       [] { return std::string("# x\n# TimeStep f_shell[1]\n100 0.5\n"); },
+       "no column 'f_shell[5]'"},
       {"T2", "a comment line after the data", Reader::ligg_torque, "t2.txt",
-       [] { return std::string(kLiggTorque) + "100 0.5 0.1\n# again\n200 0.5 0.1\n"; }, "comment line after the data rows"},
+       [] { return std::string(kLiggTorque) + "100 0.5 0.1\n# again\n200 0.5 0.1\n"; },
+       "comment line after the data rows"},
       // --- torque / speed logs (power/measured.hpp)
       {"M1", "no time column", Reader::torque_log, "m1.csv",
-       [] { return std::string("seconds,torque_Nm\n0,1\n1,2\n"); }, "no time column (time_s) in the header"},
+       [] { return std::string("seconds,torque_Nm\n0,1\n1,2\n"); },
+       "no time column (time_s) in the header"},
       {"M2", "negative speed", Reader::speed_log, "m2.csv",
        [] { return std::string("time_s,speed_rpm\n0,55\n1,-55\n"); }, "must be >= 0, got -55"},
       {"M3", "torque log with times in ms (read as s)", Reader::measured, "m3.csv",
        [] { return torque_rows(10.0, 300); }, "are its times in ms instead of s?"},
       {"M4", "torque log promising 10^15 s", Reader::measured, "m4.csv",
-       [] { return std::string("time_s,torque_Nm\n0,10\n1e15,10\n"); }, "spans 9.167e+14 revolutions"},
+       [] { return std::string("time_s,torque_Nm\n0,10\n1e15,10\n"); },
+       "spans 9.167e+14 revolutions"},
       // --- experiment configuration
       {"G1", "a 2 MB file given as the configuration", Reader::config_file, "g1.ini",
        [] { return std::string(2 << 20, '#'); }, "too large for an experiment file"},
       {"G2", "an unknown section", Reader::config_text, "g2.ini",
        [] { return std::string(kConfig) + "[camera]\nx = 1\n"; }, "unknown section [camera]"},
       {"G3", "a negative mill diameter", Reader::config_text, "g3.ini",
-       [] { return config_with("diameter = 300", "diameter = -300"); }, "key 'mill.diameter': must be > 0"},
+       [] { return config_with("diameter = 300", "diameter = -300"); },
+       "key 'mill.diameter': must be > 0"},
       {"G4", "a key given twice", Reader::config_text, "g4.ini",
-       [] { return config_with("speed = 55", "speed = 55\nspeed = 60"); }, "key 'mill.speed' given twice"},
+       [] { return config_with("speed = 55", "speed = 55\nspeed = 60"); },
+       "key 'mill.speed' given twice"},
       {"G5", "a speed that is not a number", Reader::config_text, "g5.ini",
-       [] { return config_with("speed = 55", "speed = fast"); }, "key 'mill.speed': expected a number, got 'fast'"},
+       [] { return config_with("speed = 55", "speed = fast"); },
+       "key 'mill.speed': expected a number, got 'fast'"},
   };
   return all;
 }
@@ -336,19 +384,24 @@ std::string run(const Case& c, const fs::path& path) {
 std::string md_escape(std::string s) {
   std::string out;
   for (char ch : s) {
-    if (ch == '|') out += "\\|";
-    else if (ch == '\n') out += ' ';
-    else out += ch;
+    if (ch == '|')
+      out += "\\|";
+    else if (ch == '\n')
+      out += ' ';
+    else
+      out += ch;
   }
   return out;
 }
 
 }  // namespace
 
-TEST_CASE("hostile inputs: every case gets its clear error, naming the file, with no large allocation",
-          "[robustness]") {
+TEST_CASE(
+    "hostile inputs: every case gets its clear error, naming the file, with no large allocation",
+    "[robustness]") {
   const fs::path dir = test::fresh_dir("hostile");
-  std::string table = "| id | bad input | error (the file is DIR/NAME) | largest allocation |\n|---|---|---|---|\n";
+  std::string table =
+      "| id | bad input | error (the file is DIR/NAME) | largest allocation |\n|---|---|---|---|\n";
   REQUIRE(cases().size() >= 30);
   for (const Case& c : cases()) {
     INFO(c.id << ": " << c.what);
@@ -362,10 +415,13 @@ TEST_CASE("hostile inputs: every case gets its clear error, naming the file, wit
     if (PEPTFLOW_TRACK_ALLOCATIONS) CHECK(largest < kMaxAllocation);
     std::string shown = message;
     const std::string prefix = dir.string() + "/";
-    for (std::size_t at; (at = shown.find(prefix)) != std::string::npos;) shown.replace(at, prefix.size(), "");
-    const std::string size = largest < 10240 ? fmt::format("{} B", largest)
-                             : largest < (10u << 20) ? fmt::format("{:.0f} KiB", static_cast<double>(largest) / 1024.0)
-                                                     : fmt::format("{:.1f} MiB", static_cast<double>(largest) / (1 << 20));
+    for (std::size_t at; (at = shown.find(prefix)) != std::string::npos;)
+      shown.replace(at, prefix.size(), "");
+    const std::string size =
+        largest < 10240 ? fmt::format("{} B", largest)
+        : largest < (10u << 20)
+            ? fmt::format("{:.0f} KiB", static_cast<double>(largest) / 1024.0)
+            : fmt::format("{:.1f} MiB", static_cast<double>(largest) / (1 << 20));
     table += fmt::format("| {} | {} | `{}` | {} |\n", c.id, c.what, md_escape(shown), size);
   }
   test::write_file(dir / "table.md", table);

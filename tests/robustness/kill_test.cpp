@@ -2,14 +2,13 @@
 // `power` killed with SIGKILL at random moments leave at the output path either nothing or
 // the previous complete output (byte for byte), never a truncated file; the only other
 // files left are temporaries ".NAME.tmp-PID-N" of killed processes, which the next run that
-// writes NAME removes. Ctrl-C (SIGINT) stops a run with "interrupted" and exit code 130, leaving the
-// previous output and no temporary.
+// writes NAME removes. Ctrl-C (SIGINT) stops a run with "interrupted" and exit code 130, leaving
+// the previous output and no temporary.
+#include <catch2/catch.hpp>
 #include <chrono>
 #include <random>
 #include <regex>
 #include <thread>
-
-#include <catch2/catch.hpp>
 
 #include "cli_run.hpp"
 #include "test_util.hpp"
@@ -34,8 +33,8 @@ std::vector<std::string> others(const fs::path& dir, const std::vector<std::stri
 /// (HDF5: quick to read, so the run's time goes into the command under test).
 fs::path big_recording(const fs::path& dir) {
   const fs::path path = dir / "big.h5";
-  const auto [code, secs] = run_to_end({"simulate", "--lors", "600000", "--seed", "5", "-o", path.string()},
-                                       dir / "simulate.err");
+  const auto [code, secs] = run_to_end(
+      {"simulate", "--lors", "600000", "--seed", "5", "-o", path.string()}, dir / "simulate.err");
   REQUIRE(code == 0);
   return path;
 }
@@ -72,7 +71,8 @@ void kill_at_random_moments(const std::vector<std::string>& args, const fs::path
     child.signal(SIGKILL);
     const int status = child.wait();
     killed_mid_run += status == 128 + SIGKILL;
-    INFO("kill " << k << " after " << delay << " s (complete run " << secs << " s), exit " << status);
+    INFO("kill " << k << " after " << delay << " s (complete run " << secs << " s), exit "
+                 << status);
     for (std::size_t j = 0; j < outputs.size(); ++j) {
       const fs::path p = out_dir / outputs[j];
       if (!fs::exists(p)) {
@@ -102,7 +102,8 @@ void kill_at_random_moments(const std::vector<std::string>& args, const fs::path
 
 }  // namespace
 
-TEST_CASE("SIGKILL during convert and reconstruct leaves the previous output or nothing", "[robustness][kill]") {
+TEST_CASE("SIGKILL during convert and reconstruct leaves the previous output or nothing",
+          "[robustness][kill]") {
   const fs::path dir = peptflow::test::fresh_dir("kill_convert");
   const fs::path input = big_recording(dir);
   const fs::path out = dir / "out";
@@ -116,34 +117,40 @@ TEST_CASE("SIGKILL during convert and reconstruct leaves the previous output or 
                            {"lors.h5"}, dir, 6, 2);
   }
   SECTION("reconstruct") {
-    kill_at_random_moments({"reconstruct", input.string(), "--threads", "2", "-o", (out / "loc.csv").string()},
-                           out, {"loc.csv"}, dir, 8, 3);
+    kill_at_random_moments(
+        {"reconstruct", input.string(), "--threads", "2", "-o", (out / "loc.csv").string()}, out,
+        {"loc.csv"}, dir, 8, 3);
   }
 }
 
-TEST_CASE("SIGKILL during power leaves each output file previous-and-whole or absent", "[robustness][kill]") {
+TEST_CASE("SIGKILL during power leaves each output file previous-and-whole or absent",
+          "[robustness][kill]") {
   const fs::path dir = peptflow::test::fresh_dir("kill_power");
   const fs::path out = dir / "report";
-  kill_at_random_moments({"power", (peptflow::test::data_dir() / "mill/experiment.ini").string(), "-o", out.string()},
-                         out, {"summary.json", "report.html", "estimators.csv", "cells.csv"}, dir, 8, 4);
+  kill_at_random_moments(
+      {"power", (peptflow::test::data_dir() / "mill/experiment.ini").string(), "-o", out.string()},
+      out, {"summary.json", "report.html", "estimators.csv", "cells.csv"}, dir, 8, 4);
 }
 
-TEST_CASE("Ctrl-C stops reconstruct cleanly: 'interrupted', exit 130, previous output kept", "[robustness][kill]") {
+TEST_CASE("Ctrl-C stops reconstruct cleanly: 'interrupted', exit 130, previous output kept",
+          "[robustness][kill]") {
   const fs::path dir = peptflow::test::fresh_dir("interrupt");
   // A long simulated recording: 6e6 LoRs through the multi-tracer method (~1.7 M LoRs/s)
   // on one thread is a run of over 3 s on an idle machine, interrupted after 300 ms.
   const fs::path input = dir / "long.h5";
   {
-    const auto [code, secs] = run_to_end({"simulate", "--lors", "6000000", "--seed", "6", "-o", input.string()},
-                                         dir / "simulate_long.err");
+    const auto [code, secs] =
+        run_to_end({"simulate", "--lors", "6000000", "--seed", "6", "-o", input.string()},
+                   dir / "simulate_long.err");
     REQUIRE(code == 0);
   }
   const fs::path out = dir / "out";
   fs::create_directories(out);
   const std::string previous = "t,x,y,z,error,n_used\n1,2,3,4,5,6\n";
   peptflow::test::write_file(out / "loc.csv", previous);
-  const std::vector<std::string> args{"reconstruct", input.string(), "--threads", "1", "--chunk", "4096",
-                                      "--method", "multi", "-o", (out / "loc.csv").string()};
+  const std::vector<std::string> args{
+      "reconstruct", input.string(), "--threads", "1",  "--chunk",
+      "4096",        "--method",     "multi",     "-o", (out / "loc.csv").string()};
   Child child(args, dir / "int.err");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   child.signal(SIGINT);

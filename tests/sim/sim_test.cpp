@@ -211,8 +211,9 @@ TEST_CASE("Options: validation names the option", "[sim]") {
         }) == "tracer 1 position");
   // On the boundary of the field of view the acceptance is 0: rejected too.
   CHECK(cam.acceptance({0, 250, 300}) == 0.0);
-  CHECK(option_error_name([&] { static_scene({0, 250, 300}).validate(cam); }) ==
-        "tracer 1 position");
+  CHECK(option_error_name([&] {
+          static_scene({0, 250, 300}).validate(cam);
+        }) == "tracer 1 position");
   CHECK(option_error_name([&] { static_scene({1, 1, 1}).validate(cam); }) == "(no error)");
   Circle big;
   big.radius_mm = 280;  // leaves the 500 mm height

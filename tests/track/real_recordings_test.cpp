@@ -2,7 +2,6 @@
 // Birmingham's ADAC Forte camera, static and on a mount rotating at 42 rpm, through the
 // whole chain: multi-tracer reconstruction -> tracking -> velocities -> circle fits.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "peptflow/io/reader.hpp"
@@ -35,7 +34,8 @@ std::pair<double, double> slope(const LocationBatch& b, std::size_t c) {
   for (std::size_t i = 0; i < b.size(); ++i) mt += b(i, 0), mv += b(i, c);
   mt /= n, mv /= n;
   double stt = 0, stv = 0;
-  for (std::size_t i = 0; i < b.size(); ++i) stt += (b(i, 0) - mt) * (b(i, 0) - mt), stv += (b(i, 0) - mt) * (b(i, c) - mv);
+  for (std::size_t i = 0; i < b.size(); ++i)
+    stt += (b(i, 0) - mt) * (b(i, 0) - mt), stv += (b(i, 0) - mt) * (b(i, c) - mv);
   const double k = stv / stt;
   double rss = 0;
   for (std::size_t i = 0; i < b.size(); ++i) rss += std::pow(b(i, c) - mv - k * (b(i, 0) - mt), 2);
@@ -44,8 +44,9 @@ std::pair<double, double> slope(const LocationBatch& b, std::size_t c) {
 
 }  // namespace
 
-TEST_CASE("two tracers rotating at 42 rpm: both followed over the whole record on circles at 42 rpm",
-          "[track][real]") {
+TEST_CASE(
+    "two tracers rotating at 42 rpm: both followed over the whole record on circles at 42 rpm",
+    "[track][real]") {
   const LocationBatch all = tracked("sample_2p_42rpm.csv", 400);
   // 80,000 LoRs in 200 samples of 400, spanning 0 .. 1666 ms.
   track::CircleFit fits[2];
@@ -79,7 +80,8 @@ TEST_CASE("two tracers rotating at 42 rpm: both followed over the whole record o
   CHECK(std::abs(fits[0].rpm() - fits[1].rpm()) < 4 * se);
 }
 
-TEST_CASE("two static tracers: each at a stable position, speed consistent with zero", "[track][real]") {
+TEST_CASE("two static tracers: each at a stable position, speed consistent with zero",
+          "[track][real]") {
   const LocationBatch all = tracked("sample_2p_static.csv", 200);
   for (int k = 1; k <= 2; ++k) {
     const LocationBatch t = track::select_tracer(all, k);
@@ -91,7 +93,8 @@ TEST_CASE("two static tracers: each at a stable position, speed consistent with 
       for (int a = 0; a < 3; ++a) mean[a] += t(i, 1 + a) / static_cast<double>(t.size());
     double sd[3] = {0, 0, 0};
     for (std::size_t i = 0; i < t.size(); ++i)
-      for (int a = 0; a < 3; ++a) sd[a] += std::pow(t(i, 1 + a) - mean[a], 2) / static_cast<double>(t.size());
+      for (int a = 0; a < 3; ++a)
+        sd[a] += std::pow(t(i, 1 + a) - mean[a], 2) / static_cast<double>(t.size());
     // Stable: the scatter of the locations is the reconstruction's precision (sub-mm in
     // x and y; worse along z, the axis normal to the faces), not a drift.
     CHECK(std::sqrt(sd[0]) < 1.0);

@@ -11,7 +11,10 @@
 // overlap < sample_size, ...) follow on the stored values.
 #include "peptflow/config/experiment.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <boost/program_options.hpp>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -20,9 +23,6 @@
 #include <functional>
 #include <set>
 #include <sstream>
-
-#include <boost/program_options.hpp>
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 
@@ -222,7 +222,7 @@ struct PathList {
 /// Boost's hook for the types above: converts the single string of a key or throws
 /// ValueError (or multiple_occurrences for a repeated key).
 template <class T>
-  requires requires(const std::string& s) { T::parse(s); }
+requires requires(const std::string& s) { T::parse(s); }
 void validate(boost::any& out, const std::vector<std::string>& values, T*, int) {
   po::validators::check_first_occurrence(out);
   const std::string& s = po::validators::get_single_string(values);
@@ -315,9 +315,9 @@ class SectionReader {
       std::vector<std::string> sorted = keys_;
       std::sort(sorted.begin(), sorted.end());
       for (const auto& k : sorted) known += (known.empty() ? "" : ", ") + k;
-      throw InputError::at_line(file_, line_of(section_, short_name(full)),
-                                "unknown key '" + full + "' (known in [" + section_.name +
-                                    "]: " + known + ")");
+      throw InputError::at_line(
+          file_, line_of(section_, short_name(full)),
+          "unknown key '" + full + "' (known in [" + section_.name + "]: " + known + ")");
     } catch (const po::multiple_occurrences& e) {
       const std::string full = e.get_option_name();
       throw InputError::at_line(file_, line_of(section_, short_name(full), 1),
@@ -327,8 +327,8 @@ class SectionReader {
       throw InputError::at_line(file_, line_of(section_, short_name(full)),
                                 "key '" + full + "': " + e.reason());
     } catch (const po::error& e) {
-      throw InputError::at_line(file_, section_.line, std::string("[") + section_.name +
-                                                          "]: " + e.what());
+      throw InputError::at_line(file_, section_.line,
+                                std::string("[") + section_.name + "]: " + e.what());
     }
   }
 
@@ -391,12 +391,14 @@ ExperimentConfig load_experiment(const std::filesystem::path& path) {
   // An experiment file is a page of text: refuse to load a huge file (a recording passed
   // by mistake) into memory.
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw IoError("read", path.string(), "it is a directory");
+  if (std::filesystem::is_directory(path, ec))
+    throw IoError("read", path.string(), "it is a directory");
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (!ec && size > kMaxConfigBytes)
-    throw InputError::in_file(path.string(),
-                              fmt::format("{} bytes is too large for an experiment file (at most {}): "
-                                          "is it a recording?", size, kMaxConfigBytes));
+    throw InputError::in_file(
+        path.string(), fmt::format("{} bytes is too large for an experiment file (at most {}): "
+                                   "is it a recording?",
+                                   size, kMaxConfigBytes));
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw IoError("read", path.string(), std::strerror(errno));
@@ -503,7 +505,8 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       r.parse();
       r.with<Text>("torque_log", [&](const Text& v) { m.torque_log = resolve(base, v.v); });
       r.with<NonNegative>("empty_torque", [&](const NonNegative& v) { m.empty_torque_nm = v.v; });
-      r.with<Text>("empty_torque_log", [&](const Text& v) { m.empty_torque_log = resolve(base, v.v); });
+      r.with<Text>("empty_torque_log",
+                   [&](const Text& v) { m.empty_torque_log = resolve(base, v.v); });
       r.with<NonNegative>("empty_torque_stderr",
                           [&](const NonNegative& v) { m.empty_torque_stderr_nm = v.v; });
       r.with<Count<1>>("revolutions_per_block",
@@ -520,9 +523,13 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
     } else if (s.name == "grid") {
       auto& g = cfg.grid;
       r.key<Text>("kind").key<Count<1>>("nr").key<Count<4>>("ntheta").key<Count<1>>("nx");
-      r.key<Count<1>>("ny").key<Positive>("max_gap_ms").key<Text>("weighting").key<Count<0>>("threads");
+      r.key<Count<1>>("ny")
+          .key<Positive>("max_gap_ms")
+          .key<Text>("weighting")
+          .key<Count<0>>("threads");
       r.parse();
-      r.with<Text>("kind", [&](const Text& v) { g.kind = grid::grid_kind_from_string(v.v, "grid.kind"); });
+      r.with<Text>("kind",
+                   [&](const Text& v) { g.kind = grid::grid_kind_from_string(v.v, "grid.kind"); });
       r.with<Count<1>>("nr", [&](const Count<1>& v) { g.nr = v.v; });
       r.with<Count<4>>("ntheta", [&](const Count<4>& v) { g.ntheta = v.v; });
       r.with<Count<1>>("nx", [&](const Count<1>& v) { g.nx = v.v; });
@@ -537,18 +544,27 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       r.with<Count<1>>("count", [&](const Count<1>& v) { cfg.blocks.count = v.v; });
       r.with<Positive>("block_s", [&](const Positive& v) { cfg.blocks.block_ms = 1000.0 * v.v; });
     } else if (s.name == "power") {
-      r.key<Positive>("g").key<UnitFraction>("en_masse_tolerance").key<NonNegative>("rising_min_vy");
-      r.key<Text>("cell_set").key<UnitFraction>("charge_fraction").key<UnitFraction>("contact_fraction");
+      r.key<Positive>("g")
+          .key<UnitFraction>("en_masse_tolerance")
+          .key<NonNegative>("rising_min_vy");
+      r.key<Text>("cell_set")
+          .key<UnitFraction>("charge_fraction")
+          .key<UnitFraction>("contact_fraction");
       r.parse();
       r.with<Positive>("g", [&](const Positive& v) { cfg.power.g = v.v; });
       r.with<UnitFraction>("en_masse_tolerance",
                            [&](const UnitFraction& v) { cfg.power.en_masse_tolerance = v.v; });
-      r.with<NonNegative>("rising_min_vy", [&](const NonNegative& v) { cfg.power.rising_min_vy = v.v; });
+      r.with<NonNegative>("rising_min_vy",
+                          [&](const NonNegative& v) { cfg.power.rising_min_vy = v.v; });
       r.with<Text>("cell_set", [&](const Text& v) {
-        if (v.v == "all") cfg.headline_cell_set = power::CellSet::all;
-        else if (v.v == "rising") cfg.headline_cell_set = power::CellSet::rising;
-        else if (v.v == "en_masse") cfg.headline_cell_set = power::CellSet::en_masse;
-        else throw BadValue{"expected all, rising or en_masse, got '" + v.v + "'"};
+        if (v.v == "all")
+          cfg.headline_cell_set = power::CellSet::all;
+        else if (v.v == "rising")
+          cfg.headline_cell_set = power::CellSet::rising;
+        else if (v.v == "en_masse")
+          cfg.headline_cell_set = power::CellSet::en_masse;
+        else
+          throw BadValue{"expected all, rising or en_masse, got '" + v.v + "'"};
       });
       r.with<UnitFraction>("charge_fraction",
                            [&](const UnitFraction& v) { cfg.descriptors.charge_fraction = v.v; });
@@ -574,7 +590,8 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       r.key<Count<0>>("tracers").key<Positive>("max_error_mm").key<Positive>("max_gap_ms");
       r.key<Positive>("max_speed").key<Count<3>>("velocity_window");
       r.parse();
-      r.with<Count<0>>("tracers", [&](const Count<0>& v) { t.expected_tracers = static_cast<int>(v.v); });
+      r.with<Count<0>>("tracers",
+                       [&](const Count<0>& v) { t.expected_tracers = static_cast<int>(v.v); });
       r.with<Positive>("max_error_mm", [&](const Positive& v) { t.max_error_mm = v.v; });
       r.with<Positive>("max_gap_ms", [&](const Positive& v) { t.max_gap_ms = v.v; });
       r.with<Positive>("max_speed", [&](const Positive& v) { t.max_speed_m_s = v.v; });
@@ -590,7 +607,9 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       auto& vp = cfg.virtual_pept;
       auto& cam = vp.camera;
       r.key<Vec3>("offset_mm").key<Positive>("separation_mm").key<Positive>("face_width_mm");
-      r.key<Positive>("face_height_mm").key<NonNegative>("blur_fwhm_mm").key<Positive>("lor_rate_per_s");
+      r.key<Positive>("face_height_mm")
+          .key<NonNegative>("blur_fwhm_mm")
+          .key<Positive>("lor_rate_per_s");
       r.key<Fraction>("scatter_fraction").key<Fraction>("random_fraction");
       r.key<NonNegative>("positron_range_mm").key<Index>("seed");
       r.parse();
@@ -633,9 +652,9 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
   if (!have_measurement) throw InputError::in_file(file, "missing section [measurement]");
   for (const auto& c : cfg.classes)
     if (!(c.diameter_mm < cfg.mill.diameter_mm))
-      throw InputError::at_line(file, c.line,
-                                "key 'class.diameter': bead larger than the mill in class '" +
-                                    c.name + "'");
+      throw InputError::at_line(
+          file, c.line,
+          "key 'class.diameter': bead larger than the mill in class '" + c.name + "'");
   try {
     cfg.mill.validate();
   } catch (const OptionError& e) {

@@ -1,6 +1,7 @@
 #include "peptflow/core/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -9,8 +10,6 @@
 #include <cstdio>
 #include <cstring>
 #include <system_error>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 
@@ -36,8 +35,10 @@ void remove_stale_temporaries(const fs::path& dir, const fs::path& target) {
     long pid = 0;
     bool digits = true;
     for (std::size_t k = 0; k < dash; ++k) {
-      if (rest[k] < '0' || rest[k] > '9') digits = false;
-      else pid = pid * 10 + (rest[k] - '0');
+      if (rest[k] < '0' || rest[k] > '9')
+        digits = false;
+      else
+        pid = pid * 10 + (rest[k] - '0');
     }
     if (!digits || pid <= 0 || pid == static_cast<long>(::getpid())) continue;
     if (::kill(static_cast<pid_t>(pid), 0) == -1 && errno == ESRCH) {
@@ -55,9 +56,9 @@ AtomicOutput::AtomicOutput(fs::path target) : target_(std::move(target)) {
   if (dir.empty()) dir = ".";
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
-    throw IoError("write", target_.string(), fmt::format("directory {} does not exist", dir.string()));
-  if (fs::is_directory(target_, ec))
-    throw IoError("write", target_.string(), "it is a directory");
+    throw IoError("write", target_.string(),
+                  fmt::format("directory {} does not exist", dir.string()));
+  if (fs::is_directory(target_, ec)) throw IoError("write", target_.string(), "it is a directory");
   remove_stale_temporaries(dir, target_);
   temp_ = dir / fmt::format(".{}.tmp-{}-{}", target_.filename().string(), ::getpid(),
                             counter.fetch_add(1));
@@ -86,7 +87,8 @@ void write_file_atomic(const fs::path& path, const std::string& text) {
   std::FILE* f = std::fopen(out.temp_path().c_str(), "wb");
   if (!f) throw IoError("create", out.temp_path().string(), std::strerror(errno));
   const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) throw IoError("write", out.temp_path().string(), std::strerror(errno));
+  if (std::fclose(f) != 0 || !ok)
+    throw IoError("write", out.temp_path().string(), std::strerror(errno));
   out.commit();
 }
 

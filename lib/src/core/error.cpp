@@ -4,8 +4,8 @@
 
 namespace peptflow {
 
-InputError::InputError(std::string message, std::string path, Where where,
-                       std::uint64_t position, std::string reason)
+InputError::InputError(std::string message, std::string path, Where where, std::uint64_t position,
+                       std::string reason)
     : Error(std::move(message)),
       path_(std::move(path)),
       where_(where),
@@ -23,8 +23,8 @@ InputError InputError::at_line(const std::string& path, std::uint64_t line,
 
 InputError InputError::at_byte(const std::string& path, std::uint64_t offset,
                                const std::string& what) {
-  return InputError(fmt::format("{}: byte {}: {}", path, offset, what), path, Where::byte,
-                    offset, what);
+  return InputError(fmt::format("{}: byte {}: {}", path, offset, what), path, Where::byte, offset,
+                    what);
 }
 
 IoError::IoError(const std::string& action, const std::string& path, const std::string& reason)

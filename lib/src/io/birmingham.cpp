@@ -1,10 +1,10 @@
 // The Birmingham text LoR format: a free-text header with "Separation= S" (mm), then
 // rows "t x1 y1 x2 y2" (ms, mm), blank or tab separated. Face 1 is the plane z = 0,
 // face 2 the plane z = S; the reader fills z1 = 0, z2 = S.
+#include <fmt/format.h>
+
 #include <cmath>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/text.hpp"
@@ -53,7 +53,8 @@ bool read_header(TextSource& src, SourceInfo& info, std::string_view& first_row)
       return true;
     }
     const auto pos = line.find("eparation=");
-    if (pos != std::string_view::npos && pos > 0 && (line[pos - 1] == 'S' || line[pos - 1] == 's')) {
+    if (pos != std::string_view::npos && pos > 0 &&
+        (line[pos - 1] == 'S' || line[pos - 1] == 's')) {
       std::string_view f[2];
       std::string_view rest = line.substr(pos + 10);
       double s = 0;
@@ -61,12 +62,15 @@ bool read_header(TextSource& src, SourceInfo& info, std::string_view& first_row)
         throw InputError::at_line(src.path(), src.line_number(),
                                   fmt::format("cannot read the separation from '{}'", line));
       if (!std::isfinite(s) || s <= 0 || s > kMaxSeparationMm)
-        throw InputError::at_line(src.path(), src.line_number(),
-                                  fmt::format("separation {} mm is not in (0, {}] mm", s, kMaxSeparationMm));
+        throw InputError::at_line(
+            src.path(), src.line_number(),
+            fmt::format("separation {} mm is not in (0, {}] mm", s, kMaxSeparationMm));
       if (s < kMinSeparationMm)
-        throw InputError::at_line(src.path(), src.line_number(),
-                                  fmt::format("separation {} mm is below {} mm: is it in metres or cm? "
-                                              "(the format wants mm)", s, kMinSeparationMm));
+        throw InputError::at_line(
+            src.path(), src.line_number(),
+            fmt::format("separation {} mm is below {} mm: is it in metres or cm? "
+                        "(the format wants mm)",
+                        s, kMinSeparationMm));
       info.separation_mm = s;
       have_separation = true;
     }
@@ -102,7 +106,8 @@ class BirminghamReader final : public LorReader {
       if (!parse_row(line, out)) break;
     }
     if (out.empty() && !any_rows_)
-      throw InputError::in_file(info_.paths.front().string(), "the header is not followed by any LoR rows");
+      throw InputError::in_file(info_.paths.front().string(),
+                                "the header is not followed by any LoR rows");
     return !out.empty();
   }
 
@@ -126,7 +131,8 @@ class BirminghamReader final : public LorReader {
     }
     double v[5];
     for (int k = 0; k < 5; ++k) {
-      if (!detail::parse_double(f[k], v[k])) detail::bad_number(src_.path(), no, kNames[k], f[k], false);
+      if (!detail::parse_double(f[k], v[k]))
+        detail::bad_number(src_.path(), no, kNames[k], f[k], false);
     }
     detail::check_row(src_.path(), no, v, kNames, 5, last_time_);
     out.push_back({v[0], v[1], v[2], 0.0, v[3], v[4], separation_});

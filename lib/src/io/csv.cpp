@@ -3,6 +3,8 @@
 // Delimiter: taken from the header line (comma, else semicolon, else blanks/tabs). A header
 // may start with '#' (numpy/pept savetxt style). Columns come in any order; core columns
 // are found by name and any others are carried along as extra columns.
+#include <fmt/format.h>
+
 #include <array>
 #include <cerrno>
 #include <charconv>
@@ -10,8 +12,6 @@
 #include <cstring>
 #include <limits>
 #include <map>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
@@ -36,7 +36,8 @@ struct CsvLayout {
 };
 
 std::string_view trim_name(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '"' || s.front() == '\'')) s.remove_prefix(1);
+  while (!s.empty() && (s.front() == ' ' || s.front() == '"' || s.front() == '\''))
+    s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '"' || s.back() == '\'')) s.remove_suffix(1);
   return s;
 }
@@ -52,20 +53,20 @@ CsvLayout read_layout(TextSource& src) {
   std::string_view line;
   while (src.next_line(line) && detail::is_blank(line)) {
   }
-  if (detail::is_blank(line))
-    throw InputError::in_file(src.path(), "empty file: no header row");
+  if (detail::is_blank(line)) throw InputError::in_file(src.path(), "empty file: no header row");
   CsvLayout layout;
   layout.header_line = src.line_number();
   while (!line.empty() && (line.front() == '#' || line.front() == ' ' || line.front() == '\t'))
     line.remove_prefix(1);
   layout.delim = line.find(',') != std::string_view::npos   ? ','
                  : line.find(';') != std::string_view::npos ? ';'
-                                                             : ' ';
+                                                            : ' ';
   std::array<std::string_view, kMaxColumns> f;
   const std::size_t n = detail::split_fields(line, layout.delim, f.data(), f.size());
   if (n > kMaxColumns)
-    throw InputError::at_line(src.path(), layout.header_line,
-                              fmt::format("{} columns in the header; at most {} are supported", n, kMaxColumns));
+    throw InputError::at_line(
+        src.path(), layout.header_line,
+        fmt::format("{} columns in the header; at most {} are supported", n, kMaxColumns));
   for (std::size_t k = 0; k < n; ++k) {
     std::string name(trim_name(f[k]));
     if (name == "time") name = "t";
@@ -73,9 +74,11 @@ CsvLayout read_layout(TextSource& src) {
     if (name.empty() || detail::parse_double(name, dummy))
       throw InputError::at_line(src.path(), layout.header_line,
                                 fmt::format("the first row must be a header naming the columns; "
-                                            "column {} is '{}'", k + 1, name));
+                                            "column {} is '{}'",
+                                            k + 1, name));
     if (has(layout.names, name))
-      throw InputError::at_line(src.path(), layout.header_line, fmt::format("column '{}' appears twice", name));
+      throw InputError::at_line(src.path(), layout.header_line,
+                                fmt::format("column '{}' appears twice", name));
     layout.names.push_back(std::move(name));
   }
   auto all = [&](auto const& list) {
@@ -91,12 +94,14 @@ CsvLayout read_layout(TextSource& src) {
     throw InputError::at_line(
         src.path(), layout.header_line,
         fmt::format("header '{}' names neither LoR columns (t,x1,y1,z1,x2,y2,z2) nor location "
-                    "columns (t,x,y,z)", line));
+                    "columns (t,x,y,z)",
+                    line));
   }
   return layout;
 }
 
-SourceInfo make_info(const TextSource& src, const CsvLayout& layout, std::span<const std::string_view> core) {
+SourceInfo make_info(const TextSource& src, const CsvLayout& layout,
+                     std::span<const std::string_view> core) {
   SourceInfo info;
   info.format = Format::csv;
   info.kind = layout.kind;
@@ -116,7 +121,8 @@ class CsvReader final : public BatchReader<Batch> {
     layout_ = read_layout(src_);
     const DataKind want = N == 7 ? DataKind::lors : DataKind::locations;
     if (layout_.kind != want)
-      throw InputError::in_file(src_.path(), fmt::format("holds {}, not {}", to_string(layout_.kind), to_string(want)));
+      throw InputError::in_file(
+          src_.path(), fmt::format("holds {}, not {}", to_string(layout_.kind), to_string(want)));
     info_ = make_info(src_, layout_, Batch::column_names);
     // Map each file column to a core column (0..N-1) or an extra (N + k).
     target_.resize(layout_.names.size());
@@ -131,7 +137,8 @@ class CsvReader final : public BatchReader<Batch> {
       }
       names_.push_back(layout_.names[j]);
     }
-    for (std::size_t c = 0; c < N; ++c) core_present_[c] = has(layout_.names, Batch::column_names[c]);
+    for (std::size_t c = 0; c < N; ++c)
+      core_present_[c] = has(layout_.names, Batch::column_names[c]);
     per_tracer_ = has(layout_.names, "tracer");
   }
 
@@ -152,7 +159,8 @@ class CsvReader final : public BatchReader<Batch> {
       const std::uint64_t no = src_.line_number();
       const std::size_t n = detail::split_fields(line, layout_.delim, f.data(), ncol + 1);
       if (n != ncol)
-        throw InputError::at_line(src_.path(), no, fmt::format("expected {} fields, found {}", ncol, n));
+        throw InputError::at_line(src_.path(), no,
+                                  fmt::format("expected {} fields, found {}", ncol, n));
       for (std::size_t j = 0; j < ncol; ++j) {
         bool ok = detail::parse_double(f[j], v[j]);
         if (!ok || !std::isfinite(v[j])) detail::bad_number(src_.path(), no, names_[j], f[j], ok);
@@ -170,7 +178,8 @@ class CsvReader final : public BatchReader<Batch> {
   }
 
  private:
-  void check_time(std::uint64_t no, double t, const Batch&, const std::array<double, kMaxColumns>& v) {
+  void check_time(std::uint64_t no, double t, const Batch&,
+                  const std::array<double, kMaxColumns>& v) {
     double* last = &last_time_;
     if (per_tracer_) {
       // Several tracers in one file: each tracer's own times must not run backwards.
@@ -182,15 +191,18 @@ class CsvReader final : public BatchReader<Batch> {
         // One entry per tracer id: bound it, so that a column of arbitrary numbers cannot
         // make memory grow with the file.
         if (last_by_tracer_.size() >= kMaxTracers)
-          throw InputError::at_line(src_.path(), no,
-                                    fmt::format("more than {} different tracer ids: is the 'tracer' "
-                                                "column really tracer ids?", kMaxTracers));
+          throw InputError::at_line(
+              src_.path(), no,
+              fmt::format("more than {} different tracer ids: is the 'tracer' "
+                          "column really tracer ids?",
+                          kMaxTracers));
         it = last_by_tracer_.emplace(tracer, -std::numeric_limits<double>::infinity()).first;
       }
       last = &it->second;
     }
     if (t < *last)
-      throw InputError::at_line(src_.path(), no, fmt::format("time runs backwards: {} ms after {} ms", t, *last));
+      throw InputError::at_line(src_.path(), no,
+                                fmt::format("time runs backwards: {} ms after {} ms", t, *last));
     *last = t;
   }
 
@@ -227,7 +239,8 @@ class CsvWriter final : public BatchWriter<Batch> {
     check_extras(batch);
     const std::size_t ne = extra_order_.size();
     std::vector<const double*> extras(ne);
-    for (std::size_t k = 0; k < ne; ++k) extras[k] = batch.find_extra(extra_order_[k])->values.data();
+    for (std::size_t k = 0; k < ne; ++k)
+      extras[k] = batch.find_extra(extra_order_[k])->values.data();
     for (std::size_t i = 0; i < batch.size(); ++i) {
       const double* row = batch.data() + i * N;
       for (std::size_t c = 0; c < N; ++c) {
@@ -277,11 +290,14 @@ class CsvWriter final : public BatchWriter<Batch> {
 
   void check_extras(const Batch& batch) const {
     bool same = batch.extras().size() == extra_order_.size();
-    for (std::size_t k = 0; same && k < extra_order_.size(); ++k) same = batch.find_extra(extra_order_[k]);
+    for (std::size_t k = 0; same && k < extra_order_.size(); ++k)
+      same = batch.find_extra(extra_order_[k]);
     if (!same)
-      throw OptionError("columns", fmt::format("{}: a batch's extra columns ({}) differ from the first batch's ({})",
-                                               out_.target().string(), fmt::join(batch.extra_names(), ","),
-                                               fmt::join(extra_order_, ",")));
+      throw OptionError(
+          "columns",
+          fmt::format("{}: a batch's extra columns ({}) differ from the first batch's ({})",
+                      out_.target().string(), fmt::join(batch.extra_names(), ","),
+                      fmt::join(extra_order_, ",")));
   }
 
   void put(double v) {

@@ -1,10 +1,10 @@
 #include "peptflow/io/format.hpp"
 
+#include <fmt/format.h>
+
 #include <array>
 #include <cstring>
 #include <fstream>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/hdf5.hpp"
@@ -36,8 +36,10 @@ std::string_view to_string(Format f) noexcept {
 Format format_from_string(std::string_view name, std::string_view option) {
   for (const auto& [format, n] : kFormatNames)
     if (n == name) return format;
-  throw OptionError(std::string(option),
-                    fmt::format("unknown format '{}' (expected auto, birmingham, csv, hdf5, adac or liggghts)", name));
+  throw OptionError(
+      std::string(option),
+      fmt::format("unknown format '{}' (expected auto, birmingham, csv, hdf5, adac or liggghts)",
+                  name));
 }
 
 std::string_view to_string(DataKind k) noexcept {
@@ -51,7 +53,8 @@ Format detect_format(const std::filesystem::path& path) {
     if (!std::filesystem::exists(path, ec)) throw IoError("open", path.string(), "no such file");
     throw IoError("open", path.string(), std::strerror(errno));
   }
-  if (std::filesystem::is_directory(path)) throw IoError("read", path.string(), "it is a directory");
+  if (std::filesystem::is_directory(path))
+    throw IoError("read", path.string(), "it is a directory");
   std::array<char, 4096> head{};
   in.read(head.data(), head.size());
   const auto n = static_cast<std::size_t>(in.gcount());
@@ -62,7 +65,8 @@ Format detect_format(const std::filesystem::path& path) {
 
   const std::string ext = lower(path.extension().string());
   // ADAC list mode: .daNN, or the 0xFACEFACE marker at byte 1008.
-  if (ext.size() == 5 && ext.rfind(".da", 0) == 0 && std::isdigit(static_cast<unsigned char>(ext[3])) &&
+  if (ext.size() == 5 && ext.rfind(".da", 0) == 0 &&
+      std::isdigit(static_cast<unsigned char>(ext[3])) &&
       std::isdigit(static_cast<unsigned char>(ext[4])))
     return Format::adac;
   if (n >= 1012) {
@@ -74,12 +78,14 @@ Format detect_format(const std::filesystem::path& path) {
   // Text: a Birmingham header has a "Separation=" line before the rows.
   const std::string_view text(head.data(), n);
   if (text.find('\0') != std::string_view::npos)
-    throw InputError::in_file(path.string(), "unrecognised binary file (use --format to force one)");
+    throw InputError::in_file(path.string(),
+                              "unrecognised binary file (use --format to force one)");
   // LIGGGHTS / LAMMPS `dump custom`: every step starts with "ITEM: TIMESTEP", so the first
   // non-blank line of a dump is that line (no other format starts with "ITEM:").
   {
     std::size_t a = text.find_first_not_of(" \t\r\n");
-    if (a != std::string_view::npos && text.substr(a, 14) == "ITEM: TIMESTEP") return Format::liggghts;
+    if (a != std::string_view::npos && text.substr(a, 14) == "ITEM: TIMESTEP")
+      return Format::liggghts;
   }
   if (text.find("Separation=") != std::string_view::npos ||
       text.find("separation=") != std::string_view::npos)

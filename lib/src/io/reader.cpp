@@ -51,8 +51,8 @@ class ConcatReader final : public BatchReader<Batch> {
           if (out(0, 0) < last_time_)
             throw InputError::in_file(
                 paths_[index_].string(),
-                fmt::format("its first time {} ms is before the last time {} ms of {}",
-                            out(0, 0), last_time_, paths_[index_ - 1].string()));
+                fmt::format("its first time {} ms is before the last time {} ms of {}", out(0, 0),
+                            last_time_, paths_[index_ - 1].string()));
         }
         last_time_ = out(out.size() - 1, 0);
         return true;
@@ -149,7 +149,8 @@ SourceInfo probe(const fs::path& path, const ReadOptions& options) {
   throw InputError::in_file(path.string(), "unknown format");
 }
 
-std::unique_ptr<LorReader> open_lors(const std::vector<fs::path>& paths, const ReadOptions& options) {
+std::unique_ptr<LorReader> open_lors(const std::vector<fs::path>& paths,
+                                     const ReadOptions& options) {
   require_paths(paths);
   // An ADAC recording is one reader over all its parts (time continues across them).
   if (resolve(paths.front(), options) == Format::adac) {
@@ -170,7 +171,8 @@ std::unique_ptr<LocationReader> open_locations(const std::vector<fs::path>& path
   if (resolve(paths.front(), options) == Format::liggghts) {
     for (const auto& p : paths)
       if (resolve(p, options) != Format::liggghts)
-        throw InputError::in_file(p.string(), "is not a LIGGGHTS dump like " + paths.front().string());
+        throw InputError::in_file(p.string(),
+                                  "is not a LIGGGHTS dump like " + paths.front().string());
     return std::make_unique<LiggghtsDumpReader>(paths, options.dump);
   }
   if (paths.size() == 1) return open_one_location_file(paths.front(), options);

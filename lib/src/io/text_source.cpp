@@ -1,11 +1,11 @@
 #include "text_source.hpp"
 
+#include <fmt/format.h>
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 
@@ -56,7 +56,8 @@ bool TextSource::next_line(std::string_view& line) {
       begin_ += nl ? len + 1 : len;
       ++line_no_;
       if (len > kMaxLineBytes)
-        throw InputError::at_line(path_, line_no_, fmt::format("line longer than {} bytes", kMaxLineBytes));
+        throw InputError::at_line(path_, line_no_,
+                                  fmt::format("line longer than {} bytes", kMaxLineBytes));
       if (len && start[len - 1] == '\r') --len;
       if (std::memchr(start, '\0', len))
         throw InputError::at_line(path_, line_no_, "NUL byte in a text file (binary garbage?)");
@@ -132,18 +133,21 @@ void bad_number(const std::string& path, std::uint64_t line, std::string_view co
   std::string shown(text.substr(0, 40));
   if (text.size() > 40) shown += "...";
   if (parsed)
-    throw InputError::at_line(path, line, fmt::format("column {}: non-finite value '{}'", column, shown));
-  throw InputError::at_line(path, line, fmt::format("column {}: '{}' is not a number", column, shown));
+    throw InputError::at_line(path, line,
+                              fmt::format("column {}: non-finite value '{}'", column, shown));
+  throw InputError::at_line(path, line,
+                            fmt::format("column {}: '{}' is not a number", column, shown));
 }
 
 void check_row(const std::string& path, std::uint64_t line, const double* values,
                const std::string_view* names, std::size_t count, double& last_time) {
   for (std::size_t k = 0; k < count; ++k)
     if (!std::isfinite(values[k]))
-      throw InputError::at_line(path, line, fmt::format("column {}: non-finite value {}", names[k], values[k]));
+      throw InputError::at_line(path, line,
+                                fmt::format("column {}: non-finite value {}", names[k], values[k]));
   if (values[0] < last_time)
-    throw InputError::at_line(path, line,
-                              fmt::format("time runs backwards: {} ms after {} ms", values[0], last_time));
+    throw InputError::at_line(
+        path, line, fmt::format("time runs backwards: {} ms after {} ms", values[0], last_time));
   last_time = values[0];
 }
 

@@ -22,13 +22,15 @@ CsvDialect csv_dialect_from_string(std::string_view name, std::string_view optio
 Format output_format(const std::filesystem::path& path, const WriteOptions& options) {
   if (options.format == Format::csv || options.format == Format::hdf5) return options.format;
   if (options.format != Format::automatic)
-    throw OptionError("--output-format", fmt::format("cannot write {} files", to_string(options.format)));
+    throw OptionError("--output-format",
+                      fmt::format("cannot write {} files", to_string(options.format)));
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".csv" || ext == ".tsv" || ext == ".txt") return Format::csv;
   if (ext == ".h5" || ext == ".hdf5") return Format::hdf5;
   throw OptionError("-o", fmt::format("cannot tell the format of '{}' from its extension "
-                                      "(use .csv or .h5)", path.string()));
+                                      "(use .csv or .h5)",
+                                      path.string()));
 }
 
 std::unique_ptr<LorWriter> create_lor_writer(const std::filesystem::path& path,

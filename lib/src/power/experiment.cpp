@@ -52,8 +52,9 @@ LocationBatch reconstruct_lors(io::LorReader& source, const config::ReconstructC
   return writer.take_rows();
 }
 
-LocationBatch reconstruct_lors(const std::filesystem::path& path, const config::ReconstructConfig& rc,
-                               std::uint64_t& lors_read, CancelFlag cancel) {
+LocationBatch reconstruct_lors(const std::filesystem::path& path,
+                               const config::ReconstructConfig& rc, std::uint64_t& lors_read,
+                               CancelFlag cancel) {
   auto reader = io::open_lors({path});
   return reconstruct_lors(*reader, rc, lors_read, cancel);
 }
@@ -102,8 +103,7 @@ TimeSeries crop(const TimeSeries& ts, std::optional<double> begin_s, std::option
     out.t_s.push_back(ts.t_s[i]);
     out.value.push_back(ts.value[i]);
   }
-  if (out.t_s.size() < 2)
-    throw Error(ts.source + ": fewer than 2 samples inside the [time] range");
+  if (out.t_s.size() < 2) throw Error(ts.source + ": fewer than 2 samples inside the [time] range");
   return out;
 }
 
@@ -147,8 +147,9 @@ bool is_liggghts_torque_log(const std::filesystem::path& path) {
 TimeSeries read_loaded_torque(const config::MeasurementConfig& mc) {
   if (!is_liggghts_torque_log(mc.torque_log)) return read_torque_log(mc.torque_log);
   if (!(mc.dem_dt_s > 0.0))
-    throw OptionError("measurement.dem_dt_s",
-                      mc.torque_log.string() + " is a LIGGGHTS fix ave/time log: give its time step (s)");
+    throw OptionError(
+        "measurement.dem_dt_s",
+        mc.torque_log.string() + " is a LIGGGHTS fix ave/time log: give its time step (s)");
   io::TorqueReadOptions o;
   o.dt_s = mc.dem_dt_s;
   o.step_origin = mc.dem_step_origin;
@@ -166,16 +167,18 @@ TimeSeries read_loaded_torque(const config::MeasurementConfig& mc) {
 /// of thousands of particles is many rows).
 void drop_dem_columns(LocationBatch& b) {
   auto& ex = b.extras();
-  ex.erase(std::remove_if(ex.begin(), ex.end(),
-                          [](const ExtraColumn& e) { return e.name == "type" || e.name == "radius"; }),
-           ex.end());
+  ex.erase(
+      std::remove_if(ex.begin(), ex.end(),
+                     [](const ExtraColumn& e) { return e.name == "type" || e.name == "radius"; }),
+      ex.end());
 }
 
 /// A DEM class: all selected particles as trajectories (the dump's vx, vy, vz), or each of
 /// tracer_ids through the simulated camera, reconstruction and tracking (virtual PEPT).
 /// Returns camera-frame (= DEM-frame) trajectories with `tracer` = particle id.
-LocationBatch dem_trajectories(const config::ExperimentConfig& config, const config::ClassConfig& cls,
-                               DataSource& kind, std::uint64_t& read, CancelFlag cancel) {
+LocationBatch dem_trajectories(const config::ExperimentConfig& config,
+                               const config::ClassConfig& cls, DataSource& kind,
+                               std::uint64_t& read, CancelFlag cancel) {
   io::ReadOptions ro;
   ro.format = io::Format::liggghts;
   ro.dump = cls.dump;
@@ -228,7 +231,8 @@ LocationBatch dem_trajectories(const config::ExperimentConfig& config, const con
     }
   }
   const auto& vp = config.virtual_pept;
-  const Eigen::Vector3d offset = vp.offset_mm ? *vp.offset_mm : Eigen::Vector3d(vp.camera.centre() - config.mill.centre);
+  const Eigen::Vector3d offset =
+      vp.offset_mm ? *vp.offset_mm : Eigen::Vector3d(vp.camera.centre() - config.mill.centre);
   config::TrackConfig tc = config.track;
   tc.expected_tracers = 1;  // one tracer per run
   LocationBatch all;
@@ -276,11 +280,16 @@ LocationBatch dem_trajectories(const config::ExperimentConfig& config, const con
 
 std::string_view to_string(DataSource s) noexcept {
   switch (s) {
-    case DataSource::trajectories: return "trajectories";
-    case DataSource::locations: return "locations";
-    case DataSource::lors: return "lors";
-    case DataSource::dem: return "dem";
-    case DataSource::virtual_pept: return "virtual_pept";
+    case DataSource::trajectories:
+      return "trajectories";
+    case DataSource::locations:
+      return "locations";
+    case DataSource::lors:
+      return "lors";
+    case DataSource::dem:
+      return "dem";
+    case DataSource::virtual_pept:
+      return "virtual_pept";
   }
   return "?";
 }
@@ -301,12 +310,14 @@ LocationBatch class_trajectories(const config::ExperimentConfig& config,
   std::size_t dumps = 0;
   for (const auto& path : cls.data) dumps += io::detect_format(path) == io::Format::liggghts;
   if (dumps > 0 && dumps < cls.data.size())
-    throw InputError::at_line(config.source.string(), cls.line,
-                              "class '" + cls.name + "': data mixes LIGGGHTS dumps with other files");
+    throw InputError::at_line(
+        config.source.string(), cls.line,
+        "class '" + cls.name + "': data mixes LIGGGHTS dumps with other files");
   if (dumps == 0 && cls.dem_key_line > 0)
     throw InputError::at_line(config.source.string(), cls.dem_key_line,
-                              "class '" + cls.name + "': DEM keys (select_*, tracer_ids, dem_*, "
-                              "virtual_pept) need LIGGGHTS dumps as data, but " +
+                              "class '" + cls.name +
+                                  "': DEM keys (select_*, tracer_ids, dem_*, "
+                                  "virtual_pept) need LIGGGHTS dumps as data, but " +
                                   cls.data.front().string() + " is " +
                                   std::string(io::to_string(io::detect_format(cls.data.front()))));
   if (dumps > 0) {
@@ -322,8 +333,7 @@ LocationBatch class_trajectories(const config::ExperimentConfig& config,
     LocationBatch traj;
     if (info.kind == io::DataKind::lors) {
       const LocationBatch locs = reconstruct_lors(path, config.reconstruct, read, cancel);
-      if (locs.empty())
-        throw InputError::in_file(path.string(), "reconstruction gave no location");
+      if (locs.empty()) throw InputError::in_file(path.string(), "reconstruction gave no location");
       traj = track_locations(locs, config.track);
       kind = DataSource::lors;
     } else {
@@ -370,7 +380,8 @@ constexpr std::size_t kTracerGroups = 16;
 /// id, modulo G), each binned on its own over the whole time line: independent repeats of
 /// the experiment with fewer tracers. Empty for a class of one tracer. Groups that give no
 /// usable grid (too few samples) are left out.
-std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& traj, const grid::GridOptions& go,
+std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& traj,
+                                                const grid::GridOptions& go,
                                                 const grid::BlockOptions& blocks) {
   std::vector<grid::ClassGrid> out;
   const ExtraColumn* tr = traj.find_extra("tracer");
@@ -387,7 +398,8 @@ std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& traj, const
     const double id = tr->values[i];
     std::size_t j = i + 1;
     while (j < traj.size() && tr->values[j] == id) ++j;  // a run of one tracer's rows
-    const auto rank = static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
+    const auto rank =
+        static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
     rows[rank % groups].append(traj, i, j - i);
     i = j;
   }
@@ -411,8 +423,9 @@ std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& traj, const
 /// is larger (a tracer keeps to its layer of the charge for longer than a time block, so
 /// time blocks alone understate the uncertainty of a class seen through a few tracers),
 /// then recombines the totals in quadrature. Returns the notes to report.
-std::vector<std::string> apply_tracer_scatter(PowerResult& power, const std::vector<std::vector<grid::ClassGrid>>& groups,
-                                              const grid::ClassGrid& charge, const PowerOptions& po) {
+std::vector<std::string> apply_tracer_scatter(
+    PowerResult& power, const std::vector<std::vector<grid::ClassGrid>>& groups,
+    const grid::ClassGrid& charge, const PowerOptions& po) {
   std::vector<std::string> notes;
   std::array<std::vector<char>, 3> masks;
   if (power.has_velocity) {
@@ -430,11 +443,21 @@ std::vector<std::string> apply_tracer_scatter(PowerResult& power, const std::vec
       std::vector<double> v;
       for (const grid::ClassGrid& g : groups[k]) {
         switch (est) {
-          case Estimator::cellwise_all: v.push_back(cellwise_power(g, cp.mass_kg, masks[0], po)); break;
-          case Estimator::cellwise_rising: v.push_back(cellwise_power(g, cp.mass_kg, masks[1], po)); break;
-          case Estimator::cellwise_en_masse: v.push_back(cellwise_power(g, cp.mass_kg, masks[2], po)); break;
-          case Estimator::lever_arm: v.push_back(lever_arm_power(g, cp.mass_kg, po)); break;
-          case Estimator::energy: v.push_back(energy_power(g, cp.mass_kg, masks[1], po).total()); break;
+          case Estimator::cellwise_all:
+            v.push_back(cellwise_power(g, cp.mass_kg, masks[0], po));
+            break;
+          case Estimator::cellwise_rising:
+            v.push_back(cellwise_power(g, cp.mass_kg, masks[1], po));
+            break;
+          case Estimator::cellwise_en_masse:
+            v.push_back(cellwise_power(g, cp.mass_kg, masks[2], po));
+            break;
+          case Estimator::lever_arm:
+            v.push_back(lever_arm_power(g, cp.mass_kg, po));
+            break;
+          case Estimator::energy:
+            v.push_back(energy_power(g, cp.mass_kg, masks[1], po).total());
+            break;
         }
       }
       const double se = block_stderr(v);
@@ -444,13 +467,15 @@ std::vector<std::string> apply_tracer_scatter(PowerResult& power, const std::vec
       }
     }
     if (!raised.empty())
-      notes.push_back("class '" + cp.name + "': the scatter between " + std::to_string(groups[k].size()) +
-                      " groups of its tracers is larger than the time-block standard error of " + raised +
-                      "; the larger is reported");
+      notes.push_back("class '" + cp.name + "': the scatter between " +
+                      std::to_string(groups[k].size()) +
+                      " groups of its tracers is larger than the time-block standard error of " +
+                      raised + "; the larger is reported");
   }
   for (std::size_t e = 0; e < kEstimators.size(); ++e) {
     double ss = 0.0;
-    for (const ClassPower& cp : power.classes) ss += cp.estimates[e].stderr_w * cp.estimates[e].stderr_w;
+    for (const ClassPower& cp : power.classes)
+      ss += cp.estimates[e].stderr_w * cp.estimates[e].stderr_w;
     power.total[e].stderr_w = std::sqrt(ss);
   }
   return notes;
@@ -537,7 +562,8 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFl
   PowerOptions po = config.power;
   po.mill_speed_rad_s = res.omega_rad_s;
   res.power = estimate_power(sizes, po);
-  for (auto& note : apply_tracer_scatter(res.power, tracer_groups, res.charge, po)) res.notes.push_back(std::move(note));
+  for (auto& note : apply_tracer_scatter(res.power, tracer_groups, res.charge, po))
+    res.notes.push_back(std::move(note));
   for (std::size_t k = 0; k < kEstimators.size(); ++k) {
     const Estimator e = kEstimators[k];
     if (!res.power.has_velocity && e != Estimator::lever_arm) continue;
@@ -590,9 +616,9 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFl
   // Regime from the nominal state; the smallest bead decides the critical speed.
   double d_min = config.classes.front().diameter_mm;
   for (const auto& c : config.classes) d_min = std::min(d_min, c.diameter_mm);
-  res.regime = operating_regime(res.speed_rpm, 1e-3 * config.mill.diameter_mm,
-                                1e-3 * config.mill.length_mm, res.charge_mass_kg,
-                                config.bulk_density_kg_m3, 1e-3 * d_min, config.power.g);
+  res.regime =
+      operating_regime(res.speed_rpm, 1e-3 * config.mill.diameter_mm, 1e-3 * config.mill.length_mm,
+                       res.charge_mass_kg, config.bulk_density_kg_m3, 1e-3 * d_min, config.power.g);
   return res;
 }
 

@@ -152,14 +152,16 @@ MeasuredPower measured_power(const TimeSeries& T, const Signal& speed, const Sig
     span_revs += 0.5 * (N[j - 1] + N[j]) / 60.0 * (T.t_s[j] - T.t_s[j - 1]);
   const std::string log_name = T.source.empty() ? std::string("the torque log") : T.source;
   if (!(span_revs <= kMaxRevolutions))
-    throw Error(fmt::format("measured power: {} spans {:.4g} revolutions (more than {:.0e}): "
-                            "are its times in s?", log_name, span_revs, kMaxRevolutions));
+    throw Error(
+        fmt::format("measured power: {} spans {:.4g} revolutions (more than {:.0e}): "
+                    "are its times in s?",
+                    log_name, span_revs, kMaxRevolutions));
   if (span_revs >= 1.0 && static_cast<double>(n - 1) < kMinSamplesPerRevolution * span_revs)
-    throw Error(fmt::format("measured power: {} has {:.3g} samples per revolution over {:.4g} "
-                            "revolutions; whole-revolution averages need at least {:.0f} (are its "
-                            "times in ms instead of s?)",
-                            log_name, static_cast<double>(n - 1) / span_revs, span_revs,
-                            kMinSamplesPerRevolution));
+    throw Error(fmt::format(
+        "measured power: {} has {:.3g} samples per revolution over {:.4g} "
+        "revolutions; whole-revolution averages need at least {:.0f} (are its "
+        "times in ms instead of s?)",
+        log_name, static_cast<double>(n - 1) / span_revs, span_revs, kMinSamplesPerRevolution));
   const double c = 2.0 * std::numbers::pi / 60.0;
   // Per revolution: integrals of P, of net torque and of speed over time, and duration.
   struct Acc {

@@ -1,13 +1,13 @@
 // Options, summary, sample planning, the threaded runner and the in-memory driver.
 #include "peptflow/reconstruct/birmingham.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <thread>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 #include "reconstruct/engine.hpp"
@@ -16,8 +16,10 @@ namespace peptflow::reconstruct {
 
 std::string_view to_string(Method m) noexcept {
   switch (m) {
-    case Method::birmingham: return "birmingham";
-    case Method::robust: return "robust";
+    case Method::birmingham:
+      return "birmingham";
+    case Method::robust:
+      return "robust";
   }
   return "?";
 }
@@ -31,10 +33,14 @@ Method method_from_string(std::string_view name, std::string_view option) {
 
 std::string_view to_string(RejectReason r) noexcept {
   switch (r) {
-    case RejectReason::too_few_lines: return "too_few_lines";
-    case RejectReason::non_finite_input: return "non_finite_input";
-    case RejectReason::ill_conditioned: return "ill_conditioned";
-    case RejectReason::near_parallel: return "near_parallel";
+    case RejectReason::too_few_lines:
+      return "too_few_lines";
+    case RejectReason::non_finite_input:
+      return "non_finite_input";
+    case RejectReason::ill_conditioned:
+      return "ill_conditioned";
+    case RejectReason::near_parallel:
+      return "near_parallel";
   }
   return "?";
 }
@@ -95,9 +101,8 @@ std::string ReconstructSummary::brief() const {
     if (rejected[k] > 0)
       rej += fmt::format("{}{} {}", rej.empty() ? "" : ", ", rejected[k],
                          to_string(static_cast<RejectReason>(k)));
-  std::string s = fmt::format("{} LoRs -> {} samples -> {} locations ({} rejected{}{})",
-                              lors_read, samples, locations, rejected_total(),
-                              rej.empty() ? "" : ": ", rej);
+  std::string s = fmt::format("{} LoRs -> {} samples -> {} locations ({} rejected{}{})", lors_read,
+                              samples, locations, rejected_total(), rej.empty() ? "" : ": ", rej);
   if (zero_length_lors > 0) s += fmt::format(", {} zero-length LoRs dropped", zero_length_lors);
   if (seconds > 0.0)
     s += fmt::format(" in {:.3f} s ({:.3g} LoRs/s)", seconds,
@@ -150,9 +155,9 @@ std::size_t Sampler::plan(const double* rows, std::size_t n, bool final,
       throw InputError::in_file("LoR stream",
                                 fmt::format("LoR {}: time is not finite", first_row_number + i));
     if ((have_t0_ || i > 0) && t < last_t_)
-      throw InputError::in_file(
-          "LoR stream", fmt::format("LoR {}: time {} ms is before the previous LoR's {} ms",
-                                    first_row_number + i, t, last_t_));
+      throw InputError::in_file("LoR stream",
+                                fmt::format("LoR {}: time {} ms is before the previous LoR's {} ms",
+                                            first_row_number + i, t, last_t_));
     last_t_ = t;
     if (!have_t0_) {
       have_t0_ = true;
@@ -207,8 +212,8 @@ void Runner::run(const double* rows, const std::vector<SampleRange>& ranges, Loc
       if (blk >= blocks) return;
       const std::size_t end = std::min(count, (blk + 1) * kBlock);
       for (std::size_t s = blk * kBlock; s < end; ++s)
-        results_[s] = locate_sample(rows + 7 * ranges[s].begin, ranges[s].end - ranges[s].begin,
-                                    o_, ws);
+        results_[s] =
+            locate_sample(rows + 7 * ranges[s].begin, ranges[s].end - ranges[s].begin, o_, ws);
     }
   };
   const std::size_t nthreads = std::min(threads_, blocks);

@@ -11,12 +11,11 @@
 // Every reduction keeps kLanes independent partial sums combined in a fixed order, so the
 // compiler can vectorise it without reassociating (no -ffast-math) and the result does
 // not depend on anything but the sample (see PEPTFLOW_DISPATCH below for the ISA levels).
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-
-#include <Eigen/Eigenvalues>
 
 #include "peptflow/reconstruct/birmingham.hpp"
 
@@ -53,8 +52,8 @@ struct Lines {
 Lines lines_of(SampleWorkspace& ws) {
   double* b = ws.soa.data();
   const std::size_t c = ws.capacity;
-  return Lines{b,          b + c,      b + 2 * c,  b + 3 * c,  b + 4 * c,  b + 5 * c,
-               b + 6 * c,  b + 7 * c,  b + 8 * c,  b + 9 * c,  b + 10 * c, b + 11 * c,
+  return Lines{b,          b + c,      b + 2 * c,  b + 3 * c, b + 4 * c,  b + 5 * c,
+               b + 6 * c,  b + 7 * c,  b + 8 * c,  b + 9 * c, b + 10 * c, b + 11 * c,
                b + 12 * c, b + 13 * c, b + 14 * c, b + 15 * c};
 }
 
@@ -189,8 +188,7 @@ PEPTFLOW_HOT Normal tukey_pass(const Lines& L, std::size_t npad, const double p[
 /// Solves the 3x3 symmetric positive (semi)definite system by LDL^T. Returns false when
 /// a pivot is not clearly positive relative to the trace (singular to working precision).
 PEPTFLOW_HOT bool solve3(const Normal& N, double p[3]) {
-  const double a00 = N.a[0], a01 = N.a[1], a02 = N.a[2], a11 = N.a[3], a12 = N.a[4],
-               a22 = N.a[5];
+  const double a00 = N.a[0], a01 = N.a[1], a02 = N.a[2], a11 = N.a[3], a12 = N.a[4], a22 = N.a[5];
   const double tol = kPivotTolerance * (a00 + a11 + a22);
   const double d0 = a00;
   if (!(d0 > tol)) return false;
@@ -230,11 +228,10 @@ double eigen_ratio(const Normal& N) {
 }
 
 bool well_conditioned(const Normal& N, double ratio) {
-  const double a00 = N.a[0], a01 = N.a[1], a02 = N.a[2], a11 = N.a[3], a12 = N.a[4],
-               a22 = N.a[5];
+  const double a00 = N.a[0], a01 = N.a[1], a02 = N.a[2], a11 = N.a[3], a12 = N.a[4], a22 = N.a[5];
   const double tr = a00 + a11 + a22;
-  const double det = a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) +
-                     a02 * (a01 * a12 - a11 * a02);
+  const double det =
+      a00 * (a11 * a22 - a12 * a12) - a01 * (a01 * a22 - a12 * a02) + a02 * (a01 * a12 - a11 * a02);
   if (tr > 0.0 && 4.0 * det >= 2.0 * ratio * tr * tr * tr) return true;
   return eigen_ratio(N) >= ratio;
 }
@@ -380,8 +377,8 @@ PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double m
   const auto dropped = static_cast<std::size_t>(hsum(zeros)) - (cpad - count);
   if (dropped == 0) return count;
   // 4. Rare: zero-length LoRs present; compact the usable ones to the front, in order.
-  double* arrays[] = {L.ax, L.ay, L.az, L.dx, L.dy, L.dz, L.pxx, L.pxy, L.pxz,
-                      L.pyy, L.pyz, L.pzz, L.t};
+  double* arrays[] = {L.ax,  L.ay,  L.az,  L.dx,  L.dy,  L.dz, L.pxx,
+                      L.pxy, L.pxz, L.pyy, L.pyz, L.pzz, L.t};
   std::size_t k = 0;
   for (std::size_t i = 0; i < count; ++i) {
     if (L.m[i] == 0.0) continue;
@@ -397,9 +394,9 @@ enum class Status { ok, ill };
 
 /// The classic Birmingham iteration (pept's rule). On return p is the final point,
 /// L.m the final set (0/1), L.dev the distances to p, err2 the mean dev of the set.
-PEPTFLOW_HOT Status classic(const Lines& L, std::size_t n, std::size_t npad, std::size_t nfin, double factor2,
-               double p[3], double& err2, std::size_t& used,
-               std::size_t& iterations, Normal& N) {
+PEPTFLOW_HOT Status classic(const Lines& L, std::size_t n, std::size_t npad, std::size_t nfin,
+                            double factor2, double p[3], double& err2, std::size_t& used,
+                            std::size_t& iterations, Normal& N) {
   N = accumulate(L, npad);
   used = n;
   iterations = 0;
@@ -453,8 +450,9 @@ PEPTFLOW_HOT Status classic(const Lines& L, std::size_t n, std::size_t npad, std
 }
 
 /// Tukey-biweight IRLS from the classic point (robust method).
-PEPTFLOW_HOT Status robust(const Lines& L, std::size_t n, std::size_t npad, const BirminghamOptions& o,
-              double p[3], std::size_t& iterations, Normal& N) {
+PEPTFLOW_HOT Status robust(const Lines& L, std::size_t n, std::size_t npad,
+                           const BirminghamOptions& o, double p[3], std::size_t& iterations,
+                           Normal& N) {
   const double c2 = o.tukey_c * o.tukey_c;
   // Scale: the median distance of the classic set (L.m is its 0/1 mask).
   double sigma = o.robust_sigma_mm;
@@ -526,9 +524,10 @@ PEPTFLOW_HOT SampleResult locate_body(const double* rows, std::size_t count,
   double err2 = 0;
   std::size_t used = 0;
   Normal N{};
-  Status st = classic(L, n, npad, nfin, o.drop_factor * o.drop_factor, p, err2, used,
-                      res.iterations, N);
-  if (st == Status::ok && o.method == Method::robust) st = robust(L, n, npad, o, p, res.iterations, N);
+  Status st =
+      classic(L, n, npad, nfin, o.drop_factor * o.drop_factor, p, err2, used, res.iterations, N);
+  if (st == Status::ok && o.method == Method::robust)
+    st = robust(L, n, npad, o, p, res.iterations, N);
   if (st == Status::ill) {
     res.reason = RejectReason::ill_conditioned;
     return res;
@@ -572,12 +571,16 @@ SampleResult locate_baseline(const double* rows, std::size_t count, const Birmin
   return locate_body(rows, count, o, ws);
 }
 #if PEPTFLOW_DISPATCH
-__attribute__((target("arch=x86-64-v3"))) SampleResult locate_v3(
-    const double* rows, std::size_t count, const BirminghamOptions& o, SampleWorkspace& ws) {
+__attribute__((target("arch=x86-64-v3"))) SampleResult locate_v3(const double* rows,
+                                                                 std::size_t count,
+                                                                 const BirminghamOptions& o,
+                                                                 SampleWorkspace& ws) {
   return locate_body(rows, count, o, ws);
 }
-__attribute__((target("arch=x86-64-v4"))) SampleResult locate_v4(
-    const double* rows, std::size_t count, const BirminghamOptions& o, SampleWorkspace& ws) {
+__attribute__((target("arch=x86-64-v4"))) SampleResult locate_v4(const double* rows,
+                                                                 std::size_t count,
+                                                                 const BirminghamOptions& o,
+                                                                 SampleWorkspace& ws) {
   return locate_body(rows, count, o, ws);
 }
 #endif

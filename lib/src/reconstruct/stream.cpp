@@ -1,11 +1,11 @@
 // The streaming driver: chunks in, locations out, a tail kept between chunks.
 #include "peptflow/reconstruct/stream.hpp"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <memory>
 #include <mutex>
-
-#include <fmt/format.h>
 
 #include "peptflow/io/prefetch.hpp"
 #include "reconstruct/engine.hpp"
@@ -19,14 +19,15 @@ ReconstructSummary reconstruct_stream(io::LorReader& source, io::LocationWriter&
   // the same non-thread-safe library (HDF5): `io_lock` keeps their calls apart.
   std::mutex io_lock;
   std::unique_ptr<io::PrefetchReader<LorBatch>> prefetch;
-  if (options.prefetch) prefetch = std::make_unique<io::PrefetchReader<LorBatch>>(source, options.chunk_rows, &io_lock);
+  if (options.prefetch)
+    prefetch = std::make_unique<io::PrefetchReader<LorBatch>>(source, options.chunk_rows, &io_lock);
   io::LorReader& reader = prefetch ? static_cast<io::LorReader&>(*prefetch) : source;
   const auto t_start = std::chrono::steady_clock::now();
   ReconstructSummary s;
   detail::Sampler sampler(options);
   detail::Runner runner(options);
   std::vector<detail::SampleRange> ranges;
-  std::vector<double> buffer;     // row-major LoRs not yet consumed (the tail + new rows)
+  std::vector<double> buffer;      // row-major LoRs not yet consumed (the tail + new rows)
   std::uint64_t buffer_first = 0;  // LoR number of buffer's first row
   LorBatch chunk;
   LocationBatch located;

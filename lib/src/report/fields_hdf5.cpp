@@ -16,7 +16,8 @@ namespace {
 struct Id {
   hid_t id;
   herr_t (*close)(hid_t);
-  Id(hid_t i, herr_t (*c)(hid_t), const std::string& what, const std::string& path) : id(i), close(c) {
+  Id(hid_t i, herr_t (*c)(hid_t), const std::string& what, const std::string& path)
+      : id(i), close(c) {
     if (id < 0) throw IoError(what, path, "HDF5 call failed");
   }
   ~Id() {
@@ -63,7 +64,8 @@ void dataset(hid_t group, const char* name, const std::vector<double>& values, c
 
 }  // namespace
 
-void write_cell_fields_hdf5(const std::vector<NamedGrid>& grids, const std::filesystem::path& target) {
+void write_cell_fields_hdf5(const std::vector<NamedGrid>& grids,
+                            const std::filesystem::path& target) {
   if (grids.empty()) throw Error("write_cell_fields_hdf5: no grids");
   AtomicOutput out(target);
   const std::string path = out.temp_path().string();
@@ -78,16 +80,18 @@ void write_cell_fields_hdf5(const std::vector<NamedGrid>& grids, const std::file
                      path);
     double_attribute(file.id, "radius_mm", o.radius_mm, path);
     double_attribute(file.id, "length_mm", o.length_mm, path);
-    double_attribute(file.id, "n1", static_cast<double>(o.kind == grid::GridKind::polar ? o.nr : o.nx), path);
-    double_attribute(file.id, "n2", static_cast<double>(o.kind == grid::GridKind::polar ? o.ntheta : o.ny), path);
+    double_attribute(file.id, "n1",
+                     static_cast<double>(o.kind == grid::GridKind::polar ? o.nr : o.nx), path);
+    double_attribute(file.id, "n2",
+                     static_cast<double>(o.kind == grid::GridKind::polar ? o.ntheta : o.ny), path);
     Id gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, "create group", path);
     check(H5Pset_obj_track_times(gcpl.id, 0), "create group", path);
     Id fields(H5Gcreate2(file.id, "fields", H5P_DEFAULT, gcpl.id, H5P_DEFAULT), H5Gclose,
               "create group", path);
     for (const auto& ng : grids) {
       const grid::ClassGrid& g = *ng.grid;
-      Id group(H5Gcreate2(fields.id, ng.name.c_str(), H5P_DEFAULT, gcpl.id, H5P_DEFAULT),
-               H5Gclose, "create group", path);
+      Id group(H5Gcreate2(fields.id, ng.name.c_str(), H5P_DEFAULT, gcpl.id, H5P_DEFAULT), H5Gclose,
+               "create group", path);
       double_attribute(group.id, "mass_kg", ng.mass_kg, path);
       double_attribute(group.id, "observed_s", g.observed_time_s(), path);
       double_attribute(group.id, "fraction_outside", g.fraction_outside(), path);

@@ -1,6 +1,8 @@
 // Report page, summary.json and CSV tables of `peptflow power`.
 #include "peptflow/report/html.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -8,8 +10,6 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
@@ -61,9 +61,11 @@ CellMap make_map(const grid::ClassGrid& g, F value) {
     n1 = o.nx;
     n2 = o.ny;
     for (std::size_t i = 0; i <= n1; ++i)
-      m.edges1.push_back(-o.radius_mm + 2 * o.radius_mm * static_cast<double>(i) / static_cast<double>(n1));
+      m.edges1.push_back(-o.radius_mm +
+                         2 * o.radius_mm * static_cast<double>(i) / static_cast<double>(n1));
     for (std::size_t j = 0; j <= n2; ++j)
-      m.edges2.push_back(-o.radius_mm + 2 * o.radius_mm * static_cast<double>(j) / static_cast<double>(n2));
+      m.edges2.push_back(-o.radius_mm +
+                         2 * o.radius_mm * static_cast<double>(j) / static_cast<double>(n2));
   }
   m.values.assign(n1 * n2, 0.0);
   m.has_value.assign(n1 * n2, false);
@@ -206,7 +208,8 @@ ReportFigure read_svg_figure(const std::filesystem::path& path, const std::strin
   return ReportFigure{title, text.substr(start, end + 6 - start)};
 }
 
-std::string render_report(const power::ExperimentResult& r, const std::vector<ReportFigure>& extra) {
+std::string render_report(const power::ExperimentResult& r,
+                          const std::vector<ReportFigure>& extra) {
   const auto& cfg = r.config;
   std::string h;
   h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
@@ -217,8 +220,9 @@ std::string render_report(const power::ExperimentResult& r, const std::vector<Re
        "th{background:#eee}td.l,th.l{text-align:left}\n"
        ".maps{display:flex;flex-wrap:wrap;gap:8px}\n.yes{color:#080}.no{color:#b00}\n"
        "</style>\n</head>\n<body>\n";
-  h += fmt::format("<h1>Mill power report</h1>\n<p>Configuration <code>{}</code>; peptflow {}.</p>\n",
-                   xml_escape(cfg.source.string()), xml_escape(std::string(version())));
+  h += fmt::format(
+      "<h1>Mill power report</h1>\n<p>Configuration <code>{}</code>; peptflow {}.</p>\n",
+      xml_escape(cfg.source.string()), xml_escape(std::string(version())));
 
   // Power comparison.
   h += "<h2>Measured and estimated power</h2>\n";
@@ -231,11 +235,13 @@ std::string render_report(const power::ExperimentResult& r, const std::vector<Re
       r.measured.t_begin_s, r.measured.t_end_s, r.measured.mean_speed_rpm, r.empty_torque_nm);
   h += "<table>\n<tr><th class=\"l\">estimator</th><th>power (W)</th><th>std. error (W)</th>";
   for (const auto& c : r.classes) h += fmt::format("<th>{} (W)</th>", xml_escape(c.name));
-  h += "<th>P &minus; P<sub>meas</sub> (W)</th><th>2&sigma; combined (W)</th><th>agrees</th></tr>\n";
+  h +=
+      "<th>P &minus; P<sub>meas</sub> (W)</th><th>2&sigma; combined (W)</th><th>agrees</th></tr>\n";
   for (Estimator e : kEstimators) {
     if (!computed(r, e)) {
-      h += fmt::format("<tr><td class=\"l\">{}</td><td colspan=\"{}\">not computed (no velocities)</td></tr>\n",
-                       power::to_string(e), 5 + r.classes.size());
+      h += fmt::format(
+          "<tr><td class=\"l\">{}</td><td colspan=\"{}\">not computed (no velocities)</td></tr>\n",
+          power::to_string(e), 5 + r.classes.size());
       continue;
     }
     const auto& t = r.power[e];
@@ -305,38 +311,50 @@ std::string render_report(const power::ExperimentResult& r, const std::vector<Re
   h += "<h2>Operating regime</h2>\n<table>\n";
   h += fmt::format("<tr><td class=\"l\">mill speed</td><td>{:.2f} rpm ({:.3f} rad/s)</td></tr>\n",
                    r.speed_rpm, r.omega_rad_s);
-  h += fmt::format("<tr><td class=\"l\">critical speed (smallest bead)</td><td>{:.2f} rpm</td></tr>\n",
-                   g.critical_speed_rpm);
+  h += fmt::format(
+      "<tr><td class=\"l\">critical speed (smallest bead)</td><td>{:.2f} rpm</td></tr>\n",
+      g.critical_speed_rpm);
   h += fmt::format("<tr><td class=\"l\">fraction of critical speed</td><td>{:.3f}</td></tr>\n",
                    g.fraction_of_critical);
-  h += fmt::format("<tr><td class=\"l\">Froude number Fr = &Omega;&sup2;R/g</td><td>{:.4f}</td></tr>\n",
-                   g.froude);
   h += fmt::format(
-      "<tr><td class=\"l\">filling degree (M = {:.3f} kg, &rho;<sub>bulk</sub> = {:.0f} kg/m&sup3;)</td><td>{:.3f}</td></tr>\n",
+      "<tr><td class=\"l\">Froude number Fr = &Omega;&sup2;R/g</td><td>{:.4f}</td></tr>\n",
+      g.froude);
+  h += fmt::format(
+      "<tr><td class=\"l\">filling degree (M = {:.3f} kg, &rho;<sub>bulk</sub> = {:.0f} "
+      "kg/m&sup3;)</td><td>{:.3f}</td></tr>\n",
       r.charge_mass_kg, cfg.bulk_density_kg_m3, g.filling);
   h += fmt::format("<tr><td class=\"l\">Mellmann regime(s) implied</td><td>{}</td></tr>\n",
                    join_regimes(g));
   if (r.state) {
-    h += fmt::format("<tr><td class=\"l\">measured: charge in free flight (dilute cells)</td><td>{:.3f}</td></tr>\n",
-                     r.state->free_flight);
-    h += fmt::format("<tr><td class=\"l\">measured: charge moving en masse with the shell</td><td>{:.3f}</td></tr>\n",
-                     r.state->en_masse);
-    h += fmt::format("<tr><td class=\"l\">measured: dense charge cascading back (V<sub>t</sub> &le; 0)</td><td>{:.3f}</td></tr>\n",
-                     r.state->cascading);
+    h += fmt::format(
+        "<tr><td class=\"l\">measured: charge in free flight (dilute "
+        "cells)</td><td>{:.3f}</td></tr>\n",
+        r.state->free_flight);
+    h += fmt::format(
+        "<tr><td class=\"l\">measured: charge moving en masse with the "
+        "shell</td><td>{:.3f}</td></tr>\n",
+        r.state->en_masse);
+    h += fmt::format(
+        "<tr><td class=\"l\">measured: dense charge cascading back (V<sub>t</sub> &le; "
+        "0)</td><td>{:.3f}</td></tr>\n",
+        r.state->cascading);
   }
   if (r.charge_descriptors && r.charge_descriptors->has_contact_arc)
-    h += fmt::format("<tr><td class=\"l\">shoulder / toe angle</td><td>{:.1f}&deg; / {:.1f}&deg;</td></tr>\n",
-                     r.charge_descriptors->shoulder_theta * 180 / kPi,
-                     r.charge_descriptors->toe_theta * 180 / kPi);
+    h += fmt::format(
+        "<tr><td class=\"l\">shoulder / toe angle</td><td>{:.1f}&deg; / {:.1f}&deg;</td></tr>\n",
+        r.charge_descriptors->shoulder_theta * 180 / kPi,
+        r.charge_descriptors->toe_theta * 180 / kPi);
   h += "</table>\n";
 
   // Classes.
-  h += "<h2>Size classes</h2>\n<table>\n<tr><th class=\"l\">class</th><th>bead (mm)</th><th>mass (kg)</th>"
+  h += "<h2>Size classes</h2>\n<table>\n<tr><th class=\"l\">class</th><th>bead (mm)</th><th>mass "
+       "(kg)</th>"
        "<th class=\"l\">data</th><th>rows read</th><th>rows binned</th><th>tracers</th>"
        "<th>observed (tracer&middot;s)</th><th>outside mill</th></tr>\n";
   for (const auto& c : r.classes)
     h += fmt::format(
-        "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td><td>{}</td><td>{}</td>"
+        "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td "
+        "class=\"l\">{}</td><td>{}</td><td>{}</td>"
         "<td>{}</td><td>{:.1f}</td><td>{:.4f}</td></tr>\n",
         xml_escape(c.name), c.diameter_mm, c.mass_kg, power::to_string(c.source), c.rows_read,
         c.locations, c.binned.tracers, c.binned.total.observed_time_s(),
@@ -483,10 +501,11 @@ std::string cell_fields_csv(const std::vector<NamedGrid>& grids) {
         b = i / o.nx;
       }
       const double x = f.occupied ? f.x_mm : geo.x_mm, y = f.occupied ? f.y_mm : geo.y_mm;
-      out += fmt::format("{},{},{},{},{:.6g},{:.6g},{:.6g},{:.8g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
-                         "{:.6g},{:.6g},{:.6g},{},{}",
-                         ng.name, i, a, b, x, y, geo.area_mm2, f.f, ng.mass_kg * f.f, f.vx, f.vy,
-                         f.vz, f.vt, f.vr, f.speed, f.omega, f.samples, f.passes);
+      out += fmt::format(
+          "{},{},{},{},{:.6g},{:.6g},{:.6g},{:.8g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
+          "{:.6g},{:.6g},{:.6g},{},{}",
+          ng.name, i, a, b, x, y, geo.area_mm2, f.f, ng.mass_kg * f.f, f.vx, f.vy, f.vz, f.vt, f.vr,
+          f.speed, f.omega, f.samples, f.passes);
       out += with_power ? fmt::format(",{:.6g}\n", p[i]) : "\n";
     }
   }
@@ -503,7 +522,8 @@ std::string estimators_csv(const power::ExperimentResult& r) {
     out += fmt::format("{},total,{:.6g},{:.6g},{}\n", power::to_string(e), r.power[e].value_w,
                        r.power[e].stderr_w, r.agrees[idx(e)] ? "yes" : "no");
   }
-  out += fmt::format("measured,total,{:.6g},{:.6g},\n", r.measured.net_power_w, r.measured.stderr_w);
+  out +=
+      fmt::format("measured,total,{:.6g},{:.6g},\n", r.measured.net_power_w, r.measured.stderr_w);
   return out;
 }
 
@@ -515,7 +535,8 @@ std::vector<std::filesystem::path> write_power_outputs(const power::ExperimentRe
   for (const auto& c : r.classes)
     grids.push_back(NamedGrid{c.name, &c.binned.total, c.mass_kg, r.omega_rad_s, r.config.power.g});
   if (r.classes.size() > 1)
-    grids.push_back(NamedGrid{"charge", &r.charge, r.charge_mass_kg, r.omega_rad_s, r.config.power.g});
+    grids.push_back(
+        NamedGrid{"charge", &r.charge, r.charge_mass_kg, r.omega_rad_s, r.config.power.g});
   const std::vector<std::pair<std::string, std::string>> files{
       {"summary.json", summary_json(r)},
       {"report.html", render_report(r, extra)},

@@ -1,9 +1,9 @@
 #include "peptflow/report/json.hpp"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/error.hpp"
 
@@ -15,11 +15,21 @@ std::string json_quote(std::string_view text) {
   out.push_back('"');
   for (unsigned char c : text) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (c < 0x20)
           out += fmt::format("\\u{:04x}", c);
@@ -67,7 +77,8 @@ JsonWriter& JsonWriter::begin_array() {
 }
 
 JsonWriter& JsonWriter::end_object() {
-  if (stack_.empty() || !stack_.back().object || after_key_) throw Error("JsonWriter: unbalanced end_object");
+  if (stack_.empty() || !stack_.back().object || after_key_)
+    throw Error("JsonWriter: unbalanced end_object");
   const bool empty = stack_.back().first;
   stack_.pop_back();
   if (!empty) newline();
@@ -85,7 +96,8 @@ JsonWriter& JsonWriter::end_array() {
 }
 
 JsonWriter& JsonWriter::key(std::string_view name) {
-  if (stack_.empty() || !stack_.back().object || after_key_) throw Error("JsonWriter: key outside an object");
+  if (stack_.empty() || !stack_.back().object || after_key_)
+    throw Error("JsonWriter: key outside an object");
   if (!stack_.back().first) out_.push_back(',');
   stack_.back().first = false;
   newline();
@@ -96,7 +108,8 @@ JsonWriter& JsonWriter::key(std::string_view name) {
 }
 
 JsonWriter& JsonWriter::value(double v) {
-  if (!std::isfinite(v)) throw Error(fmt::format("JsonWriter: non-finite number {} (JSON has no NaN/Inf)", v));
+  if (!std::isfinite(v))
+    throw Error(fmt::format("JsonWriter: non-finite number {} (JSON has no NaN/Inf)", v));
   before_value();
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);

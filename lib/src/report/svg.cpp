@@ -1,19 +1,20 @@
 #include "peptflow/report/svg.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
 
-#include <fmt/format.h>
-
 namespace peptflow::report {
 
 namespace {
 
-constexpr std::array<const char*, 10> kPalette{"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
-                                               "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+constexpr std::array<const char*, 10> kPalette{"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
+                                               "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+                                               "#bcbd22", "#17becf"};
 
 struct Rgb {
   double r, g, b;
@@ -34,7 +35,8 @@ std::string colour_at(double t, bool diverging) {
                                                {53, 183, 121},
                                                {110, 206, 88},
                                                {253, 231, 37}}};
-  static constexpr std::array<Rgb, 5> bwr{{{33, 102, 172}, {146, 197, 222}, {247, 247, 247}, {244, 165, 130}, {178, 24, 43}}};
+  static constexpr std::array<Rgb, 5> bwr{
+      {{33, 102, 172}, {146, 197, 222}, {247, 247, 247}, {244, 165, 130}, {178, 24, 43}}};
   t = std::clamp(t, 0.0, 1.0);
   auto pick = [t](const auto& pts) {
     const double s = t * static_cast<double>(pts.size() - 1);
@@ -42,8 +44,8 @@ std::string colour_at(double t, bool diverging) {
     return lerp(pts[i], pts[i + 1], s - static_cast<double>(i));
   };
   const Rgb c = diverging ? pick(bwr) : pick(viridis);
-  return fmt::format("#{:02x}{:02x}{:02x}", static_cast<int>(std::lround(c.r)), static_cast<int>(std::lround(c.g)),
-                     static_cast<int>(std::lround(c.b)));
+  return fmt::format("#{:02x}{:02x}{:02x}", static_cast<int>(std::lround(c.r)),
+                     static_cast<int>(std::lround(c.g)), static_cast<int>(std::lround(c.b)));
 }
 
 std::string fmt_tick(double v) {
@@ -78,9 +80,11 @@ void widen(double& lo, double& hi, bool log) {
 
 std::vector<double> log_ticks(double lo, double hi) {
   std::vector<double> t;
-  const int a = static_cast<int>(std::floor(std::log10(lo))), b = static_cast<int>(std::ceil(std::log10(hi)));
+  const int a = static_cast<int>(std::floor(std::log10(lo))),
+            b = static_cast<int>(std::ceil(std::log10(hi)));
   const double decades = std::log10(hi / lo);
-  const std::vector<double> mantissas = decades < 1.2   ? std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8, 9}
+  const std::vector<double> mantissas = decades < 1.2
+                                            ? std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8, 9}
                                         : decades <= 2.5 ? std::vector<double>{1, 2, 5}
                                                          : std::vector<double>{1};
   for (int e = a; e <= b; ++e)
@@ -98,12 +102,23 @@ std::string xml_escape(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out.push_back(c);
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out.push_back(c);
     }
   }
   return out;
@@ -132,13 +147,16 @@ std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o)
   for (const auto& s : series)
     for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       const double e = i < s.yerr.size() && std::isfinite(s.yerr[i]) ? std::abs(s.yerr[i]) : 0.0;
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || (o.log_x && s.x[i] <= 0) || (o.log_y && s.y[i] <= 0))
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]) || (o.log_x && s.x[i] <= 0) ||
+          (o.log_y && s.y[i] <= 0))
         continue;
       xlo = std::min(xlo, s.x[i]), xhi = std::max(xhi, s.x[i]);
-      ylo = std::min(ylo, (o.log_y && s.y[i] - e <= 0) ? s.y[i] : s.y[i] - e), yhi = std::max(yhi, s.y[i] + e);
+      ylo = std::min(ylo, (o.log_y && s.y[i] - e <= 0) ? s.y[i] : s.y[i] - e),
+      yhi = std::max(yhi, s.y[i] + e);
     }
   const bool has_data = xlo <= xhi;
-  if (!has_data) xlo = o.log_x ? 1 : 0, xhi = o.log_x ? 10 : 1, ylo = o.log_y ? 1 : 0, yhi = o.log_y ? 10 : 1;
+  if (!has_data)
+    xlo = o.log_x ? 1 : 0, xhi = o.log_x ? 10 : 1, ylo = o.log_y ? 1 : 0, yhi = o.log_y ? 10 : 1;
   if (o.x_min) xlo = *o.x_min;
   if (o.x_max) xhi = *o.x_max;
   if (o.y_min) ylo = *o.y_min;
@@ -163,39 +181,49 @@ std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o)
   const Axis ay{ylo, yhi, o.log_y, h - bottom, top};
 
   std::string svg = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} "
+      "{1}\" "
       "font-family=\"sans-serif\" font-size=\"12\" class=\"peptflow-plot\">\n"
       "<rect x=\"0\" y=\"0\" width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
       o.width, o.height);
   if (!o.title.empty())
-    svg += fmt::format("<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\">{}</text>\n",
-                       w / 2, xml_escape(o.title));
+    svg += fmt::format(
+        "<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\" "
+        "font-weight=\"bold\">{}</text>\n",
+        w / 2, xml_escape(o.title));
   const auto xt = o.log_x ? log_ticks(xlo, xhi) : nice_ticks(xlo, xhi, 6);
   const auto yt = o.log_y ? log_ticks(ylo, yhi) : nice_ticks(ylo, yhi, 6);
   for (double t : xt) {
     const double px = ax.map(t);
-    svg += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2}\" stroke=\"#e0e0e0\"/>"
-                       "<text x=\"{0:.1f}\" y=\"{3}\" text-anchor=\"middle\">{4}</text>\n",
-                       px, top, h - bottom, h - bottom + 16, fmt_tick(t));
+    svg += fmt::format(
+        "<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2}\" stroke=\"#e0e0e0\"/>"
+        "<text x=\"{0:.1f}\" y=\"{3}\" text-anchor=\"middle\">{4}</text>\n",
+        px, top, h - bottom, h - bottom + 16, fmt_tick(t));
   }
   for (double t : yt) {
     const double py = ay.map(t);
-    svg += fmt::format("<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2}\" y2=\"{1:.1f}\" stroke=\"#e0e0e0\"/>"
-                       "<text x=\"{3}\" y=\"{4:.1f}\" text-anchor=\"end\">{5}</text>\n",
-                       left, py, w - right, left - 6, py + 4, fmt_tick(t));
+    svg += fmt::format(
+        "<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2}\" y2=\"{1:.1f}\" stroke=\"#e0e0e0\"/>"
+        "<text x=\"{3}\" y=\"{4:.1f}\" text-anchor=\"end\">{5}</text>\n",
+        left, py, w - right, left - 6, py + 4, fmt_tick(t));
   }
-  svg += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#000000\"/>\n", left,
-                     top, w - left - right, h - top - bottom);
-  svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", (left + w - right) / 2, h - 12,
-                     xml_escape(o.x_label));
-  svg += fmt::format("<text transform=\"translate(16,{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
-                     (top + h - bottom) / 2, xml_escape(o.y_label));
+  svg += fmt::format(
+      "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#000000\"/>\n",
+      left, top, w - left - right, h - top - bottom);
+  svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n",
+                     (left + w - right) / 2, h - 12, xml_escape(o.x_label));
+  svg += fmt::format(
+      "<text transform=\"translate(16,{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
+      (top + h - bottom) / 2, xml_escape(o.y_label));
   if (!has_data)
-    svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" fill=\"#888888\">no data</text>\n",
-                       (left + w - right) / 2, (top + h - bottom) / 2);
+    svg += fmt::format(
+        "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" fill=\"#888888\">no data</text>\n",
+        (left + w - right) / 2, (top + h - bottom) / 2);
 
-  svg += fmt::format("<clipPath id=\"clip{0}x{1}\"><rect x=\"{2}\" y=\"{3}\" width=\"{4}\" height=\"{5}\"/></clipPath>\n",
-                     o.width, o.height, left, top, w - left - right, h - top - bottom);
+  svg += fmt::format(
+      "<clipPath id=\"clip{0}x{1}\"><rect x=\"{2}\" y=\"{3}\" width=\"{4}\" "
+      "height=\"{5}\"/></clipPath>\n",
+      o.width, o.height, left, top, w - left - right, h - top - bottom);
   std::size_t k = 0;
   double legend_y = top + 14;
   for (const auto& s : series) {
@@ -209,29 +237,37 @@ std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o)
         continue;
       }
       const double px = ax.map(s.x[i]), py = ay.map(s.y[i]);
-      path += fmt::format("{}{:.2f},{:.2f} ", path.empty() || path.back() == ' ' ? (path.empty() ? "M" : "L") : "L", px, py);
+      path += fmt::format("{}{:.2f},{:.2f} ",
+                          path.empty() || path.back() == ' ' ? (path.empty() ? "M" : "L") : "L", px,
+                          py);
       if (i < s.yerr.size() && std::isfinite(s.yerr[i]) && s.yerr[i] > 0) {
         const double e = std::abs(s.yerr[i]);
         const double lo = o.log_y && s.y[i] - e <= 0 ? ylo : s.y[i] - e;
         const double p0 = ay.map(lo), p1 = ay.map(s.y[i] + e);
-        svg += fmt::format("<path d=\"M{0:.2f},{1:.2f}V{2:.2f}M{3:.2f},{1:.2f}h8M{3:.2f},{2:.2f}h8\" stroke=\"{4}\" fill=\"none\"/>\n",
-                           px, p0, p1, px - 4, colour);
+        svg += fmt::format(
+            "<path d=\"M{0:.2f},{1:.2f}V{2:.2f}M{3:.2f},{1:.2f}h8M{3:.2f},{2:.2f}h8\" "
+            "stroke=\"{4}\" fill=\"none\"/>\n",
+            px, p0, p1, px - 4, colour);
       }
       if (s.style != Series::Style::line)
-        svg += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"3\" fill=\"{}\"/>\n", px, py, colour);
+        svg += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"3\" fill=\"{}\"/>\n", px, py,
+                           colour);
       if (i < s.point_labels.size() && !s.point_labels[i].empty())
-        svg += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"10\" fill=\"{}\">{}</text>\n", px + 5, py - 5,
-                           colour, xml_escape(s.point_labels[i]));
+        svg +=
+            fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"10\" fill=\"{}\">{}</text>\n",
+                        px + 5, py - 5, colour, xml_escape(s.point_labels[i]));
     }
     if (s.style != Series::Style::markers && !path.empty())
-      svg += fmt::format("<path d=\"{}\" stroke=\"{}\" stroke-width=\"1.6\" fill=\"none\"{}/>\n", path, colour,
-                         s.dashed ? " stroke-dasharray=\"6,4\"" : "");
+      svg += fmt::format("<path d=\"{}\" stroke=\"{}\" stroke-width=\"1.6\" fill=\"none\"{}/>\n",
+                         path, colour, s.dashed ? " stroke-dasharray=\"6,4\"" : "");
     svg += "</g>\n";
     if (!s.label.empty()) {
-      svg += fmt::format("<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2}\" y2=\"{1:.1f}\" stroke=\"{3}\" stroke-width=\"2\"{4}/>"
-                         "<text x=\"{5}\" y=\"{6:.1f}\">{7}</text>\n",
-                         left + 10, legend_y, left + 30, colour, s.dashed ? " stroke-dasharray=\"6,4\"" : "", left + 36,
-                         legend_y + 4, xml_escape(s.label));
+      svg += fmt::format(
+          "<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2}\" y2=\"{1:.1f}\" stroke=\"{3}\" "
+          "stroke-width=\"2\"{4}/>"
+          "<text x=\"{5}\" y=\"{6:.1f}\">{7}</text>\n",
+          left + 10, legend_y, left + 30, colour, s.dashed ? " stroke-dasharray=\"6,4\"" : "",
+          left + 36, legend_y + 4, xml_escape(s.label));
       legend_y += 16;
     }
   }
@@ -239,7 +275,8 @@ std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o)
   return svg;
 }
 
-std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlays, const MapOptions& o) {
+std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlays,
+                         const MapOptions& o) {
   const double left = 60, top = o.title.empty() ? 16 : 36, size = o.size, bar = 90;
   const double w = left + size + bar, h = top + size + 46;
   const std::size_t n1 = map.edges1.size() > 1 ? map.edges1.size() - 1 : 0;
@@ -282,24 +319,29 @@ std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlay
   if (!(vlo < vhi)) vhi = vlo + 1;
 
   std::string svg = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} "
+      "{1}\" "
       "font-family=\"sans-serif\" font-size=\"12\" class=\"peptflow-map\">\n"
       "<rect x=\"0\" y=\"0\" width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
       w, h);
   if (!o.title.empty())
-    svg += fmt::format("<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\">{}</text>\n",
-                       left + size / 2, xml_escape(o.title));
+    svg += fmt::format(
+        "<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\" "
+        "font-weight=\"bold\">{}</text>\n",
+        left + size / 2, xml_escape(o.title));
   svg += "<g class=\"cells\" stroke=\"none\">\n";
   for (std::size_t i = 0; i < n1; ++i)
     for (std::size_t j = 0; j < n2; ++j) {
       const std::size_t c = i * n2 + j;
-      if (c >= map.values.size() || (!map.has_value.empty() && !map.has_value[c]) || !std::isfinite(map.values[c]))
+      if (c >= map.values.size() || (!map.has_value.empty() && !map.has_value[c]) ||
+          !std::isfinite(map.values[c]))
         continue;
       const std::string fill = colour_at((map.values[c] - vlo) / (vhi - vlo), o.diverging);
       if (!polar) {
-        svg += fmt::format("<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\"/>\n",
-                           px(map.edges1[i]), py(map.edges2[j + 1]), (map.edges1[i + 1] - map.edges1[i]) * scale,
-                           (map.edges2[j + 1] - map.edges2[j]) * scale, fill);
+        svg += fmt::format(
+            "<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\"/>\n",
+            px(map.edges1[i]), py(map.edges2[j + 1]), (map.edges1[i + 1] - map.edges1[i]) * scale,
+            (map.edges2[j + 1] - map.edges2[j]) * scale, fill);
         continue;
       }
       const double r0 = map.edges1[i], r1 = map.edges1[i + 1];
@@ -310,31 +352,40 @@ std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlay
       for (int p = 0; p < pieces; ++p) {
         const double a0 = t0 + (t1 - t0) * p / pieces, a1 = t0 + (t1 - t0) * (p + 1) / pieces;
         const int large = a1 - a0 > std::numbers::pi ? 1 : 0;
-        std::string d = fmt::format("M{:.2f},{:.2f}L{:.2f},{:.2f}A{:.2f},{:.2f} 0 {} 0 {:.2f},{:.2f}", px(r0 * std::cos(a0)),
-                                    py(r0 * std::sin(a0)), px(r1 * std::cos(a0)), py(r1 * std::sin(a0)), r1 * scale,
-                                    r1 * scale, large, px(r1 * std::cos(a1)), py(r1 * std::sin(a1)));
+        std::string d =
+            fmt::format("M{:.2f},{:.2f}L{:.2f},{:.2f}A{:.2f},{:.2f} 0 {} 0 {:.2f},{:.2f}",
+                        px(r0 * std::cos(a0)), py(r0 * std::sin(a0)), px(r1 * std::cos(a0)),
+                        py(r1 * std::sin(a0)), r1 * scale, r1 * scale, large, px(r1 * std::cos(a1)),
+                        py(r1 * std::sin(a1)));
         if (r0 > 0)
-          d += fmt::format("L{:.2f},{:.2f}A{:.2f},{:.2f} 0 {} 1 {:.2f},{:.2f}", px(r0 * std::cos(a1)), py(r0 * std::sin(a1)),
-                           r0 * scale, r0 * scale, large, px(r0 * std::cos(a0)), py(r0 * std::sin(a0)));
-        svg += fmt::format("<path d=\"{}Z\" fill=\"{}\" stroke=\"{}\" stroke-width=\"0.3\"/>\n", d, fill, fill);
+          d += fmt::format("L{:.2f},{:.2f}A{:.2f},{:.2f} 0 {} 1 {:.2f},{:.2f}",
+                           px(r0 * std::cos(a1)), py(r0 * std::sin(a1)), r0 * scale, r0 * scale,
+                           large, px(r0 * std::cos(a0)), py(r0 * std::sin(a0)));
+        svg += fmt::format("<path d=\"{}Z\" fill=\"{}\" stroke=\"{}\" stroke-width=\"0.3\"/>\n", d,
+                           fill, fill);
       }
     }
   svg += "</g>\n";
   if (o.circle_radius)
-    svg += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"none\" stroke=\"#000000\" stroke-width=\"1.5\"/>\n",
-                       px(0), py(0), *o.circle_radius * scale);
+    svg += fmt::format(
+        "<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"none\" stroke=\"#000000\" "
+        "stroke-width=\"1.5\"/>\n",
+        px(0), py(0), *o.circle_radius * scale);
   // Axes ticks.
-  svg += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#999999\"/>\n", left, top,
-                     size, size);
+  svg += fmt::format(
+      "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#999999\"/>\n",
+      left, top, size, size);
   for (double t : nice_ticks(xmin, xmax, 5))
-    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n", px(t), top + size + 16,
-                       fmt_tick(t));
+    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n", px(t),
+                       top + size + 16, fmt_tick(t));
   for (double t : nice_ticks(ymin, ymax, 5))
-    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"end\">{}</text>\n", left - 6, py(t) + 4, fmt_tick(t));
-  svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", left + size / 2, top + size + 36,
-                     xml_escape(o.x_label));
-  svg += fmt::format("<text transform=\"translate(16,{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n", top + size / 2,
-                     xml_escape(o.y_label));
+    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"end\">{}</text>\n", left - 6,
+                       py(t) + 4, fmt_tick(t));
+  svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", left + size / 2,
+                     top + size + 36, xml_escape(o.x_label));
+  svg += fmt::format(
+      "<text transform=\"translate(16,{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
+      top + size / 2, xml_escape(o.y_label));
 
   // Overlays.
   double legend_y = top + 14;
@@ -353,27 +404,33 @@ std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlay
     } else if (ov.kind == Overlay::Kind::points) {
       for (std::size_t i = 0; i < n; ++i)
         if (std::isfinite(ov.x[i]) && std::isfinite(ov.y[i]))
-          svg += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"5\" fill=\"{}\" stroke=\"#ffffff\"/>\n", px(ov.x[i]),
-                             py(ov.y[i]), ov.colour);
+          svg += fmt::format(
+              "<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"5\" fill=\"{}\" stroke=\"#ffffff\"/>\n",
+              px(ov.x[i]), py(ov.y[i]), ov.colour);
     } else {
       for (std::size_t i = 0; i < n && i < ov.u.size() && i < ov.v.size(); ++i) {
-        if (!std::isfinite(ov.x[i]) || !std::isfinite(ov.y[i]) || !std::isfinite(ov.u[i]) || !std::isfinite(ov.v[i]))
+        if (!std::isfinite(ov.x[i]) || !std::isfinite(ov.y[i]) || !std::isfinite(ov.u[i]) ||
+            !std::isfinite(ov.v[i]))
           continue;
         const double x0 = px(ov.x[i]), y0 = py(ov.y[i]);
         const double dx = ov.u[i] * ov.arrow_scale * scale, dy = -ov.v[i] * ov.arrow_scale * scale;
         const double len = std::hypot(dx, dy);
         if (len < 0.5) continue;
         const double ux = dx / len, uy = dy / len, head = std::min(4.0, len * 0.4);
-        svg += fmt::format("<path d=\"M{:.2f},{:.2f}L{:.2f},{:.2f}M{:.2f},{:.2f}L{:.2f},{:.2f}L{:.2f},{:.2f}\" stroke=\"{}\" "
-                           "fill=\"none\" stroke-width=\"1\"/>\n",
-                           x0, y0, x0 + dx, y0 + dy, x0 + dx - head * (ux - uy * 0.5), y0 + dy - head * (uy + ux * 0.5),
-                           x0 + dx, y0 + dy, x0 + dx - head * (ux + uy * 0.5), y0 + dy - head * (uy - ux * 0.5), ov.colour);
+        svg += fmt::format(
+            "<path d=\"M{:.2f},{:.2f}L{:.2f},{:.2f}M{:.2f},{:.2f}L{:.2f},{:.2f}L{:.2f},{:.2f}\" "
+            "stroke=\"{}\" "
+            "fill=\"none\" stroke-width=\"1\"/>\n",
+            x0, y0, x0 + dx, y0 + dy, x0 + dx - head * (ux - uy * 0.5),
+            y0 + dy - head * (uy + ux * 0.5), x0 + dx, y0 + dy, x0 + dx - head * (ux + uy * 0.5),
+            y0 + dy - head * (uy - ux * 0.5), ov.colour);
       }
     }
     if (!ov.label.empty()) {
-      svg += fmt::format("<rect x=\"{}\" y=\"{:.1f}\" width=\"10\" height=\"10\" fill=\"{}\"/>"
-                         "<text x=\"{}\" y=\"{:.1f}\">{}</text>\n",
-                         left + 8, legend_y - 9, ov.colour, left + 22, legend_y, xml_escape(ov.label));
+      svg += fmt::format(
+          "<rect x=\"{}\" y=\"{:.1f}\" width=\"10\" height=\"10\" fill=\"{}\"/>"
+          "<text x=\"{}\" y=\"{:.1f}\">{}</text>\n",
+          left + 8, legend_y - 9, ov.colour, left + 22, legend_y, xml_escape(ov.label));
       legend_y += 15;
     }
     svg += "</g>\n";
@@ -384,17 +441,20 @@ std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlay
   const int steps = 64;
   for (int s = 0; s < steps; ++s) {
     const double f = (s + 0.5) / steps;
-    svg += fmt::format("<rect x=\"{}\" y=\"{:.2f}\" width=\"{}\" height=\"{:.2f}\" fill=\"{}\"/>\n", bx,
-                       top + size * (1 - (s + 1.0) / steps), bw, size / steps + 0.5, colour_at(f, o.diverging));
+    svg += fmt::format("<rect x=\"{}\" y=\"{:.2f}\" width=\"{}\" height=\"{:.2f}\" fill=\"{}\"/>\n",
+                       bx, top + size * (1 - (s + 1.0) / steps), bw, size / steps + 0.5,
+                       colour_at(f, o.diverging));
   }
-  svg += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#000000\"/>\n", bx, top,
-                     bw, size);
+  svg += fmt::format(
+      "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#000000\"/>\n", bx,
+      top, bw, size);
   for (double t : nice_ticks(vlo, vhi, 5)) {
     const double y = top + size * (1 - (t - vlo) / (vhi - vlo));
     svg += fmt::format("<text x=\"{}\" y=\"{:.1f}\">{}</text>\n", bx + bw + 4, y + 4, fmt_tick(t));
   }
-  svg += fmt::format("<text transform=\"translate({},{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n", w - 6,
-                     top + size / 2, xml_escape(o.value_label));
+  svg += fmt::format(
+      "<text transform=\"translate({},{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n", w - 6,
+      top + size / 2, xml_escape(o.value_label));
   svg += "</svg>\n";
   return svg;
 }

@@ -4,8 +4,9 @@
 // bit k of the 10-bit value v is the inverse of word bit b(k), b = 13 11 18 19 21 16 14 12 10 8.
 // All ten value bits set (v = 0) is 0x002D7D00; flags: bit 7 = 0 X word, bit 9 = 0 Y word,
 // bit 22 pair, bit 23 head A; bits 31-24 the time tag.
-#include <catch2/catch.hpp>
+#include "peptflow/io/adac.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -15,7 +16,6 @@
 
 #include "io/adac/adac_layout.hpp"
 #include "peptflow/core/error.hpp"
-#include "peptflow/io/adac.hpp"
 #include "peptflow/io/reader.hpp"
 #include "test_util.hpp"
 
@@ -131,12 +131,13 @@ TEST_CASE("ADAC hand-built recording decodes to hand-computed LoRs", "[io][adac]
   // head A Y v = 1023, head B X pair v = 512, head B Y v = 682: completes at tick 4.
   // Buffer 2 at CPU 102 ms with 4 ticks: 2 ticks per ms. Event 2, tag 0x1C (tick 12): head B
   // X first v = 1, head B Y v = 5, head A X pair v = 0, head A Y v = 1 -> t = 6 ms.
-  const fs::path path = write_words(dir / "hand.da01", {kMarker, 100,          //
-                                                        0x10A46600u, 0x10800080u,  //
-                                                        0x146D7E00u, 0x14246480u,  //
-                                                        kMarker, 102,          //
-                                                        0x1C2D5F00u, 0x1C295D80u,  //
-                                                        0x1CED7F00u, 0x1CAD5D80u},
+  const fs::path path = write_words(dir / "hand.da01",
+                                    {kMarker, 100,              //
+                                     0x10A46600u, 0x10800080u,  //
+                                     0x146D7E00u, 0x14246480u,  //
+                                     kMarker, 102,              //
+                                     0x1C2D5F00u, 0x1C295D80u,  //
+                                     0x1CED7F00u, 0x1CAD5D80u},
                                     450);
   auto reader = open_adac({path});
   const SourceInfo& info = reader->info();
@@ -151,7 +152,7 @@ TEST_CASE("ADAC hand-built recording decodes to hand-computed LoRs", "[io][adac]
   REQUIRE(lors.size() == 2);
   const double e = 1e-9;
   CHECK(lors(0, 0) == Approx(2.0).margin(e));
-  CHECK(lors(0, 1) == Approx(0.59 * 682).margin(e));  // 402.38
+  CHECK(lors(0, 1) == Approx(0.59 * 682).margin(e));   // 402.38
   CHECK(lors(0, 2) == Approx(0.59 * 1023).margin(e));  // 603.57
   CHECK(lors(0, 3) == 0.0);
   CHECK(lors(0, 4) == Approx(0.59 * 512).margin(e));  // 302.08
@@ -169,23 +170,22 @@ TEST_CASE("ADAC hand-built recording decodes to hand-computed LoRs", "[io][adac]
   CHECK(c.at("words: neither X nor Y") == 0);
 }
 
-TEST_CASE("ADAC glitch increments are counted and do not advance time or make LoRs",
-          "[io][adac]") {
+TEST_CASE("ADAC glitch increments are counted and do not advance time or make LoRs", "[io][adac]") {
   const fs::path dir = test::fresh_dir("adac_glitch");
   // Buffer at CPU 0 (tick 0). Event 1 at tag 10 (tick 0); a filler (bits 7 and 9 set) at
   // tag 15 (tick 5); buffer at CPU 5: the two buffers fix 1 tick per ms before any glitch.
   // Then a filler at tag 9: increment (9 - 15) mod 256 = 250 >= 130, a glitch, ignored.
   // Event 2 at tag 20: increment from the glitch word's tag, 20 - 9 = 11 -> tick 16.
   // Event 3: its last word (head B Y) has tag 20 + 130 = 150: a glitch, ignored: tick 16.
-  const fs::path path = write_words(dir / "g.da01", {kMarker, 0,                        //
-                                                     0x0AA46600u, 0x0A800080u,          //
-                                                     0x0A6D7E00u, 0x0A246480u,          //
-                                                     0x0F000280u,                       //
-                                                     kMarker, 5,                        //
-                                                     0x09000280u,                       //
-                                                     0x142D5F00u, 0x14295D80u,          //
-                                                     0x14ED7F00u, 0x14AD5D80u,          //
-                                                     0x14A46600u, 0x14800080u,          //
+  const fs::path path = write_words(dir / "g.da01", {kMarker, 0,                //
+                                                     0x0AA46600u, 0x0A800080u,  //
+                                                     0x0A6D7E00u, 0x0A246480u,  //
+                                                     0x0F000280u,               //
+                                                     kMarker, 5,                //
+                                                     0x09000280u,               //
+                                                     0x142D5F00u, 0x14295D80u,  //
+                                                     0x14ED7F00u, 0x14AD5D80u,  //
+                                                     0x14A46600u, 0x14800080u,  //
                                                      0x146D7E00u, 0x96246480u});
   auto reader = open_adac({path});
   const LorBatch lors = read_all(*reader);
@@ -204,7 +204,7 @@ TEST_CASE("ADAC garbage words and broken events are counted, every word accounte
           "[io][adac]") {
   const fs::path dir = test::fresh_dir("adac_garbage");
   const std::vector<std::uint32_t> words = {
-      kMarker, 0,
+      kMarker,     0,
       0x0A800080u,               // Y word before any X word: dropped by the next first X
       0x0AA46600u,               // head A X first ...
       0x0A800080u,               // ... head A Y; then a new first X: both dropped
@@ -212,10 +212,10 @@ TEST_CASE("ADAC garbage words and broken events are counted, every word accounte
       0x0C2D5F00u, 0x0C295D80u,  // event: head B X first, head B Y,
       0x0C000380u,               // garbage (bits 7, 9 set)
       0x0CED7F00u, 0x0CAD5D80u,  // head A X pair, head A Y -> LoR at tick 2
-      kMarker, 2,
-      0x0D800080u,               // a Y word and a pair X word, never completed
+      kMarker,     2,
+      0x0D800080u,  // a Y word and a pair X word, never completed
       0x0D6D7E00u,
-      0x0EA46600u,               // first X at the end of the recording: incomplete at end
+      0x0EA46600u,  // first X at the end of the recording: incomplete at end
   };
   const fs::path path = write_words(dir / "garbage.da01", words);
   auto reader = open_adac({path});
@@ -236,8 +236,7 @@ TEST_CASE("ADAC garbage words and broken events are counted, every word accounte
   CHECK(2 * c.at("buffers") + c.at("words: data") == words.size());
 }
 
-TEST_CASE("ADAC encoder writes the layout: header, buffers, hand-computed words",
-          "[io][adac]") {
+TEST_CASE("ADAC encoder writes the layout: header, buffers, hand-computed words", "[io][adac]") {
   AdacEncodeOptions o;
   o.separation_mm = 550;
   o.gantry_angle = 90;
@@ -249,7 +248,8 @@ TEST_CASE("ADAC encoder writes the layout: header, buffers, hand-computed words"
   one.push_back({0.0, 0.59 * 682, 0.59 * 1023, 0.0, 0.59 * 512, 0.59 * 1019, 550.0});
   const std::vector<std::uint8_t> b = encode_adac(one, o);
   auto word = [&b](std::size_t offset) {
-    return static_cast<std::uint32_t>(b[offset]) | (static_cast<std::uint32_t>(b[offset + 1]) << 8) |
+    return static_cast<std::uint32_t>(b[offset]) |
+           (static_cast<std::uint32_t>(b[offset + 1]) << 8) |
            (static_cast<std::uint32_t>(b[offset + 2]) << 16) |
            (static_cast<std::uint32_t>(b[offset + 3]) << 24);
   };
@@ -302,7 +302,8 @@ TEST_CASE("ADAC encode -> decode round trip of 20,000 LoRs is exact to the forma
   const double tick_ms = 1.0 / enc.ticks_per_ms;
   double worst_xy = 0, worst_t = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t c : {1, 2, 4, 5}) worst_xy = std::max(worst_xy, std::abs(out(i, c) - in(i, c)));
+    for (std::size_t c : {1, 2, 4, 5})
+      worst_xy = std::max(worst_xy, std::abs(out(i, c) - in(i, c)));
     worst_t = std::max(worst_t, std::abs(out(i, 0) - in(i, 0)));
     REQUIRE(out(i, 3) == 0.0);
     REQUIRE(out(i, 6) == 600.0);
@@ -323,8 +324,7 @@ TEST_CASE("ADAC encode -> decode round trip of 20,000 LoRs is exact to the forma
   CHECK(c.at("words: repeated coordinate in an event") == 0);
 }
 
-TEST_CASE("ADAC recording split over 3 parts reads as one, with continuous time",
-          "[io][adac]") {
+TEST_CASE("ADAC recording split over 3 parts reads as one, with continuous time", "[io][adac]") {
   const fs::path dir = test::fresh_dir("adac_parts");
   const LorBatch in = synthetic_lors(12000, 600.0, 3);
   AdacEncodeOptions o;
@@ -403,11 +403,10 @@ TEST_CASE("ADAC probe reads the headers only; the text fills all 1000 bytes", "[
   expect_byte_error([&] { probe_adac({bad}); }, bad, 1008, "0xFACEFACE");
 }
 
-TEST_CASE("ADAC parts: x.da01 brings the consecutive parts, anything else is alone",
-          "[io][adac]") {
+TEST_CASE("ADAC parts: x.da01 brings the consecutive parts, anything else is alone", "[io][adac]") {
   const fs::path dir = test::fresh_dir("adac_partnames");
-  for (const char* name : {"a.da01", "a.da02", "a.da03", "a.da05", "b.da02", "b.da03", "C.DA01",
-                           "C.DA02", "d.dat"})
+  for (const char* name :
+       {"a.da01", "a.da02", "a.da03", "a.da05", "b.da02", "b.da03", "C.DA01", "C.DA02", "d.dat"})
     test::write_file(dir / name, "x");
   CHECK(adac_parts(dir / "a.da01") ==
         std::vector<fs::path>{dir / "a.da01", dir / "a.da02", dir / "a.da03"});
@@ -419,8 +418,8 @@ TEST_CASE("ADAC parts: x.da01 brings the consecutive parts, anything else is alo
 
 TEST_CASE("ADAC bad files give InputError at the right byte", "[io][adac]") {
   const fs::path dir = test::fresh_dir("adac_errors");
-  const std::vector<std::uint32_t> good = {kMarker, 0, 0x0AA46600u, 0x0A800080u, 0x0B6D7E00u,
-                                           0x0B246480u, kMarker, 1, 0x0C000280u};
+  const std::vector<std::uint32_t> good = {
+      kMarker, 0, 0x0AA46600u, 0x0A800080u, 0x0B6D7E00u, 0x0B246480u, kMarker, 1, 0x0C000280u};
 
   SECTION("shorter than the header") {
     const fs::path p = dir / "short.da01";
@@ -485,12 +484,11 @@ TEST_CASE("ADAC clock calibration needs two buffers and a positive slope", "[io]
       CHECK(e.reason().find(what) != std::string::npos);
     }
   };
-  expect_calibration_error(
-      write_words(dir / "one.da01", {kMarker, 0, 0x0AA46600u, 0x0A800080u, 0x0B6D7E00u,
-                                     0x0B246480u}),
-      "fewer than two buffers");
+  expect_calibration_error(write_words(dir / "one.da01", {kMarker, 0, 0x0AA46600u, 0x0A800080u,
+                                                          0x0B6D7E00u, 0x0B246480u}),
+                           "fewer than two buffers");
   expect_calibration_error(write_words(dir / "same.da01", {kMarker, 7, 0x0A000280u, 0x0B000280u,
-                                                            kMarker, 7, 0x0C000280u}),
+                                                           kMarker, 7, 0x0C000280u}),
                            "same CPU time");
   // CPU time advances but no tick does: slope 0.
   expect_calibration_error(

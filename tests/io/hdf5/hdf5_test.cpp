@@ -1,9 +1,10 @@
 // Tests of the peptflow-1 HDF5 schema: exact round trips, streaming, attributes, files
 // written by other tools (raw HDF5 C API), and every error the reader promises.
+#include "peptflow/io/hdf5.hpp"
+
 #include <hdf5.h>
 
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -13,7 +14,6 @@
 
 #include "peptflow/core/error.hpp"
 #include "peptflow/core/version.hpp"
-#include "peptflow/io/hdf5.hpp"
 #include "peptflow/io/reader.hpp"
 #include "test_util.hpp"
 
@@ -117,10 +117,10 @@ LocationBatch read_locations(const fs::path& path, std::size_t max_rows = 1 << 1
 struct RawTable {
   std::string dataset = "lors";
   std::size_t rows = 0, cols = 0;
-  std::vector<double> values;            // row-major rows x cols
-  std::string columns;                   // "" : no attribute
-  std::string units;                     // "" : no attribute
-  long long rows_attribute = -1;         // < 0: no attribute
+  std::vector<double> values;     // row-major rows x cols
+  std::string columns;            // "" : no attribute
+  std::string units;              // "" : no attribute
+  long long rows_attribute = -1;  // < 0: no attribute
   bool chunked = true;
   hid_t file_type = H5T_IEEE_F64LE;
 };
@@ -147,7 +147,8 @@ void write_raw(const fs::path& path, const RawTable& t) {
     const hsize_t chunk[2] = {std::min<hsize_t>(t.rows, 10), t.cols};
     H5Pset_chunk(dcpl, 2, chunk);
   }
-  hid_t ds = H5Dcreate2(file, t.dataset.c_str(), t.file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  hid_t ds =
+      H5Dcreate2(file, t.dataset.c_str(), t.file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
   REQUIRE(ds >= 0);
   if (!t.values.empty())
     REQUIRE(H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, t.values.data()) >= 0);
@@ -215,14 +216,16 @@ TEST_CASE("hdf5: locations with tracer and velocities round-trip exactly", "[hdf
   std::normal_distribution<double> g(0.0, 100.0);
   for (int i = 0; i < 5000; ++i) {
     loc.push_back({0.5 * i, g(rng), g(rng), g(rng), std::abs(g(rng)) / 50.0, 150.0});
-    for (std::size_t e = 0; e < 4; ++e) loc.extras()[e].values.back() = e == 0 ? i % 3 : g(rng) / 1e3;
+    for (std::size_t e = 0; e < 4; ++e)
+      loc.extras()[e].values.back() = e == 0 ? i % 3 : g(rng) / 1e3;
   }
   write_file(dir / "loc.h5", loc, {}, {}, 777);  // several writes
   const LocationBatch back = read_locations(dir / "loc.h5", 1000);
   REQUIRE(back.size() == loc.size());
   REQUIRE(bitwise_equal(back.storage(), loc.storage()));
   REQUIRE(back.extra_names() == std::vector<std::string>{"tracer", "vx", "vy", "vz"});
-  for (std::size_t e = 0; e < 4; ++e) REQUIRE(bitwise_equal(back.extras()[e].values, loc.extras()[e].values));
+  for (std::size_t e = 0; e < 4; ++e)
+    REQUIRE(bitwise_equal(back.extras()[e].values, loc.extras()[e].values));
   const SourceInfo info = probe_hdf5(dir / "loc.h5");
   REQUIRE(info.kind == DataKind::locations);
   REQUIRE(info.columns == std::vector<std::string>{"t", "x", "y", "z", "error", "n_used", "tracer",
@@ -243,8 +246,8 @@ TEST_CASE("hdf5: every chunk size gives the same rows", "[hdf5]") {
     layout.chunk_rows = 1000;
     write_file(dir / "c.h5", lors, {}, layout, 12345);
     REQUIRE(probe_hdf5(dir / "c.h5").declared_rows == 70001u);
-    for (std::size_t max_rows : {std::size_t{1}, std::size_t{7}, std::size_t{65536}, lors.size(),
-                                 std::size_t{1} << 20}) {
+    for (std::size_t max_rows :
+         {std::size_t{1}, std::size_t{7}, std::size_t{65536}, lors.size(), std::size_t{1} << 20}) {
       CAPTURE(max_rows);
       require_identical(lors, read_lors(dir / "c.h5", max_rows));
     }
@@ -345,8 +348,9 @@ TEST_CASE("hdf5: units attribute lists core and extra units", "[hdf5]") {
   write_file(dir / "u.h5", loc);
   hid_t file = H5Fopen((dir / "u.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   hid_t ds = H5Dopen2(file, "locations", H5P_DEFAULT);
-  for (auto [name, expected] : {std::pair<const char*, const char*>{"units", "ms,mm,mm,mm,mm,1,1,mm/ms,"},
-                                {"columns", "t,x,y,z,error,n_used,tracer,vx,custom"}}) {
+  for (auto [name, expected] :
+       {std::pair<const char*, const char*>{"units", "ms,mm,mm,mm,mm,1,1,mm/ms,"},
+        {"columns", "t,x,y,z,error,n_used,tracer,vx,custom"}}) {
     hid_t attr = H5Aopen(ds, name, H5P_DEFAULT);
     hid_t type = H5Aget_type(attr);
     REQUIRE(H5Tis_variable_str(type) > 0);
@@ -372,7 +376,8 @@ TEST_CASE("hdf5: a file from another tool with columns in another order", "[hdf5
   t.units = "mm,ms,,mm,mm,mm,mm,mm";
   auto value = [](std::size_t row, const std::string& col) {
     if (col == "t") return 2.5 * static_cast<double>(row);
-    return static_cast<double>(row) * 1000.0 + static_cast<double>(col[0]) + (col.size() > 1 ? col[1] : 0) / 10.0;
+    return static_cast<double>(row) * 1000.0 + static_cast<double>(col[0]) +
+           (col.size() > 1 ? col[1] : 0) / 10.0;
   };
   for (std::size_t i = 0; i < t.rows; ++i)
     for (const auto& c : order) t.values.push_back(value(i, c));
@@ -381,7 +386,8 @@ TEST_CASE("hdf5: a file from another tool with columns in another order", "[hdf5
   const SourceInfo info = probe_hdf5(dir / "f.h5");
   REQUIRE(info.kind == DataKind::lors);
   REQUIRE(info.declared_rows == 25u);
-  REQUIRE(info.columns == std::vector<std::string>{"t", "x1", "y1", "z1", "x2", "y2", "z2", "weight"});
+  REQUIRE(info.columns ==
+          std::vector<std::string>{"t", "x1", "y1", "z1", "x2", "y2", "z2", "weight"});
   for (std::size_t max_rows : {1, 4, 25, 100}) {
     const LorBatch b = read_lors(dir / "f.h5", max_rows);
     REQUIRE(b.size() == 25);
@@ -449,7 +455,8 @@ TEST_CASE("hdf5: bad files give clear errors naming the file", "[hdf5]") {
     hid_t f = H5Fcreate(p("empty.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     H5Fclose(f);
     const std::string m = input_error_of([&] { probe_hdf5(p("empty.h5")); });
-    REQUIRE_THAT(m, Contains(p("empty.h5").string()) && Contains("neither a /lors nor a /locations"));
+    REQUIRE_THAT(m,
+                 Contains(p("empty.h5").string()) && Contains("neither a /lors nor a /locations"));
     REQUIRE_THAT(input_error_of([&] { open_hdf5_locations(p("empty.h5")); }),
                  Contains("neither a /lors nor a /locations"));
   }
@@ -459,8 +466,8 @@ TEST_CASE("hdf5: bad files give clear errors naming the file", "[hdf5]") {
     write_raw(p("nan.h5"), t);
     for (std::size_t max_rows : {1, 10, 1000}) {
       const std::string m = input_error_of([&] { read_lors(p("nan.h5"), max_rows); });
-      REQUIRE_THAT(m, Contains(p("nan.h5").string()) && Contains("row 57, column x2") &&
-                          Contains("NaN"));
+      REQUIRE_THAT(
+          m, Contains(p("nan.h5").string()) && Contains("row 57, column x2") && Contains("NaN"));
     }
     t.values[57 * 7 + 4] = 1.0;
     t.values[3 * 7 + 0] = -std::numeric_limits<double>::infinity();
@@ -488,8 +495,8 @@ TEST_CASE("hdf5: bad files give clear errors naming the file", "[hdf5]") {
     t.rows_attribute = 11;
     write_raw(p("rows.h5"), t);
     const std::string m = input_error_of([&] { open_hdf5_lors(p("rows.h5")); });
-    REQUIRE_THAT(m, Contains(p("rows.h5").string()) && Contains("promises 11 rows") &&
-                        Contains("only 10"));
+    REQUIRE_THAT(
+        m, Contains(p("rows.h5").string()) && Contains("promises 11 rows") && Contains("only 10"));
     REQUIRE_THROWS_AS(probe_hdf5(p("rows.h5")), InputError);
   }
   SECTION("missing column") {
@@ -504,7 +511,8 @@ TEST_CASE("hdf5: bad files give clear errors naming the file", "[hdf5]") {
                  Contains("names 6 columns but the dataset has 7"));
     t.columns = "t,x1,y1,z1,x2,y2,t";
     write_raw(p("dup.h5"), t);
-    REQUIRE_THAT(input_error_of([&] { open_hdf5_lors(p("dup.h5")); }), Contains("'t' appears twice"));
+    REQUIRE_THAT(input_error_of([&] { open_hdf5_lors(p("dup.h5")); }),
+                 Contains("'t' appears twice"));
     RawTable wide = raw_lors(0);
     wide.cols = 8;
     wide.columns.clear();
@@ -533,7 +541,8 @@ TEST_CASE("hdf5: bad files give clear errors naming the file", "[hdf5]") {
     H5Tclose(str);
     H5Sclose(s);
     H5Fclose(f);
-    REQUIRE_THAT(input_error_of([&] { open_hdf5_lors(p("type.h5")); }), Contains("holds string values"));
+    REQUIRE_THAT(input_error_of([&] { open_hdf5_lors(p("type.h5")); }),
+                 Contains("holds string values"));
 
     RawTable t = raw_lors(3);
     t.units = "s,mm,mm,mm,mm,mm,mm";
@@ -624,7 +633,8 @@ TEST_CASE("hdf5: schema corners: user block, string arrays, versions, bad names"
     hid_t file = H5Fcreate((dir / "ub.h5").c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
     const hsize_t dims[2] = {2, 7};
     hid_t space = H5Screate_simple(2, dims, nullptr);
-    hid_t ds = H5Dcreate2(file, "lors", H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t ds =
+        H5Dcreate2(file, "lors", H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     const double v[14] = {1, 2, 3, 4, 5, 6, 7, 2, 3, 4, 5, 6, 7, 8};
     H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
     // `columns` as a 1-D array of variable-length strings, as h5py writes a list of str.

@@ -10,7 +10,6 @@
 //    and balances gravity's torque about the axis, T = m g x_com (steady state: the charge's
 //    angular momentum does not grow), from two independent outputs (mesh forces, dump).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -46,15 +45,17 @@ std::map<std::string, double> read_case_vars(const std::filesystem::path& path) 
 TEST_CASE("liggghts: tiny mill end to end through the readers") {
   const std::filesystem::path source = test::data_dir().parent_path();
   const std::filesystem::path dir = test::fresh_dir("liggghts_tiny_mill");
-  const std::string cmd = "bash '" + (source / "scripts/dem/run_case.sh").string() + "' '" + dir.string() +
-                          "' --preset tiny > '" + (dir / "run.txt").string() + "' 2>&1";
+  const std::string cmd = "bash '" + (source / "scripts/dem/run_case.sh").string() + "' '" +
+                          dir.string() + "' --preset tiny > '" + (dir / "run.txt").string() +
+                          "' 2>&1";
   const int status = std::system(cmd.c_str());
   INFO("run_case.sh output:\n" << test::read_file(dir / "run.txt"));
   REQUIRE(status == 0);  // 3 << 8: liggghts not installed (scripts/install-liggghts.sh)
 
   auto vars = read_case_vars(dir / "case_vars.in");
   REQUIRE(vars.count("dt"));
-  const double dt = vars["dt"], omega = vars["omega"], R_mm = vars["R"] * 1e3, L_mm = vars["L"] * 1e3;
+  const double dt = vars["dt"], omega = vars["omega"], R_mm = vars["R"] * 1e3,
+               L_mm = vars["L"] * 1e3;
   const auto start = static_cast<std::int64_t>(vars["settle_steps"]);
   const double rotate_s = vars["rotate_steps"] * dt;
   constexpr double kDensity = 2500.0;  // kg/m^3, the tiny preset's glass
@@ -77,7 +78,8 @@ TEST_CASE("liggghts: tiny mill end to end through the readers") {
     const auto& radius = b.find_extra("radius")->values;
     double sx = 0, sz = 0, sm = 0;
     for (std::size_t i = 0; i < b.size(); ++i) {
-      const double x = b(i, LocationBatch::x), y = b(i, LocationBatch::y), z = b(i, LocationBatch::z);
+      const double x = b(i, LocationBatch::x), y = b(i, LocationBatch::y),
+                   z = b(i, LocationBatch::z);
       worst_outside_mm = std::max(worst_outside_mm, std::hypot(x, z) + radius[i] - R_mm);
       REQUIRE(y >= 0.0);  // wrapped into the periodic slice
       REQUIRE(y < L_mm);
@@ -114,7 +116,8 @@ TEST_CASE("liggghts: tiny mill end to end through the readers") {
   const TorqueSeries torque = read_torque_log(dir / "torque.txt", to);
   REQUIRE(torque.time_s.back() == Approx(rotate_s));
   const ShellPower p = shell_power(torque, omega, 0.5, rotate_s, 0.1);
-  INFO("mean torque " << p.mean_torque_Nm << " N m, power " << p.power_W << " +- " << p.stderr_W << " W");
+  INFO("mean torque " << p.mean_torque_Nm << " N m, power " << p.power_W << " +- " << p.stderr_W
+                      << " W");
   CHECK(p.mean_torque_Nm < 0.0);
   CHECK(p.power_W > 3.0 * p.stderr_W);
   // Torque balance about the axis: T_y = m g x_com (x_com < 0 gives T_y < 0). The charge's

@@ -1,11 +1,11 @@
 // The LIGGGHTS dump and torque readers on hand-written text with known values.
-#include <catch2/catch.hpp>
+#include "peptflow/io/liggghts.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
 
 #include "peptflow/core/error.hpp"
-#include "peptflow/io/liggghts.hpp"
 #include "test_util.hpp"
 
 using namespace peptflow;
@@ -231,13 +231,16 @@ TEST_CASE("dump custom: errors name the file and line") {
   e = read_error(replace(kDump, "-0.015 0.0 2", "-0.015 0.0 two"));
   CHECK(e.position() == 11);
   CHECK(e.reason().find("id") != std::string::npos);
-  e = read_error(replace(kDump, "0.001 -1.5 3 0.002 -0.0005 9 1 0.040", "0.001 -1.5 3 0.002 -0.0005 9 1 nan"));
+  e = read_error(
+      replace(kDump, "0.001 -1.5 3 0.002 -0.0005 9 1 0.040", "0.001 -1.5 3 0.002 -0.0005 9 1 nan"));
   CHECK(e.position() == 12);
   CHECK(e.reason().find("non-finite") != std::string::npos);
   // ... also in a row the selection drops (id 3 is not selected).
   DumpReadOptions only1 = si_options();
   only1.select.ids = {1};
-  e = read_error(replace(kDump, "0.001 -1.5 3 0.002 -0.0005 9 1 0.040", "0.001 -1.5 3 0.002 -0.0005 9 1 nan"), only1);
+  e = read_error(
+      replace(kDump, "0.001 -1.5 3 0.002 -0.0005 9 1 0.040", "0.001 -1.5 3 0.002 -0.0005 9 1 nan"),
+      only1);
   CHECK(e.position() == 12);
   // A row with a missing field.
   e = read_error(replace(kDump, "0.1 0.2\n-0.015", "0.1\n-0.015"));
@@ -256,7 +259,8 @@ TEST_CASE("dump custom: errors name the file and line") {
   // A selection by radius needs the radius column.
   DumpReadOptions o = si_options();
   o.select.radius_max_mm = 2.0;
-  e = read_error(replace(replace(kDump, " radius y", " y"), "ATOMS x vz id radius", "ATOMS x vz id"), o);
+  e = read_error(
+      replace(replace(kDump, " radius y", " y"), "ATOMS x vz id radius", "ATOMS x vz id"), o);
   CHECK(e.position() == 9);
 }
 
@@ -269,7 +273,8 @@ TEST_CASE("torque log: column by name, SI time, shell power with block standard 
   // Block means over (0, 10], (10, 20], ... ms: -2, -1, -3, -2 N*m.
   const double ty[8] = {-1.0, -3.0, -1.0, -1.0, -2.0, -4.0, -3.0, -1.0};
   for (int k = 0; k < 8; ++k)
-    text += std::to_string(1000 + 250 * (k + 1)) + " 0.1 0.2 -0.5 0.01 " + std::to_string(ty[k]) + " 0.03\n";
+    text += std::to_string(1000 + 250 * (k + 1)) + " 0.1 0.2 -0.5 0.01 " + std::to_string(ty[k]) +
+            " 0.03\n";
   write_file(dir / "torque.txt", text);
   TorqueReadOptions o;
   o.dt_s = 2e-5;
@@ -306,7 +311,8 @@ TEST_CASE("torque log: column by name, SI time, shell power with block standard 
     CHECK(e.position() == 2);
   }
   o.column = "f_shell[5]";
-  write_file(dir / "bad.txt", replace(text, "1750 0.1 0.2 -0.5 0.01 -1.000000", "1750 0.1 0.2 -0.5 0.01 nan"));
+  write_file(dir / "bad.txt",
+             replace(text, "1750 0.1 0.2 -0.5 0.01 -1.000000", "1750 0.1 0.2 -0.5 0.01 nan"));
   CHECK_THROWS_AS(read_torque_log(dir / "bad.txt", o), InputError);
   write_file(dir / "back.txt", replace(text, "1750 0.1", "1100 0.1"));
   try {
@@ -344,7 +350,8 @@ TEST_CASE("dump custom: the stored tiny-mill sample (data-samples/dem/tiny)") {
     REQUIRE(r.next_step(b, step));
     CHECK(step.atoms == 329);
     n[type - 1] = b.size();
-    for (std::size_t i = 0; i < b.size(); ++i) CHECK(extra(b, "radius", i) == Approx(type == 1 ? 2.0 : 3.0));
+    for (std::size_t i = 0; i < b.size(); ++i)
+      CHECK(extra(b, "radius", i) == Approx(type == 1 ? 2.0 : 3.0));
   }
   CHECK(n[0] + n[1] == 329);
   CHECK(static_cast<double>(n[0]) / static_cast<double>(n[1]) == Approx(3.375).epsilon(0.1));

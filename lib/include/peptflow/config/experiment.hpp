@@ -17,14 +17,13 @@
 // (or "FILE: missing key 'section.key'").
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "peptflow/grid/descriptors.hpp"
 #include "peptflow/grid/eulerian.hpp"
@@ -81,11 +80,11 @@ struct VirtualPeptConfig {
 
 /// The torque measurement ([measurement]).
 struct MeasurementConfig {
-  std::filesystem::path torque_log;          ///< time_s, torque_Nm of the loaded mill
-  std::optional<double> empty_torque_nm;     ///< constant empty-mill torque (N m)
-  std::filesystem::path empty_torque_log;    ///< or a logged empty-mill run (time_s, torque_Nm)
-  double empty_torque_stderr_nm = 0.0;       ///< standard error of a constant T_empty (N m)
-  std::size_t revolutions_per_block = 10;    ///< revolutions per standard-error block
+  std::filesystem::path torque_log;        ///< time_s, torque_Nm of the loaded mill
+  std::optional<double> empty_torque_nm;   ///< constant empty-mill torque (N m)
+  std::filesystem::path empty_torque_log;  ///< or a logged empty-mill run (time_s, torque_Nm)
+  double empty_torque_stderr_nm = 0.0;     ///< standard error of a constant T_empty (N m)
+  std::size_t revolutions_per_block = 10;  ///< revolutions per standard-error block
   /// A LIGGGHTS `fix ave/time` torque log (recognised by its '#' comment header, as
   /// scripts/dem writes torque.txt) is read with these: the column of the charge's torque
   /// on the shell about the direction the shell turns (+omega), the time step (s) and the
@@ -107,25 +106,25 @@ struct ReconstructConfig {
 
 /// How locations become trajectories ([track]); used for data without vx, vy, vz.
 struct TrackConfig {
-  int expected_tracers = 0;          ///< tracers in the recording (0: as found)
+  int expected_tracers = 0;            ///< tracers in the recording (0: as found)
   std::optional<double> max_error_mm;  ///< drop locations with a larger error (mm); unset: keep all
-  double max_gap_ms = 50.0;          ///< longer gaps split a trajectory (ms)
-  double max_speed_m_s = 5.0;        ///< link gate (m/s = mm/ms)
-  int velocity_window = 11;          ///< points of the sliding polynomial fit
+  double max_gap_ms = 50.0;            ///< longer gaps split a trajectory (ms)
+  double max_speed_m_s = 5.0;          ///< link gate (m/s = mm/ms)
+  int velocity_window = 11;            ///< points of the sliding polynomial fit
 };
 
 /// Everything `peptflow power` needs.
 struct ExperimentConfig {
   std::filesystem::path source;  ///< the configuration file
   grid::MillGeometry mill;
-  std::optional<double> speed_rpm;     ///< constant mill speed (rpm)
-  std::filesystem::path speed_log;     ///< or a tachometer log (time_s, speed_rpm)
-  double bulk_density_kg_m3 = 0.0;     ///< [charge] bulk_density: for the filling degree, > 0
-  std::vector<ClassConfig> classes;    ///< at least one
+  std::optional<double> speed_rpm;   ///< constant mill speed (rpm)
+  std::filesystem::path speed_log;   ///< or a tachometer log (time_s, speed_rpm)
+  double bulk_density_kg_m3 = 0.0;   ///< [charge] bulk_density: for the filling degree, > 0
+  std::vector<ClassConfig> classes;  ///< at least one
   MeasurementConfig measurement;
-  grid::GridOptions grid;              ///< radius and length from [mill]
-  grid::BlockOptions blocks;           ///< time blocks for standard errors
-  power::PowerOptions power;           ///< mill_speed_rad_s filled in by the chain
+  grid::GridOptions grid;     ///< radius and length from [mill]
+  grid::BlockOptions blocks;  ///< time blocks for standard errors
+  power::PowerOptions power;  ///< mill_speed_rad_s filled in by the chain
   grid::DescriptorOptions descriptors;
   /// The cell-wise estimator shown first in reports ([power] cell_set = all|rising|en_masse).
   power::CellSet headline_cell_set = power::CellSet::rising;

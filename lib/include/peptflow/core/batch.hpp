@@ -12,7 +12,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <array>
 #include <cstddef>
 #include <span>
@@ -73,7 +72,9 @@ class RowBatch {
   double operator()(std::size_t row, std::size_t col) const noexcept {
     return core_[row * N + col];
   }
-  std::span<double, N> row(std::size_t i) noexcept { return std::span<double, N>(&core_[i * N], N); }
+  std::span<double, N> row(std::size_t i) noexcept {
+    return std::span<double, N>(&core_[i * N], N);
+  }
   std::span<const double, N> row(std::size_t i) const noexcept {
     return std::span<const double, N>(&core_[i * N], N);
   }
@@ -122,7 +123,8 @@ class RowBatch {
   /// Appends rows [first, first + count) of `other`. Extra columns are matched by name;
   /// columns missing on one side are added (filled with 0) so no value is dropped.
   void append(const RowBatch& other, std::size_t first, std::size_t count) {
-    if (first + count > other.size()) throw std::out_of_range("RowBatch::append: rows out of range");
+    if (first + count > other.size())
+      throw std::out_of_range("RowBatch::append: rows out of range");
     const std::size_t old_rows = size();
     for (const auto& e : other.extras_) add_extra(e.name);
     core_.insert(core_.end(), other.core_.begin() + static_cast<std::ptrdiff_t>(first * N),
@@ -181,7 +183,9 @@ class RowView {
   std::size_t size() const noexcept { return count_; }
   bool empty() const noexcept { return count_ == 0; }
   const double* data() const noexcept { return rows_; }
-  double operator()(std::size_t row, std::size_t col) const noexcept { return rows_[row * N + col]; }
+  double operator()(std::size_t row, std::size_t col) const noexcept {
+    return rows_[row * N + col];
+  }
   std::span<const double, N> row(std::size_t i) const noexcept {
     return std::span<const double, N>(rows_ + i * N, N);
   }
@@ -210,10 +214,9 @@ class LorBatch : public RowBatch<7> {
 class LocationBatch : public RowBatch<6> {
  public:
   enum Column : std::size_t { t = 0, x, y, z, error, n_used };
-  static constexpr std::array<std::string_view, 6> column_names{"t", "x", "y", "z", "error",
-                                                                "n_used"};
-  static constexpr std::array<std::string_view, 6> column_units{"ms", "mm", "mm",
-                                                                "mm", "mm", "1"};
+  static constexpr std::array<std::string_view, 6> column_names{"t", "x",     "y",
+                                                                "z", "error", "n_used"};
+  static constexpr std::array<std::string_view, 6> column_units{"ms", "mm", "mm", "mm", "mm", "1"};
 };
 
 /// Unit of a well-known extra column ("tracer" -> "1", "vx" -> "mm/ms"), or "" if unknown.

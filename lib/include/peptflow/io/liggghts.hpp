@@ -122,11 +122,11 @@ TorqueSeries read_torque_log(const std::filesystem::path& path, const TorqueRead
 
 /// Mean shell power over a time window, with a block-average standard error.
 struct ShellPower {
-  double power_W = 0.0;        ///< -mean(T) * omega
-  double stderr_W = 0.0;       ///< standard error from block means (0 if fewer than 2 blocks)
-  double mean_torque_Nm = 0.0; ///< mean T over the rows used
-  std::size_t rows = 0;        ///< rows with t_begin_s < t <= t_end_s
-  std::size_t blocks = 0;      ///< complete blocks used for the standard error
+  double power_W = 0.0;         ///< -mean(T) * omega
+  double stderr_W = 0.0;        ///< standard error from block means (0 if fewer than 2 blocks)
+  double mean_torque_Nm = 0.0;  ///< mean T over the rows used
+  std::size_t rows = 0;         ///< rows with t_begin_s < t <= t_end_s
+  std::size_t blocks = 0;       ///< complete blocks used for the standard error
 };
 
 /// Shell power from the charge's torque on the shell about the rotation axis, sign

@@ -26,9 +26,13 @@ template <class Batch>
 class PrefetchReader final : public BatchReader<Batch> {
  public:
   /// Starts reading `inner` in chunks of `chunk_rows` (>= 1). `inner` must outlive this.
-  PrefetchReader(BatchReader<Batch>& inner, std::size_t chunk_rows, std::mutex* library_lock = nullptr)
-      : inner_(inner), chunk_rows_(chunk_rows ? chunk_rows : 1), library_lock_(library_lock),
-        counters_(inner.counters()), worker_([this] { run(); }) {}
+  PrefetchReader(BatchReader<Batch>& inner, std::size_t chunk_rows,
+                 std::mutex* library_lock = nullptr)
+      : inner_(inner),
+        chunk_rows_(chunk_rows ? chunk_rows : 1),
+        library_lock_(library_lock),
+        counters_(inner.counters()),
+        worker_([this] { run(); }) {}
 
   ~PrefetchReader() override {
     {
@@ -130,16 +134,16 @@ class PrefetchReader final : public BatchReader<Batch> {
   std::mutex* library_lock_;
   mutable std::mutex m_;
   std::condition_variable cv_;
-  Batch slot_;           // filled by the worker
-  bool ready_ = false;   // slot_ holds the next chunk
-  bool ended_ = false;   // the wrapped reader is exhausted
+  Batch slot_;          // filled by the worker
+  bool ready_ = false;  // slot_ holds the next chunk
+  bool ended_ = false;  // the wrapped reader is exhausted
   bool stop_ = false;
   std::exception_ptr error_;
   ReadCounters counters_;
-  Batch current_;        // the chunk being handed out (main thread only)
+  Batch current_;  // the chunk being handed out (main thread only)
   std::size_t offset_ = 0;
-  bool done_ = false;    // the end was handed out (main thread only)
-  std::thread worker_;   // last: starts after every other member is ready
+  bool done_ = false;   // the end was handed out (main thread only)
+  std::thread worker_;  // last: starts after every other member is ready
 };
 
 }  // namespace peptflow::io

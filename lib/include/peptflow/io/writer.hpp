@@ -36,7 +36,8 @@ enum class CsvDialect {
 /// "standard", "pept".
 std::string_view to_string(CsvDialect d) noexcept;
 /// Inverse of to_string; throws OptionError naming `option` for an unknown name.
-CsvDialect csv_dialect_from_string(std::string_view name, std::string_view option = "--csv-dialect");
+CsvDialect csv_dialect_from_string(std::string_view name,
+                                   std::string_view option = "--csv-dialect");
 
 struct WriteOptions {
   /// Output format; automatic: by extension (.csv/.tsv/.txt -> csv, .h5/.hdf5 -> hdf5).

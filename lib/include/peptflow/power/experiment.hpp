@@ -8,11 +8,11 @@
 // tracer_ids is simulated as its own PEPT run: its DEM path plus [virtual_pept] offset_mm
 // drives sim::Simulator, whose LoRs stream into the reconstruction; the locations are moved
 // back by the offset, tracked and labelled with the particle id (docs/dem.md). The torque
-// log may be a LIGGGHTS fix ave/time log (drive torque = minus its column). Rows outside the configured time range are dropped, the
-// rest is transformed into the mill frame (grid::MillFrame), binned (grid::bin_class with
-// time blocks) and described (grid::describe_charge). Then every power estimator
-// (estimate_power), the measured net power from the torque and speed logs (measured_power,
-// cropped to the same time range), the operating regime and the agreement of each
+// log may be a LIGGGHTS fix ave/time log (drive torque = minus its column). Rows outside the
+// configured time range are dropped, the rest is transformed into the mill frame (grid::MillFrame),
+// binned (grid::bin_class with time blocks) and described (grid::describe_charge). Then every power
+// estimator (estimate_power), the measured net power from the torque and speed logs
+// (measured_power, cropped to the same time range), the operating regime and the agreement of each
 // estimator with the measurement (|P - P_measured| < 2 combined standard errors).
 //
 // Memory: raw LoRs are streamed through the reconstruction (bounded by its chunk size);
@@ -49,9 +49,9 @@ struct ClassRun {
   double mass_kg = 0.0;
   double diameter_mm = 0.0;
   DataSource source = DataSource::trajectories;
-  std::uint64_t rows_read = 0;      ///< LoRs or locations read (simulated LoRs for virtual PEPT)
-  std::uint64_t locations = 0;      ///< trajectory rows binned (after the time range)
-  grid::BinnedClass binned;         ///< mill frame, with time blocks
+  std::uint64_t rows_read = 0;  ///< LoRs or locations read (simulated LoRs for virtual PEPT)
+  std::uint64_t locations = 0;  ///< trajectory rows binned (after the time range)
+  grid::BinnedClass binned;     ///< mill frame, with time blocks
   std::optional<grid::ChargeDescriptors> descriptors;  ///< polar grids with velocities
 };
 
@@ -68,10 +68,10 @@ struct ChargeState {
 
 struct ExperimentResult {
   config::ExperimentConfig config;
-  double speed_rpm = 0.0;    ///< mill speed used by the estimators (mean over the torque span)
+  double speed_rpm = 0.0;  ///< mill speed used by the estimators (mean over the torque span)
   double omega_rad_s = 0.0;
   std::vector<ClassRun> classes;
-  grid::ClassGrid charge;    ///< mass-weighted over classes (grid::charge_grid)
+  grid::ClassGrid charge;  ///< mass-weighted over classes (grid::charge_grid)
   std::optional<grid::ChargeDescriptors> charge_descriptors;
   PowerResult power;
   MeasuredPower measured;
@@ -80,21 +80,21 @@ struct ExperimentResult {
   std::optional<ChargeState> state;  ///< with velocities
   std::array<bool, 5> agrees{};      ///< per estimator (kEstimators order)
   double charge_mass_kg = 0.0;
-  std::vector<std::string> notes;    ///< things the report should say (descriptors not found, ...)
+  std::vector<std::string> notes;  ///< things the report should say (descriptors not found, ...)
   /// Combined standard error of estimator e against the measurement (W).
   double combined_stderr_w(Estimator e) const;
 };
 
 /// Runs the chain. Throws the typed errors of the stages (files and lines named), and
 /// Cancelled once `cancel` is set (polled between classes, files and reconstruction chunks).
-ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFlag cancel = nullptr);
+ExperimentResult run_experiment(const config::ExperimentConfig& config,
+                                CancelFlag cancel = nullptr);
 
 /// Reads one class's recordings and returns its trajectories in the MILL frame (t in ms,
 /// positions mm, velocities m/s when available), with the time range applied; `source`
 /// and `rows_read` receive what the files held.
 LocationBatch class_trajectories(const config::ExperimentConfig& config,
                                  const config::ClassConfig& cls, DataSource* source = nullptr,
-                                 std::uint64_t* rows_read = nullptr,
-                                 CancelFlag cancel = nullptr);
+                                 std::uint64_t* rows_read = nullptr, CancelFlag cancel = nullptr);
 
 }  // namespace peptflow::power

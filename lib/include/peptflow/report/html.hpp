@@ -46,8 +46,8 @@ std::string summary_json(const power::ExperimentResult& result);
 struct NamedGrid {
   std::string name;
   const grid::ClassGrid* grid = nullptr;
-  double mass_kg = 0.0;         ///< for cell mass and power; 0: not given
-  double omega_rad_s = 0.0;     ///< > 0: add the cell power column
+  double mass_kg = 0.0;      ///< for cell mass and power; 0: not given
+  double omega_rad_s = 0.0;  ///< > 0: add the cell power column
   double g = 9.81;
 };
 
@@ -65,7 +65,6 @@ void write_cell_fields_hdf5(const std::vector<NamedGrid>& grids, const std::file
 /// CSV of the estimators: estimator, class ("total" for the sum), power_W, stderr_W,
 /// then the measured power and its standard error on a row of its own.
 std::string estimators_csv(const power::ExperimentResult& result);
-
 
 /// Writes summary.json, report.html, estimators.csv and cells.csv into `outdir` (created if
 /// missing). Returns the paths written.

@@ -60,8 +60,8 @@ struct Overlay {
 
 struct MapOptions {
   std::string title, value_label;
-  int size = 460;               ///< pixels of the square plot area
-  bool diverging = false;       ///< signed data: blue-white-red centred on zero
+  int size = 460;          ///< pixels of the square plot area
+  bool diverging = false;  ///< signed data: blue-white-red centred on zero
   std::optional<double> v_min, v_max;
   std::optional<double> circle_radius;  ///< draws a circle (the mill shell) of this radius
   std::string x_label = "X", y_label = "Y";

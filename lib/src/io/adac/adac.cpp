@@ -5,6 +5,8 @@
 // buffers' CPU times; the second (next()) decodes words into LoRs.
 #include "peptflow/io/adac.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -13,8 +15,6 @@
 #include <cstdio>
 #include <cstring>
 #include <system_error>
-
-#include <fmt/format.h>
 
 #include "io/adac/adac_layout.hpp"
 #include "peptflow/core/error.hpp"
@@ -124,7 +124,8 @@ PartHeader read_header(const fs::path& path) {
   if (marker != kBufferMarker)
     throw InputError::at_byte(
         name, kFirstMarkerOffset,
-        fmt::format("expected the buffer marker 0xFACEFACE after the header, found 0x{:08X}", marker));
+        fmt::format("expected the buffer marker 0xFACEFACE after the header, found 0x{:08X}",
+                    marker));
   return h;
 }
 
@@ -166,7 +167,8 @@ class WordFile {
     }
     if (len_ % 4 != 0 && !std::feof(file_.get()))
       throw IoError("read", path_.string(), "short read");
-    if (len_ % 4 != 0) throw InputError::in_file(path_.string(), "the file changed while being read");
+    if (len_ % 4 != 0)
+      throw InputError::in_file(path_.string(), "the file changed while being read");
     return true;
   }
 
@@ -239,16 +241,18 @@ std::pair<double, std::uint64_t> calibrate(const std::vector<fs::path>& parts) {
       const std::uint64_t marker_at = words.offset();
       std::uint32_t cpu = 0;
       if (!words.next(cpu))
-        throw InputError::at_byte(part.string(), marker_at,
-                                  "buffer marker 0xFACEFACE without a CPU time word (the file ends)");
+        throw InputError::at_byte(
+            part.string(), marker_at,
+            "buffer marker 0xFACEFACE without a CPU time word (the file ends)");
       if (!have_cpu) {
         have_cpu = true;
         first_cpu = cpu;
       } else if (cpu < last_cpu) {
         throw InputError::at_byte(
             part.string(), words.offset(),
-            fmt::format("CPU time {} ms of this buffer is before {} ms of the previous buffer{}", cpu,
-                        last_cpu, last_cpu_file == part ? "" : " (in " + last_cpu_file.string() + ")"));
+            fmt::format("CPU time {} ms of this buffer is before {} ms of the previous buffer{}",
+                        cpu, last_cpu,
+                        last_cpu_file == part ? "" : " (in " + last_cpu_file.string() + ")"));
       }
       last_cpu = cpu;
       last_cpu_file = part;
@@ -266,9 +270,10 @@ std::pair<double, std::uint64_t> calibrate(const std::vector<fs::path>& parts) {
   const double slope = static_cast<double>(fit.cxy / fit.cxx);
   if (!std::isfinite(slope) || !(slope > 0))
     throw InputError::in_file(
-        name, fmt::format("cannot calibrate the clock: the fitted {} ticks per ms over {} buffers is "
-                          "not a positive number",
-                          slope, fit.n));
+        name,
+        fmt::format("cannot calibrate the clock: the fitted {} ticks per ms over {} buffers is "
+                    "not a positive number",
+                    slope, fit.n));
   return {slope, fit.n};
 }
 
@@ -291,9 +296,7 @@ struct Event {
   bool has_xa = false, has_ya = false, has_xb = false, has_yb = false;
   bool first = false, second = false;
   std::uint64_t words = 0;
-  bool complete() const noexcept {
-    return has_xa && has_ya && has_xb && has_yb && first && second;
-  }
+  bool complete() const noexcept { return has_xa && has_ya && has_xb && has_yb && first && second; }
 };
 
 class AdacReader final : public LorReader {
@@ -322,7 +325,8 @@ class AdacReader final : public LorReader {
       if (w == kBufferMarker) {
         std::uint32_t cpu = 0;
         if (!file_->next(cpu))
-          throw InputError::in_file(parts_[part_ - 1].string(), "the file changed while being read");
+          throw InputError::in_file(parts_[part_ - 1].string(),
+                                    "the file changed while being read");
         ++buffers_;
         continue;
       }
@@ -446,10 +450,10 @@ std::vector<PartHeader> read_headers(const std::vector<fs::path>& parts) {
   for (const auto& p : parts) {
     headers.push_back(read_header(p));
     if (headers.back().separation_mm != headers.front().separation_mm)
-      throw InputError::at_byte(
-          p.string(), 0,
-          fmt::format("head separation {} mm differs from {} mm in {}", headers.back().separation_mm,
-                      headers.front().separation_mm, parts.front().string()));
+      throw InputError::at_byte(p.string(), 0,
+                                fmt::format("head separation {} mm differs from {} mm in {}",
+                                            headers.back().separation_mm,
+                                            headers.front().separation_mm, parts.front().string()));
   }
   return headers;
 }

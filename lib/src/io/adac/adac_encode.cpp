@@ -2,11 +2,11 @@
 //
 // Written from the layout description, not from the reader: the reader is tested against
 // this encoder, so the two share only the layout's constants and bit table (adac_layout.hpp).
+#include <fmt/format.h>
+
 #include <cmath>
 #include <fstream>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "io/adac/adac_layout.hpp"
 #include "peptflow/core/atomic_file.hpp"
@@ -52,13 +52,14 @@ struct SplitMix {
 std::uint32_t quantise(double mm, std::size_t row, std::string_view column, bool flipped) {
   const double units = mm / kMmPerUnit;
   // Head B's y is stored as v with y = 0.59 (1024 - v).
-  const double stored = flipped ? static_cast<double>(kHeadBYFlip) - std::nearbyint(units)
-                                : std::nearbyint(units);
+  const double stored =
+      flipped ? static_cast<double>(kHeadBYFlip) - std::nearbyint(units) : std::nearbyint(units);
   if (!std::isfinite(mm) || stored < 0 || stored > 1023)
-    throw Error(fmt::format(
-        "encode_adac: row {}: {} = {} mm is outside the layout's range ({:.2f} .. {:.2f} mm in {} mm units)",
-        row, column, mm, flipped ? kMmPerUnit : 0.0, kMmPerUnit * (flipped ? 1024 : 1023),
-        kMmPerUnit));
+    throw Error(
+        fmt::format("encode_adac: row {}: {} = {} mm is outside the layout's range ({:.2f} .. "
+                    "{:.2f} mm in {} mm units)",
+                    row, column, mm, flipped ? kMmPerUnit : 0.0,
+                    kMmPerUnit * (flipped ? 1024 : 1023), kMmPerUnit));
   return static_cast<std::uint32_t>(stored);
 }
 
@@ -110,9 +111,12 @@ class Encoder {
   void finish() {
     while (buffers_ < 2) {
       const std::int64_t target = buffer_tick();
-      if (!started_) raw(filler(), 0, false);
-      else if (target == tick_) write_buffer();
-      else raw(filler(), std::min(target, tick_ + kMaxStep), false);
+      if (!started_)
+        raw(filler(), 0, false);
+      else if (target == tick_)
+        write_buffer();
+      else
+        raw(filler(), std::min(target, tick_ + kMaxStep), false);
     }
   }
 
@@ -121,8 +125,8 @@ class Encoder {
   }
   double ticks_per_ms() const noexcept { return ticks_per_ms_; }
 
-  std::vector<std::uint32_t> body;          // the words from byte 1008 on
-  std::vector<std::size_t> buffer_starts;   // index in body of each buffer marker
+  std::vector<std::uint32_t> body;         // the words from byte 1008 on
+  std::vector<std::size_t> buffer_starts;  // index in body of each buffer marker
   std::uint64_t buffers_ = 0, data_words_ = 0, filler_words_ = 0;
 
  private:
@@ -157,7 +161,8 @@ class Encoder {
     const std::uint32_t tag = static_cast<std::uint32_t>(
         (static_cast<std::uint64_t>(first_tag_) + static_cast<std::uint64_t>(tick)) & 0xFFu);
     std::uint32_t w = (tag << kTagShift) | bits | noise;
-    if (w == kBufferMarker) w ^= 1u;  // bit 0 is unused: never write a data word that reads as a marker
+    if (w == kBufferMarker)
+      w ^= 1u;  // bit 0 is unused: never write a data word that reads as a marker
     body.push_back(w);
     tick_ = tick;
     started_ = true;
@@ -200,17 +205,19 @@ std::string part_extension(const std::string& first_ext, std::size_t n) {
 void AdacEncodeOptions::validate() const {
   if (!std::isfinite(separation_mm) || separation_mm <= 0 || separation_mm > kMaxSeparationMm ||
       separation_mm != std::floor(separation_mm))
-    throw OptionError("separation_mm",
-                      fmt::format("{} is not a whole number of mm in 1..{}", separation_mm,
-                                  kMaxSeparationMm));
+    throw OptionError("separation_mm", fmt::format("{} is not a whole number of mm in 1..{}",
+                                                   separation_mm, kMaxSeparationMm));
   if (header_text.size() > kTextBytes)
     throw OptionError("header_text", fmt::format("{} bytes, at most {} fit in the header",
                                                  header_text.size(), kTextBytes));
   if (header_text.find('\0') != std::string::npos)
     throw OptionError("header_text", "contains a NUL byte (the text ends at the first NUL)");
-  if (ticks_per_ms != 0 && !(std::isfinite(ticks_per_ms) && ticks_per_ms >= 1 && ticks_per_ms <= 1e6))
-    throw OptionError("ticks_per_ms", fmt::format("{} is not 0 (automatic) or in 1..1e6", ticks_per_ms));
-  if (first_tag > 255) throw OptionError("first_tag", fmt::format("{} is not in 0..255", first_tag));
+  if (ticks_per_ms != 0 &&
+      !(std::isfinite(ticks_per_ms) && ticks_per_ms >= 1 && ticks_per_ms <= 1e6))
+    throw OptionError("ticks_per_ms",
+                      fmt::format("{} is not 0 (automatic) or in 1..1e6", ticks_per_ms));
+  if (first_tag > 255)
+    throw OptionError("first_tag", fmt::format("{} is not in 0..255", first_tag));
 }
 
 AdacEncoding encode_adac_parts(const LorBatch& lors, const AdacEncodeOptions& options,
@@ -219,15 +226,15 @@ AdacEncoding encode_adac_parts(const LorBatch& lors, const AdacEncodeOptions& op
   if (parts == 0) throw OptionError("parts", "must be at least 1");
   Encoder enc(options);
   const double max_t = 9.0e15 / enc.ticks_per_ms();  // ticks stay exact in a double
-  constexpr double kZTolerance = 1e-6;              // mm
+  constexpr double kZTolerance = 1e-6;               // mm
   double last_t = 0;
   for (std::size_t i = 0; i < lors.size(); ++i) {
     const double t = lors(i, LorBatch::t);
     if (!std::isfinite(t) || t < 0 || t > max_t)
       throw Error(fmt::format("encode_adac: row {}: t = {} ms is not in 0..{} ms", i, t, max_t));
     if (t < last_t)
-      throw Error(fmt::format("encode_adac: row {}: t = {} ms is before the previous row's {} ms", i,
-                              t, last_t));
+      throw Error(fmt::format("encode_adac: row {}: t = {} ms is before the previous row's {} ms",
+                              i, t, last_t));
     last_t = t;
     if (!(std::abs(lors(i, LorBatch::z1)) <= kZTolerance) ||
         !(std::abs(lors(i, LorBatch::z2) - options.separation_mm) <= kZTolerance))
@@ -264,9 +271,10 @@ AdacEncoding encode_adac_parts(const LorBatch& lors, const AdacEncodeOptions& op
 
   const std::size_t buffers = enc.buffer_starts.size();
   if (parts > buffers)
-    throw Error(fmt::format("encode_adac: {} parts asked for but only {} buffers written "
-                            "(lower words_per_buffer)",
-                            parts, buffers));
+    throw Error(
+        fmt::format("encode_adac: {} parts asked for but only {} buffers written "
+                    "(lower words_per_buffer)",
+                    parts, buffers));
   AdacEncoding result;
   result.ticks_per_ms = enc.ticks_per_ms();
   result.buffers = enc.buffers_;
@@ -298,7 +306,8 @@ std::vector<fs::path> write_adac(const fs::path& first, const LorBatch& lors,
     if (low != ".da01")
       throw OptionError("parts", fmt::format("{} parts need a first file ending in .da01, not {}",
                                              parts, first.string()));
-    if (parts > 99) throw OptionError("parts", fmt::format("{} parts: at most 99 (.da01..da99)", parts));
+    if (parts > 99)
+      throw OptionError("parts", fmt::format("{} parts: at most 99 (.da01..da99)", parts));
   }
   AdacEncoding enc = encode_adac_parts(lors, options, parts);
   std::vector<fs::path> paths;

@@ -31,11 +31,11 @@ inline constexpr std::uint32_t kHeadBYFlip = 1024;
 inline constexpr std::uint32_t kGlitchTicks = 130;
 
 /// Flag bits of a data word.
-inline constexpr unsigned kNotXBit = 7;   ///< 0: the word carries an X coordinate
-inline constexpr unsigned kNotYBit = 9;   ///< 0: the word carries a Y coordinate
-inline constexpr unsigned kPairBit = 22;  ///< 1: the event's second X word
-inline constexpr unsigned kHeadABit = 23; ///< 1: head A, 0: head B
-inline constexpr unsigned kTagShift = 24; ///< bits 31-24: the 8-bit time tag
+inline constexpr unsigned kNotXBit = 7;    ///< 0: the word carries an X coordinate
+inline constexpr unsigned kNotYBit = 9;    ///< 0: the word carries a Y coordinate
+inline constexpr unsigned kPairBit = 22;   ///< 1: the event's second X word
+inline constexpr unsigned kHeadABit = 23;  ///< 1: head A, 0: head B
+inline constexpr unsigned kTagShift = 24;  ///< bits 31-24: the 8-bit time tag
 
 /// Bit k of the 10-bit coordinate value is the INVERSE of word bit kValueBit[k].
 inline constexpr std::array<unsigned, 10> kValueBit{13, 11, 18, 19, 21, 16, 14, 12, 10, 8};

@@ -1,12 +1,12 @@
 // The streaming HDF5 reader: hyperslabs of rows straight into a batch.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "io/hdf5/hdf5_schema.hpp"
 #include "peptflow/core/error.hpp"
@@ -87,7 +87,8 @@ class Hdf5Reader final : public BatchReader<Batch> {
   void set_extras(Batch& out) const {
     auto& extras = out.extras();
     bool same = extras.size() == extra_names_.size();
-    for (std::size_t e = 0; same && e < extras.size(); ++e) same = extras[e].name == extra_names_[e];
+    for (std::size_t e = 0; same && e < extras.size(); ++e)
+      same = extras[e].name == extra_names_[e];
     if (same) return;
     out.clear();
     extras.clear();

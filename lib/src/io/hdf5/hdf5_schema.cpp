@@ -1,5 +1,7 @@
 #include "io/hdf5/hdf5_schema.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -7,8 +9,6 @@
 #include <cstring>
 #include <fstream>
 #include <system_error>
-
-#include <fmt/format.h>
 
 #include "peptflow/core/batch.hpp"
 #include "peptflow/core/error.hpp"
@@ -65,8 +65,8 @@ std::vector<std::string> split_commas(std::string_view s) {
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = s.find(',', start);
-    parts.push_back(trim(s.substr(start, comma == std::string_view::npos ? std::string_view::npos
-                                                                          : comma - start)));
+    parts.push_back(trim(
+        s.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -84,18 +84,30 @@ std::vector<std::string> as_list(const std::vector<std::string>& values) {
 
 std::string_view class_name(H5T_class_t c) {
   switch (c) {
-    case H5T_INTEGER: return "integer";
-    case H5T_FLOAT: return "floating-point";
-    case H5T_STRING: return "string";
-    case H5T_COMPOUND: return "compound";
-    case H5T_ENUM: return "enum";
-    case H5T_ARRAY: return "array";
-    case H5T_VLEN: return "variable-length";
-    case H5T_REFERENCE: return "reference";
-    case H5T_OPAQUE: return "opaque";
-    case H5T_BITFIELD: return "bitfield";
-    case H5T_TIME: return "time";
-    default: return "unknown";
+    case H5T_INTEGER:
+      return "integer";
+    case H5T_FLOAT:
+      return "floating-point";
+    case H5T_STRING:
+      return "string";
+    case H5T_COMPOUND:
+      return "compound";
+    case H5T_ENUM:
+      return "enum";
+    case H5T_ARRAY:
+      return "array";
+    case H5T_VLEN:
+      return "variable-length";
+    case H5T_REFERENCE:
+      return "reference";
+    case H5T_OPAQUE:
+      return "opaque";
+    case H5T_BITFIELD:
+      return "bitfield";
+    case H5T_TIME:
+      return "time";
+    default:
+      return "unknown";
   }
 }
 
@@ -111,7 +123,8 @@ void write_scalar(hid_t object, const std::string& name, hid_t file_type, hid_t 
   delete_if_present(object, name, path);
   Dataspace space(H5Screate(H5S_SCALAR));
   if (!space) write_failed(path, "H5Screate");
-  Attribute attr(H5Acreate2(object, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT));
+  Attribute attr(
+      H5Acreate2(object, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT));
   if (!attr) write_failed(path, fmt::format("cannot create attribute '{}'", name));
   if (H5Awrite(attr.get(), mem_type, value) < 0)
     write_failed(path, fmt::format("cannot write attribute '{}'", name));
@@ -202,14 +215,12 @@ std::string_view dataset_name(DataKind kind) noexcept {
 }
 
 std::vector<std::string_view> core_columns(DataKind kind) {
-  if (kind == DataKind::lors)
-    return {LorBatch::column_names.begin(), LorBatch::column_names.end()};
+  if (kind == DataKind::lors) return {LorBatch::column_names.begin(), LorBatch::column_names.end()};
   return {LocationBatch::column_names.begin(), LocationBatch::column_names.end()};
 }
 
 std::vector<std::string_view> core_units(DataKind kind) {
-  if (kind == DataKind::lors)
-    return {LorBatch::column_units.begin(), LorBatch::column_units.end()};
+  if (kind == DataKind::lors) return {LorBatch::column_units.begin(), LorBatch::column_units.end()};
   return {LocationBatch::column_units.begin(), LocationBatch::column_units.end()};
 }
 
@@ -268,7 +279,8 @@ std::optional<std::vector<std::string>> read_attribute_text(hid_t object, const 
   bool supported = true;
   auto values = read_open_attribute(attr.get(), name, path, supported);
   if (!supported)
-    throw InputError::in_file(path, fmt::format("attribute '{}' is neither text nor a number", name));
+    throw InputError::in_file(path,
+                              fmt::format("attribute '{}' is neither text nor a number", name));
   return values;
 }
 
@@ -322,7 +334,8 @@ std::optional<std::uint64_t> read_rows_attribute(hid_t dataset, const std::strin
   if (H5Aread(attr.get(), H5T_NATIVE_LLONG, &value) < 0)
     read_failed(path, fmt::format("{}: attribute 'rows'", label));
   if (value < 0)
-    throw InputError::in_file(path, fmt::format("{}: attribute 'rows' is negative ({})", label, value));
+    throw InputError::in_file(path,
+                              fmt::format("{}: attribute 'rows' is negative ({})", label, value));
   return static_cast<std::uint64_t>(value);
 }
 
@@ -364,8 +377,8 @@ Table open_table(const fs::path& path, std::optional<DataKind> want) {
   if (auto schema = read_attribute_text(file, "schema", p)) {
     const std::string s = schema->empty() ? "" : schema->front();
     if (s.rfind("peptflow-", 0) == 0 && s != kSchema)
-      throw InputError::in_file(p, fmt::format("written with schema '{}'; this peptflow reads '{}'",
-                                               s, kSchema));
+      throw InputError::in_file(
+          p, fmt::format("written with schema '{}'; this peptflow reads '{}'", s, kSchema));
   }
   std::optional<DataKind> declared;
   if (auto kind = read_attribute_text(file, "kind", p)) {
@@ -386,8 +399,9 @@ Table open_table(const fs::path& path, std::optional<DataKind> want) {
   if (want) {
     if (!has(*want)) {
       const DataKind other = *want == DataKind::lors ? DataKind::locations : DataKind::lors;
-      throw InputError::in_file(p, fmt::format("holds {}, not {} (no /{} dataset)", kind_noun(other),
-                                               kind_noun(*want), dataset_name(*want)));
+      throw InputError::in_file(
+          p, fmt::format("holds {}, not {} (no /{} dataset)", kind_noun(other), kind_noun(*want),
+                         dataset_name(*want)));
     }
     t.kind = *want;
   } else if (declared && has(*declared)) {
@@ -426,7 +440,8 @@ Table open_table(const fs::path& path, std::optional<DataKind> want) {
     if (!dcpl) read_failed(p, t.label);
     if (H5Pget_layout(dcpl.get()) == H5D_CHUNKED) {
       hsize_t chunk[2] = {0, 0};
-      if (H5Pget_chunk(dcpl.get(), 2, chunk) != 2) read_failed(p, fmt::format("{}: chunk shape", t.label));
+      if (H5Pget_chunk(dcpl.get(), 2, chunk) != 2)
+        read_failed(p, fmt::format("{}: chunk shape", t.label));
       t.chunk_rows = static_cast<std::size_t>(chunk[0]);
       t.chunk_bytes = static_cast<std::size_t>(chunk[0] * chunk[1]) * H5Tget_size(type.get());
     }
@@ -436,8 +451,9 @@ Table open_table(const fs::path& path, std::optional<DataKind> want) {
       unsigned flags = 0, filter_config = 0;
       std::size_t nvalues = 0;
       char filter_name[64] = {};
-      const H5Z_filter_t id = H5Pget_filter2(dcpl.get(), static_cast<unsigned>(k), &flags, &nvalues,
-                                             nullptr, sizeof filter_name, filter_name, &filter_config);
+      const H5Z_filter_t id =
+          H5Pget_filter2(dcpl.get(), static_cast<unsigned>(k), &flags, &nvalues, nullptr,
+                         sizeof filter_name, filter_name, &filter_config);
       if (id < 0) read_failed(p, fmt::format("{}: filter {}", t.label, k));
       if (H5Zfilter_avail(id) <= 0)
         throw InputError::in_file(
@@ -467,14 +483,15 @@ Table open_table(const fs::path& path, std::optional<DataKind> want) {
     t.file_columns = as_list(*columns);
     if (t.file_columns.size() != t.width)
       throw InputError::in_file(
-          p, fmt::format("{}: attribute 'columns' names {} columns but the dataset has {}",
-                         t.label, t.file_columns.size(), t.width));
+          p, fmt::format("{}: attribute 'columns' names {} columns but the dataset has {}", t.label,
+                         t.file_columns.size(), t.width));
   } else if (t.width == core.size()) {
     // A plain array written without our attributes: pept's column order is the convention.
     t.file_columns.assign(core.begin(), core.end());
   } else {
     throw InputError::in_file(
-        p, fmt::format("{} has {} columns and no 'columns' attribute naming them", t.label, t.width));
+        p,
+        fmt::format("{} has {} columns and no 'columns' attribute naming them", t.label, t.width));
   }
   for (std::size_t j = 0; j < t.width; ++j) {
     if (t.file_columns[j].empty())

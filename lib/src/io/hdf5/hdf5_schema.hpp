@@ -69,9 +69,9 @@ struct Table {
   File file;
   Dataset dataset;
   DataKind kind = DataKind::lors;
-  std::string label;  ///< "/lors" or "/locations", for messages
-  std::uint64_t rows = 0;          ///< rows to deliver (the `rows` attribute, else all)
-  std::size_t width = 0;           ///< columns in the file
+  std::string label;                      ///< "/lors" or "/locations", for messages
+  std::uint64_t rows = 0;                 ///< rows to deliver (the `rows` attribute, else all)
+  std::size_t width = 0;                  ///< columns in the file
   std::vector<std::string> file_columns;  ///< names in file order
   /// For each core column (batch order): its column index in the file, or -1 if the file
   /// lacks it (only optional core columns can be missing).

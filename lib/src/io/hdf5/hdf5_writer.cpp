@@ -1,10 +1,10 @@
 // The HDF5 writer: buffered whole-chunk writes into an extendible dataset, atomically.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-
-#include <fmt/format.h>
 
 #include "io/hdf5/hdf5_schema.hpp"
 #include "peptflow/core/atomic_file.hpp"
@@ -70,10 +70,10 @@ class Hdf5Writer final : public BatchWriter<Batch> {
     for (std::size_t e = 0; same && e < extras_.size(); ++e)
       same = (source[e] = batch.find_extra(extras_[e])) != nullptr;
     if (!same)
-      throw OptionError("extra columns",
-                        fmt::format("{} was started with extra columns [{}]; a later batch has [{}]",
-                                    target_, fmt::join(extras_, ","),
-                                    fmt::join(batch.extra_names(), ",")));
+      throw OptionError(
+          "extra columns",
+          fmt::format("{} was started with extra columns [{}]; a later batch has [{}]", target_,
+                      fmt::join(extras_, ","), fmt::join(batch.extra_names(), ",")));
     validate(batch, source);
     try {
       append(batch, source);
@@ -88,8 +88,8 @@ class Hdf5Writer final : public BatchWriter<Batch> {
     if (name.empty()) throw OptionError("attribute", "an attribute needs a name");
     for (std::string_view reserved : hdf5::kReservedRootAttributes)
       if (name == reserved)
-        throw OptionError("attribute",
-                          fmt::format("'{}' is written by peptflow itself and cannot be set", name));
+        throw OptionError(
+            "attribute", fmt::format("'{}' is written by peptflow itself and cannot be set", name));
     hdf5::write_text_attribute(file_.get(), name, value, target_);
   }
 
@@ -116,8 +116,7 @@ class Hdf5Writer final : public BatchWriter<Batch> {
  private:
   void require_usable(std::string_view action) const {
     if (committed_) throw Error(fmt::format("cannot {} {}: already committed", action, target_));
-    if (broken_)
-      throw Error(fmt::format("cannot {} {}: an earlier write failed", action, target_));
+    if (broken_) throw Error(fmt::format("cannot {} {}: an earlier write failed", action, target_));
   }
 
   [[noreturn]] void failed(const std::string& what) {
@@ -141,7 +140,8 @@ class Hdf5Writer final : public BatchWriter<Batch> {
     const std::size_t chunk_bytes = layout_.chunk_rows * width_ * sizeof(double);
     if (chunk_bytes >= (std::size_t{1} << 32))
       throw OptionError("chunk_rows", fmt::format("{} rows of {} columns exceed HDF5's 4 GiB "
-                                                  "chunk limit", layout_.chunk_rows, width_));
+                                                  "chunk limit",
+                                                  layout_.chunk_rows, width_));
 
     const std::string name(hdf5::dataset_name(kind_));
     const hsize_t dims[2] = {0, width_};
@@ -177,8 +177,8 @@ class Hdf5Writer final : public BatchWriter<Batch> {
       columns.push_back(e);
       units.emplace_back(extra_column_unit(e));
     }
-    hdf5::write_text_attribute(dataset_.get(), "columns", fmt::format("{}", fmt::join(columns, ",")),
-                               target_);
+    hdf5::write_text_attribute(dataset_.get(), "columns",
+                               fmt::format("{}", fmt::join(columns, ",")), target_);
     hdf5::write_text_attribute(dataset_.get(), "units", fmt::format("{}", fmt::join(units, ",")),
                                target_);
     extras_ = extras;
@@ -192,22 +192,25 @@ class Hdf5Writer final : public BatchWriter<Batch> {
     const double* core = batch.data();
     for (std::size_t i = 0; i < n * N; ++i)
       if (!std::isfinite(core[i]))
-        throw Error(fmt::format("cannot write {}: batch row {}, column {} is {} (files hold "
-                                "finite numbers only)",
-                                target_, i / N, column_names_[i % N], core[i]));
+        throw Error(
+            fmt::format("cannot write {}: batch row {}, column {} is {} (files hold "
+                        "finite numbers only)",
+                        target_, i / N, column_names_[i % N], core[i]));
     for (std::size_t e = 0; e < source.size(); ++e)
       for (std::size_t i = 0; i < n; ++i)
         if (!std::isfinite(source[e]->values[i]))
-          throw Error(fmt::format("cannot write {}: batch row {}, column {} is {} (files hold "
-                                  "finite numbers only)",
-                                  target_, i, extras_[e], source[e]->values[i]));
+          throw Error(
+              fmt::format("cannot write {}: batch row {}, column {} is {} (files hold "
+                          "finite numbers only)",
+                          target_, i, extras_[e], source[e]->values[i]));
     double previous = last_time_;
     for (std::size_t i = 0; i < n; ++i) {
       const double t = core[i * N];
       if (t < previous)
-        throw Error(fmt::format("cannot write {}: batch row {} has time {} ms, before the "
-                                "previous row's {} ms (times must not decrease)",
-                                target_, i, t, previous));
+        throw Error(
+            fmt::format("cannot write {}: batch row {} has time {} ms, before the "
+                        "previous row's {} ms (times must not decrease)",
+                        target_, i, t, previous));
       previous = t;
     }
   }

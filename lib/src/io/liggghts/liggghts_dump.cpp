@@ -1,5 +1,7 @@
 // LIGGGHTS / LAMMPS `dump custom` reader: a state machine over lines, one step header at a
 // time, rows converted to peptflow units as they are read (memory: one line).
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -10,11 +12,9 @@
 #include <string>
 #include <string_view>
 
-#include <fmt/format.h>
-
+#include "io/text_source.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/liggghts.hpp"
-#include "io/text_source.hpp"
 
 namespace peptflow::io {
 
@@ -24,7 +24,8 @@ constexpr std::size_t kMaxColumns = 256;
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -37,17 +38,20 @@ bool parse_int(std::string_view s, std::int64_t& v) {
 // Indices of the columns the reader uses, -1 when absent.
 enum Col : std::size_t { c_id, c_type, c_radius, c_x, c_y, c_z, c_vx, c_vy, c_vz, c_count };
 constexpr std::array<std::string_view, c_count> kColNames{"id", "type", "radius", "x", "y",
-                                                          "z", "vx", "vy", "vz"};
+                                                          "z",  "vx",   "vy",     "vz"};
 
 }  // namespace
 
 void DumpReadOptions::validate() const {
   if (!(dt_s >= 0.0) || !std::isfinite(dt_s))
-    throw OptionError("dt_s", fmt::format("must be a time step >= 0 s (0: take ITEM: TIME), got {}", dt_s));
+    throw OptionError("dt_s",
+                      fmt::format("must be a time step >= 0 s (0: take ITEM: TIME), got {}", dt_s));
   if (!(length_to_mm > 0.0) || !std::isfinite(length_to_mm))
-    throw OptionError("length_to_mm", fmt::format("must be > 0 (1000 for metres), got {}", length_to_mm));
+    throw OptionError("length_to_mm",
+                      fmt::format("must be > 0 (1000 for metres), got {}", length_to_mm));
   if (!(velocity_to_m_per_s > 0.0) || !std::isfinite(velocity_to_m_per_s))
-    throw OptionError("velocity_to_m_per_s", fmt::format("must be > 0, got {}", velocity_to_m_per_s));
+    throw OptionError("velocity_to_m_per_s",
+                      fmt::format("must be > 0, got {}", velocity_to_m_per_s));
   if (!(time_to_s > 0.0) || !std::isfinite(time_to_s))
     throw OptionError("time_to_s", fmt::format("must be > 0, got {}", time_to_s));
   if (std::isnan(select.radius_min_mm) || std::isnan(select.radius_max_mm) ||
@@ -81,7 +85,9 @@ struct LiggghtsDumpReader::Impl {
   const std::string& path() const { return src->path(); }
   std::uint64_t line() const { return src->line_number(); }
 
-  [[noreturn]] void fail(const std::string& what) const { throw InputError::at_line(path(), line(), what); }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError::at_line(path(), line(), what);
+  }
 
   // Next line of the current file; at its end, throws naming what was expected.
   std::string_view need_line(const char* what) {
@@ -113,11 +119,13 @@ struct LiggghtsDumpReader::Impl {
     for (;;) {
       s = trim(s);
       if (s.substr(0, 6) != "ITEM: ")
-        fail(fmt::format("expected an 'ITEM:' line of a dump custom step, found '{}'", s.substr(0, 60)));
+        fail(fmt::format("expected an 'ITEM:' line of a dump custom step, found '{}'",
+                         s.substr(0, 60)));
       const std::string_view item = trim(s.substr(6));
       if (item == "TIMESTEP") {
         const std::string_view v = need_line("the timestep");
-        if (!parse_int(v, step.timestep)) fail(fmt::format("timestep '{}' is not an integer", v.substr(0, 40)));
+        if (!parse_int(v, step.timestep))
+          fail(fmt::format("timestep '{}' is not an integer", v.substr(0, 40)));
         have_ts = true;
         ts_line = line();
       } else if (item == "TIME") {
@@ -128,7 +136,8 @@ struct LiggghtsDumpReader::Impl {
       } else if (item == "NUMBER OF ATOMS") {
         const std::string_view v = need_line("the number of atoms");
         std::int64_t n = 0;
-        if (!parse_int(v, n) || n < 0) fail(fmt::format("number of atoms '{}' is not a count", v.substr(0, 40)));
+        if (!parse_int(v, n) || n < 0)
+          fail(fmt::format("number of atoms '{}' is not a count", v.substr(0, 40)));
         step.atoms = static_cast<std::uint64_t>(n);
         have_n = true;
       } else if (item.substr(0, 10) == "BOX BOUNDS") {
@@ -161,8 +170,8 @@ struct LiggghtsDumpReader::Impl {
     if (!have_n) fail("step has no ITEM: NUMBER OF ATOMS");
     if (step.timestep < last_timestep)
       throw InputError::at_line(step.path.string(), ts_line,
-                                fmt::format("timestep {} after {}: timesteps run backwards", step.timestep,
-                                            last_timestep));
+                                fmt::format("timestep {} after {}: timesteps run backwards",
+                                            step.timestep, last_timestep));
     last_timestep = step.timestep;
     if (have_time) {
       step.time_ms = time_value * opt.time_to_s * 1e3;
@@ -192,10 +201,13 @@ struct LiggghtsDumpReader::Impl {
         }
     ncol = n;
     for (Col c : {c_id, c_x, c_y, c_z})
-      if (col[c] < 0) fail(fmt::format("missing required column '{}' (ITEM: ATOMS needs id x y z)", kColNames[c]));
+      if (col[c] < 0)
+        fail(
+            fmt::format("missing required column '{}' (ITEM: ATOMS needs id x y z)", kColNames[c]));
     if (!opt.select.types.empty() && col[c_type] < 0)
       fail("selection by type needs a 'type' column");
-    if ((opt.select.radius_min_mm > 0.0 || std::isfinite(opt.select.radius_max_mm)) && col[c_radius] < 0)
+    if ((opt.select.radius_min_mm > 0.0 || std::isfinite(opt.select.radius_max_mm)) &&
+        col[c_radius] < 0)
       fail("selection by radius needs a 'radius' column");
     std::array<bool, c_count> present{};
     for (std::size_t c = 0; c < c_count; ++c) present[c] = col[c] >= 0;
@@ -232,11 +244,12 @@ struct LiggghtsDumpReader::Impl {
   void read_row(LocationBatch& out) {
     std::string_view s;
     if (!src->next_line(s) || trim(s).substr(0, 5) == "ITEM:")
-      fail(fmt::format("step {} declares {} atoms but only {} rows follow", step.timestep, step.atoms,
-                       rows_done));
+      fail(fmt::format("step {} declares {} atoms but only {} rows follow", step.timestep,
+                       step.atoms, rows_done));
     std::array<std::string_view, kMaxColumns + 1> f;
     const std::size_t n = detail::split_fields(s, ' ', f.data(), ncol + 1);
-    if (n != ncol) fail(fmt::format("expected {} fields (the ITEM: ATOMS columns), found {}", ncol, n));
+    if (n != ncol)
+      fail(fmt::format("expected {} fields (the ITEM: ATOMS columns), found {}", ncol, n));
     --rows_left;
     ++rows_done;
     ++n_atoms;
@@ -278,7 +291,8 @@ struct LiggghtsDumpReader::Impl {
   }
 };
 
-LiggghtsDumpReader::LiggghtsDumpReader(std::vector<std::filesystem::path> paths, DumpReadOptions options)
+LiggghtsDumpReader::LiggghtsDumpReader(std::vector<std::filesystem::path> paths,
+                                       DumpReadOptions options)
     : impl_(std::make_unique<Impl>()) {
   options.validate();
   if (paths.empty()) throw OptionError("paths", "no dump file given");
@@ -287,7 +301,8 @@ LiggghtsDumpReader::LiggghtsDumpReader(std::vector<std::filesystem::path> paths,
   impl_->ids_sorted = impl_->opt.select.ids;
   std::sort(impl_->ids_sorted.begin(), impl_->ids_sorted.end());
   if (!impl_->read_header())
-    throw InputError::in_file(impl_->paths.front().string(), "holds no dump step (no ITEM: TIMESTEP)");
+    throw InputError::in_file(impl_->paths.front().string(),
+                              "holds no dump step (no ITEM: TIMESTEP)");
   SourceInfo& info = impl_->info;
   info.format = Format::liggghts;
   info.kind = DataKind::locations;

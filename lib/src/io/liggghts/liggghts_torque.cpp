@@ -1,17 +1,17 @@
 // Torque log of LIGGGHTS `fix ave/time` (scalar mode) and the shell power from it.
-#include <array>
-#include <charconv>
-#include <limits>
-#include <vector>
-#include <cmath>
-#include <cstdint>
-#include <string>
-
 #include <fmt/format.h>
 
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "io/text_source.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/liggghts.hpp"
-#include "io/text_source.hpp"
 
 namespace peptflow::io {
 
@@ -38,7 +38,8 @@ TorqueSeries read_torque_log(const std::filesystem::path& path, const TorqueRead
     std::size_t p = line.find_first_not_of(" \t");
     if (line[p] == '#') {
       if (!out.time_s.empty())
-        throw InputError::at_line(src.path(), src.line_number(), "comment line after the data rows");
+        throw InputError::at_line(src.path(), src.line_number(),
+                                  "comment line after the data rows");
       // The last comment line before the data names the columns.
       const std::size_t n = detail::split_fields(line.substr(p + 1), ' ', f.data(), f.size());
       names.assign(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(std::min(n, kMax)));
@@ -47,8 +48,9 @@ TorqueSeries read_torque_log(const std::filesystem::path& path, const TorqueRead
     }
     if (out.time_s.empty()) {
       if (names.empty())
-        throw InputError::at_line(src.path(), src.line_number(),
-                                  "no '# TimeStep ...' comment line names the columns before the data");
+        throw InputError::at_line(
+            src.path(), src.line_number(),
+            "no '# TimeStep ...' comment line names the columns before the data");
       want = names.size();
       for (std::size_t j = 1; j < names.size(); ++j)
         if (names[j] == options.column) want = j;
@@ -69,12 +71,14 @@ TorqueSeries read_torque_log(const std::filesystem::path& path, const TorqueRead
       throw InputError::at_line(src.path(), src.line_number(),
                                 fmt::format("timestep '{}' is not an integer", f[0].substr(0, 40)));
     if (step < last_step)
-      throw InputError::at_line(src.path(), src.line_number(),
-                                fmt::format("timestep {} after {}: timesteps run backwards", step, last_step));
+      throw InputError::at_line(
+          src.path(), src.line_number(),
+          fmt::format("timestep {} after {}: timesteps run backwards", step, last_step));
     last_step = step;
     double v = 0.0;
     const bool ok = detail::parse_double(f[want], v);
-    if (!ok || !std::isfinite(v)) detail::bad_number(src.path(), src.line_number(), names[want], f[want], ok);
+    if (!ok || !std::isfinite(v))
+      detail::bad_number(src.path(), src.line_number(), names[want], f[want], ok);
     out.time_s.push_back(static_cast<double>(step - options.step_origin) * options.dt_s);
     out.torque_Nm.push_back(v);
   }
@@ -82,8 +86,8 @@ TorqueSeries read_torque_log(const std::filesystem::path& path, const TorqueRead
   return out;
 }
 
-ShellPower shell_power(const TorqueSeries& torque, double omega_rad_s, double t_begin_s, double t_end_s,
-                       double block_s) {
+ShellPower shell_power(const TorqueSeries& torque, double omega_rad_s, double t_begin_s,
+                       double t_end_s, double block_s) {
   if (!std::isfinite(omega_rad_s)) throw OptionError("omega_rad_s", "must be finite");
   if (!(t_end_s > t_begin_s))
     throw OptionError("t_end_s", fmt::format("window ({}, {}] s is empty", t_begin_s, t_end_s));
@@ -92,7 +96,8 @@ ShellPower shell_power(const TorqueSeries& torque, double omega_rad_s, double t_
   ShellPower r;
   double sum = 0.0;
   // Block b covers (t_begin + b * block, t_begin + (b + 1) * block]; only complete blocks count.
-  const auto nblocks = static_cast<std::size_t>(std::floor((t_end_s - t_begin_s) / block_s * (1 + 1e-12)));
+  const auto nblocks =
+      static_cast<std::size_t>(std::floor((t_end_s - t_begin_s) / block_s * (1 + 1e-12)));
   std::vector<double> bsum(nblocks, 0.0);
   std::vector<std::size_t> bcount(nblocks, 0);
   for (std::size_t i = 0; i < torque.time_s.size(); ++i) {

@@ -136,8 +136,8 @@ std::string MultiSummary::brief() const {
 
 namespace multi_detail {
 
-std::vector<SampleRows> cut_samples(LorView lors, const MultiOptions& o, bool final,
-                                    double t0, std::uint64_t& k_next, std::size_t& next_keep) {
+std::vector<SampleRows> cut_samples(LorView lors, const MultiOptions& o, bool final, double t0,
+                                    std::uint64_t& k_next, std::size_t& next_keep) {
   std::vector<SampleRows> out;
   const std::size_t n = lors.size();
   if (o.time_window_ms == 0.0) {
@@ -205,9 +205,8 @@ void check_times(LorView lors, double previous) {
 }
 
 /// Runs `samples` over threads in contiguous blocks; appends rows in sample order.
-void run_samples(LorView lors, const std::vector<SampleRows>& samples,
-                 const MultiOptions& o, LocationBatch& out, std::size_t cluster_column,
-                 MultiSummary& summary) {
+void run_samples(LorView lors, const std::vector<SampleRows>& samples, const MultiOptions& o,
+                 LocationBatch& out, std::size_t cluster_column, MultiSummary& summary) {
   std::size_t threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
   threads = std::max<std::size_t>(1, std::min(threads, samples.size()));
   std::vector<std::vector<Found>> found(threads);
@@ -251,8 +250,7 @@ void run_samples(LorView lors, const std::vector<SampleRows>& samples,
 }  // namespace
 }  // namespace multi_detail
 
-LocationBatch multi_tracer(LorView lors, const MultiOptions& options,
-                           MultiSummary* summary) {
+LocationBatch multi_tracer(LorView lors, const MultiOptions& options, MultiSummary* summary) {
   using namespace multi_detail;
   options.validate();
   if (options.time_window_ms > 0) check_times(lors, -std::numeric_limits<double>::infinity());

@@ -302,8 +302,8 @@ std::size_t pair_kernel(Workspace& ws, std::size_t m, std::size_t partners, floa
 
 }  // namespace
 
-void process_sample(LorView lors, const SampleRows& rows, const MultiOptions& o,
-                    Workspace& ws, std::vector<Found>& out, MultiSummary& summary) {
+void process_sample(LorView lors, const SampleRows& rows, const MultiOptions& o, Workspace& ws,
+                    std::vector<Found>& out, MultiSummary& summary) {
   ++summary.samples;
   const std::size_t n = rows.count;
   // --- Lines: check, centre, unit directions. -------------------------------------------
