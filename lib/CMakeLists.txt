@@ -23,6 +23,9 @@ set(PEPTFLOW_REPORT_SOURCES
   src/report/vtk.cpp
 )
 include(src/io/adac/sources.cmake)
+include(src/io/track_text/sources.cmake)
+include(src/io/gate/sources.cmake)
+include(src/io/ecat/sources.cmake)
 include(src/io/hdf5/sources.cmake)
 include(src/io/liggghts/sources.cmake)
 include(src/reconstruct/sources.cmake)

@@ -40,6 +40,9 @@ peptflow_add_test(test_io
   io/text_source_test.cpp
 )
 include(io/adac/tests.cmake)
+include(io/track_text/tests.cmake)
+include(io/gate/tests.cmake)
+include(io/ecat/tests.cmake)
 include(io/hdf5/tests.cmake)
 include(io/liggghts/tests.cmake)
 include(reconstruct/tests.cmake)

@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "peptflow/core/version.hpp"
+#include "peptflow/io/gate_options.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "progress.hpp"
@@ -32,11 +33,13 @@ std::uint64_t copy_rows(Reader& reader, Writer& writer, std::size_t chunk) {
 
 int run_convert(const std::vector<std::string>& args) {
   po::options_description visible("options");
-  std::string format = "auto", output, dialect = "standard";
+  std::string format = "auto", output, dialect = "standard", gate_axes = "xyz";
   std::size_t chunk = 1 << 16;
   visible.add_options()("output,o", po::value(&output)->required(), "output file: .csv or .h5")(
-      "format", po::value(&format)->default_value("auto"),
-      "force the input format: auto, birmingham, csv, hdf5, adac")(
+      "format", po::value(&format)->default_value("auto"), io::format_help().c_str())(
+      "gate-axes", po::value(&gate_axes)->default_value(gate_axes),
+      "GATE coincidences: GATE axes as camera x, y, z (xyz; yzx puts GATE x, the Forte heads' "
+      "normal, on camera z)")(
       "csv-dialect", po::value(&dialect)->default_value(dialect),
       "CSV layout: standard (comma-separated) or pept (space-separated, for pept.read_csv)")(
       "chunk", po::value(&chunk)->default_value(chunk), "rows per chunk while streaming");
@@ -52,6 +55,7 @@ int run_convert(const std::vector<std::string>& args) {
 
   io::ReadOptions options;
   options.format = io::format_from_string(format);
+  options.gate_axes = io::gate_axes_from_string(gate_axes);
   const std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
 
   io::WriteOptions wopts;

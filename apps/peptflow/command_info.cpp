@@ -8,6 +8,7 @@
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
+#include "peptflow/io/gate_options.hpp"
 #include "peptflow/io/reader.hpp"
 #include "progress.hpp"
 
@@ -49,6 +50,11 @@ void print_common(const io::SourceInfo& info, std::uint64_t rows, const Range& t
                  info.kind == io::DataKind::lors ? "LoRs" : "locations");
   }
   if (info.separation_mm) fmt::print("  separation  {} mm\n", *info.separation_mm);
+  // What a reader kept from a header (f(opt), ADAC clock, GATE width); HDF5 provenance is
+  // longer and read with h5dump.
+  if (info.format != io::Format::hdf5)
+    for (const auto& [name, value] : info.attributes)
+      fmt::print("  attribute   {} = {}\n", name, value);
 }
 
 void print_range(const char* name, const Range& r) {
@@ -59,10 +65,13 @@ void print_range(const char* name, const Range& r) {
 
 int run_info(const std::vector<std::string>& args) {
   po::options_description visible("options");
-  std::string format = "auto";
+  std::string format = "auto", gate_axes = "xyz";
   io::ReadOptions options;
   visible.add_options()("format", po::value(&format)->default_value("auto"),
-                        "force the input format: auto, birmingham, csv, hdf5, adac, liggghts")(
+                        io::format_help().c_str())(
+      "gate-axes", po::value(&gate_axes)->default_value(gate_axes),
+      "GATE coincidences: GATE axes as camera x, y, z (xyz; yzx puts GATE x, the Forte heads' "
+      "normal, on camera z)")(
       "dem-dt", po::value(&options.dump.dt_s),
       "LIGGGHTS dumps: the simulation time step (s); t = (step - origin) * dt. Needed unless "
       "the dump has ITEM: TIME")("dem-step-origin",
@@ -81,6 +90,7 @@ int run_info(const std::vector<std::string>& args) {
                      "locations (in mm and ms; give --dem-dt) with its step count.",
                      visible, hidden, pos, args);
   options.format = io::format_from_string(format);
+  options.gate_axes = io::gate_axes_from_string(gate_axes);
 
   // Each argument is its own recording, except that ADAC parts come in as one.
   for (const auto& input : inputs) {

@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/io/gate_options.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/reconstruct/multi.hpp"
@@ -40,7 +41,7 @@ int run_reconstruct(const std::vector<std::string>& args) {
   reconstruct::BirminghamOptions o;
   reconstruct::MultiOptions mo;
   po::options_description visible("options");
-  std::string output, format = "auto", method = "birmingham";
+  std::string output, format = "auto", method = "birmingham", gate_axes = "xyz";
   visible.add_options()("output,o", po::value(&output)->required(),
                         "output location file: .csv or .h5")(
       "sample-size", po::value(&o.sample_size)->default_value(o.sample_size), "LoRs per sample")(
@@ -64,8 +65,10 @@ int run_reconstruct(const std::vector<std::string>& args) {
       "robust: per-axis blur scale in mm (0: estimate per sample)")(
       "threads", po::value(&o.threads)->default_value(o.threads), "worker threads (0: all cores)")(
       "chunk", po::value(&o.chunk_rows)->default_value(o.chunk_rows), "LoRs read per chunk")(
-      "format", po::value(&format)->default_value(format),
-      "force the input format: auto, birmingham, csv, hdf5, adac");
+      "format", po::value(&format)->default_value(format), io::format_help().c_str())(
+      "gate-axes", po::value(&gate_axes)->default_value(gate_axes),
+      "GATE coincidences: GATE axes as camera x, y, z (xyz; yzx puts GATE x, the Forte heads' "
+      "normal, on camera z)");
   po::options_description hidden;
   std::vector<std::string> inputs;
   const po::positional_options_description pos = positional_inputs(hidden, inputs);
@@ -98,6 +101,7 @@ int run_reconstruct(const std::vector<std::string>& args) {
 
   io::ReadOptions ropts;
   ropts.format = io::format_from_string(format);
+  ropts.gate_axes = io::gate_axes_from_string(gate_axes);
   const std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
   io::WriteOptions wopts;
   wopts.provenance.sources = inputs;

@@ -20,8 +20,7 @@ int run_track(const std::vector<std::string>& args) {
   po::options_description visible("options");
   auto add = visible.add_options();
   add("output,o", po::value(&output)->required(), "output file: .csv or .h5");
-  add("format", po::value(&format)->default_value(format),
-      "force the input format: auto, csv, hdf5");
+  add("format", po::value(&format)->default_value(format), io::format_help().c_str());
   add("max-error", po::value(&o.filter.max_error_mm), "drop locations with error above this (mm)");
   add("min-n-used", po::value(&o.filter.min_n_used), "drop locations from fewer LoRs than this");
   add("t-min", po::value(&o.filter.t_min_ms), "drop locations before this time (ms)");

@@ -155,6 +155,15 @@ PYBIND11_MODULE(_core, m) {
   });
 
   m.def(
+      "formats",
+      [] {
+        py::list out;
+        for (const auto& f : io::formats())
+          out.append(py::make_tuple(std::string(f.name), std::string(f.summary)));
+        return out;
+      },
+      "The names the format= arguments take, with what each reads: [(name, summary), ...].");
+  m.def(
       "read_lors",
       [](const std::vector<std::filesystem::path>& paths, const std::string& format) {
         LorBatch b;
@@ -165,7 +174,7 @@ PYBIND11_MODULE(_core, m) {
         return to_python(std::move(b));
       },
       py::arg("paths"), py::arg("format") = "auto",
-      "Reads LoR files (ADAC, Birmingham, CSV, HDF5) into ((n, 7) array, extras).");
+      "Reads LoR files into ((n, 7) array, extras); format: a name of formats().");
   m.def(
       "read_locations",
       [](const std::vector<std::filesystem::path>& paths, const std::string& format) {
@@ -177,7 +186,7 @@ PYBIND11_MODULE(_core, m) {
         return to_python(std::move(b));
       },
       py::arg("paths"), py::arg("format") = "auto",
-      "Reads location files (CSV, HDF5) into ((n, 6) array, extras).");
+      "Reads location files into ((n, 6) array, extras); format: a name of formats().");
   m.def(
       "probe",
       [](const std::filesystem::path& path) {

@@ -28,7 +28,7 @@ from ._core import Error, InputError, IoError, OptionError
 __version__ = _core.__version__
 __all__ = [
     "Error", "InputError", "IoError", "OptionError", "Table", "LOR_COLUMNS",
-    "LOCATION_COLUMNS", "read_lors", "read_locations", "probe", "write_csv", "reconstruct",
+    "LOCATION_COLUMNS", "formats", "read_lors", "read_locations", "probe", "write_csv", "reconstruct",
     "track", "bin", "power", "simulate", "write_vtp",
 ]
 
@@ -108,13 +108,21 @@ def _core_and_extras(rows, columns: int):
     return rows, {}
 
 
+def formats() -> list:
+    """The names `format=` takes, with what each reads: [(name, summary), ...] (the CLI's
+    `--format` list, from the same table in the library)."""
+    return _core.formats()
+
+
 def read_lors(paths, format: str = "auto") -> Table:
-    """Reads LoRs from ADAC (.da01 and its parts), Birmingham, CSV (also pept's) or HDF5."""
+    """Reads LoRs (ADAC, Birmingham, GATE, ECAT HR++, CSV, HDF5...; `format` a name of
+    formats(), "auto" to detect)."""
     return _table(_core.read_lors(_paths(paths), format), "lors")
 
 
 def read_locations(paths, format: str = "auto") -> Table:
-    """Reads locations or trajectories from CSV (also pept's PointData files) or HDF5."""
+    """Reads locations or trajectories (CSV, also pept's PointData files; HDF5; track/ctrack
+    `.a` files; `format` a name of formats())."""
     return _table(_core.read_locations(_paths(paths), format), "locations")
 
 

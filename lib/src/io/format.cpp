@@ -7,18 +7,24 @@
 #include <fstream>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/io/gate.hpp"
 #include "peptflow/io/hdf5.hpp"
+#include "track_text/track_text.hpp"
 
 namespace peptflow::io {
 
 namespace {
-constexpr std::array<std::pair<Format, std::string_view>, 6> kFormatNames{{
-    {Format::automatic, "auto"},
-    {Format::birmingham, "birmingham"},
-    {Format::csv, "csv"},
-    {Format::hdf5, "hdf5"},
-    {Format::adac, "adac"},
-    {Format::liggghts, "liggghts"},
+constexpr std::array<FormatEntry, 9> kFormats{{
+    {Format::automatic, "auto", "decide from the content, then the extension"},
+    {Format::birmingham, "birmingham", "Birmingham LoR text (Separation= header; t x1 y1 x2 y2)"},
+    {Format::csv, "csv", "CSV/TSV of LoRs or locations with a header naming the columns"},
+    {Format::hdf5, "hdf5", "peptflow HDF5 (LoRs, locations, trajectories)"},
+    {Format::adac, "adac", "ADAC Forte list mode (.da01, .da02, ... one recording)"},
+    {Format::liggghts, "liggghts", "LIGGGHTS / LAMMPS dump custom (DEM particles)"},
+    {Format::track, "track", "locations of Birmingham track / Cape Town ctrack (.a)"},
+    {Format::gate, "gate", "GATE ASCII coincidences (8-column mask or full form)"},
+    {Format::ecat, "ecat",
+     "Siemens ECAT HR++ list mode (PREFIX_1.lm, _2.lm, ...; untested on real files)"},
 }};
 
 std::string lower(std::string s) {
@@ -27,19 +33,34 @@ std::string lower(std::string s) {
 }
 }  // namespace
 
+std::span<const FormatEntry> formats() noexcept { return kFormats; }
+
+std::string format_names() {
+  std::string s;
+  for (const auto& e : kFormats) {
+    if (!s.empty()) s += ", ";
+    s += e.name;
+  }
+  return s;
+}
+
+std::string format_help() {
+  std::string s = "force the input format (default auto):";
+  for (const auto& e : kFormats) s += fmt::format("\n  {:<11}{}", e.name, e.summary);
+  return s;
+}
+
 std::string_view to_string(Format f) noexcept {
-  for (const auto& [format, name] : kFormatNames)
-    if (format == f) return name;
+  for (const auto& e : kFormats)
+    if (e.format == f) return e.name;
   return "?";
 }
 
 Format format_from_string(std::string_view name, std::string_view option) {
-  for (const auto& [format, n] : kFormatNames)
-    if (n == name) return format;
-  throw OptionError(
-      std::string(option),
-      fmt::format("unknown format '{}' (expected auto, birmingham, csv, hdf5, adac or liggghts)",
-                  name));
+  for (const auto& e : kFormats)
+    if (e.name == name) return e.format;
+  throw OptionError(std::string(option),
+                    fmt::format("unknown format '{}' (expected one of {})", name, format_names()));
 }
 
 std::string_view to_string(DataKind k) noexcept {
@@ -69,6 +90,8 @@ Format detect_format(const std::filesystem::path& path) {
       std::isdigit(static_cast<unsigned char>(ext[3])) &&
       std::isdigit(static_cast<unsigned char>(ext[4])))
     return Format::adac;
+  // Siemens ECAT HR++ list mode has no header: only its extension tells it.
+  if (ext == ".lm") return Format::ecat;
   if (n >= 1012) {
     std::uint32_t marker;
     std::memcpy(&marker, head.data() + 1008, 4);
@@ -88,8 +111,18 @@ Format detect_format(const std::filesystem::path& path) {
       return Format::liggghts;
   }
   if (text.find("Separation=") != std::string_view::npos ||
-      text.find("separation=") != std::string_view::npos)
-    return Format::birmingham;
+      text.find("separation=") != std::string_view::npos) {
+    // LoR text (5 or 7 columns) or track/ctrack locations (8): the first row decides.
+    if (auto f = detail::classify_separation_text(text)) return *f;
+    return ext == ".a" ? Format::track : Format::birmingham;
+  }
+  // GATE coincidences: no header, the first row is 8 numbers (the mask) or the full form.
+  {
+    const std::size_t a = text.find_first_not_of(" \t\r\n");
+    const std::size_t e = a == std::string_view::npos ? a : text.find('\n', a);
+    if (e != std::string_view::npos && looks_like_gate_row(text.substr(a, e - a)))
+      return Format::gate;
+  }
   return Format::csv;
 }
 

@@ -4,6 +4,8 @@
 
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/adac.hpp"
+#include "peptflow/io/ecat.hpp"
+#include "peptflow/io/gate.hpp"
 #include "peptflow/io/hdf5.hpp"
 #include "peptflow/io/liggghts.hpp"
 #include "peptflow/io/text.hpp"
@@ -95,9 +97,16 @@ std::unique_ptr<LorReader> open_one_lor_file(const fs::path& path, const ReadOpt
       return open_hdf5_lors(path);
     case Format::adac:
       return open_adac({path});
+    case Format::gate:
+      return open_gate(path, options.gate_axes);
+    case Format::ecat:
+      return open_ecat({path}, options.ecat);
     case Format::liggghts:
       throw InputError::in_file(path.string(),
                                 "is a LIGGGHTS dump: it holds particle positions, not LoRs");
+    case Format::track:
+      throw InputError::in_file(path.string(),
+                                "is a track/ctrack location file: it holds locations, not LoRs");
     case Format::automatic:
       break;
   }
@@ -112,6 +121,8 @@ std::unique_ptr<LocationReader> open_one_location_file(const fs::path& path,
       return open_csv_locations(path);
     case Format::hdf5:
       return open_hdf5_locations(path);
+    case Format::track:
+      return open_track_text(path);
     default:
       throw InputError::in_file(path.string(),
                                 fmt::format("{} files hold LoRs, not locations", to_string(f)));
@@ -134,6 +145,12 @@ SourceInfo probe(const fs::path& path, const ReadOptions& options) {
       return probe_hdf5(path);
     case Format::adac:
       return probe_adac(adac_parts(path));
+    case Format::track:
+      return probe_track_text(path);
+    case Format::gate:
+      return probe_gate(path, options.gate_axes);
+    case Format::ecat:
+      return probe_ecat(ecat_parts(path), options.ecat);
     case Format::liggghts: {
       // The header of the first step is enough; its time is not needed, so a dump without
       // ITEM: TIME can be probed without a time step.
@@ -159,6 +176,14 @@ std::unique_ptr<LorReader> open_lors(const std::vector<fs::path>& paths,
       if (resolve(p, options) != Format::adac)
         throw InputError::in_file(p.string(), "is not an ADAC list-mode file like the others");
     return open_adac(parts);
+  }
+  // So is an ECAT HR++ recording (x_1.lm brings in x_2.lm, ...).
+  if (resolve(paths.front(), options) == Format::ecat) {
+    std::vector<fs::path> parts = paths.size() == 1 ? ecat_parts(paths.front()) : paths;
+    for (const auto& p : parts)
+      if (resolve(p, options) != Format::ecat)
+        throw InputError::in_file(p.string(), "is not an ECAT list-mode file like the others");
+    return open_ecat(parts, options.ecat);
   }
   if (paths.size() == 1) return open_one_lor_file(paths.front(), options);
   return std::make_unique<ConcatReader<LorBatch>>(paths, options, &open_one_lor_file);

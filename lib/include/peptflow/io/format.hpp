@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -13,10 +14,30 @@ namespace peptflow::io {
 
 /// A file format. `automatic` means: decide from the content, then the extension.
 /// `liggghts` is a LIGGGHTS / LAMMPS `dump custom` text file (DEM particles; read only),
-/// recognised by its first line `ITEM: TIMESTEP`.
-enum class Format { automatic, birmingham, csv, hdf5, adac, liggghts };
+/// recognised by its first line `ITEM: TIMESTEP`. `track` is the location text of the
+/// Birmingham `track` program and of Cape Town's `ctrack` (`*.a`); `gate` GATE's ASCII
+/// coincidences (io/gate.hpp); `ecat` Siemens ECAT HR++ list mode (io/ecat.hpp). The one list of
+/// them, with names and descriptions, is formats().
+enum class Format { automatic, birmingham, csv, hdf5, adac, liggghts, track, gate, ecat };
 
-/// "auto", "birmingham", "csv", "hdf5", "adac", "liggghts".
+/// One row of the table of formats: every `--format` flag, the Python `format=` argument and
+/// the C API take `name`; `--help` prints `summary`.
+struct FormatEntry {
+  Format format;
+  std::string_view name;
+  std::string_view summary;
+};
+
+/// The table of formats, `auto` first, in the order help texts list them.
+std::span<const FormatEntry> formats() noexcept;
+
+/// The names of formats(), joined by ", " ("auto, birmingham, csv, ..."), for messages.
+std::string format_names();
+
+/// A help text for a `--format` option: one line per format, "  NAME  SUMMARY".
+std::string format_help();
+
+/// "auto", "birmingham", "csv", "hdf5", "adac", "liggghts", "track", "gate", "ecat" (formats()).
 std::string_view to_string(Format f) noexcept;
 /// Inverse of to_string; throws OptionError naming `option` for an unknown name.
 Format format_from_string(std::string_view name, std::string_view option = "--format");

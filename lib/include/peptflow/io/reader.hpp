@@ -19,7 +19,9 @@
 #include "peptflow/core/batch.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/dump_options.hpp"
+#include "peptflow/io/ecat_options.hpp"
 #include "peptflow/io/format.hpp"
+#include "peptflow/io/gate_options.hpp"
 
 namespace peptflow::io {
 
@@ -47,6 +49,10 @@ struct ReadOptions {
   /// How to read LIGGGHTS / LAMMPS dumps (Format::liggghts): time step, units, selection.
   /// A dump without `ITEM: TIME` needs dump.dt_s > 0 to be opened (probe() does not).
   DumpReadOptions dump;
+  /// GATE coincidences (Format::gate): which GATE axis becomes camera x, y, z.
+  GateAxes gate_axes;
+  /// Siemens ECAT HR++ list mode (Format::ecat): ring geometry, orientation, randoms.
+  EcatOptions ecat;
 };
 
 /// Opens `paths` as one stream of LoRs, in order. For ADAC, `x.da01` alone also brings in

@@ -1,0 +1,1 @@
+list(APPEND PEPTFLOW_IO_SOURCES src/io/gate/gate.cpp)

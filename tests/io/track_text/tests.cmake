@@ -1,0 +1,1 @@
+peptflow_add_test(test_io_track_text io/track_text/track_text_test.cpp)
