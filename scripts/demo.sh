@@ -5,7 +5,9 @@
 #  3. reconstructs the tracer's locations from the HDF5 file (Birmingham method) and
 #     summarises them,
 #  4. times the reconstruction methods against their error on a simulated scene,
-#  5. runs the mill-power chain on data-samples/mill/ (peptflow power).
+#  5. runs the mill-power chain on data-samples/mill/ (peptflow power),
+#  6. runs the sample campaign data-samples/campaign/ (three speeds) with the Snakemake
+#     workflow of scripts/workflow/ on the local cores: demo-output/campaign/campaign.html.
 # Outputs go to demo-output/ (or $PEPTFLOW_DEMO_OUT).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -33,5 +35,9 @@ echo "== mill power of the synthetic experiment (two classes, torque transducer 
 "$peptflow" power "$root/data-samples/mill/experiment.ini" -o "$out/power-synthetic" --bench-svg "$out/bench.svg"
 echo "== mill power of the DEM-derived experiment: virtual PEPT of a LIGGGHTS mill against its shell torque"
 "$peptflow" power "$root/data-samples/dem/lab70/experiment.ini" -o "$out/power"
+echo "== a campaign: the synthetic mill at three speeds (Snakemake workflow, local cores)"
+(cd "$out" && snakemake -s "$root/scripts/workflow/Snakefile" --cores "$(nproc)" -q \
+  --config campaign="$root/data-samples/campaign/campaign.ini" out="$out/campaign" peptflow="$peptflow")
 echo "demo: outputs are in $out; the mill power report is $out/power/report.html"
-echo "demo: (the synthetic experiment's report is $out/power-synthetic/report.html)"
+echo "demo: (the synthetic experiment's report is $out/power-synthetic/report.html;"
+echo "demo:  the campaign's is $out/campaign/campaign.html)"

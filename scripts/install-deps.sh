@@ -12,5 +12,6 @@ packages=(
   hdf5-tools  # h5dump: scripts/compare-outputs.py compares HDF5 outputs by content
   chromium fonts-dejavu-core  # headless rendering test of the power report
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module and its tests
+  snakemake slurm-wlm munge  # campaigns: scripts/workflow (Snakemake; the single-node Slurm test)
 )
 "$here/apt-install-missing.sh" install-deps "${packages[@]}"

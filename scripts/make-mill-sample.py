@@ -20,21 +20,34 @@ counter-clockwise about +Z, X > 0 where the charge rises, Y up; mm, ms):
     P = Omega g sum_k M_k <X>_k (<X>_k: mean over the class's tracers of their time-average
     X), integrated on a 0.1 ms grid. truth.json records P and its parts.
 Run: python3 scripts/make-mill-sample.py data-samples/mill
+Options change the scene for campaigns (data-samples/campaign/ is made with them): --rpm, --seconds,
+--shoulder-deg (the mean shoulder angle), --seed, and --experiment, which also writes the
+experiment.ini of the run (the same keys as data-samples/mill/experiment.ini).
 """
+import argparse
 import json
 import math
 import os
 import random
-import sys
 
-OUT = sys.argv[1] if len(sys.argv) > 1 else "data-samples/mill"
-SEED = 20261214
+_ARGS = argparse.ArgumentParser(description="synthetic mill experiment with known lever-arm power")
+_ARGS.add_argument("out", nargs="?", default="data-samples/mill")
+_ARGS.add_argument("--rpm", type=float, default=55.0, help="mill speed (rpm)")
+_ARGS.add_argument("--seconds", type=float, default=30.0, help="duration of the recording (s)")
+_ARGS.add_argument("--shoulder-deg", type=float, default=40.0, help="mean shoulder angle (deg)")
+_ARGS.add_argument("--seed", type=int, default=20261214)
+_ARGS.add_argument("--experiment", action="store_true", help="also write experiment.ini")
+OPTS = _ARGS.parse_args()
+
+OUT = OPTS.out
+SEED = OPTS.seed
 R = 150.0
 L = 280.0
-RPM = 55.0
+RPM = OPTS.rpm
 OMEGA = RPM * 2 * math.pi / 60  # rad/s
 G = 9.81
-T_END_MS = 30000.0
+T_END_MS = OPTS.seconds * 1000.0
+SHOULDER_DEG = OPTS.shoulder_deg
 T_EMPTY = 0.35
 CENTRE = (300.0, 250.0, 356.0)
 AXIS = (0.2, 0.0, 1.0)
@@ -88,7 +101,7 @@ class Path:
         while t < T_END_MS:
             r = rng.uniform(*radii)
             th_t = math.radians(-120.0 + rng.gauss(0.0, 4.0))
-            th_s = math.radians(40.0 + rng.gauss(0.0, 4.0))
+            th_s = math.radians(SHOULDER_DEG + rng.gauss(0.0, 4.0))
             dt_arc = (th_s - th_t) / w
             self.segments.append((t, t + dt_arc, "arc", (r, th_t, w)))
             t += dt_arc
@@ -170,17 +183,62 @@ def main():
         p_total += p
     truth["lever_arm_power_W"] = p_total
     truth["empty_torque_Nm"] = T_EMPTY
-    # Torque log: 100 Hz over the same 30 s.
+    # Torque log: 100 Hz over the same span.
     with open(os.path.join(OUT, "torque.csv"), "w") as f:
         f.write("time_s,torque_Nm\n")
-        for i in range(0, 3001):
+        for i in range(0, int(round(T_END_MS / 10.0)) + 1):
             t = i * 0.01
             T = p_total / OMEGA + T_EMPTY + 0.15 * math.sin(8 * OMEGA * t) + rng.gauss(0, 0.3)
             f.write(f"{t:.2f},{T:.4f}\n")
     with open(os.path.join(OUT, "truth.json"), "w") as f:
         json.dump(truth, f, indent=2)
         f.write("\n")
+    if OPTS.experiment:
+        write_experiment()
     print(f"lever-arm power {p_total:.3f} W; torque {p_total / OMEGA + T_EMPTY:.4f} N m")
+
+
+EXPERIMENT = """# Synthetic mill experiment made by scripts/make-mill-sample.py {args}
+# (the scene of data-samples/mill at another speed; relative paths are relative to this file).
+
+[mill]
+centre = 300,250,356
+axis = 0.2,0,1
+up = 0,1,0
+diameter = 300
+length = 280
+speed = {rpm:g}
+rotation = cw
+
+[charge]
+bulk_density = 4650
+{classes}
+[measurement]
+torque_log = torque.csv
+empty_torque = {empty:g}
+revolutions_per_block = 2
+
+[grid]
+kind = polar
+nr = 15
+ntheta = 36
+
+[blocks]
+count = 10
+
+[time]
+begin = 0
+end = {end:.9g}
+"""
+
+
+def write_experiment():
+    classes = "".join(f"\n[class]\nname = {n}\ndiameter = {b:g}\nmass = {m:g}\ndata = class_{n}.csv\n"
+                      for n, b, m, _, _ in CLASSES)
+    args = f"--rpm {RPM:g} --seconds {T_END_MS / 1000.0:.9g} --shoulder-deg {SHOULDER_DEG:g} --seed {SEED}"
+    with open(os.path.join(OUT, "experiment.ini"), "w") as f:
+        f.write(EXPERIMENT.format(args=args, rpm=RPM, classes=classes, empty=T_EMPTY,
+                                  end=T_END_MS / 1000.0))
 
 
 main()

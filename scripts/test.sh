@@ -4,7 +4,8 @@
 #      errors) and its whole test suite;
 #   2. the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer (preset
 #      asan-ubsan, build-asan/, -O1, only the test targets and the CLI), except the
-#      installed-package consumer test (it builds a project of its own, unsanitised);
+#      installed-package consumer test (it builds a project of its own, unsanitised) and the
+#      campaign-workflow tests (Python and shell around the CLI: Snakemake, Slurm);
 #   3. every libFuzzer target for a short time (scripts/fuzz-smoke.sh, build-fuzz/).
 # Each phase prints its duration. PEPTFLOW_SKIP_SANITIZERS=1 / PEPTFLOW_SKIP_FUZZ=1 leave
 # out phase 2 / 3 (for a quick local run); PEPTFLOW_FUZZ_SECONDS sets the time per target.
@@ -27,7 +28,7 @@ if [ "${PEPTFLOW_SKIP_SANITIZERS:-0}" != 1 ]; then
     (cd "$root" && cmake --preset asan-ubsan)
   fi
   cmake --build "$asan" --parallel "$jobs" --target peptflow_tests
-  (cd "$root" && ctest --preset asan-ubsan --parallel "$jobs" -E '^package:')
+  (cd "$root" && ctest --preset asan-ubsan --parallel "$jobs" -E '^(package|workflow):')
   phase "sanitizer (asan-ubsan) build and tests"
 fi
 

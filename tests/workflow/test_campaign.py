@@ -1,0 +1,142 @@
+"""Tests of scripts/workflow: the campaign file's checks, a run, --skip-existing, the report,
+and the Snakemake workflow on the local cores (the sample campaign of data-samples/campaign)."""
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+SRC = os.environ.get("PEPTFLOW_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+WF = os.path.join(SRC, "scripts", "workflow")
+sys.path.insert(0, WF)
+import campaign as cp  # noqa: E402
+
+SAMPLE = os.path.join(SRC, "data-samples", "campaign", "campaign.ini")
+PEPTFLOW = os.environ.get("PEPTFLOW", "peptflow")
+
+
+def tool(*args):
+    return subprocess.run([sys.executable, os.path.join(WF, "campaign.py"), *args],
+                          capture_output=True, text=True)
+
+
+def write(tmp_path, text):
+    p = tmp_path / "c.ini"
+    p.write_text(text)
+    return str(p)
+
+
+GOOD = """[campaign]
+name = t
+factors = speed_rpm, mixture
+[run]
+name = a
+experiment = a.ini
+speed_rpm = 40
+mixture = 3mm+6mm
+"""
+
+
+@pytest.mark.parametrize("text, line, words", [
+    (GOOD + "colour = red\n", 9, "unknown key 'colour'"),
+    (GOOD.replace("speed_rpm = 40\n", ""), 4, "without 'speed_rpm'"),
+    (GOOD + "[run]\nname = a\nexperiment = b.ini\nspeed_rpm = 1\nmixture = x\n", 10, "used twice"),
+    (GOOD.replace("= 40", "= fast"), 7, "is not a number"),
+    (GOOD.replace("= 40", "= nan"), 7, "is not a number"),
+    (GOOD + "[runs]\n", 9, "unknown section [runs]"),
+    (GOOD.replace("name = a", "name = ../a"), 5, "must be 1-64 letters"),
+    (GOOD + "speed_rpm = 50\n", 9, "given twice (first on line 7)"),
+    ("[campaign]\nfactors = x, x\n[run]\nname = a\nexperiment = a\nx = 1\n", 2, "listed twice"),
+    (GOOD + "[dem]\nname = d\nranks = 0\nspeed_rpm = 1\nmixture = m\n", 11, "ranks"),
+    (GOOD + "just text\n", 9, "expected 'key = value'"),
+])
+def test_errors_name_the_line(tmp_path, text, line, words):
+    path = write(tmp_path, text)
+    with pytest.raises(cp.CampaignError) as e:
+        cp.load(path)
+    assert f"{path}:{line}:" in str(e.value) and words in str(e.value), str(e.value)
+    r = tool("check", path)
+    assert r.returncode == 2 and f"{path}:{line}:" in r.stderr
+
+
+def test_missing_experiment_named(tmp_path):
+    path = write(tmp_path, GOOD)
+    r = tool("check", path)
+    assert r.returncode == 2 and f"{path}:6:" in r.stderr and "a.ini" in r.stderr
+
+
+def test_not_text_and_empty(tmp_path):
+    p = tmp_path / "bin.ini"
+    p.write_bytes(b"[campaign]\n\xff\xfe\n")
+    with pytest.raises(cp.CampaignError, match="not UTF-8"):
+        cp.load(str(p))
+    with pytest.raises(cp.CampaignError, match="campaign is empty"):
+        cp.load(write(tmp_path, "[campaign]\nname = x\n"))
+
+
+def test_sample_campaign_lists_runs():
+    c = cp.load(SAMPLE)
+    cp.check_files(c)
+    assert [r.name for r in c.runs] == ["speed40", "speed55", "speed70"]
+    assert [r.factors["speed_rpm"] for r in c.runs] == [40.0, 55.0, 70.0]
+
+
+def truth(run):
+    with open(os.path.join(SRC, "data-samples", "campaign", run, "truth.json")) as f:
+        return json.load(f)["lever_arm_power_W"]
+
+
+def test_run_skip_existing_and_report(tmp_path):
+    out = str(tmp_path / "out")
+    r = tool("run", SAMPLE, out, "--run", "speed40", "--peptflow", PEPTFLOW)
+    assert r.returncode == 0, r.stderr
+    rec = json.load(open(os.path.join(out, "runs", "speed40", "run.json")))
+    assert rec["status"] == "ok" and rec["factors"] == {"speed_rpm": 40.0}
+    # The sample's lever arm is the truth of its generator within its statistics (5 %).
+    assert rec["lever_arm_power_W"] == pytest.approx(truth("speed40"), rel=0.05)
+    summary = os.path.join(out, "runs", "speed40", "summary.json")
+    mtime = os.stat(summary).st_mtime_ns
+    r = tool("run", SAMPLE, out, "--index", "0", "--skip-existing", "--peptflow", PEPTFLOW)
+    assert r.returncode == 0 and "skipped" in r.stdout
+    assert os.stat(summary).st_mtime_ns == mtime
+    # A report with one of three runs done says which are missing and invents nothing.
+    r = tool("report", SAMPLE, out)
+    assert r.returncode == 0, r.stderr
+    doc = json.load(open(os.path.join(out, "campaign.json")))
+    assert doc["missing"] == ["speed55", "speed70"] and len(doc["runs"]) == 1
+    page = open(os.path.join(out, "campaign.html")).read()
+    assert "<svg" in page and "speed55, speed70" in page
+
+
+def test_failed_run_is_an_error(tmp_path):
+    exp = tmp_path / "bad.ini"
+    exp.write_text("[mill]\ndiameter = -3\n")
+    path = write(tmp_path, f"[campaign]\nfactors = s\n[run]\nname = x\nexperiment = {exp}\ns = 1\n")
+    r = tool("run", path, str(tmp_path / "out"), "--run", "x", "--peptflow", PEPTFLOW)
+    assert r.returncode == 2 and "failed with exit code" in r.stderr
+    assert not os.path.exists(tmp_path / "out" / "runs" / "x" / "run.json")
+
+
+def test_snakemake_local_campaign(tmp_path):
+    snakemake = shutil.which("snakemake")
+    assert snakemake, "snakemake is installed by scripts/install-deps.sh"
+    out = str(tmp_path / "out")
+    r = subprocess.run([snakemake, "-s", os.path.join(WF, "Snakefile"), "--cores", "2", "-q",
+                        "--directory", str(tmp_path), "--config", f"campaign={SAMPLE}",
+                        f"out={out}", f"peptflow={PEPTFLOW}"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    rows = list(csv.DictReader(open(os.path.join(out, "campaign.csv"))))
+    assert [row["run"] for row in rows] == ["speed40", "speed55", "speed70"]
+    for row in rows:
+        p, s = float(row["lever_arm_W"]), float(row["lever_arm_stderr_W"])
+        t = truth(row["run"])
+        assert abs(p - t) < 3 * s + 0.01 * t, (row["run"], p, s, t)
+        # The torque log says the same within its statistics.
+        m = float(row["measured_W"])
+        assert abs(m - t) < 0.02 * t, (row["run"], m, t)
+    # Power rises with speed but less than in proportion (the shoulder rises with speed).
+    p = [float(row["lever_arm_W"]) for row in rows]
+    assert p[0] < p[1] < p[2] and p[2] / p[0] < 70 / 40
