@@ -11,6 +11,7 @@ add_executable(peptflow_cli
   command_track.cpp
   command_power.cpp
   command_bin.cpp
+  command_merge.cpp
   command_export_vtk.cpp
 )
 set_target_properties(peptflow_cli PROPERTIES OUTPUT_NAME peptflow)

@@ -1,4 +1,5 @@
-// peptflow bin CONFIG -o FIELDS.csv : the Eulerian cell fields of every size class.
+// peptflow bin CONFIG -o FIELDS.csv : the Eulerian cell fields of every size class
+// (or, with -o X.partial, the binned sums that `peptflow merge` adds up).
 #include <fmt/format.h>
 
 #include "cli_options.hpp"
@@ -7,7 +8,9 @@
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/version.hpp"
 #include "peptflow/grid/eulerian.hpp"
+#include "peptflow/grid/partial.hpp"
 #include "peptflow/power/experiment.hpp"
 #include "peptflow/report/html.hpp"
 
@@ -22,23 +25,40 @@ int run_bin(const std::vector<std::string>& args) {
   po::positional_options_description pos;
   pos.add("config", 1);
   parse_command_line(
-      "bin", "CONFIG -o FIELDS.(csv|h5)",
+      "bin", "CONFIG -o FIELDS.(csv|h5|partial)",
       "Reads (reconstructs, tracks) each size class of an experiment file, transforms it\n"
       "into the mill frame and writes the time-weighted Eulerian fields of every cell:\n"
       "class,cell,ir,it,x_mm,y_mm,area_mm2,f,mass_kg,vx,vy,vz,vt,vr,speed,omega,samples,passes.\n"
       "No torque log is needed. HDF5: one group per class under /fields, one dataset per\n"
-      "quantity (see report/html.hpp).",
+      "quantity (see report/html.hpp). .partial: the binned sums of every class and time\n"
+      "block with their provenance, which `peptflow merge` adds up (docs/campaigns.md).",
       visible, hidden, pos, args);
   const auto ext = std::filesystem::path(output).extension();
-  if (ext != ".csv" && ext != ".h5" && ext != ".hdf5")
-    throw UsageError{"--output: 'bin' writes .csv or .h5 (got '" + output + "')"};
+  if (ext != ".csv" && ext != ".h5" && ext != ".hdf5" && ext != ".partial")
+    throw UsageError{"--output: 'bin' writes .csv, .h5 or .partial (got '" + output + "')"};
 
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
+  // The analysed span of the experiment file ([time] begin/end) is the blocks' time line, as
+  // in `peptflow power`, so partial results of experiments with the same span line up.
+  grid::BlockOptions blocks = cfg.blocks;
+  if (cfg.t_begin_s) blocks.t_begin_ms = 1000.0 * *cfg.t_begin_s;
+  if (cfg.t_end_s) blocks.t_end_ms = 1000.0 * *cfg.t_end_s;
   std::vector<grid::BinnedClass> binned;
   for (const auto& cls : cfg.classes) {
     const LocationBatch traj =
         power::class_trajectories(cfg, cls, nullptr, nullptr, interrupt_flag());
-    binned.push_back(grid::bin_class(traj, cfg.grid, cfg.blocks));
+    binned.push_back(grid::bin_class(traj, cfg.grid, blocks));
+  }
+  if (ext == ".partial") {
+    grid::Partial partial;
+    partial.provenance.push_back(fmt::format("peptflow {} bin {}", version(),
+                                             std::filesystem::absolute(config_path).string()));
+    for (std::size_t k = 0; k < cfg.classes.size(); ++k)
+      partial.classes.push_back({cfg.classes[k].name, cfg.classes[k].mass_kg, binned[k]});
+    check_interrupted();
+    write_file_atomic(output, grid::partial_to_text(partial));
+    fmt::print("partial result: {}\n", output);
+    return 0;
   }
   std::vector<report::NamedGrid> grids;
   for (std::size_t k = 0; k < cfg.classes.size(); ++k)

@@ -30,6 +30,7 @@ int run_bench(const std::vector<std::string>& args);
 int run_track(const std::vector<std::string>& args);
 int run_power(const std::vector<std::string>& args);
 int run_bin(const std::vector<std::string>& args);
+int run_merge(const std::vector<std::string>& args);
 int run_export_vtk(const std::vector<std::string>& args);
 
 /// What `peptflow bench` runs (its flags; defaults = the full benchmark).

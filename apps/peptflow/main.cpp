@@ -27,6 +27,8 @@ constexpr Command kCommands[] = {
      peptflow::cli::run_reconstruct},
     {"track", "tracer ids, filters and velocities for locations", peptflow::cli::run_track},
     {"bin", "Eulerian cell fields per size class from an experiment file", peptflow::cli::run_bin},
+    {"merge", "adds partial results (bin -o X.partial) into the fields of one run",
+     peptflow::cli::run_merge},
     {"power", "mill power: every estimator against the torque log, with a report",
      peptflow::cli::run_power},
     {"export-vtk", "trajectories (.vtp) and Eulerian grids (.vtu) for ParaView",

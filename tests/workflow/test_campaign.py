@@ -140,3 +140,51 @@ def test_snakemake_local_campaign(tmp_path):
     # Power rises with speed but less than in proportion (the shoulder rises with speed).
     p = [float(row["lever_arm_W"]) for row in rows]
     assert p[0] < p[1] < p[2] and p[2] / p[0] < 70 / 40
+
+
+def test_partials_of_recordings_merge_to_one_run(tmp_path):
+    """bin -o X.partial per recording (one tracer each), merge: the fields of one bin run."""
+    mill = os.path.join(SRC, "data-samples", "mill")
+    exp = open(os.path.join(mill, "experiment.ini")).read()
+    shutil.copy(os.path.join(mill, "torque.csv"), tmp_path)
+    parts = []
+    for k in range(3):
+        text = exp
+        for cls in ("3mm", "6mm"):
+            rows = open(os.path.join(mill, f"class_{cls}.csv")).read().splitlines()
+            mine = [rows[0]] + [r for r in rows[1:] if r.split(",")[6] == str(k)]
+            (tmp_path / f"{cls}_{k}.csv").write_text("\n".join(mine) + "\n")
+            text = text.replace(f"data = class_{cls}.csv", f"data = {cls}_{k}.csv")
+        (tmp_path / f"exp{k}.ini").write_text(text)
+        part = str(tmp_path / f"r{k}.partial")
+        r = subprocess.run([PEPTFLOW, "bin", str(tmp_path / f"exp{k}.ini"), "-o", part],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        parts.append(part)
+    merged = str(tmp_path / "merged.csv")
+    r = subprocess.run([PEPTFLOW, "merge", *parts, "-o", merged], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "3 tracers" in r.stdout
+    whole = str(tmp_path / "whole.csv")
+    r = subprocess.run([PEPTFLOW, "bin", os.path.join(mill, "experiment.ini"), "-o", whole],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    a, b = list(csv.DictReader(open(whole))), list(csv.DictReader(open(merged)))
+    assert len(a) == len(b) > 100
+    for x, y in zip(a, b):
+        for key in x:
+            if key == "class":
+                assert x[key] == y[key]
+            else:
+                assert float(y[key]) == pytest.approx(float(x[key]), rel=1e-9, abs=1e-12), key
+    # A partial of another layout is refused, naming the file; the output is not written.
+    (tmp_path / "exp9.ini").write_text((tmp_path / "exp0.ini").read_text().replace("nr = 15", "nr = 14"))
+    odd = str(tmp_path / "odd.partial")
+    assert subprocess.run([PEPTFLOW, "bin", str(tmp_path / "exp9.ini"), "-o", odd],
+                          capture_output=True).returncode == 0
+    out = str(tmp_path / "never.csv")
+    r = subprocess.run([PEPTFLOW, "merge", parts[0], odd, "-o", out], capture_output=True, text=True)
+    assert r.returncode != 0 and "odd.partial" in r.stderr and "grid layout" in r.stderr
+    assert not os.path.exists(out)
+    r = subprocess.run([PEPTFLOW, "merge", parts[0], "-o", parts[0]], capture_output=True, text=True)
+    assert r.returncode == 2 and "also an input" in r.stderr

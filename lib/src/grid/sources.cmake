@@ -2,4 +2,5 @@ list(APPEND PEPTFLOW_MILL_SOURCES
   src/grid/mill_frame.cpp
   src/grid/eulerian.cpp
   src/grid/descriptors.cpp
+  src/grid/partial.cpp
 )
