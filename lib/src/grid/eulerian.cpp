@@ -5,12 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <numbers>
 #include <numeric>
-#include <thread>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/parallel.hpp"
 
 namespace peptflow::grid {
 
@@ -513,10 +512,10 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
     }
   };
 
-  std::size_t threads =
-      options.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : options.threads;
+  std::size_t threads = resolve_threads(options.threads);
   threads = std::min(threads, std::max<std::size_t>(1, n / 65536));  // small inputs: one thread
-  // Thread 0 accumulates straight into the result; the others into their own copies.
+  // Part j of the rows accumulates into dst[j] (part 0 straight into the result); the parts
+  // are then summed in part order.
   std::vector<std::vector<CellSums>> local(threads - 1, std::vector<CellSums>(nb * ncells));
   std::vector<std::vector<CellSums*>> dst(threads, std::vector<CellSums*>(nb));
   for (std::size_t k = 0; k < nb; ++k) {
@@ -524,25 +523,10 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
     for (std::size_t j = 1; j < threads; ++j) dst[j][k] = local[j - 1].data() + k * ncells;
   }
   std::vector<std::vector<double>> local_out(threads, std::vector<double>(nb, 0.0));
-  if (n > 0) {
-    if (threads == 1) {
-      accumulate(0, n, dst[0], local_out[0]);
-    } else {
-      std::vector<std::thread> pool;
-      std::vector<std::exception_ptr> errors(threads);
-      for (std::size_t j = 0; j < threads; ++j)
-        pool.emplace_back([&, j] {
-          try {
-            accumulate(n * j / threads, n * (j + 1) / threads, dst[j], local_out[j]);
-          } catch (...) {
-            errors[j] = std::current_exception();
-          }
-        });
-      for (auto& th : pool) th.join();
-      for (auto& e : errors)
-        if (e) std::rethrow_exception(e);
-    }
-  }
+  if (n > 0)
+    parallel_for(threads, threads, [&](std::size_t j, std::size_t) {
+      accumulate(n * j / threads, n * (j + 1) / threads, dst[j], local_out[j]);
+    });
   for (std::size_t k = 0; k < nb; ++k) {
     double outside = 0.0;
     for (std::size_t j = 0; j < threads; ++j) {

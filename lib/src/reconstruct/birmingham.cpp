@@ -4,10 +4,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <thread>
 
 #include "peptflow/core/error.hpp"
 #include "reconstruct/engine.hpp"
@@ -190,42 +188,25 @@ std::size_t Sampler::plan(const double* rows, std::size_t n, bool final,
   return keep;
 }
 
-Runner::Runner(const BirminghamOptions& options) : o_(options) {
-  threads_ = options.threads;
-  if (threads_ == 0) threads_ = std::max(1u, std::thread::hardware_concurrency());
-  workspaces_.resize(threads_);
+Runner::Runner(const BirminghamOptions& options)
+    : o_(options), pool_(resolve_threads(options.threads)) {
+  workspaces_.resize(pool_.size());
 }
 
 void Runner::run(const double* rows, const std::vector<SampleRange>& ranges, LocationBatch& out,
                  ReconstructSummary& summary) {
   const std::size_t count = ranges.size();
   results_.resize(count);
-  // Blocks of samples handed out through an atomic counter; each result goes to its own
-  // slot, so the order of completion does not matter.
+  // Blocks of samples; each result goes to its own slot, so the order of completion does
+  // not matter. An exception in a worker (bad_alloc included) reaches the caller.
   constexpr std::size_t kBlock = 32;
-  const std::size_t blocks = (count + kBlock - 1) / kBlock;
-  std::atomic<std::size_t> next{0};
-  auto work = [&](std::size_t wsi) {
-    SampleWorkspace& ws = workspaces_[wsi];
-    for (;;) {
-      const std::size_t blk = next.fetch_add(1, std::memory_order_relaxed);
-      if (blk >= blocks) return;
-      const std::size_t end = std::min(count, (blk + 1) * kBlock);
-      for (std::size_t s = blk * kBlock; s < end; ++s)
-        results_[s] =
-            locate_sample(rows + 7 * ranges[s].begin, ranges[s].end - ranges[s].begin, o_, ws);
-    }
-  };
-  const std::size_t nthreads = std::min(threads_, blocks);
-  if (nthreads <= 1) {
-    work(0);
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(nthreads - 1);
-    for (std::size_t k = 1; k < nthreads; ++k) pool.emplace_back(work, k);
-    work(0);
-    for (auto& th : pool) th.join();
-  }
+  pool_.run(
+      count,
+      [&](std::size_t s, std::size_t w) {
+        results_[s] = locate_sample(rows + 7 * ranges[s].begin, ranges[s].end - ranges[s].begin, o_,
+                                    workspaces_[w]);
+      },
+      nullptr, kBlock);
   out.reserve(out.size() + count);
   for (const SampleResult& r : results_) {
     ++summary.samples;

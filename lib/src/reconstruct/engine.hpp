@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "peptflow/core/parallel.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
 
 namespace peptflow::reconstruct::detail {
@@ -52,8 +53,8 @@ class Runner {
 
  private:
   const BirminghamOptions& o_;
-  std::size_t threads_;
-  std::vector<SampleWorkspace> workspaces_;
+  ThreadPool pool_;                          // started once, reused for every chunk
+  std::vector<SampleWorkspace> workspaces_;  // one a worker
   std::vector<SampleResult> results_;
 };
 

@@ -5,11 +5,10 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <numbers>
-#include <thread>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/parallel.hpp"
 #include "peptflow/sim/random.hpp"
 
 namespace peptflow::sim {
@@ -277,6 +276,8 @@ struct Simulator::Impl {
   // Threaded mode: the slices of the current round (buffers reused from round to round,
   // so their memory is allocated once), the one being handed out and the row in it.
   std::vector<SliceRows> round;
+  std::unique_ptr<ThreadPool> pool;                    // started at the first round
+  std::vector<std::unique_ptr<Generator>> generators;  // one a worker, made on first use
   std::size_t ready = 0;
   std::size_t ready_row = 0;
   std::uint64_t next_slice = 0;
@@ -324,25 +325,17 @@ struct Simulator::Impl {
   void fill_round() {
     constexpr std::uint64_t kSlicesPerThread = 8;
     const unsigned n = options.threads;
-    std::vector<SliceRows>& slices = round;
-    slices.resize(n * kSlicesPerThread);
-    std::vector<std::exception_ptr> errors(n);
-    auto work = [&](unsigned j) {
-      try {
-        Generator g(model, motors);
-        for (std::uint64_t i = 0; i < kSlicesPerThread; ++i)
-          generate_slice(g, next_slice + j * kSlicesPerThread + i,
-                         slices[j * kSlicesPerThread + i]);
-      } catch (...) {
-        errors[j] = std::current_exception();
-      }
-    };
-    std::vector<std::thread> workers;
-    for (unsigned j = 1; j < n; ++j) workers.emplace_back(work, j);
-    work(0);
-    for (auto& w : workers) w.join();
-    for (auto& e : errors)
-      if (e) std::rethrow_exception(e);
+    if (!pool) {
+      pool = std::make_unique<ThreadPool>(n);
+      generators.resize(pool->size());
+    }
+    round.resize(n * kSlicesPerThread);
+    // A slice's rows depend only on (seed, slice number), so which worker (and which of its
+    // generators) makes it does not matter.
+    pool->run(round.size(), [&](std::size_t i, std::size_t w) {
+      if (!generators[w]) generators[w] = std::make_unique<Generator>(model, motors);
+      generate_slice(*generators[w], next_slice + i, round[i]);
+    });
     next_slice += n * kSlicesPerThread;
     ready = 0;
     ready_row = 0;

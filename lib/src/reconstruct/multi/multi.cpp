@@ -6,10 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
-#include <thread>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/parallel.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "reconstruct/multi/sample.hpp"
@@ -204,43 +203,29 @@ void check_times(LorView lors, double previous) {
   }
 }
 
-/// Runs `samples` over threads in contiguous blocks; appends rows in sample order.
-void run_samples(LorView lors, const std::vector<SampleRows>& samples, const MultiOptions& o,
-                 LocationBatch& out, std::size_t cluster_column, MultiSummary& summary) {
-  std::size_t threads = o.threads ? o.threads : std::max(1u, std::thread::hardware_concurrency());
-  threads = std::max<std::size_t>(1, std::min(threads, samples.size()));
-  std::vector<std::vector<Found>> found(threads);
-  std::vector<MultiSummary> sums(threads);
-  std::vector<std::exception_ptr> errors(threads);
+/// Runs `samples` on `pool` in contiguous parts; appends rows in sample order.
+void run_samples(ThreadPool& pool, LorView lors, const std::vector<SampleRows>& samples,
+                 const MultiOptions& o, LocationBatch& out, std::size_t cluster_column,
+                 MultiSummary& summary) {
+  // A few parts a thread balance the load; each part's rows and counts go to its own slot.
+  const std::size_t parts = std::min(samples.size(), 4 * pool.size());
+  std::vector<std::vector<Found>> found(parts);
+  std::vector<MultiSummary> sums(parts);
+  std::vector<Workspace> workspaces(std::min(parts, pool.size()));
   for (const SampleRows& s : samples)
     if (s.stride > 1) ++summary.samples_subsampled;
-  auto work = [&](std::size_t w) {
-    try {
-      Workspace ws;
-      const std::size_t a = samples.size() * w / threads, b = samples.size() * (w + 1) / threads;
-      for (std::size_t s = a; s < b; ++s)
-        process_sample(lors, samples[s], o, ws, found[w], sums[w]);
-    } catch (...) {
-      errors[w] = std::current_exception();
-    }
-  };
-  if (threads == 1) {
-    work(0);
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(threads - 1);
-    for (std::size_t w = 1; w < threads; ++w) pool.emplace_back(work, w);
-    work(0);
-    for (auto& th : pool) th.join();
-  }
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  pool.run(parts, [&](std::size_t part, std::size_t w) {
+    const std::size_t a = samples.size() * part / parts;
+    const std::size_t b = samples.size() * (part + 1) / parts;
+    for (std::size_t s = a; s < b; ++s)
+      process_sample(lors, samples[s], o, workspaces[w], found[part], sums[part]);
+  });
   std::size_t rows = out.size();
   for (const auto& f : found) rows += f.size();
   out.reserve(rows);
-  for (std::size_t w = 0; w < threads; ++w) {
-    summary += sums[w];
-    for (const Found& f : found[w]) {
+  for (std::size_t part = 0; part < parts; ++part) {
+    summary += sums[part];
+    for (const Found& f : found[part]) {
       out.push_back({f.t, f.x, f.y, f.z, f.error, static_cast<double>(f.n_used)});
       out.extras()[cluster_column].values.back() = static_cast<double>(f.cluster);
     }
@@ -262,7 +247,9 @@ LocationBatch multi_tracer(LorView lors, const MultiOptions& options, MultiSumma
     std::uint64_t k = 0;
     std::size_t keep = 0;
     const auto samples = cut_samples(lors, options, true, lors(0, LorBatch::t), k, keep);
-    run_samples(lors, samples, options, out, cluster_column, sum);
+    ThreadPool pool(
+        std::min(resolve_threads(options.threads), std::max<std::size_t>(1, samples.size())));
+    run_samples(pool, lors, samples, options, out, cluster_column, sum);
   }
   if (summary) *summary = sum;
   return out;
@@ -273,6 +260,7 @@ MultiSummary multi_tracer_stream(io::LorReader& reader, io::LocationWriter& writ
   using namespace multi_detail;
   options.validate();
   MultiSummary sum;
+  ThreadPool pool(resolve_threads(options.threads));  // started once for every chunk
   LorBatch buffer, chunk;
   double t0 = 0, last_t = -std::numeric_limits<double>::infinity();
   bool have_t0 = false;
@@ -298,7 +286,7 @@ MultiSummary multi_tracer_stream(io::LorReader& reader, io::LocationWriter& writ
     const auto samples = cut_samples(buffer, options, !more, t0, k, keep);
     LocationBatch out;
     const std::size_t cluster_column = out.add_extra("cluster");
-    run_samples(buffer, samples, options, out, cluster_column, sum);
+    run_samples(pool, buffer, samples, options, out, cluster_column, sum);
     if (!out.empty()) writer.write(out);
     buffer.erase_front(keep);
   }
