@@ -1,5 +1,10 @@
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <charconv>
+#include <cmath>
+#include <cstring>
 #include <random>
 
 #include "peptflow/core/error.hpp"
@@ -183,4 +188,61 @@ TEST_CASE("CSV pept dialect: blank-separated, header without '#', exact round tr
 
   CHECK(io::csv_dialect_from_string("pept") == io::CsvDialect::pept);
   CHECK_THROWS_AS(io::csv_dialect_from_string("excel"), OptionError);
+}
+
+TEST_CASE("CSV numbers are the correctly rounded doubles of their text, in every spelling",
+          "[io][csv]") {
+  // Plain decimals take a fast path (digits / 10^k); other spellings the general parser.
+  // Either way each value must equal std::from_chars of its text, bit for bit.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0, 1000);
+  std::uniform_int_distribution<int> decimals(0, 19), spelling(0, 9);
+  std::vector<std::string> fields;
+  std::string text = "t,x1,y1,z1,x2,y2,z2\n";
+  const std::size_t rows = 4000;
+  for (std::size_t i = 0; i < rows; ++i) {
+    std::string line = fmt::format("{}", i);  // times: integers, non-decreasing
+    fields.push_back(line);
+    for (int c = 0; c < 6; ++c) {
+      const double v = u(rng) * (spelling(rng) < 5 ? 1.0 : -1.0);
+      std::string f;
+      switch (spelling(rng)) {
+        case 0:
+          f = fmt::format("{:e}", v);
+          break;  // exponent: general path
+        case 1:
+          f = fmt::format("{}", v);
+          break;  // shortest round trip
+        case 2:
+          f = fmt::format("{:.0f}.{:017d}", v, i * 7919);
+          break;  // > 2^53 digits
+        case 3:
+          f = fmt::format("+{:.4f}", std::abs(v));
+          break;
+        case 4:
+          f = "-0.0000";
+          break;
+        default:
+          f = fmt::format("{:.{}f}", v, decimals(rng));
+          break;
+      }
+      fields.push_back(f);
+      line += "," + f;
+    }
+    text += line + "\n";
+  }
+  const auto path = test::fresh_dir("csv_exact") / "lors.csv";
+  test::write_file(path, text);
+  const LorBatch b = io::read_all_lors({path});
+  REQUIRE(b.size() == rows);
+  std::size_t mismatches = 0;
+  for (std::size_t k = 0; k < fields.size(); ++k) {
+    std::string_view f = fields[k];
+    if (f.front() == '+') f.remove_prefix(1);
+    double want = 0;
+    std::from_chars(f.data(), f.data() + f.size(), want);
+    const double got = b.data()[k];
+    if (std::memcmp(&got, &want, sizeof got) != 0) ++mismatches;
+  }
+  CHECK(mismatches == 0);
 }

@@ -112,6 +112,70 @@ SourceInfo make_info(const TextSource& src, const CsvLayout& layout,
   return info;
 }
 
+/// 10^0 .. 10^22: the powers of ten a double holds exactly.
+constexpr std::array<double, 23> kExactPow10{1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                             1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                             1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+/// The common number of PEPT files, "[+-]DIGITS[.DIGITS]" with at most 2^53 as its digits
+/// read as an integer M and at most 22 decimals K: parsed from p and the end of the number
+/// returned, or nullptr for anything else (the general parser, std::from_chars, decides).
+/// M and 10^K are exact doubles, so M / 10^K is one correctly rounded division (Clinger's
+/// fast path): exactly the double from_chars gives, several times faster.
+inline const char* parse_plain_decimal(const char* p, const char* end, double& out) noexcept {
+  bool negative = false;
+  if (p != end && (*p == '-' || *p == '+')) negative = *p++ == '-';
+  std::uint64_t m = 0;
+  int digits = 0;
+  const char* first = p;
+  while (p != end && static_cast<unsigned>(*p - '0') < 10u) {
+    m = m * 10 + static_cast<unsigned>(*p++ - '0');
+    ++digits;
+  }
+  if (p == first) return nullptr;
+  long decimals = 0;
+  if (p != end && *p == '.') {
+    const char* f = ++p;
+    while (p != end && static_cast<unsigned>(*p - '0') < 10u) {
+      m = m * 10 + static_cast<unsigned>(*p++ - '0');
+      ++digits;
+    }
+    decimals = p - f;
+    if (decimals == 0) return nullptr;
+  }
+  // 19 digits cannot overflow 64 bits; the bound on m makes it an exact double.
+  if (digits > 19 || m > (std::uint64_t{1} << 53) || decimals >= 23) return nullptr;
+  const double v = static_cast<double>(m) / kExactPow10[static_cast<std::size_t>(decimals)];
+  out = negative ? -v : v;
+  return p;
+}
+
+/// Parses a whole row of `ncol` plain decimals separated by `delim` (',' or ';': exactly
+/// one between fields; ' ': runs of blanks) into `v`. False if any field is not plain (a
+/// blank around a field, an exponent, inf, too many digits, a wrong count): the caller
+/// then parses the row with the general path, which also produces the error messages.
+inline bool parse_plain_row(std::string_view line, char delim, std::size_t ncol,
+                            double* v) noexcept {
+  const char* p = line.data();
+  const char* end = p + line.size();
+  const auto blank = [](char c) { return c == ' ' || c == '\t'; };
+  if (delim == ' ')
+    while (p != end && blank(*p)) ++p;
+  for (std::size_t j = 0; j < ncol; ++j) {
+    p = parse_plain_decimal(p, end, v[j]);
+    if (!p) return false;
+    if (delim == ' ') {
+      const char* q = p;
+      while (p != end && blank(*p)) ++p;
+      if (j + 1 < ncol && (q == p || p == end)) return false;
+    } else if (j + 1 < ncol) {
+      if (p == end || *p != delim) return false;
+      ++p;
+    }
+  }
+  return p == end;
+}
+
 template <class Batch>
 class CsvReader final : public BatchReader<Batch> {
   static constexpr std::size_t N = Batch::kCoreColumns;
@@ -157,13 +221,15 @@ class CsvReader final : public BatchReader<Batch> {
     while (out.size() < max_rows && src_.next_line(line)) {
       if (detail::is_blank(line)) continue;
       const std::uint64_t no = src_.line_number();
-      const std::size_t n = detail::split_fields(line, layout_.delim, f.data(), ncol + 1);
-      if (n != ncol)
-        throw InputError::at_line(src_.path(), no,
-                                  fmt::format("expected {} fields, found {}", ncol, n));
-      for (std::size_t j = 0; j < ncol; ++j) {
-        bool ok = detail::parse_double(f[j], v[j]);
-        if (!ok || !std::isfinite(v[j])) detail::bad_number(src_.path(), no, names_[j], f[j], ok);
+      if (!parse_plain_row(line, layout_.delim, ncol, v.data())) {
+        const std::size_t n = detail::split_fields(line, layout_.delim, f.data(), ncol + 1);
+        if (n != ncol)
+          throw InputError::at_line(src_.path(), no,
+                                    fmt::format("expected {} fields, found {}", ncol, n));
+        for (std::size_t j = 0; j < ncol; ++j) {
+          bool ok = detail::parse_double(f[j], v[j]);
+          if (!ok || !std::isfinite(v[j])) detail::bad_number(src_.path(), no, names_[j], f[j], ok);
+        }
       }
       core.fill(0.0);
       for (std::size_t j = 0; j < ncol; ++j)
