@@ -58,6 +58,11 @@ class PrefetchReader final : public BatchReader<Batch> {
     std::unique_lock<std::mutex> lock(m_);
     cv_.wait(lock, [this] { return ready_ || error_; });
     if (error_) std::rethrow_exception(error_);
+    // A consumed chunk's buffer (or `out`'s, whose rows are about to be replaced anyway)
+    // goes back to the worker for its next read: a stream then reuses its memory instead
+    // of allocating (and faulting in) fresh pages for every chunk.
+    if (!spare_.storage().capacity())
+      spare_ = current_.storage().capacity() ? std::move(current_) : std::move(out);
     current_ = std::move(slot_);
     slot_ = Batch();
     ready_ = false;
@@ -83,7 +88,7 @@ class PrefetchReader final : public BatchReader<Batch> {
     const std::size_t n = std::min(max_rows, current_.size() - offset_);
     if (offset_ == 0 && n == current_.size()) {
       std::swap(out, current_);  // the whole chunk: no copy
-      current_.clear();
+      current_ = Batch();
       offset_ = 0;
     } else {
       out.clear();
@@ -95,12 +100,15 @@ class PrefetchReader final : public BatchReader<Batch> {
 
   void run() {
     while (true) {
+      Batch batch;
       {
         std::unique_lock<std::mutex> lock(m_);
         cv_.wait(lock, [this] { return !ready_ || stop_; });
         if (stop_) return;
+        // A buffer used before (its rows are stale; the reader overwrites or clears them).
+        batch = std::move(spare_);
+        spare_ = Batch();
       }
-      Batch batch;
       bool more = false;
       std::exception_ptr error;
       try {
@@ -135,6 +143,7 @@ class PrefetchReader final : public BatchReader<Batch> {
   mutable std::mutex m_;
   std::condition_variable cv_;
   Batch slot_;          // filled by the worker
+  Batch spare_;         // a consumed chunk's buffer, for the worker's next read
   bool ready_ = false;  // slot_ holds the next chunk
   bool ended_ = false;  // the wrapped reader is exhausted
   bool stop_ = false;
