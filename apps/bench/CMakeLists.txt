@@ -9,3 +9,6 @@ target_link_libraries(peptflow_bench_python_overhead PRIVATE peptflow::peptflow 
                       peptflow_warnings)
 add_executable(peptflow_bench_load bench_load.cpp)
 target_link_libraries(peptflow_bench_load PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)
+# Whole-process `peptflow reconstruct` runs from HDF5 and CSV, against a baseline binary.
+add_executable(peptflow_bench_process bench_process.cpp)
+target_link_libraries(peptflow_bench_process PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)
