@@ -303,7 +303,7 @@ def make_dem_experiment(run, out, log):
         write_atomic(os.path.join(case, "case.done"), "ok\n")
     exp_dir = os.path.join(base, "experiment")
     if not os.path.isfile(os.path.join(exp_dir, "experiment.ini")):
-        cmd = [sys.executable, os.path.join(dem, "make_sample.py"), case, exp_dir]
+        cmd = [sys.executable, os.path.join(dem, "make_sample.py"), case, exp_dir, "--experiment"]
         if "begin" in run.keys:
             cmd += ["--begin", run.keys["begin"][0]]
         if "tracers_per_class" in run.keys:

@@ -188,3 +188,34 @@ def test_partials_of_recordings_merge_to_one_run(tmp_path):
     assert not os.path.exists(out)
     r = subprocess.run([PEPTFLOW, "merge", parts[0], "-o", parts[0]], capture_output=True, text=True)
     assert r.returncode == 2 and "also an input" in r.stderr
+
+
+def test_dem_run_is_a_job_of_the_campaign(tmp_path):
+    """A [dem] run: LIGGGHTS simulates the tiny mill, make_sample.py makes its experiment, then
+    peptflow power; the lever arm of the virtual-PEPT tracers agrees with the shell torque."""
+    path = write(tmp_path, """[campaign]
+name = dem sweep
+factors = speed_fraction
+[dem]
+name = tiny70
+preset = tiny
+set = speed=0.7, tracer_stride=10
+ranks = 1
+begin = 0.2
+tracers_per_class = 2
+speed_fraction = 0.7
+""")
+    out = str(tmp_path / "out")
+    r = tool("run", path, out, "--run", "tiny70", "--peptflow", PEPTFLOW)
+    assert r.returncode == 0, r.stderr + open(os.path.join(out, "runs", "tiny70", "run.log")).read()
+    rec = json.load(open(os.path.join(out, "runs", "tiny70", "run.json")))
+    summary = json.load(open(os.path.join(out, "runs", "tiny70", "summary.json")))
+    assert summary["regime"]["fraction_of_critical"] == pytest.approx(0.7, abs=0.02)
+    lever = summary["estimators"]["lever_arm"]
+    # One revolution of a few hundred beads, four tracers: the lever arm within 3 sigma.
+    assert abs(lever["power_W"] - rec["measured_net_power_W"]) < 3 * lever["combined_stderr_W"]
+    # A second run reuses the simulated case (case.done) and the experiment made from it.
+    case_log = os.path.join(out, "dem", "tiny70", "case", "log.liggghts")
+    mtime = os.stat(case_log).st_mtime_ns
+    r = tool("run", path, out, "--run", "tiny70", "--peptflow", PEPTFLOW)
+    assert r.returncode == 0 and os.stat(case_log).st_mtime_ns == mtime
