@@ -30,6 +30,8 @@ include(src/sim/sources.cmake)
 include(src/grid/sources.cmake)
 include(src/power/sources.cmake)
 include(src/config/sources.cmake)
+include(src/dem/sources.cmake)
+include(src/pipeline/sources.cmake)
 include(src/track/sources.cmake)
 include(src/reconstruct/multi/sources.cmake)
 
@@ -42,6 +44,8 @@ add_library(peptflow
   ${PEPTFLOW_MILL_SOURCES}
   ${PEPTFLOW_TRACK_SOURCES}
   ${PEPTFLOW_MULTI_SOURCES}
+  ${PEPTFLOW_DEM_SOURCES}
+  ${PEPTFLOW_PIPELINE_SOURCES}
 )
 add_library(peptflow::peptflow ALIAS peptflow)
 set_target_properties(peptflow PROPERTIES EXPORT_NAME peptflow VERSION ${PROJECT_VERSION})

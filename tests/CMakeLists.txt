@@ -59,7 +59,7 @@ peptflow_add_test(test_report
   report/vtk_test.cpp
 )
 peptflow_add_test(test_config config/config_test.cpp)
-peptflow_add_test(test_experiment power/experiment_test.cpp power/dem_test.cpp power/dem_sample_test.cpp)
+include(pipeline/tests.cmake)
 if(PEPTFLOW_BUILD_APPS)
   # Runs `peptflow power` and renders its report in headless Chromium.
   peptflow_add_test(test_power_cli report/power_cli_test.cpp report/render_test.cpp)

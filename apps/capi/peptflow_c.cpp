@@ -10,7 +10,7 @@
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/core/version.hpp"
-#include "peptflow/power/experiment.hpp"
+#include "peptflow/pipeline/experiment.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
 #include "peptflow/reconstruct/multi.hpp"
 #include "peptflow/report/html.hpp"
@@ -163,7 +163,7 @@ pf_status pf_power(pf_context* context, const char* config_path, const char* rep
     if (summary == nullptr) return argument_error(context, "pf_power: summary is NULL");
     namespace pw = peptflow::power;
     const auto cfg = peptflow::config::load_experiment(config_path);
-    const pw::ExperimentResult r = pw::run_experiment(cfg);
+    const peptflow::pipeline::ExperimentResult r = peptflow::pipeline::run_experiment(cfg);
     if (report_dir) peptflow::report::write_power_outputs(r, report_dir);
     pf_power_summary s{};
     s.measured_w = r.measured.net_power_w;

@@ -8,7 +8,7 @@
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/grid/eulerian.hpp"
-#include "peptflow/power/experiment.hpp"
+#include "peptflow/pipeline/classes.hpp"
 #include "peptflow/report/html.hpp"
 
 namespace peptflow::cli {
@@ -34,25 +34,21 @@ int run_bin(const std::vector<std::string>& args) {
     throw UsageError{"--output: 'bin' writes .csv or .h5 (got '" + output + "')"};
 
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
-  std::vector<grid::BinnedClass> binned;
-  for (const auto& cls : cfg.classes) {
-    const LocationBatch traj =
-        power::class_trajectories(cfg, cls, nullptr, nullptr, interrupt_flag());
-    binned.push_back(grid::bin_class(traj, cfg.grid, cfg.blocks));
-  }
+  pipeline::BinOptions bo;
+  bo.blocks = cfg.blocks;
+  const std::vector<pipeline::ClassRun> runs = pipeline::bin_classes(cfg, bo, interrupt_flag());
   std::vector<report::NamedGrid> grids;
-  for (std::size_t k = 0; k < cfg.classes.size(); ++k)
-    grids.push_back(report::NamedGrid{cfg.classes[k].name, &binned[k].total, cfg.classes[k].mass_kg,
-                                      0.0, cfg.power.g});
+  for (const auto& run : runs)
+    grids.push_back(report::NamedGrid{run.name, &run.binned.total, run.mass_kg, 0.0, cfg.power.g});
   check_interrupted();
   if (ext == ".csv")
     write_file_atomic(output, report::cell_fields_csv(grids));
   else
     report::write_cell_fields_hdf5(grids, output);
-  for (std::size_t k = 0; k < cfg.classes.size(); ++k)
-    fmt::print("{}: {} tracers, {:.1f} s observed, {:.4f} outside the mill\n", cfg.classes[k].name,
-               binned[k].tracers, binned[k].total.observed_time_s(),
-               binned[k].total.fraction_outside());
+  for (const auto& run : runs)
+    fmt::print("{}: {} tracers, {:.1f} s observed, {:.4f} outside the mill\n", run.name,
+               run.binned.tracers, run.binned.total.observed_time_s(),
+               run.binned.total.fraction_outside());
   fmt::print("fields: {}\n", output);
   return 0;
 }

@@ -10,8 +10,8 @@
 #include "peptflow/core/error.hpp"
 #include "peptflow/grid/eulerian.hpp"
 #include "peptflow/io/reader.hpp"
+#include "peptflow/pipeline/classes.hpp"
 #include "peptflow/power/estimators.hpp"
-#include "peptflow/power/experiment.hpp"
 #include "peptflow/report/vtk.hpp"
 
 namespace peptflow::cli {
@@ -62,21 +62,21 @@ int run_export_vtk(const std::vector<std::string>& args) {
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
   std::filesystem::create_directories(output);
   const double omega = cfg.speed_rpm ? power::rpm_to_rad_s(*cfg.speed_rpm) : 0.0;
-  std::vector<grid::BinnedClass> binned;
-  for (const auto& cls : cfg.classes) {
-    const LocationBatch traj = power::class_trajectories(cfg, cls);
-    binned.push_back(grid::bin_class(traj, cfg.grid, cfg.blocks));
+  pipeline::BinOptions bo;
+  bo.blocks = cfg.blocks;
+  bo.on_trajectories = [&](const config::ClassConfig& cls, const LocationBatch& traj) {
     const auto path = std::filesystem::path(output) / ("trajectories_" + cls.name + ".vtp");
     report::write_trajectories_vtp(traj, path);
     fmt::print("{}: {} points -> {}\n", cls.name, traj.size(), path.string());
-  }
+  };
+  const std::vector<pipeline::ClassRun> runs = pipeline::bin_classes(cfg, bo);
   std::vector<report::NamedGrid> grids;
-  for (std::size_t k = 0; k < cfg.classes.size(); ++k)
-    grids.push_back(report::NamedGrid{cfg.classes[k].name, &binned[k].total, cfg.classes[k].mass_kg,
-                                      omega, cfg.power.g});
+  for (const auto& run : runs)
+    grids.push_back(
+        report::NamedGrid{run.name, &run.binned.total, run.mass_kg, omega, cfg.power.g});
   const auto grid_path = std::filesystem::path(output) / "grid.vtu";
   report::write_grids_vtu(grids, grid_path, vo);
-  fmt::print("grid: {} cells x {} classes -> {}{}\n", binned.front().total.cell_count(),
+  fmt::print("grid: {} cells x {} classes -> {}{}\n", runs.front().binned.total.cell_count(),
              grids.size(), grid_path.string(),
              omega > 0.0 ? "" : " (no cell power: [mill] speed is a log)");
   return 0;

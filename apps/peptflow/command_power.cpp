@@ -7,7 +7,7 @@
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "peptflow/config/experiment.hpp"
-#include "peptflow/power/experiment.hpp"
+#include "peptflow/pipeline/experiment.hpp"
 #include "peptflow/report/html.hpp"
 
 namespace peptflow::cli {
@@ -46,12 +46,12 @@ int run_power(const std::vector<std::string>& args) {
   std::vector<report::ReportFigure> figures;
   for (const auto& path : bench_svgs)
     figures.push_back(report::read_svg_figure(path, "Speed against error (" + path + ")"));
-  const power::ExperimentResult r = power::run_experiment(cfg, interrupt_flag());
+  const pipeline::ExperimentResult r = pipeline::run_experiment(cfg, interrupt_flag());
   check_interrupted();
   bool reconstructed = false;
   for (const auto& c : r.classes)
     reconstructed |=
-        c.source == power::DataSource::lors || c.source == power::DataSource::virtual_pept;
+        c.source == pipeline::DataSource::lors || c.source == pipeline::DataSource::virtual_pept;
   if (reconstructed && figures.empty() && !no_bench) {
     // The standard scene with fewer LoRs (the full `peptflow bench` takes minutes): the
     // methods' relative speeds and errors at the configured sample size and around it.

@@ -23,7 +23,7 @@
 #include "peptflow/grid/eulerian.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
-#include "peptflow/power/experiment.hpp"
+#include "peptflow/pipeline/experiment.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
 #include "peptflow/reconstruct/multi.hpp"
 #include "peptflow/report/html.hpp"
@@ -280,20 +280,20 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "bin_config",
       [](const std::filesystem::path& config_path) {
-        std::vector<grid::BinnedClass> binned;
+        std::vector<pipeline::ClassRun> runs;
         config::ExperimentConfig cfg;
         {
           py::gil_scoped_release nogil;
           cfg = config::load_experiment(config_path);
-          for (const auto& cls : cfg.classes)
-            binned.push_back(
-                grid::bin_class(power::class_trajectories(cfg, cls), cfg.grid, cfg.blocks));
+          pipeline::BinOptions bo;
+          bo.blocks = cfg.blocks;
+          runs = pipeline::bin_classes(cfg, bo);
         }
         py::dict out;
-        for (std::size_t k = 0; k < cfg.classes.size(); ++k) {
-          py::dict d = fields_dict(binned[k].total, 0.0, cfg.power.g);
-          d["tracers"] = binned[k].tracers;
-          out[py::str(cfg.classes[k].name)] = d;
+        for (const auto& run : runs) {
+          py::dict d = fields_dict(run.binned.total, 0.0, cfg.power.g);
+          d["tracers"] = run.binned.tracers;
+          out[py::str(run.name)] = d;
         }
         return out;
       },
@@ -307,7 +307,7 @@ PYBIND11_MODULE(_core, m) {
         {
           py::gil_scoped_release nogil;
           const auto cfg = config::load_experiment(config_path);
-          const power::ExperimentResult r = power::run_experiment(cfg);
+          const pipeline::ExperimentResult r = pipeline::run_experiment(cfg);
           if (report_dir) report::write_power_outputs(r, *report_dir);
           if (vtk_dir) {
             std::vector<report::NamedGrid> grids;

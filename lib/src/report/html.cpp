@@ -27,7 +27,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 std::size_t idx(Estimator e) { return static_cast<std::size_t>(e); }
 
-bool computed(const power::ExperimentResult& r, Estimator e) {
+bool computed(const pipeline::ExperimentResult& r, Estimator e) {
   return r.power.has_velocity || e == Estimator::lever_arm;
 }
 
@@ -208,7 +208,7 @@ ReportFigure read_svg_figure(const std::filesystem::path& path, const std::strin
   return ReportFigure{title, text.substr(start, end + 6 - start)};
 }
 
-std::string render_report(const power::ExperimentResult& r,
+std::string render_report(const pipeline::ExperimentResult& r,
                           const std::vector<ReportFigure>& extra) {
   const auto& cfg = r.config;
   std::string h;
@@ -356,7 +356,7 @@ std::string render_report(const power::ExperimentResult& r,
         "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td "
         "class=\"l\">{}</td><td>{}</td><td>{}</td>"
         "<td>{}</td><td>{:.1f}</td><td>{:.4f}</td></tr>\n",
-        xml_escape(c.name), c.diameter_mm, c.mass_kg, power::to_string(c.source), c.rows_read,
+        xml_escape(c.name), c.diameter_mm, c.mass_kg, pipeline::to_string(c.source), c.rows_read,
         c.locations, c.binned.tracers, c.binned.total.observed_time_s(),
         c.binned.total.fraction_outside());
   h += "</table>\n";
@@ -369,7 +369,7 @@ std::string render_report(const power::ExperimentResult& r,
   {
     std::string kinds;
     for (const auto& c : r.classes) {
-      const std::string k(power::to_string(c.source));
+      const std::string k(pipeline::to_string(c.source));
       if (kinds.find(k) == std::string::npos) kinds += (kinds.empty() ? "" : ", ") + k;
     }
     h += xml_escape(kinds) + ".";
@@ -393,7 +393,7 @@ std::string render_report(const power::ExperimentResult& r,
   return h;
 }
 
-std::string summary_json(const power::ExperimentResult& r) {
+std::string summary_json(const pipeline::ExperimentResult& r) {
   JsonWriter j;
   j.begin_object();
   j.key("peptflow_version").value(version());
@@ -461,7 +461,7 @@ std::string summary_json(const power::ExperimentResult& r) {
     j.key("name").value(c.name);
     j.key("mass_kg").value(c.mass_kg);
     j.key("diameter_mm").value(c.diameter_mm);
-    j.key("source").value(power::to_string(c.source));
+    j.key("source").value(pipeline::to_string(c.source));
     j.key("rows_read").value(c.rows_read);
     j.key("rows_binned").value(c.locations);
     j.key("tracers").value(static_cast<std::uint64_t>(c.binned.tracers));
@@ -512,7 +512,7 @@ std::string cell_fields_csv(const std::vector<NamedGrid>& grids) {
   return out;
 }
 
-std::string estimators_csv(const power::ExperimentResult& r) {
+std::string estimators_csv(const pipeline::ExperimentResult& r) {
   std::string out = "estimator,class,power_W,stderr_W,agrees\n";
   for (Estimator e : kEstimators) {
     if (!computed(r, e)) continue;
@@ -527,7 +527,7 @@ std::string estimators_csv(const power::ExperimentResult& r) {
   return out;
 }
 
-std::vector<std::filesystem::path> write_power_outputs(const power::ExperimentResult& r,
+std::vector<std::filesystem::path> write_power_outputs(const pipeline::ExperimentResult& r,
                                                        const std::filesystem::path& outdir,
                                                        const std::vector<ReportFigure>& extra) {
   // Render everything first: an error here leaves nothing behind.

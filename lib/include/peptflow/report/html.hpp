@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "peptflow/grid/eulerian.hpp"
-#include "peptflow/power/experiment.hpp"
+#include "peptflow/pipeline/experiment.hpp"
 
 namespace peptflow::report {
 
@@ -36,11 +36,11 @@ struct ReportFigure {
 ReportFigure read_svg_figure(const std::filesystem::path& path, const std::string& title);
 
 /// The report page; `extra` figures go into the section "Reconstruction".
-std::string render_report(const power::ExperimentResult& result,
+std::string render_report(const pipeline::ExperimentResult& result,
                           const std::vector<ReportFigure>& extra = {});
 
 /// summary.json text.
-std::string summary_json(const power::ExperimentResult& result);
+std::string summary_json(const pipeline::ExperimentResult& result);
 
 /// One named grid for a table of cell fields.
 struct NamedGrid {
@@ -64,11 +64,11 @@ void write_cell_fields_hdf5(const std::vector<NamedGrid>& grids, const std::file
 
 /// CSV of the estimators: estimator, class ("total" for the sum), power_W, stderr_W,
 /// then the measured power and its standard error on a row of its own.
-std::string estimators_csv(const power::ExperimentResult& result);
+std::string estimators_csv(const pipeline::ExperimentResult& result);
 
 /// Writes summary.json, report.html, estimators.csv and cells.csv into `outdir` (created if
 /// missing). Returns the paths written.
-std::vector<std::filesystem::path> write_power_outputs(const power::ExperimentResult& result,
+std::vector<std::filesystem::path> write_power_outputs(const pipeline::ExperimentResult& result,
                                                        const std::filesystem::path& outdir,
                                                        const std::vector<ReportFigure>& extra = {});
 

@@ -3,7 +3,7 @@
 // Trajectories (.vtp, VTK XML PolyData): one polyline per tracer id (rows of a tracer in
 // time order; without a `tracer` column the whole batch is one polyline). Points are the
 // locations x, y, z in mm, in whatever frame the batch is in (camera frame for `peptflow
-// track` output, mill frame for power::class_trajectories). Point data: `time` (ms),
+// track` output, mill frame for pipeline::class_trajectories). Point data: `time` (ms),
 // `tracer`, `error` (mm) and, when the batch has vx, vy, vz, `velocity` (3 components,
 // m/s = mm/ms) and `speed` (|v|, m/s). Cell data (one value per polyline): `tracer`.
 //

@@ -14,7 +14,7 @@
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/liggghts.hpp"
 #include "peptflow/io/reader.hpp"
-#include "peptflow/power/experiment.hpp"
+#include "peptflow/pipeline/experiment.hpp"
 #include "test_util.hpp"
 
 namespace fs = std::filesystem;
@@ -131,9 +131,9 @@ TEST_CASE("DEM classes: lever-arm power of the tiny mill equals the shell power 
   REQUIRE(cfg.classes.size() == 2);
   CHECK(cfg.classes[0].dump.select.types == std::vector<int>{1});
   CHECK(cfg.classes[1].dump.select.radius_min_mm == 2.9);
-  const auto r = power::run_experiment(cfg);
+  const auto r = pipeline::run_experiment(cfg);
   for (const auto& c : r.classes) {
-    CHECK(c.source == power::DataSource::dem);
+    CHECK(c.source == pipeline::DataSource::dem);
     CHECK(c.binned.total.fraction_outside() < 1e-9);  // every bead centre is inside the shell
   }
   // Every particle of a class in every step: the selected rows of the 61 steps.
@@ -169,7 +169,7 @@ TEST_CASE("DEM classes: lever-arm power of the tiny mill equals the shell power 
   every3.replace(every3.find("select_type = 1\n"), 16, "select_type = 1\ndem_every = 3\n");
   every3.replace(every3.find("select_radius_mm"), 0, "dem_every = 3\n");
   test::write_file(dir / "every3.ini", every3);
-  const auto r3 = power::run_experiment(config::load_experiment(dir / "every3.ini"));
+  const auto r3 = pipeline::run_experiment(config::load_experiment(dir / "every3.ini"));
   CHECK(r3.classes[0].rows_read * 61 == r.classes[0].rows_read * 21);
   const auto& lever3 = r3.power[Estimator::lever_arm];
   INFO("every 3rd step: lever arm " << lever3.value_w << " +- " << lever3.stderr_w << " W");
@@ -186,7 +186,7 @@ TEST_CASE("DEM classes carry the dump's velocities, turned into the mill frame, 
   const fs::path dir = test::fresh_dir("dem_tiny_velocities");
   test::write_file(dir / "tiny.ini", tiny_ini(0.02, 0.02));
   const auto cfg = config::load_experiment(dir / "tiny.ini");
-  const LocationBatch mill = power::class_trajectories(cfg, cfg.classes[0]);
+  const LocationBatch mill = pipeline::class_trajectories(cfg, cfg.classes[0]);
   io::DumpReadOptions o;
   o.dt_s = kDt;
   o.step_origin = kOrigin;
@@ -239,13 +239,13 @@ TEST_CASE("DEM keys need a dump; a dump without a time step names the key", "[de
   csv.replace(csv.find("data = "), csv.find('\n', csv.find("data = ")) - csv.find("data = "),
               "data = loc.csv");
   test::write_file(dir / "csv.ini", csv);
-  CHECK_THROWS_WITH(power::run_experiment(config::load_experiment(dir / "csv.ini")),
+  CHECK_THROWS_WITH(pipeline::run_experiment(config::load_experiment(dir / "csv.ini")),
                     Catch::Contains("csv.ini:16:") && Catch::Contains("need LIGGGHTS dumps"));
   // No dem_dt_s: the dump has no ITEM: TIME, the message names class.dem_dt_s.
   std::string no_dt = ini;
   no_dt.erase(no_dt.find("dem_dt_s = 2e-5\n"), 16);
   test::write_file(dir / "nodt.ini", no_dt);
-  CHECK_THROWS_WITH(power::run_experiment(config::load_experiment(dir / "nodt.ini")),
+  CHECK_THROWS_WITH(pipeline::run_experiment(config::load_experiment(dir / "nodt.ini")),
                     Catch::Contains("nodt.ini:11:") && Catch::Contains("class.dem_dt_s"));
 }
 
@@ -330,12 +330,12 @@ sample_size = 200
                                            "dem_step_origin = 1000\nvirtual_pept = true\n") +
                        "[virtual_pept]\nseed = 11\n");
 
-  const auto dem = power::run_experiment(config::load_experiment(dir / "dem.ini"));
+  const auto dem = pipeline::run_experiment(config::load_experiment(dir / "dem.ini"));
   const auto cfg_vp = config::load_experiment(dir / "vp.ini");
   REQUIRE(cfg_vp.classes[0].virtual_pept);
-  const auto vpt = power::run_experiment(cfg_vp);
-  REQUIRE(dem.classes[0].source == power::DataSource::dem);
-  REQUIRE(vpt.classes[0].source == power::DataSource::virtual_pept);
+  const auto vpt = pipeline::run_experiment(cfg_vp);
+  REQUIRE(dem.classes[0].source == pipeline::DataSource::dem);
+  REQUIRE(vpt.classes[0].source == pipeline::DataSource::virtual_pept);
   CHECK(dem.classes[0].binned.tracers == 1);
   CHECK(vpt.classes[0].binned.tracers == 1);
 
@@ -346,7 +346,7 @@ sample_size = 200
   // Virtual PEPT: 10,000 LoRs/s at the centre of the default camera, 200 per location:
   // ~40 locations/s. Each location's error is a few mm at most (sigma 4 mm blur over
   // ~100 kept LoRs: ~0.5-1 mm per axis, worse along the camera's z).
-  const LocationBatch traj = power::class_trajectories(cfg_vp, cfg_vp.classes[0]);
+  const LocationBatch traj = pipeline::class_trajectories(cfg_vp, cfg_vp.classes[0]);
   REQUIRE(traj.size() > 100);
   double sq = 0.0;
   for (std::size_t i = 0; i < traj.size(); ++i) {
@@ -365,5 +365,5 @@ sample_size = 200
   INFO("lever arm: all-particle " << a.value_w << " W, virtual PEPT " << b.value_w << " W");
   CHECK(std::abs(b.value_w - a.value_w) < 1.0 * per_mm);
   // Seeded: the same configuration gives the same answer, bit for bit.
-  CHECK(power::run_experiment(cfg_vp).power[Estimator::lever_arm].value_w == b.value_w);
+  CHECK(pipeline::run_experiment(cfg_vp).power[Estimator::lever_arm].value_w == b.value_w);
 }

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "peptflow/config/experiment.hpp"
-#include "peptflow/power/experiment.hpp"
+#include "peptflow/pipeline/experiment.hpp"
 #include "test_util.hpp"
 
 namespace fs = std::filesystem;
@@ -19,11 +19,11 @@ namespace {
 
 fs::path sample_dir() { return test::data_dir() / "dem" / "lab70"; }
 
-const power::ExperimentResult& run(const char* ini) {
-  static std::map<std::string, power::ExperimentResult> cache;
+const pipeline::ExperimentResult& run(const char* ini) {
+  static std::map<std::string, pipeline::ExperimentResult> cache;
   auto it = cache.find(ini);
   if (it == cache.end())
-    it = cache.emplace(ini, power::run_experiment(config::load_experiment(sample_dir() / ini)))
+    it = cache.emplace(ini, pipeline::run_experiment(config::load_experiment(sample_dir() / ini)))
              .first;
   return it->second;
 }
@@ -91,7 +91,7 @@ TEST_CASE(
   const auto& r = run("experiment.ini");
   const double p_dem = r.measured.net_power_w;
   for (const auto& c : r.classes) {
-    CHECK(c.source == power::DataSource::virtual_pept);
+    CHECK(c.source == pipeline::DataSource::virtual_pept);
     CHECK(c.binned.tracers == 3);
   }
   for (const Expected& x : kExpected) {

@@ -11,7 +11,7 @@
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
-#include "peptflow/power/experiment.hpp"
+#include "peptflow/pipeline/experiment.hpp"
 #include "peptflow/report/html.hpp"
 #include "test_util.hpp"
 
@@ -44,9 +44,9 @@ double truth_total() {
   return std::stod(m[1]);
 }
 
-const power::ExperimentResult& sample_result() {
-  static const power::ExperimentResult r =
-      power::run_experiment(config::load_experiment(sample_ini()));
+const pipeline::ExperimentResult& sample_result() {
+  static const pipeline::ExperimentResult r =
+      pipeline::run_experiment(config::load_experiment(sample_ini()));
   return r;
 }
 
@@ -75,7 +75,7 @@ TEST_CASE("lever-arm power of the sample agrees with the generator's exact power
   CHECK(r.agrees[static_cast<std::size_t>(Estimator::lever_arm)]);
   // Every class's recording is trajectories (with velocities), 3 tracers each.
   for (const auto& c : r.classes) {
-    CHECK(c.source == power::DataSource::trajectories);
+    CHECK(c.source == pipeline::DataSource::trajectories);
     CHECK(c.binned.tracers == 3);
     CHECK(c.binned.total.fraction_outside() < 1e-3);
   }
@@ -117,7 +117,7 @@ TEST_CASE("a time range crops both the PEPT data and the torque log", "[experime
   auto cfg = config::load_experiment(sample_ini());
   cfg.t_begin_s = 0.0;
   cfg.t_end_s = 15.0;
-  const auto r = power::run_experiment(cfg);
+  const auto r = pipeline::run_experiment(cfg);
   // 15 s at 55 rpm = 13.75 revolutions: 13 whole ones.
   CHECK(r.measured.revolutions == 13);
   CHECK(r.measured.t_end_s <= 15.0);
@@ -131,7 +131,7 @@ TEST_CASE("a cartesian grid gives the same lever-arm power", "[experiment]") {
   cfg.grid.kind = grid::GridKind::cartesian;
   cfg.grid.nx = 20;
   cfg.grid.ny = 20;
-  const auto r = power::run_experiment(cfg);
+  const auto r = pipeline::run_experiment(cfg);
   // The lever arm sums f_i X_i with X_i each cell's mean position: independent of the layout.
   CHECK(r.power[Estimator::lever_arm].value_w ==
         Approx(sample_result().power[Estimator::lever_arm].value_w).epsilon(1e-9));
@@ -158,8 +158,8 @@ TEST_CASE("locations without velocities are tracked first", "[experiment]") {
   }
   cfg.classes.resize(1);
   cfg.classes[0].data = {path};
-  const auto r = power::run_experiment(cfg);
-  CHECK(r.classes[0].source == power::DataSource::locations);
+  const auto r = pipeline::run_experiment(cfg);
+  CHECK(r.classes[0].source == pipeline::DataSource::locations);
   CHECK(r.power.has_velocity);
   // One tracer of 15 kg: its own time-average X. Tracking drops a few rows at the ends of
   // velocity windows only, so the lever arm stays within its standard error of the same
@@ -175,7 +175,7 @@ TEST_CASE("locations without velocities are tracked first", "[experiment]") {
     w->commit();
   }
   cfg2.classes[0].data = {given};
-  const auto r2 = power::run_experiment(cfg2);
+  const auto r2 = pipeline::run_experiment(cfg2);
   const auto& a = r.power[Estimator::lever_arm];
   const auto& e = r2.power[Estimator::lever_arm];
   CHECK(std::abs(a.value_w - e.value_w) < e.stderr_w);
@@ -223,8 +223,8 @@ TEST_CASE("LoR recordings are reconstructed and tracked: same lever arm", "[expe
   cfg.reconstruct.sample_size = 100;
   cfg.track.expected_tracers = 1;
   cfg.blocks.count = 5;
-  const auto r = power::run_experiment(cfg);
-  REQUIRE(r.classes[0].source == power::DataSource::lors);
+  const auto r = pipeline::run_experiment(cfg);
+  REQUIRE(r.classes[0].source == pipeline::DataSource::lors);
   CHECK(r.classes[0].rows_read == simulator.summary().lors());
   // One location per 100 LoRs; tracking drops the few at the ends of velocity windows and
   // the outliers that scattered and random LoRs pull away.
@@ -234,7 +234,7 @@ TEST_CASE("LoR recordings are reconstructed and tracked: same lever arm", "[expe
         0.8 * static_cast<double>(r.classes[0].rows_read) / 100.0);
   auto cfg2 = cfg;
   cfg2.classes[0].data = {given};
-  const auto r2 = power::run_experiment(cfg2);
+  const auto r2 = pipeline::run_experiment(cfg2);
   const auto& a = r.power[Estimator::lever_arm];
   const auto& b = r2.power[Estimator::lever_arm];
   INFO("from LoRs " << a.value_w << " +- " << a.stderr_w << ", from the path " << b.value_w
@@ -298,7 +298,7 @@ TEST_CASE("a tachometer log and an empty-mill torque log", "[experiment]") {
   const auto cfg = config::load_experiment(dir / "exp.ini");
   CHECK(cfg.speed_log == dir / "speed.csv");
   CHECK(cfg.measurement.empty_torque_log == dir / "empty.csv");
-  const auto r = power::run_experiment(cfg);
+  const auto r = pipeline::run_experiment(cfg);
   CHECK(r.empty_torque_nm == Approx(0.35).margin(0.003));
   CHECK(r.speed_rpm == Approx(55.0).margin(0.05));
   const auto& ref = sample_result();

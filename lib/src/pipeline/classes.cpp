@@ -1,0 +1,299 @@
+// Each class of an experiment: data -> mill-frame trajectories -> grids (pipeline/classes.hpp).
+#include "peptflow/pipeline/classes.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "peptflow/core/error.hpp"
+#include "peptflow/dem/particles.hpp"
+#include "peptflow/dem/virtual_pept.hpp"
+#include "peptflow/grid/mill_frame.hpp"
+#include "peptflow/io/memory.hpp"
+#include "peptflow/io/reader.hpp"
+#include "peptflow/reconstruct/birmingham.hpp"
+#include "peptflow/reconstruct/multi.hpp"
+#include "peptflow/reconstruct/stream.hpp"
+#include "peptflow/track/track.hpp"
+
+namespace peptflow::pipeline {
+namespace {
+
+bool has_velocity_columns(const LocationBatch& b) {
+  return b.find_extra("vx") && b.find_extra("vy") && b.find_extra("vz");
+}
+
+/// Reconstructs a LoR stream (memory bounded by the chunk size, whatever the recording's
+/// length); only the locations (1 per sample) are kept in memory.
+LocationBatch reconstruct_lors(io::LorReader& source, const config::ReconstructConfig& rc,
+                               std::uint64_t& lors_read, CancelFlag cancel) {
+  io::LorReader* reader = &source;
+  io::MemoryWriter<LocationBatch> writer;
+  if (rc.method == "multi") {
+    reconstruct::MultiOptions mo;
+    mo.sample_size = rc.sample_size;
+    mo.overlap = rc.overlap;
+    mo.threads = rc.threads;
+    mo.cancel = cancel;
+    lors_read += reconstruct::multi_tracer_stream(*reader, writer, mo).lors;
+    return writer.take_rows();
+  }
+  reconstruct::BirminghamOptions bo;
+  bo.method = reconstruct::method_from_string(rc.method, "reconstruct.method");
+  bo.sample_size = rc.sample_size;
+  bo.overlap = rc.overlap;
+  bo.fopt = rc.fopt;
+  bo.threads = rc.threads;
+  bo.cancel = cancel;
+  lors_read += reconstruct::reconstruct_stream(*reader, writer, bo).lors_read;
+  return writer.take_rows();
+}
+
+LocationBatch reconstruct_lors(const std::filesystem::path& path,
+                               const config::ReconstructConfig& rc, std::uint64_t& lors_read,
+                               CancelFlag cancel) {
+  auto reader = io::open_lors({path});
+  return reconstruct_lors(*reader, rc, lors_read, cancel);
+}
+
+LocationBatch track_locations(const LocationBatch& locations, const config::TrackConfig& tc) {
+  track::TrackOptions to;
+  if (tc.max_error_mm) to.filter.max_error_mm = *tc.max_error_mm;
+  to.link.max_gap_ms = tc.max_gap_ms;
+  to.link.max_speed_mm_per_ms = tc.max_speed_m_s;
+  to.link.expected_tracers = tc.expected_tracers;
+  to.velocity.window = tc.velocity_window;
+  to.velocity.max_gap_ms = tc.max_gap_ms;
+  return track::track(locations, to).trajectories;
+}
+
+/// Keeps rows with t (ms) in [begin, end].
+LocationBatch in_time_range(const LocationBatch& b, std::optional<double> begin_s,
+                            std::optional<double> end_s) {
+  if (!begin_s && !end_s) return b;
+  const double lo = begin_s ? 1000.0 * *begin_s : -INFINITY;
+  const double hi = end_s ? 1000.0 * *end_s : INFINITY;
+  LocationBatch out;
+  for (const auto& e : b.extras()) out.add_extra(e.name);
+  std::size_t run_start = 0;
+  bool in_run = false;
+  for (std::size_t i = 0; i <= b.size(); ++i) {
+    const bool keep = i < b.size() && b(i, LocationBatch::t) >= lo && b(i, LocationBatch::t) <= hi;
+    if (keep && !in_run) {
+      run_start = i;
+      in_run = true;
+    } else if (!keep && in_run) {
+      out.append(b, run_start, i - run_start);
+      in_run = false;
+    }
+  }
+  return out;
+}
+
+/// A DEM class: all selected particles as trajectories (the dump's vx, vy, vz), or each of
+/// tracer_ids through the simulated camera, reconstruction and tracking (virtual PEPT).
+/// Returns camera-frame (= DEM-frame) trajectories with `tracer` = particle id.
+LocationBatch dem_trajectories(const config::ExperimentConfig& config,
+                               const config::ClassConfig& cls, DataSource& kind,
+                               std::uint64_t& read, CancelFlag cancel) {
+  std::unique_ptr<io::LiggghtsDumpReader> reader;
+  try {
+    reader = dem::open_dump(cls.data, cls.dump);
+  } catch (const InputError& e) {
+    if (!(cls.dump.dt_s > 0.0) && e.reason().find("ITEM: TIME") != std::string::npos)
+      throw InputError::at_line(config.source.string(), cls.line,
+                                "class '" + cls.name + "': " + e.path() +
+                                    " has no ITEM: TIME: give its time step as class.dem_dt_s");
+    throw;
+  }
+  if (!cls.virtual_pept) {
+    kind = DataSource::dem;
+    return dem::read_particles(*reader, cls.dem_every, cls.data.front(), read);
+  }
+  kind = DataSource::virtual_pept;
+  const auto& vp = config.virtual_pept;
+  dem::VirtualPeptOptions vo;
+  vo.camera = vp.camera;
+  vo.offset_mm =
+      vp.offset_mm ? *vp.offset_mm : Eigen::Vector3d(vp.camera.centre() - config.mill.centre);
+  vo.seed = vp.seed;
+  config::TrackConfig tc = config.track;
+  tc.expected_tracers = 1;  // one tracer per run
+  dem::VirtualPeptStages stages;
+  stages.reconstruct = [&](io::LorReader& lors) {
+    return reconstruct_lors(lors, config.reconstruct, read, cancel);
+  };
+  stages.track = [&](const LocationBatch& locs) { return track_locations(locs, tc); };
+  return dem::virtual_pept(dem::read_tracer_paths(*reader), cls.dump.select.ids, vo, stages,
+                           "class '" + cls.name + "'", cls.data.front().string());
+}
+
+/// Tracer groups for the scatter between tracers: at most this many, tracer rank mod G.
+constexpr std::size_t kTracerGroups = 16;
+
+/// A class's tracers in G = min(tracers, kTracerGroups) groups (by the rank of the tracer
+/// id, modulo G), each binned on its own over the whole time line: independent repeats of
+/// the experiment with fewer tracers. Empty for a class of one tracer. Groups that give no
+/// usable grid (too few samples) are left out.
+std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& traj,
+                                                const grid::GridOptions& go,
+                                                const grid::BlockOptions& blocks) {
+  std::vector<grid::ClassGrid> out;
+  const ExtraColumn* tr = traj.find_extra("tracer");
+  if (!tr) return out;
+  std::vector<double> ids(tr->values.begin(), tr->values.end());
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  if (ids.size() < 2) return out;
+  const std::size_t groups = std::min(ids.size(), kTracerGroups);
+  std::vector<LocationBatch> rows(groups);
+  for (auto& g : rows)
+    for (const auto& e : traj.extras()) g.add_extra(e.name);
+  for (std::size_t i = 0; i < traj.size();) {
+    const double id = tr->values[i];
+    std::size_t j = i + 1;
+    while (j < traj.size() && tr->values[j] == id) ++j;  // a run of one tracer's rows
+    const auto rank =
+        static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
+    rows[rank % groups].append(traj, i, j - i);
+    i = j;
+  }
+  grid::BlockOptions one = blocks;
+  one.count = 1;
+  one.block_ms = 0.0;
+  for (auto& g : rows) {
+    try {
+      out.push_back(grid::bin_class(g, go, one).total);
+    } catch (const OptionError&) {
+      throw;
+    } catch (const Error&) {
+      // A group without usable samples is no repeat of the experiment: leave it out.
+    }
+  }
+  if (out.size() < 2) out.clear();
+  return out;
+}
+
+}  // namespace
+
+std::string_view to_string(DataSource s) noexcept {
+  switch (s) {
+    case DataSource::trajectories:
+      return "trajectories";
+    case DataSource::locations:
+      return "locations";
+    case DataSource::lors:
+      return "lors";
+    case DataSource::dem:
+      return "dem";
+    case DataSource::virtual_pept:
+      return "virtual_pept";
+  }
+  return "?";
+}
+
+LocationBatch class_trajectories(const config::ExperimentConfig& config,
+                                 const config::ClassConfig& cls, DataSource* source,
+                                 std::uint64_t* rows_read, CancelFlag cancel) {
+  LocationBatch all;
+  double next_tracer = 0.0;
+  DataSource kind = DataSource::trajectories;
+  std::uint64_t read = 0;
+  // DEM dumps: all files of the class are one run (io::LiggghtsDumpReader reads them in order).
+  std::size_t dumps = 0;
+  for (const auto& path : cls.data) dumps += io::detect_format(path) == io::Format::liggghts;
+  if (dumps > 0 && dumps < cls.data.size())
+    throw InputError::at_line(
+        config.source.string(), cls.line,
+        "class '" + cls.name + "': data mixes LIGGGHTS dumps with other files");
+  if (dumps == 0 && cls.dem_key_line > 0)
+    throw InputError::at_line(config.source.string(), cls.dem_key_line,
+                              "class '" + cls.name +
+                                  "': DEM keys (select_*, tracer_ids, dem_*, "
+                                  "virtual_pept) need LIGGGHTS dumps as data, but " +
+                                  cls.data.front().string() + " is " +
+                                  std::string(io::to_string(io::detect_format(cls.data.front()))));
+  if (dumps > 0) {
+    all = dem_trajectories(config, cls, kind, read, cancel);
+    if (all.empty())
+      throw InputError::in_file(cls.data.front().string(),
+                                "class '" + cls.name + "': the selection keeps no particle");
+  }
+  for (const auto& path : cls.data) {
+    if (dumps > 0) break;
+    throw_if_cancelled(cancel);
+    const io::SourceInfo info = io::probe(path);
+    LocationBatch traj;
+    if (info.kind == io::DataKind::lors) {
+      const LocationBatch locs = reconstruct_lors(path, config.reconstruct, read, cancel);
+      if (locs.empty()) throw InputError::in_file(path.string(), "reconstruction gave no location");
+      traj = track_locations(locs, config.track);
+      kind = DataSource::lors;
+    } else {
+      LocationBatch locs = io::read_all_locations({path});
+      read += locs.size();
+      if (has_velocity_columns(locs)) {
+        traj = std::move(locs);
+      } else {
+        traj = track_locations(locs, config.track);
+        if (kind != DataSource::lors) kind = DataSource::locations;
+      }
+    }
+    if (traj.empty()) throw InputError::in_file(path.string(), "no trajectory rows");
+    // Tracer ids of separate files are separate tracers.
+    ExtraColumn* tracer = traj.find_extra("tracer");
+    if (!tracer) {
+      traj.add_extra("tracer", 0.0);
+      tracer = traj.find_extra("tracer");
+    }
+    double max_id = 0.0;
+    for (double& id : tracer->values) {
+      id += next_tracer;
+      max_id = std::max(max_id, id);
+    }
+    next_tracer = max_id + 1.0;
+    all.append(traj);
+  }
+  if (source) *source = kind;
+  if (rows_read) *rows_read = read;
+  LocationBatch ranged = in_time_range(all, config.t_begin_s, config.t_end_s);
+  if (ranged.empty())
+    throw Error("class '" + cls.name + "': no trajectory rows inside the [time] range");
+  grid::MillFrame frame(config.mill);
+  frame.to_mill(ranged);
+  return ranged;
+}
+
+grid::BlockOptions experiment_blocks(const config::ExperimentConfig& config) {
+  grid::BlockOptions blocks = config.blocks;
+  if (config.t_begin_s) blocks.t_begin_ms = 1000.0 * *config.t_begin_s;
+  if (config.t_end_s) blocks.t_end_ms = 1000.0 * *config.t_end_s;
+  return blocks;
+}
+
+std::vector<ClassRun> bin_classes(const config::ExperimentConfig& config, const BinOptions& options,
+                                  CancelFlag cancel) {
+  std::vector<ClassRun> runs;
+  for (const auto& cls : config.classes) {
+    ClassRun run;
+    run.name = cls.name;
+    run.mass_kg = cls.mass_kg;
+    run.diameter_mm = cls.diameter_mm;
+    const LocationBatch traj = class_trajectories(config, cls, &run.source, &run.rows_read, cancel);
+    throw_if_cancelled(cancel);
+    run.locations = traj.size();
+    if (options.on_trajectories) options.on_trajectories(cls, traj);
+    try {
+      run.binned = grid::bin_class(traj, config.grid, options.blocks);
+      if (options.tracer_groups)
+        run.tracer_groups = tracer_group_grids(traj, config.grid, options.blocks);
+    } catch (const OptionError&) {
+      throw;
+    } catch (const Error& e) {
+      throw Error("class '" + cls.name + "': " + e.what());
+    }
+    runs.push_back(std::move(run));
+  }
+  return runs;
+}
+
+}  // namespace peptflow::pipeline

@@ -1,0 +1,188 @@
+// The `peptflow power` chain: recordings -> trajectories -> grids -> powers -> comparison.
+#include "peptflow/pipeline/experiment.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include "peptflow/core/cancel.hpp"
+#include "peptflow/core/error.hpp"
+#include "peptflow/io/liggghts.hpp"
+
+namespace peptflow::pipeline {
+namespace {
+
+using power::MeasuredOptions;
+using power::MeasuredPower;
+using power::Signal;
+using power::TimeSeries;
+
+TimeSeries crop(const TimeSeries& ts, std::optional<double> begin_s, std::optional<double> end_s) {
+  if (!begin_s && !end_s) return ts;
+  TimeSeries out;
+  out.source = ts.source;
+  for (std::size_t i = 0; i < ts.t_s.size(); ++i) {
+    if (begin_s && ts.t_s[i] < *begin_s) continue;
+    if (end_s && ts.t_s[i] > *end_s) continue;
+    out.t_s.push_back(ts.t_s[i]);
+    out.value.push_back(ts.value[i]);
+  }
+  if (out.t_s.size() < 2) throw Error(ts.source + ": fewer than 2 samples inside the [time] range");
+  return out;
+}
+
+/// Whether `path` is a LIGGGHTS fix ave/time log (a '#' comment first, as scripts/dem
+/// writes torque.txt) rather than a CSV with a header row.
+bool is_liggghts_torque_log(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char c = 0;
+  while (in.get(c))
+    if (c != ' ' && c != '\t' && c != '\r' && c != '\n') return c == '#';
+  return false;
+}
+
+/// The loaded-mill torque log: CSV (time_s, torque_Nm), or a LIGGGHTS fix ave/time log whose
+/// column is the charge's torque on the shell; the drive supplies minus that (P = -T omega).
+TimeSeries read_loaded_torque(const config::MeasurementConfig& mc) {
+  if (!is_liggghts_torque_log(mc.torque_log)) return power::read_torque_log(mc.torque_log);
+  if (!(mc.dem_dt_s > 0.0))
+    throw OptionError(
+        "measurement.dem_dt_s",
+        mc.torque_log.string() + " is a LIGGGHTS fix ave/time log: give its time step (s)");
+  io::TorqueReadOptions o;
+  o.dt_s = mc.dem_dt_s;
+  o.step_origin = mc.dem_step_origin;
+  o.column = mc.torque_column;
+  const io::TorqueSeries dem = io::read_torque_log(mc.torque_log, o);
+  TimeSeries ts;
+  ts.source = mc.torque_log.string();
+  ts.t_s = dem.time_s;
+  ts.value.reserve(dem.torque_Nm.size());
+  for (double v : dem.torque_Nm) ts.value.push_back(-v);
+  return ts;
+}
+
+/// The measured net power; it fixes the mean speed (res.speed_rpm, res.omega_rad_s).
+void measure(const config::ExperimentConfig& config, ExperimentResult& res) {
+  const auto& mc = config.measurement;
+  const TimeSeries torque = crop(read_loaded_torque(mc), config.t_begin_s, config.t_end_s);
+  Signal speed;
+  double speed_guess_rpm = 0.0;
+  if (config.speed_rpm) {
+    speed = Signal::of(*config.speed_rpm);
+    speed_guess_rpm = *config.speed_rpm;
+  } else {
+    TimeSeries log = power::read_speed_log(config.speed_log);
+    for (double v : log.value) speed_guess_rpm += v / static_cast<double>(log.value.size());
+    speed = Signal::of(std::move(log));
+  }
+  MeasuredOptions mo;
+  mo.revolutions_per_block = mc.revolutions_per_block;
+  if (mc.empty_torque_nm) {
+    res.empty_torque_nm = *mc.empty_torque_nm;
+    res.empty_torque_stderr_nm = mc.empty_torque_stderr_nm;
+  } else {
+    const TimeSeries empty = power::read_torque_log(mc.empty_torque_log);
+    MeasuredOptions eo;
+    eo.revolutions_per_block = mc.revolutions_per_block;
+    const MeasuredPower e =
+        power::measured_power(empty, Signal::of(speed_guess_rpm), Signal::of(0.0), eo);
+    res.empty_torque_nm = e.mean_net_torque_nm;
+    res.empty_torque_stderr_nm = e.net_torque_stderr_nm;
+  }
+  mo.empty_torque_stderr_nm = res.empty_torque_stderr_nm;
+  res.measured = power::measured_power(torque, speed, Signal::of(res.empty_torque_nm), mo);
+  res.speed_rpm = res.measured.mean_speed_rpm;
+  res.omega_rad_s = power::rpm_to_rad_s(res.speed_rpm);
+}
+
+/// The charge grid, every estimator (with the tracer-group scatter) and its agreement.
+void estimate(const power::PowerOptions& po, ExperimentResult& res) {
+  std::vector<const grid::ClassGrid*> grids;
+  std::vector<double> masses;
+  std::vector<power::SizeClass> sizes;
+  std::vector<std::vector<grid::ClassGrid>> tracer_groups;
+  for (auto& c : res.classes) {
+    grids.push_back(&c.binned.total);
+    masses.push_back(c.mass_kg);
+    sizes.push_back(power::SizeClass{c.name, c.mass_kg, &c.binned});
+    tracer_groups.push_back(std::move(c.tracer_groups));
+    c.tracer_groups.clear();
+  }
+  res.charge = grid::charge_grid(grids, masses);
+  res.power = power::estimate_power(sizes, po);
+  for (auto& note : power::apply_tracer_scatter(res.power, tracer_groups, res.charge, po))
+    res.notes.push_back(std::move(note));
+  for (std::size_t k = 0; k < power::kEstimators.size(); ++k) {
+    const power::Estimator e = power::kEstimators[k];
+    if (!res.power.has_velocity && e != power::Estimator::lever_arm) continue;
+    res.agrees[k] = power::in_agreement(res.power[e].value_w, res.power[e].stderr_w,
+                                        res.measured.net_power_w, res.measured.stderr_w);
+  }
+  if (!res.power.has_velocity)
+    res.notes.push_back("some class has no velocities: only the lever-arm estimator is computed");
+}
+
+/// Descriptors and the state of the charge (polar grids with velocities).
+void describe(const config::ExperimentConfig& config, const power::PowerOptions& po,
+              ExperimentResult& res) {
+  const bool polar = config.grid.kind == grid::GridKind::polar;
+  if (polar && res.power.has_velocity) {
+    for (auto& c : res.classes) {
+      try {
+        c.descriptors = grid::describe_charge(c.binned.total, config.descriptors);
+      } catch (const Error& e) {
+        res.notes.push_back("class '" + c.name + "': no charge descriptors (" + e.what() + ")");
+      }
+    }
+    try {
+      res.charge_descriptors = grid::describe_charge(res.charge, config.descriptors);
+    } catch (const Error& e) {
+      res.notes.push_back(std::string("charge: no descriptors (") + e.what() + ")");
+    }
+  } else if (!polar) {
+    res.notes.push_back("cartesian grid: charge descriptors need a polar grid");
+  }
+  if (res.power.has_velocity)
+    res.state = power::charge_state(res.charge, config.descriptors.charge_fraction, po);
+}
+
+}  // namespace
+
+double ExperimentResult::combined_stderr_w(power::Estimator e) const {
+  const power::Estimate& est = power[e];
+  return std::sqrt(est.stderr_w * est.stderr_w + measured.stderr_w * measured.stderr_w);
+}
+
+ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFlag cancel) {
+  ExperimentResult res;
+  res.config = config;
+  measure(config, res);
+
+  BinOptions bo;
+  bo.blocks = experiment_blocks(config);
+  bo.tracer_groups = true;
+  res.classes = bin_classes(config, bo, cancel);
+  for (const auto& c : res.classes) res.charge_mass_kg += c.mass_kg;
+  // Every class on the same time blocks: the block count must match.
+  for (const auto& c : res.classes)
+    if (c.binned.blocks.size() != res.classes.front().binned.blocks.size())
+      throw Error("classes '" + res.classes.front().name + "' and '" + c.name +
+                  "' have different numbers of time blocks: give [time] begin/end or "
+                  "[blocks] count so that every class covers the same time line");
+
+  power::PowerOptions po = config.power;
+  po.mill_speed_rad_s = res.omega_rad_s;
+  estimate(po, res);
+  describe(config, po, res);
+
+  // Regime from the nominal state; the smallest bead decides the critical speed.
+  double d_min = config.classes.front().diameter_mm;
+  for (const auto& c : config.classes) d_min = std::min(d_min, c.diameter_mm);
+  res.regime = power::operating_regime(res.speed_rpm, 1e-3 * config.mill.diameter_mm,
+                                       1e-3 * config.mill.length_mm, res.charge_mass_kg,
+                                       config.bulk_density_kg_m3, 1e-3 * d_min, config.power.g);
+  return res;
+}
+
+}  // namespace peptflow::pipeline

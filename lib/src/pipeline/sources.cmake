@@ -1,0 +1,4 @@
+list(APPEND PEPTFLOW_PIPELINE_SOURCES
+  src/pipeline/classes.cpp
+  src/pipeline/experiment.cpp
+)
