@@ -11,7 +11,7 @@
 #include "peptflow/core/version.hpp"
 #include "peptflow/grid/eulerian.hpp"
 #include "peptflow/grid/partial.hpp"
-#include "peptflow/power/experiment.hpp"
+#include "peptflow/pipeline/classes.hpp"
 #include "peptflow/report/html.hpp"
 
 namespace peptflow::cli {
@@ -38,41 +38,33 @@ int run_bin(const std::vector<std::string>& args) {
     throw UsageError{"--output: 'bin' writes .csv, .h5 or .partial (got '" + output + "')"};
 
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
-  // The analysed span of the experiment file ([time] begin/end) is the blocks' time line, as
-  // in `peptflow power`, so partial results of experiments with the same span line up.
-  grid::BlockOptions blocks = cfg.blocks;
-  if (cfg.t_begin_s) blocks.t_begin_ms = 1000.0 * *cfg.t_begin_s;
-  if (cfg.t_end_s) blocks.t_end_ms = 1000.0 * *cfg.t_end_s;
-  std::vector<grid::BinnedClass> binned;
-  for (const auto& cls : cfg.classes) {
-    const LocationBatch traj =
-        power::class_trajectories(cfg, cls, nullptr, nullptr, interrupt_flag());
-    binned.push_back(grid::bin_class(traj, cfg.grid, blocks));
-  }
+  // The blocks' time line is the analysed span ([time] begin/end), as in `peptflow power`, so
+  // partial results of experiments with the same span line up.
+  pipeline::BinOptions bo;
+  bo.blocks = pipeline::experiment_blocks(cfg);
+  const std::vector<pipeline::ClassRun> runs = pipeline::bin_classes(cfg, bo, interrupt_flag());
   if (ext == ".partial") {
     grid::Partial partial;
     partial.provenance.push_back(fmt::format("peptflow {} bin {}", version(),
                                              std::filesystem::absolute(config_path).string()));
-    for (std::size_t k = 0; k < cfg.classes.size(); ++k)
-      partial.classes.push_back({cfg.classes[k].name, cfg.classes[k].mass_kg, binned[k]});
+    for (const auto& run : runs) partial.classes.push_back({run.name, run.mass_kg, run.binned});
     check_interrupted();
     write_file_atomic(output, grid::partial_to_text(partial));
     fmt::print("partial result: {}\n", output);
     return 0;
   }
   std::vector<report::NamedGrid> grids;
-  for (std::size_t k = 0; k < cfg.classes.size(); ++k)
-    grids.push_back(report::NamedGrid{cfg.classes[k].name, &binned[k].total, cfg.classes[k].mass_kg,
-                                      0.0, cfg.power.g});
+  for (const auto& run : runs)
+    grids.push_back(report::NamedGrid{run.name, &run.binned.total, run.mass_kg, 0.0, cfg.power.g});
   check_interrupted();
   if (ext == ".csv")
     write_file_atomic(output, report::cell_fields_csv(grids));
   else
     report::write_cell_fields_hdf5(grids, output);
-  for (std::size_t k = 0; k < cfg.classes.size(); ++k)
-    fmt::print("{}: {} tracers, {:.1f} s observed, {:.4f} outside the mill\n", cfg.classes[k].name,
-               binned[k].tracers, binned[k].total.observed_time_s(),
-               binned[k].total.fraction_outside());
+  for (const auto& run : runs)
+    fmt::print("{}: {} tracers, {:.1f} s observed, {:.4f} outside the mill\n", run.name,
+               run.binned.tracers, run.binned.total.observed_time_s(),
+               run.binned.total.fraction_outside());
   fmt::print("fields: {}\n", output);
   return 0;
 }
