@@ -60,3 +60,5 @@ endif()
 if(PEPTFLOW_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+# `cpack --config build/CPackConfig.cmake`: the Debian package of everything installed.
+include(cmake/packaging.cmake)

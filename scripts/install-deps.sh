@@ -12,5 +12,7 @@ packages=(
   hdf5-tools  # h5dump: scripts/compare-outputs.py compares HDF5 outputs by content
   chromium fonts-dejavu-core  # headless rendering test of the power report
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module and its tests
+  python3-venv python3-pip python3-setuptools python3-wheel python3-build  # wheel and pip install test
+  dpkg-dev file  # the Debian package: cpack's DEB generator, dpkg-shlibdeps
 )
 "$here/apt-install-missing.sh" install-deps "${packages[@]}"

@@ -5,9 +5,12 @@
 #   2. the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer (preset
 #      asan-ubsan, build-asan/, -O1, only the test targets and the CLI), except the
 #      installed-package consumer test (it builds a project of its own, unsanitised);
-#   3. every libFuzzer target for a short time (scripts/fuzz-smoke.sh, build-fuzz/).
-# Each phase prints its duration. PEPTFLOW_SKIP_SANITIZERS=1 / PEPTFLOW_SKIP_FUZZ=1 leave
-# out phase 2 / 3 (for a quick local run); PEPTFLOW_FUZZ_SECONDS sets the time per target.
+#   3. every libFuzzer target for a short time (scripts/fuzz-smoke.sh, build-fuzz/);
+#   4. the wheel and `pip install .` into fresh venvs, reusing the Release tree
+#      (scripts/test-wheel.sh; the Debian package is a CTest of phase 1, package:debian).
+# Each phase prints its duration. PEPTFLOW_SKIP_SANITIZERS=1 / PEPTFLOW_SKIP_FUZZ=1 /
+# PEPTFLOW_SKIP_WHEEL=1 leave out phase 2 / 3 / 4 (for a quick local run);
+# PEPTFLOW_FUZZ_SECONDS sets the time per target.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 jobs=$(nproc)
@@ -34,4 +37,9 @@ fi
 if [ "${PEPTFLOW_SKIP_FUZZ:-0}" != 1 ]; then
   "$root/scripts/fuzz-smoke.sh" "${PEPTFLOW_FUZZ_SECONDS:-10}"
   phase "fuzz smoke"
+fi
+
+if [ "${PEPTFLOW_SKIP_WHEEL:-0}" != 1 ]; then
+  "$root/scripts/test-wheel.sh" "$build"
+  phase "wheel and pip install"
 fi
