@@ -11,7 +11,7 @@ target_link_libraries(peptflow_python PRIVATE peptflow::peptflow peptflow_warnin
 # The library's own warnings, but pybind11's headers trip -Wshadow/-Wconversion.
 target_compile_options(peptflow_python PRIVATE -Wno-shadow -Wno-conversion)
 # The pure-Python files, copied at build time, so an edit reaches build/python on the next build.
-set(PEPTFLOW_PYTHON_FILES peptflow/__init__.py)
+set(PEPTFLOW_PYTHON_FILES peptflow/__init__.py peptflow/_interop.py peptflow/_notebook.py)
 set(PEPTFLOW_PYTHON_SOURCES "")
 foreach(file ${PEPTFLOW_PYTHON_FILES})
   add_custom_command(OUTPUT ${PEPTFLOW_PYTHON_DIR}/${file}

@@ -303,7 +303,7 @@ PYBIND11_MODULE(_core, m) {
       "power",
       [](const std::filesystem::path& config_path, std::optional<std::filesystem::path> report_dir,
          std::optional<std::filesystem::path> vtk_dir) {
-        std::string json;
+        std::string json, html;
         {
           py::gil_scoped_release nogil;
           const auto cfg = config::load_experiment(config_path);
@@ -320,11 +320,12 @@ PYBIND11_MODULE(_core, m) {
             report::write_grids_vtu(grids, *vtk_dir / "grid.vtu");
           }
           json = report::summary_json(r);
+          html = report::render_report(r);  // for PowerResult.figures (notebooks)
         }
-        return json;
+        return py::make_tuple(json, html);
       },
       py::arg("config"), py::arg("report_dir") = py::none(), py::arg("vtk_dir") = py::none(),
-      "Runs the power chain; returns summary.json as text (the Python layer parses it).");
+      "Runs the power chain; returns (summary.json, report.html) as text (parsed in Python).");
 
   m.def(
       "simulate",

@@ -22,18 +22,19 @@ from typing import Dict, Iterable, Optional, Sequence, Union
 
 import numpy as _np
 
-from . import _core
+from . import _core, _interop, _notebook
 from ._core import Error, InputError, IoError, OptionError
+from ._notebook import Figure, PowerResult
 
 __version__ = _core.__version__
 __all__ = [
-    "Error", "InputError", "IoError", "OptionError", "Table", "LOR_COLUMNS",
-    "LOCATION_COLUMNS", "read_lors", "read_locations", "probe", "write_csv", "reconstruct",
+    "Error", "InputError", "IoError", "OptionError", "Table", "Figure", "PowerResult",
+    "LOR_COLUMNS", "LOCATION_COLUMNS", "from_pept", "read_lors", "read_locations", "probe", "write_csv", "reconstruct",
     "track", "bin", "power", "simulate", "write_vtp",
 ]
 
-LOR_COLUMNS = ("t", "x1", "y1", "z1", "x2", "y2", "z2")
-LOCATION_COLUMNS = ("t", "x", "y", "z", "error", "n_used")
+LOR_COLUMNS = _interop.LOR_COLUMNS
+LOCATION_COLUMNS = _interop.LOCATION_COLUMNS
 
 PathLike = Union[str, "_os.PathLike[str]"]
 
@@ -43,7 +44,11 @@ class Table:
 
     ``table["x"]`` is a column (a view for core columns), ``numpy.asarray(table)`` the core
     block, ``table.columns`` every column name, ``table.to_structured()`` a numpy
-    structured array (a copy) with every column.
+    structured array (a copy) with every column. Shaped like pept's objects:
+    ``table.lines`` (LoRs) / ``table.points`` (locations) is every column as one array in
+    ``columns`` order, ``table.to_pept()`` a pept.LineData / PointData (needs pept), and
+    ``Table.from_pept(obj)`` reads anything with ``.lines`` / ``.points`` and ``.columns``.
+    In a notebook a table shows as HTML (its first and last rows).
     """
 
     def __init__(self, data: _np.ndarray, extras: Optional[Dict[str, _np.ndarray]] = None,
@@ -87,6 +92,46 @@ class Table:
             out[c] = self[c]
         return out
 
+    def _joined(self, kind: str) -> _np.ndarray:
+        if self.kind != kind:
+            other = "points" if kind == "lors" else "lines"
+            raise AttributeError(f"a {self.kind} Table has .{other}, not "
+                                 f".{'lines' if kind == 'lors' else 'points'}")
+        return _interop.joined(self.data, self.extras, self.columns)
+
+    @property
+    def lines(self) -> _np.ndarray:
+        """LoRs: every column as one (n, 7 + extras) array in ``columns`` order (pept's
+        LineData.lines); the core block itself when there are no extras."""
+        return self._joined("lors")
+
+    @property
+    def points(self) -> _np.ndarray:
+        """Locations: every column as one (n, 6 + extras) array in ``columns`` order
+        (pept's PointData.points); the core block itself when there are no extras."""
+        return self._joined("locations")
+
+    def to_pept(self, **kwargs):
+        """A pept.LineData (LoRs) or pept.PointData (locations) with every column, named;
+        keyword arguments (``sample_size``, ``overlap``) go to pept. Needs pept installed."""
+        return _interop.to_pept(self.kind, _interop.joined(self.data, self.extras, self.columns),
+                                self.columns, **kwargs)
+
+    @classmethod
+    def from_pept(cls, obj) -> "Table":
+        """A Table of an object shaped like pept.LineData / pept.PointData (``.lines`` or
+        ``.points`` and ``.columns``; docs/formats-pept.md's column mapping)."""
+        data, extras, kind = _interop.split_pept(obj)
+        return cls(data, extras, kind)
+
+    def _repr_html_(self) -> str:
+        return _notebook.table_html(self.kind, self.data, self.columns, self.__getitem__)
+
+
+def from_pept(obj) -> Table:
+    """A Table of a pept.LineData / pept.PointData, or of anything shaped like one."""
+    return Table.from_pept(obj)
+
 
 def _table(result, kind: str) -> Table:
     data, extras = result
@@ -102,6 +147,12 @@ def _paths(paths) -> list:
 def _core_and_extras(rows, columns: int):
     if isinstance(rows, Table):
         return rows.data, rows.extras
+    if _interop.pept_kind(rows) is not None:  # pept.LineData / PointData, or shaped like them
+        data, extras, _ = _interop.split_pept(rows)
+        if data.shape[1] != columns:
+            want = "LoRs (.lines)" if columns == 7 else "locations (.points)"
+            raise ValueError(f"{type(rows).__name__}: expected {want}")
+        return data, extras
     rows = _np.asarray(rows)
     if rows.ndim != 2 or rows.shape[1] != columns:
         raise ValueError(f"expected a Table or an (n, {columns}) array, got shape {rows.shape}")
@@ -124,8 +175,11 @@ def probe(path: PathLike) -> dict:
 
 
 def write_csv(table: Table, path: PathLike, dialect: str = "standard") -> None:
-    """Writes a table as CSV (by extension: .csv; .h5 writes HDF5). ``dialect="pept"``
-    writes the space-separated layout that ``pept.read_csv`` reads back (docs/formats-pept.md)."""
+    """Writes a table (or a pept.LineData / PointData) as CSV (by extension: .csv; .h5 writes
+    HDF5). ``dialect="pept"`` writes the space-separated layout that ``pept.read_csv`` reads
+    back (docs/formats-pept.md)."""
+    if not isinstance(table, Table):
+        table = Table.from_pept(table)
     if table.kind == "lors":
         _core.write_lors(table.data, _os.fspath(path), dialect)
     else:
@@ -160,15 +214,17 @@ def bin(config: PathLike) -> Dict[str, dict]:
 
 
 def power(config: PathLike, report_dir: Optional[PathLike] = None,
-          vtk_dir: Optional[PathLike] = None) -> dict:
+          vtk_dir: Optional[PathLike] = None) -> PowerResult:
     """Runs the mill-power chain of an experiment file (as ``peptflow power``) and returns
-    its summary (the content of summary.json) as a dict. ``report_dir``: also write
-    summary.json, report.html, estimators.csv and cells.csv there; ``vtk_dir``: also write
-    the cell fields with per-cell power as grid.vtu for ParaView."""
-    text = _core.power(_os.fspath(config),
-                       None if report_dir is None else _os.fspath(report_dir),
-                       None if vtk_dir is None else _os.fspath(vtk_dir))
-    return _json.loads(text)
+    its summary (the content of summary.json) as a dict, a :class:`PowerResult` that also
+    holds the report's figures (``.figures``, SVG) and shows as HTML in a notebook.
+    ``report_dir``: also write summary.json, report.html, estimators.csv and cells.csv
+    there; ``vtk_dir``: also write the cell fields with per-cell power as grid.vtu for
+    ParaView."""
+    text, report_html = _core.power(_os.fspath(config),
+                                    None if report_dir is None else _os.fspath(report_dir),
+                                    None if vtk_dir is None else _os.fspath(vtk_dir))
+    return PowerResult(_json.loads(text), report_html)
 
 
 def simulate(tracers: Iterable[str] = ("circle",), duration_ms: Optional[float] = None,
