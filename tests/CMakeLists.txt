@@ -31,6 +31,7 @@ endfunction()
 peptflow_add_test(test_core
   core/batch_test.cpp
   core/atomic_file_test.cpp
+  core/parallel_test.cpp
 )
 peptflow_add_test(test_io
   io/birmingham_test.cpp
@@ -85,3 +86,4 @@ if(PEPTFLOW_BUILD_APPS AND PEPTFLOW_PYTHON)
   set_tests_properties(test_python PROPERTIES TIMEOUT 900
     ENVIRONMENT "PYTHONPATH=${PEPTFLOW_PYTHON_DIR};PEPTFLOW_DATA_DIR=${PROJECT_SOURCE_DIR}/data-samples;PEPTFLOW_SOURCE_DIR=${PROJECT_SOURCE_DIR};PEPTFLOW_CLI=$<TARGET_FILE:peptflow_cli>;PEPTFLOW_C_LIBRARY=$<TARGET_FILE:peptflow_c>;PEPTFLOW_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endif()
+add_subdirectory(workflow)
