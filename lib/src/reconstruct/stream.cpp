@@ -39,7 +39,14 @@ ReconstructSummary reconstruct_stream(io::LorReader& source, io::LocationWriter&
     more = reader.next(chunk, options.chunk_rows);
     if (more) {
       s.lors_read += chunk.size();
-      buffer.insert(buffer.end(), chunk.storage().begin(), chunk.storage().end());
+      if (buffer.empty()) {
+        // Nothing kept from the last chunk (the first chunk, or samples that ended with
+        // it): take the chunk's rows instead of copying them.
+        buffer.swap(chunk.storage());
+        chunk.clear();
+      } else {
+        buffer.insert(buffer.end(), chunk.storage().begin(), chunk.storage().end());
+      }
     }
     const std::size_t n = buffer.size() / 7;
     ranges.clear();

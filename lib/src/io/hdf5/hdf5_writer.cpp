@@ -183,7 +183,7 @@ class Hdf5Writer final : public BatchWriter<Batch> {
                                target_);
     extras_ = extras;
     column_names_ = std::move(columns);
-    buffer_.assign(layout_.chunk_rows * width_, 0.0);
+    buffer_.clear();  // grows with the rows buffered: a small output never touches a whole chunk
   }
 
   /// A peptflow file holds what its reader accepts: finite values, non-decreasing times.
@@ -227,6 +227,7 @@ class Hdf5Writer final : public BatchWriter<Batch> {
     }
     while (i < n) {
       const std::size_t m = std::min(chunk - buffered_, n - i);
+      if (buffer_.size() < (buffered_ + m) * width_) buffer_.resize((buffered_ + m) * width_);
       double* dst = buffer_.data() + buffered_ * width_;
       const double* src = batch.data() + i * N;
       for (std::size_t r = 0; r < m; ++r) {
