@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/power/uncertainty.hpp"
 
 namespace peptflow::power {
 
@@ -17,6 +18,18 @@ std::string_view to_string(CellSet s) noexcept {
       return "rising";
     case CellSet::en_masse:
       return "en_masse";
+  }
+  return "?";
+}
+
+std::string_view to_string(ErrorSource s) noexcept {
+  switch (s) {
+    case ErrorSource::blocks:
+      return "blocks";
+    case ErrorSource::tracers:
+      return "tracers";
+    case ErrorSource::none:
+      return "none";
   }
   return "?";
 }
@@ -213,6 +226,29 @@ std::vector<Values> evaluate(std::span<const grid::ClassGrid* const> grids,
 
 }  // namespace
 
+void combine_totals(PowerResult& r) {
+  for (std::size_t e = 0; e < kEstimators.size(); ++e) {
+    Estimate& t = r.total[e];
+    std::vector<double> se, dof;
+    bool determined = !r.classes.empty();
+    bool tracers = false;
+    for (const ClassPower& c : r.classes) {
+      const Estimate& ce = c.estimates[e];
+      determined = determined && ce.determined;
+      tracers = tracers || ce.source == ErrorSource::tracers;
+      se.push_back(ce.stderr_w);
+      dof.push_back(ce.dof);
+    }
+    double ss = 0.0;
+    for (double s : se) ss += s * s;
+    t.stderr_w = std::sqrt(ss);
+    t.determined = determined;
+    t.dof = determined ? satterthwaite_dof(se, dof) : 0.0;
+    t.source =
+        !determined ? ErrorSource::none : (tracers ? ErrorSource::tracers : ErrorSource::blocks);
+  }
+}
+
 PowerResult estimate_power(std::span<const SizeClass> classes, const PowerOptions& o) {
   o.validate();
   if (classes.empty()) throw OptionError("classes", "no size class given");
@@ -261,14 +297,16 @@ PowerResult estimate_power(std::span<const SizeClass> classes, const PowerOption
       est.value_w = whole[k].p[e];
       for (std::size_t b = 0; b < nb; ++b) est.block_values_w.push_back(per_block[b][k].p[e]);
       est.stderr_w = block_stderr(est.block_values_w);
+      est.determined = nb >= 2;
+      est.dof = est.determined ? static_cast<double>(nb - 1) : 0.0;
+      est.source = est.determined ? ErrorSource::blocks : ErrorSource::none;
       r.total[e].value_w += est.value_w;
-      r.total[e].stderr_w += est.stderr_w * est.stderr_w;
     }
     r.energy_terms.potential_w += cp.energy_terms.potential_w;
     r.energy_terms.kinetic_w += cp.energy_terms.kinetic_w;
     r.classes.push_back(std::move(cp));
   }
-  for (Estimate& e : r.total) e.stderr_w = std::sqrt(e.stderr_w);
+  combine_totals(r);
   return r;
 }
 

@@ -23,8 +23,10 @@
 //       the kinetic energy the rising charge is given between toe and shoulder.
 //
 // Standard errors: every estimator is also evaluated on each time block's grids (region
-// re-decided per block); stderr = sd(block values) / sqrt(B) (sd with B - 1). Totals are
-// the sum over classes with standard errors combined in quadrature.
+// re-decided per block); stderr = sd(block values) / sqrt(B) (sd with B - 1), with B - 1
+// degrees of freedom; fewer than 2 blocks: not determined. Totals are the sum over classes
+// with standard errors combined in quadrature (Welch-Satterthwaite degrees of freedom).
+// power/uncertainty.hpp makes the blocks long enough and adds the jackknife over tracers.
 #pragma once
 
 #include <array>
@@ -68,11 +70,27 @@ struct SizeClass {
   const grid::BinnedClass* grid = nullptr;
 };
 
+/// Where a standard error comes from (power/uncertainty.hpp).
+enum class ErrorSource {
+  blocks,   ///< time blocks: sd(block values)/sqrt(B), B - 1 degrees of freedom
+  tracers,  ///< jackknife over physical tracers (or groups of them), n - 1 degrees of freedom
+  none,     ///< not determined: fewer than 2 blocks and fewer than 3 tracers
+};
+/// "blocks", "tracers", "none".
+std::string_view to_string(ErrorSource s) noexcept;
+
 /// A power and its standard error (W).
 struct Estimate {
   double value_w = 0.0;
-  double stderr_w = 0.0;
+  double stderr_w = 0.0;               ///< meaningful only if `determined`
   std::vector<double> block_values_w;  ///< per block (empty for combined totals)
+  /// Degrees of freedom of stderr_w (for t quantiles; infinity when exact, fractional for
+  /// sums by Welch-Satterthwaite).
+  double dof = 0.0;
+  /// False when nothing gives an error (one block, fewer than 3 tracers): report "not
+  /// determined", never 0 W.
+  bool determined = false;
+  ErrorSource source = ErrorSource::none;
 };
 
 /// The two parts of the energy estimator (W).
@@ -124,10 +142,16 @@ EnergyTerms energy_power(const grid::ClassGrid& g, double mass_kg, std::span<con
 /// charge of block b). Throws OptionError for bad options or masses, Error otherwise.
 PowerResult estimate_power(std::span<const SizeClass> classes, const PowerOptions& options);
 
-/// sd(values) / sqrt(n), sd with n - 1; 0 for fewer than 2 values.
+/// Sets r.total's standard errors from the classes' (values are left alone): quadrature,
+/// Welch-Satterthwaite degrees of freedom; determined only if every class's error is.
+void combine_totals(PowerResult& r);
+
+/// sd(values) / sqrt(n), sd with n - 1; 0 for fewer than 2 values (callers mark such an
+/// error as not determined).
 double block_stderr(std::span<const double> values) noexcept;
 
-/// |p1 - p2| < 2 sqrt(se1^2 + se2^2).
+/// |p1 - p2| < 2 sqrt(se1^2 + se2^2) (large-sample form; power/uncertainty.hpp has the t form
+/// that the chain uses).
 bool in_agreement(double p1_w, double se1_w, double p2_w, double se2_w) noexcept;
 
 }  // namespace peptflow::power
