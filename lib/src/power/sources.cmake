@@ -4,4 +4,6 @@ list(APPEND PEPTFLOW_MILL_SOURCES
   src/power/charge_state.cpp
   src/power/measured.cpp
   src/power/regime.cpp
+  src/power/uncertainty.cpp
+  src/power/classical.cpp
 )
