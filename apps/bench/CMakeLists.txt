@@ -12,3 +12,6 @@ target_link_libraries(peptflow_bench_load PRIVATE peptflow::peptflow fmt::fmt pe
 # Whole-process `peptflow reconstruct` runs from HDF5 and CSV, against a baseline binary.
 add_executable(peptflow_bench_process bench_process.cpp)
 target_link_libraries(peptflow_bench_process PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)
+# Read throughput and peak RSS of the ECAT HR++, GATE and track/ctrack readers.
+add_executable(peptflow_bench_readers bench_readers.cpp)
+target_link_libraries(peptflow_bench_readers PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)

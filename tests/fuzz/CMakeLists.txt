@@ -12,6 +12,8 @@ set(PEPTFLOW_FUZZ_TARGETS
   fuzz_liggghts_torque
   fuzz_measured
   fuzz_config
+  fuzz_ecat
+  fuzz_camera_text
 )
 foreach(target IN LISTS PEPTFLOW_FUZZ_TARGETS)
   add_executable(${target} ${target}.cpp)

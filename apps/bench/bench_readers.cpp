@@ -1,0 +1,187 @@
+// peptflow_bench_readers - read throughput and peak memory of the camera readers added for
+// the Cape Town and GATE users: ECAT HR++ list mode, GATE coincidences, track/ctrack `.a`.
+//
+//   peptflow_bench_readers [--events N] [--dir DIR] [--formats ecat,gate,track] [--chunk ROWS]
+//
+// Writes an N-event file of each format into DIR (default: a scratch folder under /tmp,
+// removed afterwards) in chunks (ECAT with io::encode_ecat, GATE and track text with the
+// C formats those programs use), then reads each to the end in a fresh child process (so
+// the child's peak RSS is the reader's alone) and prints a table: format, file size, rows,
+// wall and CPU seconds, million events per CPU-second, peak RSS.
+#include <fmt/format.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <thread>
+
+#include "peptflow/io/ecat.hpp"
+#include "peptflow/io/reader.hpp"
+
+namespace fs = std::filesystem;
+using namespace peptflow;
+
+namespace {
+
+constexpr std::size_t kChunk = 100000;
+
+/// N HR++ events at 100 per ms, uniform over views, bins and rings.
+void write_ecat(const fs::path& path, std::size_t n) {
+  const io::EcatOptions o;
+  std::mt19937_64 rng(1);
+  std::uniform_int_distribution<int> view(0, 287), tang(-143, 143), ring(0, 47);
+  std::FILE* f = std::fopen(path.string().c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot write " + path.string());
+  LorBatch b;
+  for (std::size_t done = 0; done < n;) {
+    b.clear();
+    const std::size_t m = std::min(kChunk, n - done);
+    for (std::size_t i = 0; i < m; ++i) {
+      const int v = view(rng), t = tang(rng);
+      const auto d1 = static_cast<std::uint32_t>((v + (t >> 1) + 576) % 576);
+      const auto d2 = static_cast<std::uint32_t>((v - ((t + 1) >> 1) + 288 + 576) % 576);
+      const auto p1 = io::ecat_endpoint(d1, static_cast<std::uint32_t>(ring(rng)), o);
+      const auto p2 = io::ecat_endpoint(d2, static_cast<std::uint32_t>(ring(rng)), o);
+      b.push_back({0.01 * static_cast<double>(done + i), p1[0], p1[1], p1[2], p2[0], p2[1], p2[2]});
+    }
+    const std::vector<std::uint8_t> bytes = io::encode_ecat(b, o);
+    std::fwrite(bytes.data(), 1, bytes.size(), f);
+    done += m;
+  }
+  std::fclose(f);
+}
+
+/// N GATE coincidences, the 8-column mask, in GATE's number formats (%.23e times, %.3e mm).
+void write_gate(const fs::path& path, std::size_t n) {
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> yz(-280.0, 280.0);
+  std::FILE* f = std::fopen(path.string().c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + path.string());
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = 1e-5 * static_cast<double>(i);  // s: 100 per ms
+    std::fprintf(f, " %.23e %.3e %.3e %.3e %.23e %.3e %.3e %.3e\n", t, -250.3, yz(rng), yz(rng),
+                 t + 3e-9, 246.0, yz(rng), yz(rng));
+  }
+  std::fclose(f);
+}
+
+/// N track/ctrack locations in their C format, after a ctrack header.
+void write_track(const fs::path& path, std::size_t n) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> xyz(-200.0, 200.0);
+  std::FILE* f = std::fopen(path.string().c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + path.string());
+  std::fprintf(f,
+               "\nSeparation=\n\nf(opt) :  0.460\n\nFixed slices:    500 events/slice,    1 "
+               "locations/slice\n\n");
+  for (std::size_t i = 0; i < n; ++i)
+    std::fprintf(f, "%10.1f%10.1f%10.1f%10.1f%10.1f%10.1f%10.2f%5d\n", 0.5 * static_cast<double>(i),
+                 xyz(rng), xyz(rng), xyz(rng), 1.5, 0.0, 0.0, 230);
+  std::fclose(f);
+}
+
+/// Child mode: read `path` to the end; print "rows wall_s cpu_s maxrss_kB".
+int read_child(const char* path, std::size_t chunk) {
+  const auto start = std::chrono::steady_clock::now();
+  std::size_t rows = 0;
+  if (io::probe(path).kind == io::DataKind::lors) {
+    auto reader = io::open_lors({path});
+    LorBatch b;
+    while (reader->next(b, chunk)) rows += b.size();
+  } else {
+    auto reader = io::open_locations({path});
+    LocationBatch b;
+    while (reader->next(b, chunk)) rows += b.size();
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const double cpu = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                     static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+  std::printf("%zu %.6f %.6f %ld\n", rows, s, cpu, ru.ru_maxrss);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::size_t events = 10'000'000, chunk = 1 << 16;
+  std::string dir_arg, formats = "ecat,gate,track";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* name) {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench_readers: %s needs a value\n", name);
+        std::exit(2);
+      }
+      return std::string(argv[++i]);
+    };
+    if (a == "--read") {
+      const std::string path = value("--read");
+      return read_child(path.c_str(), std::stoul(value("chunk")));
+    }
+    if (a == "--events")
+      events = std::stoul(value("--events"));
+    else if (a == "--dir")
+      dir_arg = value("--dir");
+    else if (a == "--formats")
+      formats = value("--formats");
+    else if (a == "--chunk")
+      chunk = std::stoul(value("--chunk"));
+    else {
+      std::fprintf(stderr,
+                   "usage: peptflow_bench_readers [--events N] [--dir DIR] "
+                   "[--formats ecat,gate,track] [--chunk ROWS]\n");
+      return 2;
+    }
+  }
+  const fs::path dir = dir_arg.empty() ? fs::temp_directory_path() /
+                                             fmt::format("peptflow-bench-readers-{}", getpid())
+                                       : fs::path(dir_arg);
+  fs::create_directories(dir);
+  const std::string self = fs::read_symlink("/proc/self/exe").string();
+  fmt::print("peptflow_bench_readers: {} events per file, chunk {} rows, {} hardware threads\n\n",
+             events, chunk, std::thread::hardware_concurrency());
+  fmt::print("| format | file MB | rows | wall s | CPU s | M events / CPU-s | peak RSS MB |\n");
+  fmt::print("|---|---:|---:|---:|---:|---:|---:|\n");
+  for (std::size_t start = 0; start <= formats.size();) {
+    std::size_t end = formats.find(',', start);
+    if (end == std::string::npos) end = formats.size();
+    const std::string format = formats.substr(start, end - start);
+    start = end + 1;
+    if (format.empty()) continue;
+    fs::path path;
+    if (format == "ecat") {
+      write_ecat(path = dir / "bench_1.lm", events);
+    } else if (format == "gate") {
+      write_gate(path = dir / "bench_Coincidences.dat", events);
+    } else if (format == "track") {
+      write_track(path = dir / "bench.a", events);
+    } else {
+      fmt::print(stderr, "unknown format {}\n", format);
+      return 2;
+    }
+    const double mb = static_cast<double>(fs::file_size(path)) / 1e6;
+    const std::string cmd = fmt::format("'{}' --read '{}' {}", self, path.string(), chunk);
+    std::FILE* p = popen(cmd.c_str(), "r");
+    std::size_t got = 0;
+    double s = 0, cpu = 0;
+    long rss_kb = 0;
+    const bool ok = p && std::fscanf(p, "%zu %lf %lf %ld", &got, &s, &cpu, &rss_kb) == 4;
+    const int status = p ? pclose(p) : -1;
+    if (!ok || status != 0)
+      fmt::print("| {} | {:.0f} | read failed (status {}) |\n", format, mb, status);
+    else
+      fmt::print("| {} | {:.0f} | {} | {:.2f} | {:.2f} | {:.2f} | {:.1f} |\n", format, mb, got, s,
+                 cpu, static_cast<double>(got) / cpu / 1e6, static_cast<double>(rss_kb) / 1024.0);
+    std::fflush(stdout);
+    fs::remove(path);
+  }
+  if (dir_arg.empty()) fs::remove_all(dir);
+  return 0;
+}
