@@ -7,6 +7,7 @@
 #include <memory>
 #include <mutex>
 
+#include "core/huge_pages.hpp"
 #include "peptflow/io/prefetch.hpp"
 #include "reconstruct/engine.hpp"
 
@@ -45,6 +46,9 @@ ReconstructSummary reconstruct_stream(io::LorReader& source, io::LocationWriter&
         buffer.swap(chunk.storage());
         chunk.clear();
       } else {
+        // Grow by doubling (not to the exact size, which a varying tail would exceed again
+        // and again, each time faulting in fresh pages).
+        peptflow::detail::reserve_with_huge_pages(buffer, buffer.size() + chunk.storage().size());
         buffer.insert(buffer.end(), chunk.storage().begin(), chunk.storage().end());
       }
     }

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 
+#include "core/huge_pages.hpp"
 #include "io/hdf5/hdf5_schema.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/hdf5.hpp"
@@ -58,6 +59,11 @@ class Hdf5Reader final : public BatchReader<Batch> {
       return false;
     }
     const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(max_rows, t_.rows - pos_));
+    // A new buffer: capacity (with huge pages advised) before resize touches it.
+    if (out.storage().capacity() < n * N) {
+      out.storage().reserve(n * N);
+      detail::advise_huge_pages(out.storage().data(), n * N * sizeof(double));
+    }
     out.resize(n);
     if (t_.direct) {
       // The file's columns are the batch's core columns in order: read straight into the
