@@ -117,6 +117,14 @@ constexpr std::array<double, 23> kExactPow10{1e0,  1e1,  1e2,  1e3,  1e4,  1e5, 
                                              1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
                                              1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
+/// 10^0 .. 10^19 as integers.
+constexpr std::array<std::uint64_t, 20> kPow10Int = [] {
+  std::array<std::uint64_t, 20> t{};
+  t[0] = 1;
+  for (std::size_t k = 1; k < t.size(); ++k) t[k] = t[k - 1] * 10;
+  return t;
+}();
+
 /// The common number of PEPT files, "[+-]DIGITS[.DIGITS]" with at most 2^53 as its digits
 /// read as an integer M and at most 22 decimals K: parsed from p and the end of the number
 /// returned, or nullptr for anything else (the general parser, std::from_chars, decides).
@@ -125,26 +133,27 @@ constexpr std::array<double, 23> kExactPow10{1e0,  1e1,  1e2,  1e3,  1e4,  1e5, 
 inline const char* parse_plain_decimal(const char* p, const char* end, double& out) noexcept {
   bool negative = false;
   if (p != end && (*p == '-' || *p == '+')) negative = *p++ == '-';
-  std::uint64_t m = 0;
-  int digits = 0;
+  // The integer and the fraction digits are read as two integers (two short dependency
+  // chains instead of one long one), then joined: m = whole * 10^decimals + fraction.
+  std::uint64_t whole = 0, fraction = 0;
   const char* first = p;
-  while (p != end && static_cast<unsigned>(*p - '0') < 10u) {
-    m = m * 10 + static_cast<unsigned>(*p++ - '0');
-    ++digits;
-  }
-  if (p == first) return nullptr;
+  while (p != end && static_cast<unsigned>(*p - '0') < 10u)
+    whole = whole * 10 + static_cast<unsigned>(*p++ - '0');
+  long digits = p - first;
+  if (digits == 0) return nullptr;
   long decimals = 0;
   if (p != end && *p == '.') {
     const char* f = ++p;
-    while (p != end && static_cast<unsigned>(*p - '0') < 10u) {
-      m = m * 10 + static_cast<unsigned>(*p++ - '0');
-      ++digits;
-    }
+    while (p != end && static_cast<unsigned>(*p - '0') < 10u)
+      fraction = fraction * 10 + static_cast<unsigned>(*p++ - '0');
     decimals = p - f;
     if (decimals == 0) return nullptr;
+    digits += decimals;
   }
   // 19 digits cannot overflow 64 bits; the bound on m makes it an exact double.
-  if (digits > 19 || m > (std::uint64_t{1} << 53) || decimals >= 23) return nullptr;
+  if (digits > 19) return nullptr;
+  const std::uint64_t m = whole * kPow10Int[static_cast<std::size_t>(decimals)] + fraction;
+  if (m > (std::uint64_t{1} << 53)) return nullptr;
   const double v = static_cast<double>(m) / kExactPow10[static_cast<std::size_t>(decimals)];
   out = negative ? -v : v;
   return p;
@@ -204,6 +213,8 @@ class CsvReader final : public BatchReader<Batch> {
     for (std::size_t c = 0; c < N; ++c)
       core_present_[c] = has(layout_.names, Batch::column_names[c]);
     per_tracer_ = has(layout_.names, "tracer");
+    direct_ = layout_.names.size() == N;
+    for (std::size_t j = 0; direct_ && j < N; ++j) direct_ = target_[j] == j;
   }
 
   const SourceInfo& info() const noexcept override { return info_; }
@@ -230,6 +241,11 @@ class CsvReader final : public BatchReader<Batch> {
           bool ok = detail::parse_double(f[j], v[j]);
           if (!ok || !std::isfinite(v[j])) detail::bad_number(src_.path(), no, names_[j], f[j], ok);
         }
+      }
+      if (direct_) {  // the file's columns are the core columns, in order
+        check_time(no, v[0], out, v);
+        out.storage().insert(out.storage().end(), v.data(), v.data() + N);
+        continue;
       }
       core.fill(0.0);
       for (std::size_t j = 0; j < ncol; ++j)
@@ -280,6 +296,7 @@ class CsvReader final : public BatchReader<Batch> {
   std::vector<std::string> names_;
   std::array<bool, N> core_present_{};
   bool per_tracer_ = false;
+  bool direct_ = false;  // exactly the core columns, in order: rows go straight to storage
   double last_time_ = -std::numeric_limits<double>::infinity();
   std::map<double, double> last_by_tracer_;
 };
