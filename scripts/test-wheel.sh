@@ -29,6 +29,31 @@ step() { echo "test-wheel.sh: $1 took $((SECONDS - step_start)) s"; step_start=$
   > "$work/build.log" 2>&1 || { cat "$work/build.log"; exit 1; }
 wheel=$(ls "$work"/dist/peptflow-"$version"-*.whl)
 step "python3 -m build --wheel ($(basename "$wheel"), $(du -k "$wheel" | cut -f1) KiB)"
+# The archive itself: every entry in RECORD with its right hash and size, the command
+# executable, the module built for this interpreter.
+"$python" - "$wheel" "$version" <<'EOF'
+import base64, hashlib, sys, sysconfig, zipfile
+wheel, version = sys.argv[1], sys.argv[2]
+z = zipfile.ZipFile(wheel)
+names = set(z.namelist())
+record = z.read(f"peptflow-{version}.dist-info/RECORD").decode().splitlines()
+listed = {}
+for row in record:
+    name, digest, size = row.rsplit(",", 2)
+    listed[name] = (digest, size)
+assert set(listed) == names, f"RECORD and the archive differ: {set(listed) ^ names}"
+for name, (digest, size) in listed.items():
+    if name.endswith("/RECORD"):
+        continue
+    data = z.read(name)
+    want = "sha256=" + base64.urlsafe_b64encode(hashlib.sha256(data).digest()).rstrip(b"=").decode()
+    assert (digest, size) == (want, str(len(data))), f"RECORD is wrong for {name}"
+script = z.getinfo(f"peptflow-{version}.data/scripts/peptflow")
+assert (script.external_attr >> 16) & 0o111, "the peptflow command is not executable"
+module = f"peptflow/_core{sysconfig.get_config_var('EXT_SUFFIX')}"
+assert module in names, f"no {module} in the wheel"
+print(f"test-wheel.sh: {len(names)} entries, RECORD right, {module} for this interpreter")
+EOF
 
 # A venv of the interpreter the module was built for, seeing Debian's numpy.
 check_venv() {  # check_venv VENV: the command and the package come from VENV
