@@ -38,8 +38,8 @@ int run_bin(const std::vector<std::string>& args) {
     throw UsageError{"--output: 'bin' writes .csv, .h5 or .partial (got '" + output + "')"};
 
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
-  // The blocks' time line is the analysed span ([time] begin/end), as in `peptflow power`, so
-  // partial results of experiments with the same span line up.
+  // The analysed span of the experiment file ([time] begin/end) is the blocks' time line, as
+  // in `peptflow power`, so partial results of experiments with the same span line up.
   pipeline::BinOptions bo;
   bo.blocks = pipeline::experiment_blocks(cfg);
   const std::vector<pipeline::ClassRun> runs = pipeline::bin_classes(cfg, bo, interrupt_flag());
