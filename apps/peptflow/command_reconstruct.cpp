@@ -42,6 +42,7 @@ int run_reconstruct(const std::vector<std::string>& args) {
   reconstruct::MultiOptions mo;
   po::options_description visible("options");
   std::string output, format = "auto", method = "birmingham", gate_axes = "xyz";
+  io::EcatOptions ecat;
   visible.add_options()("output,o", po::value(&output)->required(),
                         "output location file: .csv or .h5")(
       "sample-size", po::value(&o.sample_size)->default_value(o.sample_size), "LoRs per sample")(
@@ -68,7 +69,11 @@ int run_reconstruct(const std::vector<std::string>& args) {
       "format", po::value(&format)->default_value(format), io::format_help().c_str())(
       "gate-axes", po::value(&gate_axes)->default_value(gate_axes),
       "GATE coincidences: GATE axes as camera x, y, z (xyz; yzx puts GATE x, the Forte heads' "
-      "normal, on camera z)");
+      "normal, on camera z)")(
+      "ecat-rotation", po::value(&ecat.rotation_deg)->default_value(ecat.rotation_deg),
+      "ECAT HR++: rotation of the ring frame about its axis into the camera frame (degrees)")(
+      "ecat-keep-randoms", po::bool_switch(&ecat.keep_randoms),
+      "ECAT HR++: delayed-window (random) events become LoRs too (default: only counted)");
   po::options_description hidden;
   std::vector<std::string> inputs;
   const po::positional_options_description pos = positional_inputs(hidden, inputs);
@@ -102,6 +107,7 @@ int run_reconstruct(const std::vector<std::string>& args) {
   io::ReadOptions ropts;
   ropts.format = io::format_from_string(format);
   ropts.gate_axes = io::gate_axes_from_string(gate_axes);
+  ropts.ecat = ecat;
   const std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
   io::WriteOptions wopts;
   wopts.provenance.sources = inputs;
