@@ -6,12 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
-#include <tuple>
 #include <vector>
 
 #include "peptflow/core/error.hpp"
 #include "track/assignment.hpp"
+#include "track/relink.hpp"
 #include "track/rows.hpp"
 
 namespace peptflow::track {
@@ -75,39 +74,12 @@ std::string LinkSummary::brief() const {
 
 namespace {
 
+using detail::bridge;
+using detail::fit_line;
+using detail::LineState;
 using detail::position;
+using detail::SegEnds;
 using Vec3 = Eigen::Vector3d;
-
-/// Position and velocity of a straight line fitted (least squares) to points
-/// rows[first, first + count) of `in`, evaluated at time `at` (ms).
-struct LineState {
-  Vec3 pos = Vec3::Zero();  // at `at`
-  Vec3 vel = Vec3::Zero();  // mm/ms
-};
-
-LineState fit_line(const LocationBatch& in, const std::vector<std::size_t>& rows, std::size_t first,
-                   std::size_t count, double at) {
-  LineState s;
-  double tm = 0.0;
-  Vec3 xm = Vec3::Zero();
-  for (std::size_t k = first; k < first + count; ++k) {
-    tm += in(rows[k], LocationBatch::t);
-    xm += position(in, rows[k]);
-  }
-  tm /= static_cast<double>(count);
-  xm /= static_cast<double>(count);
-  double stt = 0.0;
-  Vec3 stx = Vec3::Zero();
-  for (std::size_t k = first; k < first + count; ++k) {
-    const double dt = in(rows[k], LocationBatch::t) - tm;
-    stt += dt * dt;
-    stx += dt * (position(in, rows[k]) - xm);
-  }
-  // Equal times (or one point): no velocity information, constant position.
-  if (stt > 0.0) s.vel = stx / stt;
-  s.pos = xm + s.vel * (at - tm);
-  return s;
-}
 
 struct Track {
   std::vector<std::size_t> piece;                // rows of the current piece, in time order
@@ -330,56 +302,6 @@ class Linker {
   std::vector<std::uint64_t> frame_of_row_;
 };
 
-/// End states of a segment for re-linking.
-struct SegEnds {
-  double ts = 0.0, te = 0.0;
-  Vec3 start = Vec3::Zero(), end = Vec3::Zero();  // first / last location
-  Vec3 vstart = Vec3::Zero(), vend = Vec3::Zero();
-  std::size_t points = 0;
-};
-
-SegEnds seg_ends(const LocationBatch& in, const std::vector<std::size_t>& rows,
-                 const LinkOptions& o) {
-  SegEnds e;
-  e.ts = in(rows.front(), LocationBatch::t);
-  e.te = in(rows.back(), LocationBatch::t);
-  e.start = position(in, rows.front());
-  e.end = position(in, rows.back());
-  e.points = rows.size();
-  const std::size_t count =
-      std::min<std::size_t>(static_cast<std::size_t>(o.relink_fit_points), rows.size());
-  if (o.prediction == PredictionModel::constant_velocity && count >= 2) {
-    e.vstart = fit_line(in, rows, 0, count, e.ts).vel;
-    e.vend = fit_line(in, rows, rows.size() - count, count, e.te).vel;
-  }
-  return e;
-}
-
-/// Normalised cost of the join a.end -> b.start (b after a), or >= 1 if the gate
-/// forbids it: the mean of |a's end extrapolated to b's start time - b's start| and
-/// |b's start extrapolated back to a's end time - a's end| (constant velocity), over the
-/// gate. Comparing at both ends uses the velocities on both sides, which is what tells
-/// two tracers apart after a crossing (at the middle of the gap, head-on tracers meet).
-double join_cost(const SegEnds& a, const SegEnds& b, const LinkOptions& o) {
-  const double gap = b.ts - a.te;
-  if (gap <= 0.0) return 1.0;
-  const double gate = o.max_jump_mm + o.max_speed_mm_per_ms * gap;
-  if ((b.start - a.end).norm() >= gate) return 1.0;
-  const double d =
-      0.5 * ((a.end + a.vend * gap - b.start).norm() + (b.start - b.vstart * gap - a.end).norm());
-  if (d >= gate) return 1.0;
-  return (d / gate) * (d / gate);
-}
-
-/// Cubic Hermite interpolation between a's end and b's start at time t (ms).
-Vec3 bridge(const SegEnds& a, const SegEnds& b, double t) {
-  const double h = b.ts - a.te;
-  if (!(h > 0.0)) return a.end;
-  const double u = (t - a.te) / h, u2 = u * u, u3 = u2 * u;
-  return (2 * u3 - 3 * u2 + 1) * a.end + (u3 - 2 * u2 + u) * h * a.vend +
-         (-2 * u3 + 3 * u2) * b.start + (u3 - u2) * h * b.vstart;
-}
-
 }  // namespace
 
 LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options) {
@@ -436,94 +358,11 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
     forced_next = std::move(fn);
   }
   std::vector<SegEnds> ends(ns);
-  for (std::size_t k = 0; k < ns; ++k) ends[k] = seg_ends(in, segs[k], options);
+  for (std::size_t k = 0; k < ns; ++k) ends[k] = detail::seg_ends(in, segs[k], options);
 
-  // Stage 2: gated re-linking, greedily by cost. Segments are ordered by start time.
-  std::vector<long> next(ns, -1), prev(ns, -1);
-  for (std::size_t k = 0; k < ns; ++k)
-    if (forced_next[k] >= 0) {
-      next[k] = forced_next[k];
-      prev[static_cast<std::size_t>(forced_next[k])] = static_cast<long>(k);
-    }
-  if (options.relink_max_gap_ms > 0.0) {
-    std::vector<std::tuple<double, std::size_t, std::size_t>> cand;
-    std::vector<double> starts(ns);
-    for (std::size_t k = 0; k < ns; ++k) starts[k] = ends[k].ts;
-    for (std::size_t a = 0; a < ns; ++a) {
-      auto lo = std::upper_bound(starts.begin(), starts.end(), ends[a].te);
-      for (auto it = lo; it != starts.end() && *it - ends[a].te <= options.relink_max_gap_ms;
-           ++it) {
-        const std::size_t b = static_cast<std::size_t>(it - starts.begin());
-        const double c = join_cost(ends[a], ends[b], options);
-        if (c < 1.0) cand.emplace_back(c, a, b);
-      }
-    }
-    std::sort(cand.begin(), cand.end());
-    for (const auto& [c, a, b] : cand) {
-      if (next[a] >= 0 || prev[b] >= 0) continue;
-      next[a] = static_cast<long>(b);
-      prev[b] = static_cast<long>(a);
-      ++s.relinks;
-    }
-  }
-  // Chains of segments, in order of their first segment.
-  std::vector<std::vector<std::size_t>> chains;
-  for (std::size_t k = 0; k < ns; ++k) {
-    if (prev[k] >= 0) continue;
-    std::vector<std::size_t> ch;
-    for (long c = static_cast<long>(k); c >= 0; c = next[c])
-      ch.push_back(static_cast<std::size_t>(c));
-    chains.push_back(std::move(ch));
-  }
-
-  // Stage 3: exactly expected_tracers ids where possible.
-  std::vector<std::vector<std::size_t>> ids;  // segments of each id, in time order
-  if (options.expected_tracers > 0 &&
-      chains.size() > static_cast<std::size_t>(options.expected_tracers)) {
-    std::vector<std::size_t> by_size(chains.size());
-    std::vector<std::size_t> points(chains.size(), 0);
-    for (std::size_t c = 0; c < chains.size(); ++c) {
-      by_size[c] = c;
-      for (std::size_t g : chains[c]) points[c] += ends[g].points;
-    }
-    std::stable_sort(by_size.begin(), by_size.end(),
-                     [&](std::size_t a, std::size_t b) { return points[a] > points[b]; });
-    const std::size_t k_ids = static_cast<std::size_t>(options.expected_tracers);
-    for (std::size_t r = 0; r < k_ids; ++r) ids.push_back(chains[by_size[r]]);
-    for (std::size_t r = k_ids; r < by_size.size(); ++r) {
-      const auto& ch = chains[by_size[r]];
-      const SegEnds& first = ends[ch.front()];
-      const SegEnds& last = ends[ch.back()];
-      double best = 1.0;
-      std::size_t best_id = ids.size(), best_pos = 0;
-      for (std::size_t k = 0; k < ids.size(); ++k) {
-        const auto& segs_k = ids[k];
-        // Insertion position: the first piece that starts after the chain starts.
-        std::size_t pos = 0;
-        while (pos < segs_k.size() && ends[segs_k[pos]].ts < first.ts) ++pos;
-        if (pos > 0 && ends[segs_k[pos - 1]].te >= first.ts) continue;         // overlaps before
-        if (pos < segs_k.size() && ends[segs_k[pos]].ts <= last.te) continue;  // overlaps after
-        double c = 0.0;
-        if (pos > 0) c += join_cost(ends[segs_k[pos - 1]], first, options);
-        if (pos < segs_k.size()) c += join_cost(last, ends[segs_k[pos]], options);
-        if (pos > 0 && pos < segs_k.size()) c *= 0.5;
-        if (c < best) {
-          best = c;
-          best_id = k;
-          best_pos = pos;
-        }
-      }
-      if (best_id == ids.size()) {
-        for (std::size_t g : ch) s.dropped_extra_rows += ends[g].points;
-        continue;
-      }
-      auto& target = ids[best_id];
-      target.insert(target.begin() + static_cast<std::ptrdiff_t>(best_pos), ch.begin(), ch.end());
-      ++s.merges;
-    }
-  } else {
-    ids = std::move(chains);
-  }
+  // Stage 2: gated re-linking into chains; stage 3: exactly expected_tracers ids.
+  std::vector<std::vector<std::size_t>> ids = detail::merge_into_ids(
+      detail::relink_chains(ends, forced_next, options, s), ends, options, s);
 
   // Fill: locations of noise segments that fall in a gap between two consecutive pieces
   // of one id (typically the points of a crossing) join the id whose bridge (cubic

@@ -1,0 +1,56 @@
+// lib/src/track/relink.hpp - stages 2 and 3 of link_trajectories (private): segment ends,
+// gated re-linking into chains, merging chains into a known number of ids, bridges.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <vector>
+
+#include "peptflow/core/batch.hpp"
+#include "peptflow/track/link.hpp"
+
+namespace peptflow::track::detail {
+
+/// End states of a segment: positions and velocities of straight lines fitted to its
+/// first and last relink_fit_points locations (the raw end points with constant-position
+/// prediction). Fitted ends carry the location noise divided by about sqrt(points): with
+/// noise of several mm per location, raw end points would decide re-linking by noise.
+struct SegEnds {
+  double ts = 0.0, te = 0.0;  // first / last time (ms)
+  Eigen::Vector3d start = Eigen::Vector3d::Zero(), end = Eigen::Vector3d::Zero();
+  Eigen::Vector3d vstart = Eigen::Vector3d::Zero(), vend = Eigen::Vector3d::Zero();
+  std::size_t points = 0;
+};
+
+/// Straight line fitted (least squares) to rows[first, first + count) of `in`, position
+/// and velocity (mm/ms) at time `at` (ms).
+struct LineState {
+  Eigen::Vector3d pos = Eigen::Vector3d::Zero();
+  Eigen::Vector3d vel = Eigen::Vector3d::Zero();
+};
+LineState fit_line(const LocationBatch& in, const std::vector<std::size_t>& rows, std::size_t first,
+                   std::size_t count, double at);
+
+SegEnds seg_ends(const LocationBatch& in, const std::vector<std::size_t>& rows,
+                 const LinkOptions& o);
+
+/// Mean miss (mm) of the join a.end -> b.start (b after a) at both ends under constant
+/// velocity, or a negative value if the gate max_jump_mm + max_speed * gap forbids it.
+double join_miss(const SegEnds& a, const SegEnds& b, const LinkOptions& o);
+
+/// Cubic Hermite interpolation between a's end and b's start at time t (ms).
+Eigen::Vector3d bridge(const SegEnds& a, const SegEnds& b, double t);
+
+/// Stage 2: chains of segments (indices into `ends`, segments ordered by start time),
+/// from the forced links `next` (a stage-1 track's pieces; -1: none) and gated re-links.
+std::vector<std::vector<std::size_t>> relink_chains(const std::vector<SegEnds>& ends,
+                                                    std::vector<long> next, const LinkOptions& o,
+                                                    LinkSummary& s);
+
+/// Stage 3: exactly expected_tracers ids where possible (chains unchanged if the count
+/// is unknown or already reached). Segments of each id in time order.
+std::vector<std::vector<std::size_t>> merge_into_ids(std::vector<std::vector<std::size_t>> chains,
+                                                     const std::vector<SegEnds>& ends,
+                                                     const LinkOptions& o, LinkSummary& s);
+
+}  // namespace peptflow::track::detail
