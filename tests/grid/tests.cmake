@@ -1,1 +1,2 @@
-peptflow_add_test(test_grid grid/mill_frame_test.cpp grid/eulerian_test.cpp grid/descriptors_test.cpp)
+peptflow_add_test(test_grid grid/mill_frame_test.cpp grid/eulerian_test.cpp grid/descriptors_test.cpp
+  grid/physical_tracer_test.cpp)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <map>
 #include <numbers>
 #include <numeric>
 #include <thread>
@@ -300,6 +301,7 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
   blocks.validate();
   const std::size_t n = locs.size();
   const std::vector<double>* tracer = column(locs, "tracer");
+  const std::vector<double>* physical = column(locs, "physical_tracer");
   const std::vector<double>* vxc = column(locs, "vx");
   const std::vector<double>* vyc = column(locs, "vy");
   const std::vector<double>* vzc = column(locs, "vz");
@@ -314,6 +316,8 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
                                 LocationBatch::column_names[c]));
     if (tracer && !std::isfinite((*tracer)[i]))
       throw Error(fmt::format("Eulerian grid: row {} has a non-finite tracer id", i));
+    if (physical && !std::isfinite((*physical)[i]))
+      throw Error(fmt::format("Eulerian grid: row {} has a non-finite physical_tracer id", i));
     if (velocity &&
         !(std::isfinite((*vxc)[i]) && std::isfinite((*vyc)[i]) && std::isfinite((*vzc)[i])))
       throw Error(fmt::format("Eulerian grid: row {} has a non-finite velocity", i));
@@ -384,20 +388,28 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
   };
 
   // Pass 1 (serial, cheap): each tracer's time per block, for equal weighting and the
-  // block totals.
+  // block totals. Equal weighting normalises by the PHYSICAL tracer's whole time: the
+  // fragments of one tracer (tracker ids sharing one `physical_tracer`) are pieces of one
+  // time line, weighted by their observed time, never averaged as if they were tracers.
   struct Run {
     std::size_t first, last;
     double unit;  // weight per ms; 0 if the tracer has no usable time
   };
   std::vector<Run> runs;
-  std::vector<double> block_total(nb, 0.0), block_observed(nb, 0.0), block_w(nb);
+  std::vector<double> run_ms, run_physical;
+  std::map<double, double> physical_ms;  // physical id -> its observed time (ms)
   for (std::size_t first = 0; first < n;) {
     std::size_t last = first;
     while (last < n && tr(order[last]) == tr(order[first])) ++last;
     ++out.tracers;
-    std::fill(block_w.begin(), block_w.end(), 0.0);
+    const double pid = physical ? (*physical)[order[first]] : tr(order[first]);
     double tracer_ms = 0.0;
     for (std::size_t k = first; k < last; ++k) {
+      if (physical && (*physical)[order[k]] != pid)
+        throw Error(
+            fmt::format("Eulerian grid: rows of tracer {} belong to physical tracers {} and "
+                        "{}; a fragment is a piece of one tracer",
+                        tr(order[first]), pid, (*physical)[order[k]]));
       bool after_gap;
       const double w = weight(k, first, last, after_gap);
       const double t = locs(order[k], LocationBatch::t);
@@ -406,21 +418,33 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
         continue;
       }
       ++out.samples_used;
-      block_w[block_of(t)] += w;
       tracer_ms += w;
     }
-    // Equal tracer weighting: divide by the tracer's whole time in this call, so the total
-    // grid is the plain average over tracers of their time fractions and each block holds
-    // its share of it.
-    double unit = 0.0;
-    if (tracer_ms > 0.0)
-      unit = options.weighting == TracerWeighting::equal ? 1.0 / tracer_ms : 1e-3;
-    for (std::size_t k = 0; k < nb; ++k) {
-      block_total[k] += block_w[k] * unit;
-      block_observed[k] += block_w[k] * 1e-3;
-    }
-    runs.push_back({first, last, unit});
+    physical_ms[pid] += tracer_ms;
+    runs.push_back({first, last, 0.0});
+    run_ms.push_back(tracer_ms);
+    run_physical.push_back(pid);
     first = last;
+  }
+  for (const auto& [pid, ms] : physical_ms)
+    if (ms > 0.0) ++out.physical_tracers;
+  std::vector<double> block_total(nb, 0.0), block_observed(nb, 0.0);
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    // Equal tracer weighting: divide by the physical tracer's whole time in this call, so
+    // the total grid is the plain average over physical tracers of their time fractions
+    // and each block holds its share of it.
+    if (!(run_ms[r] > 0.0)) continue;
+    const double pms = physical_ms[run_physical[r]];
+    const double unit = options.weighting == TracerWeighting::equal ? 1.0 / pms : 1e-3;
+    runs[r].unit = unit;
+    for (std::size_t k = runs[r].first; k < runs[r].last; ++k) {
+      bool after_gap;
+      const double w = weight(k, runs[r].first, runs[r].last, after_gap);
+      const double t = locs(order[k], LocationBatch::t);
+      if (!(w > 0.0) || t < t0 || t > t_end) continue;
+      block_total[block_of(t)] += w * unit;
+      block_observed[block_of(t)] += w * 1e-3;
+    }
   }
 
   // Pass 2: accumulate order[a, b) into per-block sums (nb x ncells) and outside weights.

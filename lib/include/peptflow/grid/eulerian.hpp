@@ -19,6 +19,11 @@
 // average over tracers of their time fractions in cell i, and each time block holds its
 // share (a block's own f_i weights tracer j by T_jb / T_j, its time in the block over its
 // whole time: the same as weighting by time in the block when tracers are seen equally long).
+// Physical tracers: the optional column `physical_tracer` names the physical tracer each row
+// belongs to (one per recording, or an id that came with the data); the `tracer` ids are then
+// fragments of it (the tracker's pieces of one time line). Equal weighting divides by the
+// physical tracer's whole time, so fragments count by their observed time and physical tracers
+// equally. Without the column every `tracer` id is a physical tracer.
 // Grids of separately binned time chunks that are added count each tracer once per chunk. With
 // TracerWeighting::by_time the weights stay in seconds, so f_i is the tracers' pooled time in i
 // over their pooled time (the average weighted by observation time; identical when all tracers are
@@ -205,7 +210,8 @@ struct BinnedClass {
   ClassGrid total;                ///< the sum of the blocks
   std::vector<ClassGrid> blocks;  ///< one grid per time block, in time order
   double t_begin_ms = 0.0, t_end_ms = 0.0, block_ms = 0.0;
-  std::size_t tracers = 0;            ///< distinct tracer ids
+  std::size_t tracers = 0;            ///< distinct tracer ids (tracks or fragments)
+  std::size_t physical_tracers = 0;   ///< distinct physical tracers with observed time
   std::uint64_t samples_used = 0;     ///< locations with weight > 0 inside the time line
   std::uint64_t samples_ignored = 0;  ///< isolated (weight 0) or outside the time line
 };
