@@ -1,1 +1,2 @@
-peptflow_add_test(test_power power/estimators_test.cpp power/measured_test.cpp power/regime_test.cpp)
+peptflow_add_test(test_power power/estimators_test.cpp power/measured_test.cpp power/regime_test.cpp
+  power/tilt_outside_test.cpp)

@@ -63,6 +63,12 @@ Eigen::Vector3d MillFrame::velocity_to_camera(const Eigen::Vector3d& v) const {
   return rot_.transpose() * v;
 }
 
+double MillFrame::axis_tilt_rad() const noexcept {
+  const Eigen::Vector3d a = geometry_.axis.normalized(), u = geometry_.up.normalized();
+  // atan2 of the along-axis and across-axis parts of up: accurate at every tilt.
+  return std::atan2(std::abs(a.dot(u)), (u - a.dot(u) * a).norm());
+}
+
 void MillFrame::to_mill(LocationBatch& batch) const {
   ExtraColumn* vx = batch.find_extra("vx");
   ExtraColumn* vy = batch.find_extra("vy");

@@ -43,6 +43,9 @@ void PowerOptions::validate() const {
                       fmt::format("must be > 0 rad/s, got {}", mill_speed_rad_s));
   if (!std::isfinite(g) || g <= 0.0)
     throw OptionError("power.g", fmt::format("must be > 0 m/s^2, got {}", g));
+  if (!std::isfinite(axis_tilt_rad) || axis_tilt_rad < 0.0 || axis_tilt_rad >= 1.5707963267948966)
+    throw OptionError("power.axis_tilt_rad",
+                      fmt::format("must be in [0, pi/2) rad, got {}", axis_tilt_rad));
   if (!(en_masse_tolerance > 0.0 && en_masse_tolerance <= 1.0))
     throw OptionError("power.en_masse_tolerance",
                       fmt::format("must be in (0, 1], got {}", en_masse_tolerance));
@@ -76,6 +79,13 @@ std::vector<char> cell_set(const grid::ClassGrid& charge, CellSet set, const Pow
   return mask;
 }
 
+double PowerOptions::g_across_axis() const noexcept { return g * std::cos(axis_tilt_rad); }
+
+double inside_mass(const grid::ClassGrid& g, double mass_kg) noexcept {
+  const double inside = 1.0 - g.fraction_outside();
+  return inside > 0.0 ? mass_kg / inside : mass_kg;
+}
+
 namespace {
 void check_class(const grid::ClassGrid& g, double mass_kg, std::size_t mask_size) {
   if (!std::isfinite(mass_kg) || mass_kg <= 0.0)
@@ -89,13 +99,14 @@ double cellwise_power(const grid::ClassGrid& g, double mass_kg, std::span<const 
   o.validate();
   check_class(g, mass_kg, mask.size());
   if (!g.has_velocity()) throw Error("cell-wise power needs velocities (vx, vy, vz)");
+  const double m = inside_mass(g, mass_kg), gx = o.g_across_axis();
   double p = 0.0;
   for (std::size_t i = 0; i < g.cell_count(); ++i) {
     if (!mask[i]) continue;
     const grid::CellField f = g.field(i);
     if (!f.occupied) continue;
     // tau_i = m_i g X_i (N m), times the cell's mean angular velocity (rad/s).
-    p += mass_kg * f.f * o.g * (f.x_mm * 1e-3) * f.omega;
+    p += m * f.f * gx * (f.x_mm * 1e-3) * f.omega;
   }
   return p;
 }
@@ -108,7 +119,7 @@ double lever_arm_power(const grid::ClassGrid& g, double mass_kg, const PowerOpti
     const grid::CellField f = g.field(i);
     if (f.occupied) moment += f.f * f.x_mm * 1e-3;
   }
-  return o.mill_speed_rad_s * o.g * mass_kg * moment;
+  return o.mill_speed_rad_s * o.g_across_axis() * inside_mass(g, mass_kg) * moment;
 }
 
 EnergyTerms energy_power(const grid::ClassGrid& g, double mass_kg, std::span<const char> rising,
@@ -120,8 +131,9 @@ EnergyTerms energy_power(const grid::ClassGrid& g, double mass_kg, std::span<con
   std::vector<grid::CellField> f(n);
   for (std::size_t i = 0; i < n; ++i) f[i] = g.field(i);
   EnergyTerms e;
+  const double m = inside_mass(g, mass_kg), gx = o.g_across_axis();
   for (std::size_t i = 0; i < n; ++i)
-    if (rising[i] && f[i].occupied) e.potential_w += mass_kg * f[i].f * o.g * f[i].vy;
+    if (rising[i] && f[i].occupied) e.potential_w += m * f[i].f * gx * f[i].vy;
   // Net kinetic-energy outflow of the rising region through the faces on its boundary.
   for (const grid::CellFace& face : g.faces()) {
     const bool ra = rising[face.a] != 0, rb = rising[face.b] != 0;
@@ -147,7 +159,7 @@ EnergyTerms energy_power(const grid::ClassGrid& g, double mass_kg, std::span<con
     const grid::CellField& d = f[donor];
     if (!d.occupied) continue;
     const double area_m2 = g.geometry(donor).area_mm2 * 1e-6;
-    const double rho = mass_kg * d.f / area_m2;            // kg/m^2 (integrated over the length)
+    const double rho = m * d.f / area_m2;                  // kg/m^2 (integrated over the length)
     const double mdot = rho * vn * face.length_mm * 1e-3;  // kg/s, a -> b
     const grid::CellSums& s = g.sums()[donor];
     const double ke = s.ke / s.w;                  // J/kg, mean |V|^2/2
@@ -256,6 +268,7 @@ PowerResult estimate_power(std::span<const SizeClass> classes, const PowerOption
     cp.name = classes[k].name;
     cp.mass_kg = classes[k].mass_kg;
     cp.energy_terms = whole[k].energy;
+    cp.fraction_outside = classes[k].grid->total.fraction_outside();
     for (std::size_t e = 0; e < kEstimators.size(); ++e) {
       Estimate& est = cp.estimates[e];
       est.value_w = whole[k].p[e];

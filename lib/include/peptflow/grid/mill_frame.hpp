@@ -68,6 +68,10 @@ class MillFrame {
   Eigen::Vector3d x_axis() const { return rot_.row(0).transpose(); }
   Eigen::Vector3d y_axis() const { return rot_.row(1).transpose(); }
   Eigen::Vector3d z_axis() const { return rot_.row(2).transpose(); }
+  /// Tilt of the axis from the horizontal (rad, [0, pi/2)): asin(|a.u| / (|a| |u|)). Only
+  /// gravity's component across the axis, g cos(tilt), turns the charge
+  /// (power::PowerOptions::axis_tilt_rad).
+  double axis_tilt_rad() const noexcept;
 
   /// A camera-frame position (mm) in mill coordinates (mm).
   Eigen::Vector3d to_mill(const Eigen::Vector3d& p_camera) const;

@@ -52,12 +52,17 @@ inline constexpr std::array<Estimator, 5> kEstimators{
 std::string_view to_string(Estimator e) noexcept;
 
 struct PowerOptions {
-  double mill_speed_rad_s = 0.0;     ///< Omega (rad/s), > 0; see rpm_to_rad_s
-  double g = 9.81;                   ///< gravity (m/s^2), > 0
+  double mill_speed_rad_s = 0.0;  ///< Omega (rad/s), > 0; see rpm_to_rad_s
+  double g = 9.81;                ///< gravity (m/s^2), > 0
+  /// Tilt of the mill axis from the horizontal (rad), in [0, pi/2): only gravity's
+  /// component across the axis, g cos(tilt), turns the charge (grid::MillFrame::axis_tilt_rad).
+  double axis_tilt_rad = 0.0;
   double en_masse_tolerance = 0.15;  ///< en masse: |omega_i - Omega| <= tol * Omega, in (0, 1]
   double rising_min_vy = 0.0;        ///< rising: charge mean Vy > this (m/s), >= 0
   /// Throws OptionError naming "power.mill_speed_rad_s", "power.g", ...
   void validate() const;
+  /// Gravity across the axis, g cos(axis_tilt_rad) (m/s^2): the g of every estimator.
+  double g_across_axis() const noexcept;
 };
 
 /// One size class: its name, mass in the mill, and binned grids (not owned; must outlive
@@ -87,6 +92,8 @@ struct ClassPower {
   double mass_kg = 0.0;
   std::array<Estimate, 5> estimates;  ///< indexed like kEstimators
   EnergyTerms energy_terms;           ///< from the whole-time-line grid
+  /// Time fraction of the class outside the grid (renormalised over the inside).
+  double fraction_outside = 0.0;
   const Estimate& operator[](Estimator e) const noexcept {
     return estimates[static_cast<std::size_t>(e)];
   }
@@ -109,6 +116,14 @@ struct PowerResult {
 /// grid::charge_grid). Throws Error if a velocity-based set is asked of a grid without
 /// velocities.
 std::vector<char> cell_set(const grid::ClassGrid& charge, CellSet set, const PowerOptions& options);
+
+// Mass outside the analysed volume. A class's time outside the grid (r > R, |Z| > L/2:
+// location noise beyond the shell or the end walls) is not lost mass: every estimator
+// renormalises the class mass over the inside, m_ki = M_k f_ki / (1 - fraction_outside_k),
+// so sum_i m_ki = M_k. The outside fraction is reported per class (ClassPower).
+
+/// M_k / (1 - g.fraction_outside()): the class mass spread over the grid's inside (kg).
+double inside_mass(const grid::ClassGrid& g, double mass_kg) noexcept;
 
 /// Cell-wise power of one class grid over the cells where `mask` is non-zero (W).
 double cellwise_power(const grid::ClassGrid& g, double mass_kg, std::span<const char> mask,
