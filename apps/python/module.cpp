@@ -23,7 +23,7 @@
 #include "peptflow/grid/eulerian.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
-#include "peptflow/power/experiment.hpp"
+#include "peptflow/pipeline/experiment.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
 #include "peptflow/reconstruct/multi.hpp"
 #include "peptflow/report/html.hpp"
@@ -280,20 +280,20 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "bin_config",
       [](const std::filesystem::path& config_path) {
-        std::vector<grid::BinnedClass> binned;
+        std::vector<pipeline::ClassRun> runs;
         config::ExperimentConfig cfg;
         {
           py::gil_scoped_release nogil;
           cfg = config::load_experiment(config_path);
-          for (const auto& cls : cfg.classes)
-            binned.push_back(
-                grid::bin_class(power::class_trajectories(cfg, cls), cfg.grid, cfg.blocks));
+          pipeline::BinOptions bo;
+          bo.blocks = cfg.blocks;
+          runs = pipeline::bin_classes(cfg, bo);
         }
         py::dict out;
-        for (std::size_t k = 0; k < cfg.classes.size(); ++k) {
-          py::dict d = fields_dict(binned[k].total, 0.0, cfg.power.g);
-          d["tracers"] = binned[k].tracers;
-          out[py::str(cfg.classes[k].name)] = d;
+        for (const auto& run : runs) {
+          py::dict d = fields_dict(run.binned.total, 0.0, cfg.power.g);
+          d["tracers"] = run.binned.tracers;
+          out[py::str(run.name)] = d;
         }
         return out;
       },
@@ -303,11 +303,11 @@ PYBIND11_MODULE(_core, m) {
       "power",
       [](const std::filesystem::path& config_path, std::optional<std::filesystem::path> report_dir,
          std::optional<std::filesystem::path> vtk_dir) {
-        std::string json;
+        std::string json, html;
         {
           py::gil_scoped_release nogil;
           const auto cfg = config::load_experiment(config_path);
-          const power::ExperimentResult r = power::run_experiment(cfg);
+          const pipeline::ExperimentResult r = pipeline::run_experiment(cfg);
           if (report_dir) report::write_power_outputs(r, *report_dir);
           if (vtk_dir) {
             std::vector<report::NamedGrid> grids;
@@ -320,11 +320,12 @@ PYBIND11_MODULE(_core, m) {
             report::write_grids_vtu(grids, *vtk_dir / "grid.vtu");
           }
           json = report::summary_json(r);
+          html = report::render_report(r);  // for PowerResult.figures (notebooks)
         }
-        return json;
+        return py::make_tuple(json, html);
       },
       py::arg("config"), py::arg("report_dir") = py::none(), py::arg("vtk_dir") = py::none(),
-      "Runs the power chain; returns summary.json as text (the Python layer parses it).");
+      "Runs the power chain; returns (summary.json, report.html) as text (parsed in Python).");
 
   m.def(
       "simulate",
