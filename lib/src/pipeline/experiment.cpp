@@ -1,12 +1,15 @@
 // The `peptflow power` chain: recordings -> trajectories -> grids -> powers -> comparison.
 #include "peptflow/pipeline/experiment.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 
 #include "peptflow/core/cancel.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/grid/mill_frame.hpp"
 #include "peptflow/io/liggghts.hpp"
 
 namespace peptflow::pipeline {
@@ -173,6 +176,7 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFl
 
   power::PowerOptions po = config.power;
   po.mill_speed_rad_s = res.omega_rad_s;
+  po.axis_tilt_rad = grid::MillFrame(config.mill).axis_tilt_rad();  // only g across the axis
   estimate(po, res);
   describe(config, po, res);
 
