@@ -14,6 +14,7 @@ set(PEPTFLOW_IO_SOURCES
   src/io/text_source.cpp
   src/io/birmingham.cpp
   src/io/csv.cpp
+  src/io/time_series.cpp
 )
 set(PEPTFLOW_REPORT_SOURCES
   src/report/json.cpp
@@ -35,7 +36,12 @@ include(src/pipeline/sources.cmake)
 include(src/track/sources.cmake)
 include(src/reconstruct/multi/sources.cmake)
 
-add_library(peptflow
+# One target per module, each seeing (and linking) only the modules below it: modules.cmake
+# declares the order, and cmake/PeptflowModules.cmake gives every module an include view
+# holding only its own headers and those of the modules it may use, so an upward include
+# does not compile (docs/architecture.md). The modules' objects make up the one exported
+# library peptflow::peptflow.
+set(PEPTFLOW_ALL_SOURCES
   ${PEPTFLOW_CORE_SOURCES}
   ${PEPTFLOW_IO_SOURCES}
   ${PEPTFLOW_RECONSTRUCT_SOURCES}
@@ -47,17 +53,23 @@ add_library(peptflow
   ${PEPTFLOW_DEM_SOURCES}
   ${PEPTFLOW_PIPELINE_SOURCES}
 )
+include(${PROJECT_SOURCE_DIR}/cmake/PeptflowModules.cmake)
+include(modules.cmake)
+
+add_library(peptflow STATIC)
+foreach(m IN LISTS PEPTFLOW_MODULES)
+  target_sources(peptflow PRIVATE $<TARGET_OBJECTS:peptflow_${m}>)
+endforeach()
 add_library(peptflow::peptflow ALIAS peptflow)
-set_target_properties(peptflow PROPERTIES EXPORT_NAME peptflow VERSION ${PROJECT_VERSION})
+set_target_properties(peptflow PROPERTIES EXPORT_NAME peptflow VERSION ${PROJECT_VERSION}
+                                          LINKER_LANGUAGE CXX)
 target_include_directories(peptflow
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Public headers use only the standard library and Eigen; the rest is private.
 target_link_libraries(peptflow
   PUBLIC Eigen3::Eigen
-  PRIVATE fmt::fmt hdf5::hdf5 Boost::program_options Threads::Threads
-          $<BUILD_INTERFACE:peptflow_warnings>)
+  PRIVATE fmt::fmt hdf5::hdf5 Boost::program_options Threads::Threads)
 
 # Installation: headers, library, CMake package peptflow::peptflow.
 include(CMakePackageConfigHelpers)

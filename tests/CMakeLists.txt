@@ -61,12 +61,7 @@ peptflow_add_test(test_report
 )
 peptflow_add_test(test_config config/config_test.cpp)
 include(pipeline/tests.cmake)
-if(PEPTFLOW_BUILD_APPS)
-  # Runs `peptflow power` and renders its report in headless Chromium.
-  peptflow_add_test(test_power_cli report/power_cli_test.cpp report/render_test.cpp)
-  target_compile_definitions(test_power_cli PRIVATE PEPTFLOW_CLI="$<TARGET_FILE:peptflow_cli>")
-  add_dependencies(test_power_cli peptflow_cli)
-endif()
+include(modules/tests.cmake)
 
 # The C interface, from a program compiled as C (tests/capi/).
 if(PEPTFLOW_BUILD_APPS)

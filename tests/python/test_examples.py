@@ -30,7 +30,23 @@ def test_readme_python_example(source_dir, scratch):
     run = subprocess.run([sys.executable, "-c", code], cwd=source_dir, capture_output=True,
                          text=True, env=ENV)
     assert run.returncode == 0, run.stderr
-    assert "locations" in run.stdout
+    # 2 s of the standard scene: the camera records ~16,800 LoRs/s there (geometric rate
+    # model), so ~168 samples of 200 LoRs; the seed is fixed, the band allows a 10 % rate change.
+    m = re.search(r"(\d+) locations, median speed ([0-9.]+) m/s \(true 0\.377\)", run.stdout)
+    assert m, run.stdout
+    assert 150 <= int(m.group(1)) <= 185
+    # True speed 2 pi 60 mm x 1 rev/s = 0.377 m/s; the sliding fit over ~1 mm location errors
+    # recovers it within a few per cent (4 %).
+    assert abs(float(m.group(2)) - 0.377) < 0.015
+    # The sample mill (data-samples/mill/truth.json): lever-arm power 63.32 W by construction;
+    # its block standard error is ~1 W, so 2 sigma = 2 W; the measured net power comes from
+    # the synthetic torque log made with the same power, to its 0.04 W standard error (x 2,
+    # plus the lever arm's 2 W between them).
+    last = run.stdout.strip().splitlines()[-1].split()
+    lever, measured = float(last[0]), float(last[1])
+    truth = json.loads((source_dir / "data-samples" / "mill" / "truth.json").read_text())
+    assert abs(lever - truth["lever_arm_power_W"]) < 2.0
+    assert abs(measured - lever) < 2.0
 
 
 def test_readme_c_example(source_dir, scratch, c_library):

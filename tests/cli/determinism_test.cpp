@@ -1,4 +1,4 @@
-// tests/robustness/determinism_test.cpp - the same input and options give the same bytes,
+// tests/cli/determinism_test.cpp - the same input and options give the same bytes,
 // whatever the thread count and chunk size: reconstruct (every method, count and time
 // samples; CSV and HDF5 outputs), track, bin and power (summary.json without the config's
 // path, estimators.csv, cells.csv), through the CLI.

@@ -1,4 +1,4 @@
-// tests/robustness/kill_test.cpp - no data lost: `peptflow convert`, `reconstruct` and
+// tests/cli/kill_test.cpp - no data lost: `peptflow convert`, `reconstruct` and
 // `power` killed with SIGKILL at random moments leave at the output path either nothing or
 // the previous complete output (byte for byte), never a truncated file; the only other
 // files left are temporaries ".NAME.tmp-PID-N" of killed processes, which the next run that
