@@ -5,6 +5,7 @@ set(PEPTFLOW_CORE_SOURCES
   src/core/atomic_file.cpp
   src/core/batch.cpp
   src/core/error.cpp
+  src/core/options.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
 )
 set(PEPTFLOW_IO_SOURCES

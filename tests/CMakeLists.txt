@@ -31,6 +31,7 @@ endfunction()
 peptflow_add_test(test_core
   core/batch_test.cpp
   core/atomic_file_test.cpp
+  core/options_test.cpp
 )
 peptflow_add_test(test_io
   io/birmingham_test.cpp
