@@ -74,7 +74,8 @@ typedef struct pf_reconstruct_options {
   size_t threads;     /**< worker threads, 0 = all cores; default 0 */
 } pf_reconstruct_options;
 
-/** Sets the documented defaults (the library's BirminghamOptions / MultiOptions). */
+/** Sets the documented defaults (the library's ReconstructOptions; each field is the option of
+ *  that name of `peptflow reconstruct`, checked as there). */
 PF_API void pf_reconstruct_options_default(pf_reconstruct_options* options);
 
 /** Reconstructs tracer locations from `n` LoRs stored row-major at `lors` (7 doubles per

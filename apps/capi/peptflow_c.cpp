@@ -9,10 +9,10 @@
 #include "peptflow.h"
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/options.hpp"
 #include "peptflow/core/version.hpp"
 #include "peptflow/power/experiment.hpp"
-#include "peptflow/reconstruct/birmingham.hpp"
-#include "peptflow/reconstruct/multi.hpp"
+#include "peptflow/reconstruct/reconstruct.hpp"
 #include "peptflow/report/html.hpp"
 
 struct pf_context {
@@ -60,6 +60,30 @@ pf_status argument_error(pf_context* context, const char* what) {
   return PF_ERROR_ARGUMENT;
 }
 
+/// The library's options from the C struct, each field set through the reconstruction
+/// table under its own name (the table's check and message).
+peptflow::reconstruct::ReconstructOptions reconstruct_options(const pf_reconstruct_options& c) {
+  using peptflow::reconstruct::ReconstructMethod;
+  if (c.method != PF_METHOD_BIRMINGHAM && c.method != PF_METHOD_ROBUST &&
+      c.method != PF_METHOD_MULTI)
+    throw peptflow::OptionError("method",
+                                "must be PF_METHOD_BIRMINGHAM (0), PF_METHOD_ROBUST (1) "
+                                "or PF_METHOD_MULTI (2), got " +
+                                    std::to_string(c.method));
+  const auto& table = peptflow::reconstruct::reconstruct_option_table();
+  peptflow::reconstruct::ReconstructOptions o;
+  o.method = c.method == PF_METHOD_MULTI    ? ReconstructMethod::multi
+             : c.method == PF_METHOD_ROBUST ? ReconstructMethod::robust
+                                            : ReconstructMethod::birmingham;
+  table.set(o, "sample_size", std::to_string(c.sample_size));
+  table.set(o, "overlap", std::to_string(c.overlap));
+  table.set(o, "fopt", peptflow::options::format_real(c.fopt));
+  table.set(o, "tracers", std::to_string(c.tracers));
+  table.set(o, "threads", std::to_string(c.threads));
+  o.validate();
+  return o;
+}
+
 }  // namespace
 
 extern "C" {
@@ -79,14 +103,13 @@ const char* pf_version(void) {
 
 void pf_reconstruct_options_default(pf_reconstruct_options* options) {
   if (!options) return;
-  const peptflow::reconstruct::BirminghamOptions b;
-  const peptflow::reconstruct::MultiOptions m;
+  const peptflow::reconstruct::ReconstructOptions d;
   options->method = PF_METHOD_BIRMINGHAM;
-  options->sample_size = b.sample_size;
-  options->overlap = b.overlap;
-  options->fopt = b.fopt;
-  options->tracers = m.tracers;
-  options->threads = b.threads;
+  options->sample_size = d.sample_size;
+  options->overlap = d.overlap;
+  options->fopt = d.birmingham.fopt;
+  options->tracers = d.multi.tracers;
+  options->threads = d.threads;
 }
 
 pf_status pf_reconstruct(pf_context* context, const double* lors, size_t n,
@@ -99,29 +122,8 @@ pf_status pf_reconstruct(pf_context* context, const double* lors, size_t n,
     pf_reconstruct_options_default(&o);
     if (options) o = *options;
     const peptflow::LorView view(lors, n);
-    peptflow::LocationBatch batch;
-    if (o.method == PF_METHOD_MULTI) {
-      peptflow::reconstruct::MultiOptions m;
-      m.sample_size = o.sample_size;
-      m.overlap = o.overlap;
-      m.tracers = o.tracers;
-      m.threads = o.threads;
-      batch = peptflow::reconstruct::multi_tracer(view, m);
-    } else if (o.method == PF_METHOD_BIRMINGHAM || o.method == PF_METHOD_ROBUST) {
-      peptflow::reconstruct::BirminghamOptions b;
-      b.method = o.method == PF_METHOD_ROBUST ? peptflow::reconstruct::Method::robust
-                                              : peptflow::reconstruct::Method::birmingham;
-      b.sample_size = o.sample_size;
-      b.overlap = o.overlap;
-      b.fopt = o.fopt;
-      b.threads = o.threads;
-      batch = peptflow::reconstruct::birmingham(view, b);
-    } else {
-      throw peptflow::OptionError("method",
-                                  "must be PF_METHOD_BIRMINGHAM (0), PF_METHOD_ROBUST (1) "
-                                  "or PF_METHOD_MULTI (2), got " +
-                                      std::to_string(o.method));
-    }
+    peptflow::LocationBatch batch =
+        peptflow::reconstruct::reconstruct(view, reconstruct_options(o));
     auto table = std::make_unique<pf_locations>();
     for (auto name : peptflow::LocationBatch::column_names) table->names.emplace_back(name);
     for (const auto& e : batch.extras()) table->names.push_back(e.name);

@@ -38,4 +38,8 @@ po::variables_map parse_command_line(const std::string& name, const std::string&
   return vm;
 }
 
+std::string table_help(const std::string& help, const std::string& unit) {
+  return unit.empty() ? help : help + " (" + unit + ")";
+}
+
 }  // namespace peptflow::cli

@@ -5,6 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "peptflow/core/error.hpp"
+#include "peptflow/core/options.hpp"
+
 namespace peptflow::cli {
 
 namespace po = boost::program_options;
@@ -33,5 +36,47 @@ po::variables_map parse_command_line(const std::string& name, const std::string&
                                      const po::options_description& hidden,
                                      const po::positional_options_description& positional,
                                      const std::vector<std::string>& args);
+
+/// The help line of a table entry: its help and unit.
+std::string table_help(const std::string& help, const std::string& unit);
+
+/// Adds one flag per entry of `table` to `desc`: `--name-with-dashes` (or the entry's older
+/// flag), taking the value as text, showing the value in `defaults` as its default.
+template <class T>
+void add_table_flags(po::options_description& desc, const options::Table<T>& table,
+                     const T& defaults) {
+  for (const auto& e : table.entries())
+    desc.add_options()(e.flag().substr(2).c_str(),
+                       po::value<std::string>()->default_value(e.get(defaults)),
+                       table_help(e.help, e.unit).c_str());
+}
+
+/// Usage error (exit code 2) of command `name` for an OptionError about a table entry,
+/// naming the entry's flag: "NAME: option '--flag': WHAT (see 'peptflow NAME --help')".
+template <class T>
+UsageError flag_error(const std::string& name, const options::Table<T>& table,
+                      const OptionError& e) {
+  const auto* entry = table.find(e.option());
+  const std::string flag = entry ? entry->flag() : e.option();
+  return UsageError{name + ": option '" + flag + "': " + e.reason() + " (see 'peptflow " + name +
+                    " --help')"};
+}
+
+/// Sets every option of `o` the user gave on the command line (strict syntax, the entry's
+/// check), then validates `o`; a bad value is a UsageError naming the flag.
+template <class T>
+void apply_table_flags(const std::string& name, const po::variables_map& vm,
+                       const options::Table<T>& table, T& o) {
+  try {
+    for (const auto& e : table.entries()) {
+      const auto it = vm.find(e.flag().substr(2));
+      if (it != vm.end() && !it->second.defaulted())
+        e.set(o, it->second.template as<std::string>());
+    }
+    o.validate();
+  } catch (const OptionError& e) {
+    throw flag_error(name, table, e);
+  }
+}
 
 }  // namespace peptflow::cli

@@ -19,7 +19,7 @@
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
-#include "peptflow/reconstruct/multi.hpp"
+#include "peptflow/reconstruct/reconstruct.hpp"
 #include "peptflow/report/svg.hpp"
 #include "peptflow/sim/evaluate.hpp"
 #include "peptflow/sim/simulator.hpp"
@@ -193,26 +193,18 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
   std::vector<Method> list;
   std::stringstream ms(b.methods);
   for (std::string name; std::getline(ms, name, ',');) {
-    if (name == "multi") {  // cutpoints + density clustering: no fopt
-      list.push_back({name, 0.0, [](const LorBatch& l, std::size_t n, std::size_t t) {
-                        reconstruct::MultiOptions o;
-                        o.sample_size = n;
-                        o.threads = t;
-                        LocationBatch out = reconstruct::multi_tracer(l, o);
-                        out.extras().clear();  // the per-sample cluster rank is not compared
-                        return out;
-                      }});
-      continue;
-    }
-    const reconstruct::Method m = reconstruct::method_from_string(name, "--methods");
-    for (double fopt : fopt_list)
+    const auto m = reconstruct::reconstruct_method_from_string(name, "--methods");
+    const bool multi = m == reconstruct::ReconstructMethod::multi;  // clustering: no fopt
+    for (double fopt : multi ? std::vector<double>{0.0} : fopt_list)
       list.push_back({name, fopt, [m, fopt](const LorBatch& l, std::size_t n, std::size_t t) {
-                        reconstruct::BirminghamOptions o;
+                        reconstruct::ReconstructOptions o;
                         o.method = m;
                         o.sample_size = n;
-                        o.fopt = fopt;
                         o.threads = t;
-                        return reconstruct::birmingham(l, o);
+                        if (fopt > 0.0) o.birmingham.fopt = fopt;
+                        LocationBatch out = reconstruct::reconstruct(l, o);
+                        out.extras().clear();  // multi's per-sample cluster rank is not compared
+                        return out;
                       }});
   }
 

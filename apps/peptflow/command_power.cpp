@@ -59,7 +59,7 @@ int run_power(const std::vector<std::string>& args) {
     b.lors = 100'000;
     const std::size_t n = cfg.reconstruct.sample_size;
     b.sample_sizes = fmt::format("{},{},{}", std::max<std::size_t>(n / 2, 10), n, 2 * n);
-    b.fopts = fmt::format("{}", cfg.reconstruct.fopt);
+    b.fopts = fmt::format("{}", cfg.reconstruct.birmingham.fopt);
     b.corrupt = "0.2";
     b.repeat = 1;
     b.threads = cfg.reconstruct.threads;

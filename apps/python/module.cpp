@@ -19,13 +19,13 @@
 
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/options.hpp"
 #include "peptflow/core/version.hpp"
 #include "peptflow/grid/eulerian.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/power/experiment.hpp"
-#include "peptflow/reconstruct/birmingham.hpp"
-#include "peptflow/reconstruct/multi.hpp"
+#include "peptflow/reconstruct/reconstruct.hpp"
 #include "peptflow/report/html.hpp"
 #include "peptflow/report/vtk.hpp"
 #include "peptflow/sim/simulator.hpp"
@@ -116,6 +116,52 @@ py::dict fields_dict(const grid::ClassGrid& g, double mass_kg, double gravity) {
   d["observed_s"] = g.observed_time_s();
   d["fraction_outside"] = g.fraction_outside();
   return d;
+}
+
+/// A keyword's value as the text an option table parses: bool as true/false, a list or
+/// tuple as comma-separated items, a number as Python's repr (which round-trips).
+std::string option_text(const py::handle& v) {
+  if (py::isinstance<py::bool_>(v)) return v.cast<bool>() ? "true" : "false";
+  if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+  if (py::isinstance<py::list>(v) || py::isinstance<py::tuple>(v)) {
+    std::string s;
+    for (const auto& item : v) {
+      if (!s.empty()) s += ',';
+      s += option_text(item);
+    }
+    return s;
+  }
+  return py::str(v).cast<std::string>();
+}
+
+/// Options of type T from keyword arguments named as the entries of `table` (strict
+/// values, the entries' checks, then validate()); OptionError names the keyword.
+template <class T>
+T options_from_kwargs(const options::Table<T>& table, const py::kwargs& kwargs) {
+  T o;
+  for (const auto& item : kwargs) {
+    if (item.second.is_none()) continue;  // None: the default
+    table.set(o, item.first.cast<std::string>(), option_text(item.second));
+  }
+  o.validate();
+  return o;
+}
+
+/// The entries of `table` as a list of dicts (name, type, default, unit, help).
+template <class T>
+py::list option_rows(const options::Table<T>& table) {
+  py::list rows;
+  const T defaults;
+  for (const auto& e : table.entries()) {
+    py::dict d;
+    d["name"] = e.name;
+    d["type"] = std::string(options::to_string(e.type));
+    d["default"] = e.get(defaults);
+    d["unit"] = e.unit;
+    d["help"] = e.help;
+    rows.append(d);
+  }
+  return rows;
 }
 
 }  // namespace
@@ -223,32 +269,23 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "reconstruct",
-      [](const py::array& lors, const std::string& method, std::size_t sample_size,
-         std::size_t overlap, double time_window_ms, double fopt, std::size_t threads,
-         std::size_t tracers) {
+      [](const py::array& lors, const py::kwargs& kwargs) {
         auto rows = as_rows<7>(lors, "lors");
         const LorView view(rows.data(), static_cast<std::size_t>(rows.shape(0)));
+        const auto o = options_from_kwargs(reconstruct::reconstruct_option_table(), kwargs);
         LocationBatch out;
-        if (method == "multi") {
-          reconstruct::MultiOptions o;
-          o.sample_size = sample_size, o.overlap = overlap, o.time_window_ms = time_window_ms;
-          o.threads = threads, o.tracers = tracers;
+        {
           py::gil_scoped_release nogil;
-          out = reconstruct::multi_tracer(view, o);
-        } else {
-          reconstruct::BirminghamOptions o;
-          o.method = reconstruct::method_from_string(method, "method");
-          o.sample_size = sample_size, o.overlap = overlap, o.time_window_ms = time_window_ms;
-          o.fopt = fopt, o.threads = threads;
-          py::gil_scoped_release nogil;
-          out = reconstruct::birmingham(view, o);
+          out = reconstruct::reconstruct(view, o);
         }
         return to_python(std::move(out));
       },
-      py::arg("lors"), py::arg("method") = "birmingham", py::arg("sample_size") = 200,
-      py::arg("overlap") = 0, py::arg("time_window_ms") = 0.0, py::arg("fopt") = 0.5,
-      py::arg("threads") = 0, py::arg("tracers") = 0,
-      "Tracer locations from an (n, 7) LoR array (read in place when C-contiguous float64).");
+      py::arg("lors"),
+      "Tracer locations from an (n, 7) LoR array (read in place when C-contiguous float64); "
+      "keywords: the options of reconstruct_options().");
+  m.def(
+      "reconstruct_options", [] { return option_rows(reconstruct::reconstruct_option_table()); },
+      "The reconstruction options: name, type, default, unit and help of each.");
 
   m.def(
       "track",

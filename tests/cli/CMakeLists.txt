@@ -1,4 +1,4 @@
 # The CLI tests run the real binary.
-peptflow_add_test(test_cli cli/cli_test.cpp)
+peptflow_add_test(test_cli cli/cli_test.cpp cli/options_cli_test.cpp)
 target_compile_definitions(test_cli PRIVATE PEPTFLOW_CLI="$<TARGET_FILE:peptflow_cli>")
 add_dependencies(test_cli peptflow_cli)

@@ -91,10 +91,8 @@ TEST_CASE("bad input: one line naming the file, non-zero exit, no output left", 
       {"convert '" + sample("sample_2p_static.csv") + "' -o '" + (dir / "out.xyz").string() + "'",
        "option '-o'"},
       {"info --format nonsense '" + sample("sample_2p_static.csv") + "'", "option '--format'"},
-      // Library option errors come back under the flag the user typed.
-      {"reconstruct '" + sample("sample_2p_static.csv") + "' -o '" + (dir / "out.csv").string() +
-           "' --fopt 2",
-       "option '--fopt': must be in (0, 1]"},
+      // Library option errors come back under the flag the user typed (reconstruct's
+      // table-driven flags exit 2 instead: options_cli_test.cpp).
       {"simulate --radius -1 --lors 10", "option '--radius': must be > 0, not -1"},
   };
   for (const auto& c : cases) {

@@ -226,3 +226,34 @@ def test_reconstruct_releases_the_gil():
     text = "a" * 23
     seconds, inside = gil_free_samples(lambda: backtracking.match(text))
     assert seconds > 0.1 and inside < 0.02
+
+
+def test_reconstruct_keywords_are_the_option_table(static_lors, cli, scratch):
+    """Every option of `peptflow reconstruct` is a keyword of the same name; values are
+    checked as the CLI checks them, and the error names the keyword."""
+    names = [o["name"] for o in peptflow.reconstruct_options()]
+    assert {"method", "sample_size", "overlap", "time_window_ms", "fopt", "threads",
+            "tracers", "robust_sigma_mm", "cell_mm", "split_levels"} <= set(names)
+    defaults = {o["name"]: o["default"] for o in peptflow.reconstruct_options()}
+    assert defaults["sample_size"] == "200" and defaults["fopt"] == "0.5"
+    # An option that had no keyword before the table: the same rows as the CLI's flag.
+    src = scratch / "lors_kw.csv"
+    out = scratch / "loc_kw.csv"
+    peptflow.write_csv(static_lors, src)
+    subprocess.run([cli, "reconstruct", str(src), "-o", str(out), "--drop-factor", "2",
+                    "--sample-size", "150"], check=True, capture_output=True)
+    from_cli = peptflow.read_locations(out)
+    from_python = peptflow.reconstruct(static_lors, drop_factor=2.0, sample_size=150)
+    assert np.array_equal(from_cli.data, from_python.data)
+    assert len(from_python) == 20000 // 150
+    # Lists, booleans and numpy numbers convert; None keeps the default.
+    peptflow.reconstruct(static_lors, method="multi", split_levels=[0.2, 0.5], prefetch=False,
+                         sample_size=np.int64(200), tracers=None)
+    for kwargs, message in [({"fopt": 2.0}, "option 'fopt': must be in (0, 1], got '2.0'"),
+                            ({"sample_size": -3}, "option 'sample_size': expected a whole"),
+                            ({"time_window_ms": math.nan}, "option 'time_window_ms'"),
+                            ({"colour": 1}, "option 'colour': unknown option"),
+                            ({"sample_size": 100, "overlap": 100}, "option 'overlap'")]:
+        with pytest.raises(peptflow.OptionError, match=message.replace("(", r"\(")
+                           .replace(")", r"\)").replace("[", r"\[")):
+            peptflow.reconstruct(static_lors, **kwargs)

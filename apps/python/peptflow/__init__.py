@@ -29,7 +29,7 @@ __version__ = _core.__version__
 __all__ = [
     "Error", "InputError", "IoError", "OptionError", "Table", "LOR_COLUMNS",
     "LOCATION_COLUMNS", "read_lors", "read_locations", "probe", "write_csv", "reconstruct",
-    "track", "bin", "power", "simulate", "write_vtp",
+    "reconstruct_options", "track", "bin", "power", "simulate", "write_vtp",
 ]
 
 LOR_COLUMNS = ("t", "x1", "y1", "z1", "x2", "y2", "z2")
@@ -132,15 +132,21 @@ def write_csv(table: Table, path: PathLike, dialect: str = "standard") -> None:
         _core.write_locations(table.data, table.extras, _os.fspath(path), dialect)
 
 
-def reconstruct(lors, method: str = "birmingham", sample_size: int = 200, overlap: int = 0,
-                time_window_ms: float = 0.0, fopt: float = 0.5, threads: int = 0,
-                tracers: int = 0) -> Table:
+def reconstruct(lors, method: str = "birmingham", **options) -> Table:
     """Tracer locations from LoRs (a Table or an (n, 7) array, read in place when it is
     C-contiguous float64). ``method``: "birmingham", "robust" or "multi" (several tracers;
-    adds the column ``cluster``). The GIL is released while it runs."""
+    adds the column ``cluster``). Other keywords are the options of
+    ``reconstruct_options()``, named as ``peptflow reconstruct``'s flags with underscores
+    and as an experiment file's [reconstruct] keys: ``sample_size``, ``overlap``,
+    ``time_window_ms``, ``fopt``, ``threads``, ``tracers``, ... The GIL is released while
+    it runs."""
     data, _ = _core_and_extras(lors, 7)
-    return _table(_core.reconstruct(data, method, sample_size, overlap, time_window_ms, fopt,
-                                    threads, tracers), "locations")
+    return _table(_core.reconstruct(data, method=method, **options), "locations")
+
+
+def reconstruct_options() -> list:
+    """The reconstruction options: a dict (name, type, default, unit, help) for each."""
+    return _core.reconstruct_options()
 
 
 def track(locations, expected_tracers: int = 0, max_gap_ms: float = 50.0,

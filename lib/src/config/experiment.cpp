@@ -25,6 +25,7 @@
 #include <sstream>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/options.hpp"
 
 namespace peptflow::config {
 namespace {
@@ -375,6 +376,44 @@ class SectionReader {
   po::variables_map vm_;
 };
 
+/// A section whose keys are the entries of an options table: each value is set through
+/// the table (strict syntax, the entry's check), then the options are validated; every
+/// error is an InputError at the key's line naming 'section.key'.
+template <class T>
+void apply_table(const Section& s, const std::string& file, const options::Table<T>& table, T& o) {
+  std::set<std::string> seen;
+  auto fail = [&](std::size_t line, const std::string& key, const std::string& what) {
+    throw InputError::at_line(file, line, "key '" + s.name + "." + key + "': " + what);
+  };
+  for (const Entry& e : s.entries) {
+    const auto* entry = table.find(e.key);
+    if (!entry) {
+      std::string known;
+      for (const auto& n : table.names()) {
+        if (!known.empty()) known += ", ";
+        known += n;
+      }
+      throw InputError::at_line(
+          file, e.line,
+          "unknown key '" + s.name + "." + e.key + "' (known in [" + s.name + "]: " + known + ")");
+    }
+    if (!seen.insert(entry->name).second) fail(e.line, e.key, "given twice");
+    try {
+      entry->set(o, e.value);
+    } catch (const OptionError& x) {
+      fail(e.line, e.key, x.reason());
+    }
+  }
+  try {
+    o.validate();
+  } catch (const OptionError& x) {
+    std::size_t line = s.line;
+    for (const Entry& e : s.entries)
+      if (const auto* entry = table.find(e.key); entry && entry->name == x.option()) line = e.line;
+    fail(line, x.option(), x.reason());
+  }
+}
+
 /// Largest experiment file read (bytes).
 constexpr std::uintmax_t kMaxConfigBytes = 1 << 20;
 
@@ -571,20 +610,7 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       r.with<UnitFraction>("contact_fraction",
                            [&](const UnitFraction& v) { cfg.descriptors.contact_fraction = v.v; });
     } else if (s.name == "reconstruct") {
-      auto& rc = cfg.reconstruct;
-      r.key<Text>("method").key<Count<2>>("sample_size").key<Count<0>>("overlap");
-      r.key<UnitFraction>("fopt").key<Count<0>>("threads");
-      r.parse();
-      r.with<Text>("method", [&](const Text& v) {
-        if (v.v != "birmingham" && v.v != "robust" && v.v != "multi")
-          throw BadValue{"expected birmingham, robust or multi, got '" + v.v + "'"};
-        rc.method = v.v;
-      });
-      r.with<Count<2>>("sample_size", [&](const Count<2>& v) { rc.sample_size = v.v; });
-      r.with<Count<0>>("overlap", [&](const Count<0>& v) { rc.overlap = v.v; });
-      r.with<UnitFraction>("fopt", [&](const UnitFraction& v) { rc.fopt = v.v; });
-      r.with<Count<0>>("threads", [&](const Count<0>& v) { rc.threads = v.v; });
-      if (rc.overlap >= rc.sample_size) r.fail("overlap", "must be < sample_size");
+      apply_table(s, file, reconstruct::reconstruct_option_table(), cfg.reconstruct);
     } else if (s.name == "track") {
       auto& t = cfg.track;
       r.key<Count<0>>("tracers").key<Positive>("max_error_mm").key<Positive>("max_gap_ms");

@@ -12,9 +12,7 @@
 #include "peptflow/io/liggghts.hpp"
 #include "peptflow/io/memory.hpp"
 #include "peptflow/io/reader.hpp"
-#include "peptflow/reconstruct/birmingham.hpp"
-#include "peptflow/reconstruct/multi.hpp"
-#include "peptflow/reconstruct/stream.hpp"
+#include "peptflow/reconstruct/reconstruct.hpp"
 #include "peptflow/sim/scene.hpp"
 #include "peptflow/sim/simulator.hpp"
 #include "peptflow/track/track.hpp"
@@ -30,25 +28,10 @@ bool has_velocity_columns(const LocationBatch& b) {
 /// length); only the locations (1 per sample) are kept in memory.
 LocationBatch reconstruct_lors(io::LorReader& source, const config::ReconstructConfig& rc,
                                std::uint64_t& lors_read, CancelFlag cancel) {
-  io::LorReader* reader = &source;
   io::MemoryWriter<LocationBatch> writer;
-  if (rc.method == "multi") {
-    reconstruct::MultiOptions mo;
-    mo.sample_size = rc.sample_size;
-    mo.overlap = rc.overlap;
-    mo.threads = rc.threads;
-    mo.cancel = cancel;
-    lors_read += reconstruct::multi_tracer_stream(*reader, writer, mo).lors;
-    return writer.take_rows();
-  }
-  reconstruct::BirminghamOptions bo;
-  bo.method = reconstruct::method_from_string(rc.method, "reconstruct.method");
-  bo.sample_size = rc.sample_size;
-  bo.overlap = rc.overlap;
-  bo.fopt = rc.fopt;
-  bo.threads = rc.threads;
-  bo.cancel = cancel;
-  lors_read += reconstruct::reconstruct_stream(*reader, writer, bo).lors_read;
+  reconstruct::ReconstructOptions o = rc;
+  o.cancel = cancel;
+  lors_read += reconstruct::reconstruct(source, writer, o).lors();
   return writer.take_rows();
 }
 

@@ -1,6 +1,8 @@
 list(APPEND PEPTFLOW_RECONSTRUCT_SOURCES
   src/reconstruct/birmingham.cpp
   src/reconstruct/kernel.cpp
+  src/reconstruct/options.cpp
+  src/reconstruct/reconstruct.cpp
   src/reconstruct/stream.cpp
 )
 # sqrt never sets errno for the kernel's (positive) arguments; without errno the compiler

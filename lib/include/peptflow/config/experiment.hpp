@@ -30,6 +30,7 @@
 #include "peptflow/grid/mill_frame.hpp"
 #include "peptflow/io/dump_options.hpp"
 #include "peptflow/power/estimators.hpp"
+#include "peptflow/reconstruct/options.hpp"
 #include "peptflow/sim/camera.hpp"
 
 namespace peptflow::config {
@@ -95,14 +96,9 @@ struct MeasurementConfig {
   std::int64_t dem_step_origin = 0;
 };
 
-/// How raw LoR recordings become locations ([reconstruct]).
-struct ReconstructConfig {
-  std::string method = "birmingham";  ///< birmingham, robust or multi
-  std::size_t sample_size = 200;      ///< LoRs per sample
-  std::size_t overlap = 0;            ///< LoRs shared by consecutive samples
-  double fopt = 0.5;                  ///< fraction of lines kept (Birmingham method)
-  std::size_t threads = 0;            ///< 0: all cores
-};
+/// How raw LoR recordings become locations ([reconstruct]): every key of
+/// reconstruct_option_table() (method, sample_size, overlap, fopt, threads, ...).
+using ReconstructConfig = reconstruct::ReconstructOptions;
 
 /// How locations become trajectories ([track]); used for data without vx, vy, vz.
 struct TrackConfig {

@@ -1,0 +1,78 @@
+// peptflow/reconstruct/options.hpp - one options type for every reconstruction method.
+//
+// ReconstructOptions holds the sampling options every method shares (sample size, overlap,
+// time windows, threads, chunking), the method (birmingham, robust or multi) and each
+// method's own options (BirminghamOptions, MultiOptions; their sampling fields are taken
+// from the shared ones). Its one table, reconstruct_option_table(), names every option: the
+// CLI flags of `peptflow reconstruct`, the keys of an experiment file's [reconstruct]
+// section, the keywords of Python's peptflow.reconstruct and the fields of the C API's
+// pf_reconstruct_options come from it, and so does the provenance string.
+//
+// Units: ms and mm, as the method headers. Thread safety: plain values; the table is
+// immutable and may be shared.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+#include "peptflow/core/cancel.hpp"
+#include "peptflow/core/options.hpp"
+#include "peptflow/reconstruct/birmingham.hpp"
+#include "peptflow/reconstruct/multi.hpp"
+
+namespace peptflow::reconstruct {
+
+/// Which reconstruction runs.
+enum class ReconstructMethod {
+  birmingham,  ///< Parker et al. 1993, exactly as pept (birmingham.hpp)
+  robust,      ///< the Birmingham start refined by Tukey-biweight IRLS (birmingham.hpp)
+  multi,       ///< several tracers: cutpoints clustered by density (multi.hpp)
+};
+/// "birmingham", "robust", "multi".
+std::string_view to_string(ReconstructMethod m) noexcept;
+/// Inverse of to_string ("classic" is accepted for birmingham); throws OptionError naming
+/// `option` for an unknown name.
+ReconstructMethod reconstruct_method_from_string(std::string_view name,
+                                                 std::string_view option = "method");
+
+/// Options of a reconstruction by any method.
+struct ReconstructOptions {
+  ReconstructMethod method = ReconstructMethod::birmingham;
+
+  // ---- Sampling, shared by every method (meaning as in BirminghamOptions).
+  /// LoRs per sample (count-based samples, used when time_window_ms == 0).
+  std::size_t sample_size = 200;
+  /// LoRs shared by consecutive samples; < sample_size.
+  std::size_t overlap = 0;
+  /// > 0: samples are time windows of this length (ms) instead of LoR counts.
+  double time_window_ms = 0.0;
+  /// Overlap of consecutive time windows (ms), 0 <= time_overlap_ms < time_window_ms.
+  double time_overlap_ms = 0.0;
+  /// Worker threads; 0 = all cores.
+  std::size_t threads = 0;
+  /// Streaming: LoRs asked of the reader per call.
+  std::size_t chunk_rows = std::size_t{1} << 16;
+  /// Streaming: polled before every chunk; once set, reconstruct() throws Cancelled. Not an
+  /// option of the table: it does not change the output.
+  CancelFlag cancel = nullptr;
+
+  // ---- Each method's own options. Their sampling fields, `method` and `cancel` are
+  // ignored: birmingham_options() / multi_options() fill them from the shared ones.
+  BirminghamOptions birmingham;  ///< birmingham and robust
+  MultiOptions multi;            ///< multi
+
+  /// The options the Birmingham kernels take (method birmingham or robust).
+  BirminghamOptions birmingham_options() const;
+  /// The options the multi-tracer reconstruction takes.
+  MultiOptions multi_options() const;
+  /// Throws OptionError naming the first invalid option by its table name.
+  void validate() const;
+  /// "name=value ..." for every entry of the table: the provenance string.
+  std::string to_string() const;
+};
+
+/// The table of ReconstructOptions: every option, its flag, key, default, unit and check.
+const options::Table<ReconstructOptions>& reconstruct_option_table();
+
+}  // namespace peptflow::reconstruct
