@@ -40,8 +40,8 @@ TEST_CASE("reconstruct: a bad option value exits 2 with one line naming the flag
     const auto r = test::run_cli(base + c.flags, dir);
     CHECK(r.exit_code == 2);
     CHECK(test::line_count(r.err) == 1);
-    CHECK_THAT(r.err, Catch::StartsWith("peptflow: error: reconstruct: ") &&
-                          Catch::Contains(c.expect));
+    CHECK_THAT(r.err,
+               Catch::StartsWith("peptflow: error: reconstruct: ") && Catch::Contains(c.expect));
     CHECK_FALSE(fs::exists(dir / "out.csv"));
   }
 }
@@ -63,8 +63,8 @@ TEST_CASE("reconstruct: every table entry is a flag, and the provenance lists ev
   const auto it = info.attributes.find("options");
   REQUIRE(it != info.attributes.end());
   const std::string& prov = it->second;
-  for (const auto& e : table.entries()) CHECK_THAT(prov, Catch::Contains(" " + e.name + "=") ||
-                                                             Catch::StartsWith(e.name + "="));
+  for (const auto& e : table.entries())
+    CHECK_THAT(prov, Catch::Contains(" " + e.name + "=") || Catch::StartsWith(e.name + "="));
   CHECK_THAT(prov, Catch::Contains("method=robust") && Catch::Contains("sample_size=150") &&
                        Catch::Contains("robust_sigma_mm=3") && Catch::Contains("tracers=2") &&
                        Catch::Contains("fopt=0.5"));

@@ -20,15 +20,17 @@ struct Toy {
 
 const op::Table<Toy>& toy_table() {
   static const op::Table<Toy> t({
-      op::count<Toy>("count", "LoRs", "a count", [](auto& o) -> auto& { return o.count; },
-                     op::at_least(2)),
-      op::with_flag(op::real<Toy>("ratio", "", "a fraction",
-                                  [](auto& o) -> auto& { return o.ratio; },
-                                  op::between(0, 1, true)),
+      op::count<Toy>(
+          "count", "LoRs", "a count", [](auto& o) -> auto& { return o.count; }, op::at_least(2)),
+      op::with_flag(op::real<Toy>(
+                        "ratio", "", "a fraction", [](auto& o) -> auto& { return o.ratio; },
+                        op::between(0, 1, true)),
                     "old-ratio"),
-      op::boolean<Toy>("on", "a switch", [](auto& o) -> auto& { return o.on; }),
-      op::real_list<Toy>("levels", "", "increasing", [](auto& o) -> auto& { return o.levels; },
-                         op::between(0, 1, true)),
+      op::boolean<Toy>(
+          "on", "a switch", [](auto& o) -> auto& { return o.on; }),
+      op::real_list<Toy>(
+          "levels", "", "increasing", [](auto& o) -> auto& { return o.levels; },
+          op::between(0, 1, true)),
   });
   return t;
 }

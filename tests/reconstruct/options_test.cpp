@@ -154,8 +154,8 @@ TEST_CASE("reconstruct() runs the method the options name", "[reconstruct][optio
   LorBatch lors, chunk;
   while (simulator.next(chunk, 1 << 16)) lors.append(chunk);
   REQUIRE(lors.size() > 2000);
-  for (auto method : {ReconstructMethod::birmingham, ReconstructMethod::robust,
-                      ReconstructMethod::multi}) {
+  for (auto method :
+       {ReconstructMethod::birmingham, ReconstructMethod::robust, ReconstructMethod::multi}) {
     INFO(reconstruct::to_string(method));
     ReconstructOptions o;
     o.method = method;

@@ -31,9 +31,8 @@ void set_fov(O& o, std::string_view text, const std::string& option) {
   }
   const std::vector<double> v = op::parse_real_list(text, option);
   if (v.size() != 6)
-    throw OptionError(option,
-                      fmt::format("expected 'sample' or xmin,ymin,zmin,xmax,ymax,zmax, got '{}'",
-                                  text));
+    throw OptionError(
+        option, fmt::format("expected 'sample' or xmin,ymin,zmin,xmax,ymax,zmax, got '{}'", text));
   for (std::size_t c = 0; c < 3; ++c) {
     o.multi.fov_min[c] = v[c];
     o.multi.fov_max[c] = v[c + 3];
@@ -52,127 +51,149 @@ std::vector<op::Entry<O>> sampling_entries() {
           [](std::string_view v, const std::string& n) {
             return reconstruct_method_from_string(v, n);
           }),
-      op::count<O>("sample_size", "LoRs", "LoRs per sample",
-                   [](auto& o) -> auto& { return o.sample_size; }, op::at_least(2)),
-      op::count<O>("overlap", "LoRs", "LoRs shared by consecutive samples (< sample size)",
-                   [](auto& o) -> auto& { return o.overlap; }),
-      op::with_flag(op::real<O>("time_window_ms", "ms",
-                                "> 0: samples are time windows of this length instead of LoR "
-                                "counts",
-                                [](auto& o) -> auto& { return o.time_window_ms; },
-                                op::at_least(0)),
+      op::count<O>(
+          "sample_size", "LoRs", "LoRs per sample", [](auto& o) -> auto& { return o.sample_size; },
+          op::at_least(2)),
+      op::count<O>(
+          "overlap", "LoRs", "LoRs shared by consecutive samples (< sample size)",
+          [](auto& o) -> auto& { return o.overlap; }),
+      op::with_flag(op::real<O>(
+                        "time_window_ms", "ms",
+                        "> 0: samples are time windows of this length instead of LoR "
+                        "counts",
+                        [](auto& o) -> auto& { return o.time_window_ms; }, op::at_least(0)),
                     "time-window"),
-      op::with_flag(op::real<O>("time_overlap_ms", "ms", "overlap of consecutive time windows",
-                                [](auto& o) -> auto& { return o.time_overlap_ms; },
-                                op::at_least(0)),
+      op::with_flag(op::real<O>(
+                        "time_overlap_ms", "ms", "overlap of consecutive time windows",
+                        [](auto& o) -> auto& { return o.time_overlap_ms; }, op::at_least(0)),
                     "time-overlap"),
-      op::count<O>("threads", "", "worker threads (0: all cores)",
-                   [](auto& o) -> auto& { return o.threads; }, op::between(0, 4096)),
-      op::with_flag(op::count<O>("chunk_rows", "LoRs", "LoRs read per chunk",
-                                 [](auto& o) -> auto& { return o.chunk_rows; }, op::at_least(1)),
+      op::count<O>(
+          "threads", "", "worker threads (0: all cores)",
+          [](auto& o) -> auto& { return o.threads; }, op::between(0, 4096)),
+      op::with_flag(op::count<O>(
+                        "chunk_rows", "LoRs", "LoRs read per chunk",
+                        [](auto& o) -> auto& { return o.chunk_rows; }, op::at_least(1)),
                     "chunk"),
   };
 }
 
 std::vector<op::Entry<O>> birmingham_entries() {
   return {
-      op::real<O>("fopt", "", "birmingham, robust: fraction of each sample's LoRs kept for the "
-                  "final fit",
-                  [](auto& o) -> auto& { return o.birmingham.fopt; }, op::between(0, 1, true)),
-      op::real<O>("drop_factor", "",
-                  "birmingham, robust: lines further than this times the RMS distance are "
-                  "dropped each iteration",
-                  [](auto& o) -> auto& { return o.birmingham.drop_factor; }, op::positive()),
-      op::count<O>("min_used", "LoRs", "birmingham, robust: fewest lines in the final fit",
-                   [](auto& o) -> auto& { return o.birmingham.min_used; }, op::at_least(2)),
-      op::real<O>("min_eigen_ratio", "",
-                  "birmingham, robust: smallest / largest eigenvalue of the normal matrix below "
-                  "which a sample is near-parallel",
-                  [](auto& o) -> auto& { return o.birmingham.min_eigen_ratio; },
-                  op::between(0, 1, true, true)),
-      op::real<O>("tukey_c", "", "robust: Tukey biweight constant, in units of the blur scale",
-                  [](auto& o) -> auto& { return o.birmingham.tukey_c; }, op::positive()),
-      op::with_flag(op::real<O>("robust_sigma_mm", "mm",
-                                "robust: per-axis blur scale (0: estimate per sample)",
-                                [](auto& o) -> auto& { return o.birmingham.robust_sigma_mm; },
-                                op::at_least(0)),
-                    "robust-sigma"),
-      op::count<O>("robust_iterations", "", "robust: most IRLS iterations per scale estimate",
-                   [](auto& o) -> auto& { return o.birmingham.robust_iterations; },
-                   op::at_least(1)),
-      op::real<O>("robust_tolerance_mm", "mm", "robust: IRLS stops when the point moves less",
-                  [](auto& o) -> auto& { return o.birmingham.robust_tolerance_mm; },
-                  op::positive()),
-      op::boolean<O>("prefetch", "read the next chunk while this one is reconstructed",
-                     [](auto& o) -> auto& { return o.birmingham.prefetch; }),
+      op::real<O>(
+          "fopt", "",
+          "birmingham, robust: fraction of each sample's LoRs kept for the "
+          "final fit",
+          [](auto& o) -> auto& { return o.birmingham.fopt; }, op::between(0, 1, true)),
+      op::real<O>(
+          "drop_factor", "",
+          "birmingham, robust: lines further than this times the RMS distance are "
+          "dropped each iteration",
+          [](auto& o) -> auto& { return o.birmingham.drop_factor; }, op::positive()),
+      op::count<O>(
+          "min_used", "LoRs", "birmingham, robust: fewest lines in the final fit",
+          [](auto& o) -> auto& { return o.birmingham.min_used; }, op::at_least(2)),
+      op::real<O>(
+          "min_eigen_ratio", "",
+          "birmingham, robust: smallest / largest eigenvalue of the normal matrix below "
+          "which a sample is near-parallel",
+          [](auto& o) -> auto& { return o.birmingham.min_eigen_ratio; },
+          op::between(0, 1, true, true)),
+      op::real<O>(
+          "tukey_c", "", "robust: Tukey biweight constant, in units of the blur scale",
+          [](auto& o) -> auto& { return o.birmingham.tukey_c; }, op::positive()),
+      op::with_flag(
+          op::real<O>(
+              "robust_sigma_mm", "mm", "robust: per-axis blur scale (0: estimate per sample)",
+              [](auto& o) -> auto& { return o.birmingham.robust_sigma_mm; }, op::at_least(0)),
+          "robust-sigma"),
+      op::count<O>(
+          "robust_iterations", "", "robust: most IRLS iterations per scale estimate",
+          [](auto& o) -> auto& { return o.birmingham.robust_iterations; }, op::at_least(1)),
+      op::real<O>(
+          "robust_tolerance_mm", "mm", "robust: IRLS stops when the point moves less",
+          [](auto& o) -> auto& { return o.birmingham.robust_tolerance_mm; }, op::positive()),
+      op::boolean<O>(
+          "prefetch", "read the next chunk while this one is reconstructed",
+          [](auto& o) -> auto& { return o.birmingham.prefetch; }),
   };
 }
 
 std::vector<op::Entry<O>> multi_entries() {
   return {
-      op::count<O>("tracers", "", "multi: at most this many locations per sample, the densest "
-                   "(0: as found)",
-                   [](auto& o) -> auto& { return o.multi.tracers; }),
-      op::count<O>("max_sample_lors", "LoRs", "multi: most lines a time window uses",
-                   [](auto& o) -> auto& { return o.multi.max_sample_lors; },
-                   op::between(2, 4096)),
-      op::count<O>("max_partners", "", "multi: partners per line (0: all pairs)",
-                   [](auto& o) -> auto& { return o.multi.max_partners; }),
-      op::with_flag(op::real<O>("max_distance_mm", "mm",
-                                "multi: largest distance between two LoRs whose cutpoint is kept",
-                                [](auto& o) -> auto& { return o.multi.max_distance_mm; },
-                                op::positive()),
+      op::count<O>(
+          "tracers", "",
+          "multi: at most this many locations per sample, the densest "
+          "(0: as found)",
+          [](auto& o) -> auto& { return o.multi.tracers; }),
+      op::count<O>(
+          "max_sample_lors", "LoRs", "multi: most lines a time window uses",
+          [](auto& o) -> auto& { return o.multi.max_sample_lors; }, op::between(2, 4096)),
+      op::count<O>(
+          "max_partners", "", "multi: partners per line (0: all pairs)",
+          [](auto& o) -> auto& { return o.multi.max_partners; }),
+      op::with_flag(op::real<O>(
+                        "max_distance_mm", "mm",
+                        "multi: largest distance between two LoRs whose cutpoint is kept",
+                        [](auto& o) -> auto& { return o.multi.max_distance_mm; }, op::positive()),
                     "max-distance"),
-      op::real<O>("min_angle_deg", "deg", "multi: smallest angle between two LoRs of a cutpoint",
-                  [](auto& o) -> auto& { return o.multi.min_angle_deg; },
-                  op::between(0, 90, false, true)),
+      op::real<O>(
+          "min_angle_deg", "deg", "multi: smallest angle between two LoRs of a cutpoint",
+          [](auto& o) -> auto& { return o.multi.min_angle_deg; }, op::between(0, 90, false, true)),
       op::text<O>("fov", "mm",
                   "multi: cutpoint field of view, 'sample' (each sample's LoR bounding box) or "
                   "xmin,ymin,zmin,xmax,ymax,zmax",
                   fov_text, set_fov),
-      op::with_flag(op::real<O>("cell_mm", "mm", "multi: clustering cell size",
-                                [](auto& o) -> auto& { return o.multi.cell_mm; }, op::positive()),
+      op::with_flag(op::real<O>(
+                        "cell_mm", "mm", "multi: clustering cell size",
+                        [](auto& o) -> auto& { return o.multi.cell_mm; }, op::positive()),
                     "cell"),
-      op::count<O>("min_cell_points", "", "multi: fewest cutpoints of a dense cell",
-                   [](auto& o) -> auto& { return o.multi.min_cell_points; }, op::at_least(1)),
-      op::real<O>("cell_fraction", "", "multi: dense cell threshold, fraction of the fullest cell",
-                  [](auto& o) -> auto& { return o.multi.cell_fraction; }, op::between(0, 1)),
-      op::real_list<O>("split_levels", "",
-                       "multi: density levels at which a cluster is split, increasing",
-                       [](auto& o) -> auto& { return o.multi.split_levels; },
-                       op::between(0, 1, true)),
-      op::count<O>("min_cluster_cutpoints", "", "multi: fewest cutpoints of a cluster",
-                   [](auto& o) -> auto& { return o.multi.min_cluster_cutpoints; }),
-      op::real<O>("cluster_fraction", "",
-                  "multi: fewest cutpoints of a cluster, fraction of the largest",
-                  [](auto& o) -> auto& { return o.multi.cluster_fraction; }, op::between(0, 1)),
+      op::count<O>(
+          "min_cell_points", "", "multi: fewest cutpoints of a dense cell",
+          [](auto& o) -> auto& { return o.multi.min_cell_points; }, op::at_least(1)),
+      op::real<O>(
+          "cell_fraction", "", "multi: dense cell threshold, fraction of the fullest cell",
+          [](auto& o) -> auto& { return o.multi.cell_fraction; }, op::between(0, 1)),
+      op::real_list<O>(
+          "split_levels", "", "multi: density levels at which a cluster is split, increasing",
+          [](auto& o) -> auto& { return o.multi.split_levels; }, op::between(0, 1, true)),
+      op::count<O>(
+          "min_cluster_cutpoints", "", "multi: fewest cutpoints of a cluster",
+          [](auto& o) -> auto& { return o.multi.min_cluster_cutpoints; }),
+      op::real<O>(
+          "cluster_fraction", "", "multi: fewest cutpoints of a cluster, fraction of the largest",
+          [](auto& o) -> auto& { return o.multi.cluster_fraction; }, op::between(0, 1)),
       op::choice<O>(
           "refine", "multi: lors (fit of the voting lines) or cutpoints (their clipped mean)",
           {"lors", "cutpoints"}, [](auto& o) -> auto& { return o.multi.refine; },
           [](Refine r) { return to_string(r); },
           [](std::string_view v, const std::string& n) { return refine_from_string(v, n); }),
-      op::real<O>("vote_fraction", "", "multi: a line votes with this fraction of the most votes",
-                  [](auto& o) -> auto& { return o.multi.vote_fraction; }, op::between(0, 1)),
-      op::real<O>("clip_factor", "", "multi: sigma-clipping factor",
-                  [](auto& o) -> auto& { return o.multi.clip_factor; }, op::positive()),
-      op::count<O>("clip_iterations", "", "multi: most sigma-clipping rounds",
-                   [](auto& o) -> auto& { return o.multi.clip_iterations; }),
-      op::count<O>("multi_min_used", "", "multi: fewest lines (or cutpoints) in a location",
-                   [](auto& o) -> auto& { return o.multi.min_used; }, op::at_least(2)),
-      op::real<O>("merge_distance_mm", "mm", "multi: closer clusters are one tracer",
-                  [](auto& o) -> auto& { return o.multi.merge_distance_mm; }, op::at_least(0)),
-      op::real<O>("merge_shared_fraction", "",
-                  "multi: a cluster sharing more of its lines with a kept one is merged (1: off)",
-                  [](auto& o) -> auto& { return o.multi.merge_shared_fraction; },
-                  op::between(0, 1)),
+      op::real<O>(
+          "vote_fraction", "", "multi: a line votes with this fraction of the most votes",
+          [](auto& o) -> auto& { return o.multi.vote_fraction; }, op::between(0, 1)),
+      op::real<O>(
+          "clip_factor", "", "multi: sigma-clipping factor",
+          [](auto& o) -> auto& { return o.multi.clip_factor; }, op::positive()),
+      op::count<O>(
+          "clip_iterations", "", "multi: most sigma-clipping rounds",
+          [](auto& o) -> auto& { return o.multi.clip_iterations; }),
+      op::count<O>(
+          "multi_min_used", "", "multi: fewest lines (or cutpoints) in a location",
+          [](auto& o) -> auto& { return o.multi.min_used; }, op::at_least(2)),
+      op::real<O>(
+          "merge_distance_mm", "mm", "multi: closer clusters are one tracer",
+          [](auto& o) -> auto& { return o.multi.merge_distance_mm; }, op::at_least(0)),
+      op::real<O>(
+          "merge_shared_fraction", "",
+          "multi: a cluster sharing more of its lines with a kept one is merged (1: off)",
+          [](auto& o) -> auto& { return o.multi.merge_shared_fraction; }, op::between(0, 1)),
   };
 }
 
 /// min_lor_length_mm is one option of both methods.
 op::Entry<O> min_lor_length_entry() {
-  auto e = op::real<O>("min_lor_length_mm", "mm", "shorter LoRs have no direction: left out",
-                       [](auto& o) -> auto& { return o.birmingham.min_lor_length_mm; },
-                       op::at_least(0));
+  auto e = op::real<O>(
+      "min_lor_length_mm", "mm", "shorter LoRs have no direction: left out",
+      [](auto& o) -> auto& { return o.birmingham.min_lor_length_mm; }, op::at_least(0));
   auto set_one = e.set;
   e.set = [set_one](O& o, std::string_view v) {
     set_one(o, v);
@@ -207,8 +228,9 @@ ReconstructMethod reconstruct_method_from_string(std::string_view name, std::str
   if (name == "birmingham" || name == "classic") return ReconstructMethod::birmingham;
   if (name == "robust") return ReconstructMethod::robust;
   if (name == "multi") return ReconstructMethod::multi;
-  throw OptionError(std::string(option),
-                    fmt::format("unknown method '{}' (expected birmingham, robust or multi)", name));
+  throw OptionError(
+      std::string(option),
+      fmt::format("unknown method '{}' (expected birmingham, robust or multi)", name));
 }
 
 const options::Table<ReconstructOptions>& reconstruct_option_table() {

@@ -74,11 +74,11 @@ struct Entry {
   /// The CLI flag without "--" when it is not the dashed name (a flag older than the
   /// table: --time-window for time_window_ms).
   std::string cli;
-  std::string unit;                  ///< "ms", "mm", ... ("" for none)
-  std::string help;                  ///< one line; the CLI adds the unit
-  std::vector<std::string> choices;  ///< Type::choice: the accepted names
-  std::vector<std::string> aliases;  ///< older spellings still accepted (keywords, keys)
-  std::function<std::string(const T&)> get;               ///< the value as text
+  std::string unit;                          ///< "ms", "mm", ... ("" for none)
+  std::string help;                          ///< one line; the CLI adds the unit
+  std::vector<std::string> choices;          ///< Type::choice: the accepted names
+  std::vector<std::string> aliases;          ///< older spellings still accepted (keywords, keys)
+  std::function<std::string(const T&)> get;  ///< the value as text
   std::function<void(T&, std::string_view value)> set;  ///< parses, checks, stores
 
   /// "--name-with-dashes".
@@ -201,12 +201,14 @@ Entry<T> boolean(std::string name, std::string help, Access access) {
 /// An enum option: `to_name(value)` and `from_name(text, option)` (which throws
 /// OptionError for an unknown name) are the enum's string pair.
 template <class T, class Access, class ToName, class FromName>
-Entry<T> choice(std::string name, std::string help, std::vector<std::string> choices,
-                Access access, ToName to_name, FromName from_name) {
+Entry<T> choice(std::string name, std::string help, std::vector<std::string> choices, Access access,
+                ToName to_name, FromName from_name) {
   Entry<T> e = make_entry<T>(std::move(name), Type::choice, "", std::move(help));
   e.choices = std::move(choices);
   e.get = [access, to_name](const T& o) { return std::string(to_name(access(o))); };
-  e.set = [access, from_name, n = e.name](T& o, std::string_view v) { access(o) = from_name(v, n); };
+  e.set = [access, from_name, n = e.name](T& o, std::string_view v) {
+    access(o) = from_name(v, n);
+  };
   return e;
 }
 
