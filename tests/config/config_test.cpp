@@ -237,3 +237,42 @@ TEST_CASE("the LIGGGHTS torque-log keys of [measurement]", "[config]") {
   const auto plain = parse_experiment(kMinimal, "/cfg/exp.ini");
   CHECK(plain.measurement.torque_column == "f_shell[5]");
 }
+
+TEST_CASE("[reconstruct] keys are the reconstruction table's, checked by it", "[config][options]") {
+  // kMinimal has 18 lines: [reconstruct] is line 19, its keys lines 20, 21, ...
+  const std::string base = kMinimal + "[reconstruct]\n";
+  const auto cfg = parse_experiment(base +
+                                        "method = multi\nsample_size = 1e3\ntime_window_ms = 20\n"
+                                        "cell_mm = 4\nfopt = 0.25\nsplit_levels = 0.3, 0.6\n",
+                                    "/cfg/exp.ini");
+  using peptflow::reconstruct::ReconstructMethod;
+  CHECK(cfg.reconstruct.method == ReconstructMethod::multi);
+  CHECK(cfg.reconstruct.sample_size == 1000);
+  CHECK(cfg.reconstruct.time_window_ms == 20.0);
+  CHECK(cfg.reconstruct.multi_options().cell_mm == 4.0);
+  CHECK(cfg.reconstruct.birmingham_options().fopt == 0.25);
+  CHECK(cfg.reconstruct.multi.split_levels == std::vector<double>{0.3, 0.6});
+
+  struct Bad {
+    std::string keys, expect;
+  };
+  const Bad cases[] = {
+      {"fopt = 2\n", "exp.ini:20: key 'reconstruct.fopt': must be in (0, 1], got '2'"},
+      {"sample_size = 200x\n",
+       "exp.ini:20: key 'reconstruct.sample_size': expected a whole number >= 0, got '200x'"},
+      {"method = multi\ntime_window_ms = nan\n",
+       "exp.ini:21: key 'reconstruct.time_window_ms': expected a finite number, got 'nan'"},
+      {"method = kalman\n", "exp.ini:20: key 'reconstruct.method': unknown method 'kalman'"},
+      {"colour = red\n",
+       "exp.ini:20: unknown key 'reconstruct.colour' (known in [reconstruct]: method, "
+       "sample_size,"},
+      {"overlap = 3\noverlap = 4\n", "exp.ini:21: key 'reconstruct.overlap': given twice"},
+      // Across keys: validate() names the option, at its line.
+      {"sample_size = 50\noverlap = 60\n",
+       "exp.ini:21: key 'reconstruct.overlap': must be less than sample_size (50), got 60"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.keys);
+    CHECK_THAT(error_of(base + c.keys), Catch::StartsWith("/cfg/" + c.expect));
+  }
+}
