@@ -13,6 +13,7 @@
 #include <functional>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 
 #include "cli_options.hpp"
 #include "commands.hpp"
@@ -36,7 +37,8 @@ std::vector<T> parse_list(const std::string& text, const char* option) {
   while (std::getline(ss, item, ',')) {
     std::istringstream is(item);
     T v{};
-    if (!(is >> v) || !is.eof())
+    // A '-' is no count: istream would wrap "-1" to 2^64 - 1 for an unsigned type.
+    if ((std::is_unsigned_v<T> && item.find('-') != std::string::npos) || !(is >> v) || !is.eof())
       throw UsageError{fmt::format("bench: option '{}': '{}' is not a number", option, item)};
     out.push_back(v);
   }
@@ -187,6 +189,12 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
   const auto fopt_list = parse_list<double>(b.fopts, "--fopts");
   const auto corrupt_list = parse_list<double>(b.corrupt, "--corrupt");
   if (b.repeat < 1) throw UsageError{"bench: option '--repeat' must be at least 1"};
+  for (const std::size_t n : n_list)  // 0 or 1 LoRs per sample never completes a sample
+    if (n < 2 || n > 100000)
+      throw UsageError{fmt::format("bench: option '--sample-sizes': {} is not in 2..100000", n)};
+  if (b.threads > 4096) throw UsageError{"bench: option '--threads' must be at most 4096"};
+  if (b.lors < 1000 || b.lors > 1'000'000'000)
+    throw UsageError{fmt::format("bench: option '--lors': {} is not in 1000..1e9", b.lors)};
   const std::size_t cores =
       b.threads ? b.threads : std::max(1u, std::thread::hardware_concurrency());
 
@@ -306,6 +314,8 @@ int run_bench(const std::vector<std::string>& args) {
       "RMS error (per axis and 3-D) with one thread and all threads; an oracle row (a fit\n"
       "of only the true LoRs of each sample) gives the floor for one sample.",
       visible, {}, {}, args);
+  for (const std::string& out : {csv, svg})  // refuse a bad output before the long run
+    if (!out.empty()) check_output_path(out);
   const BenchResult r = run_benchmark(b, true);
   if (!csv.empty()) write_file_atomic(csv, r.csv);
   if (!svg.empty()) write_file_atomic(svg, r.svg);

@@ -34,6 +34,8 @@ int run_bin(const std::vector<std::string>& args) {
     throw UsageError{"--output: 'bin' writes .csv or .h5 (got '" + output + "')"};
 
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
+  refuse_overwriting_input(output, config::input_files(cfg));  // before the long run
+  check_output_path(output);
   std::vector<grid::BinnedClass> binned;
   for (const auto& cls : cfg.classes) {
     const LocationBatch traj =

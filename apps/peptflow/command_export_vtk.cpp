@@ -7,6 +7,7 @@
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "peptflow/config/experiment.hpp"
+#include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/grid/eulerian.hpp"
 #include "peptflow/io/reader.hpp"
@@ -60,22 +61,30 @@ int run_export_vtk(const std::vector<std::string>& args) {
   }
 
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
-  std::filesystem::create_directories(output);
   const double omega = cfg.speed_rpm ? power::rpm_to_rad_s(*cfg.speed_rpm) : 0.0;
+  const std::filesystem::path dir(output);
+  const auto grid_path = dir / "grid.vtu";
+  // The whole set is rendered, then written at once (core/atomic_file.hpp): a class that
+  // fails leaves no part of the set, and no file replaces one of the inputs.
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
   std::vector<grid::BinnedClass> binned;
+  std::string done;  // printed once the set is written
   for (const auto& cls : cfg.classes) {
     const LocationBatch traj = power::class_trajectories(cfg, cls);
     binned.push_back(grid::bin_class(traj, cfg.grid, cfg.blocks));
-    const auto path = std::filesystem::path(output) / ("trajectories_" + cls.name + ".vtp");
-    report::write_trajectories_vtp(traj, path);
-    fmt::print("{}: {} points -> {}\n", cls.name, traj.size(), path.string());
+    files.emplace_back(dir / ("trajectories_" + cls.name + ".vtp"), report::trajectories_vtp(traj));
+    done +=
+        fmt::format("{}: {} points -> {}\n", cls.name, traj.size(), files.back().first.string());
   }
   std::vector<report::NamedGrid> grids;
   for (std::size_t k = 0; k < cfg.classes.size(); ++k)
     grids.push_back(report::NamedGrid{cfg.classes[k].name, &binned[k].total, cfg.classes[k].mass_kg,
                                       omega, cfg.power.g});
-  const auto grid_path = std::filesystem::path(output) / "grid.vtu";
-  report::write_grids_vtu(grids, grid_path, vo);
+  files.emplace_back(grid_path, report::grids_vtu(grids, vo));
+  for (const auto& f : files) refuse_overwriting_input(f.first, config::input_files(cfg));
+  std::filesystem::create_directories(dir);
+  write_files_atomic(files);
+  fmt::print("{}", done);
   fmt::print("grid: {} cells x {} classes -> {}{}\n", binned.front().total.cell_count(),
              grids.size(), grid_path.string(),
              omega > 0.0 ? "" : " (no cell power: [mill] speed is a log)");

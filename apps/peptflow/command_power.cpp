@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "peptflow/config/experiment.hpp"
+#include "peptflow/core/atomic_file.hpp"
 #include "peptflow/power/experiment.hpp"
 #include "peptflow/report/html.hpp"
 
@@ -43,6 +44,12 @@ int run_power(const std::vector<std::string>& args) {
       visible, hidden, pos, args);
 
   const config::ExperimentConfig cfg = config::load_experiment(config_path);
+  // Before the long run: no output may replace an input or a read-only file.
+  for (const char* name : {"summary.json", "report.html", "estimators.csv", "cells.csv"}) {
+    const std::filesystem::path out = std::filesystem::path(outdir) / name;
+    refuse_overwriting_input(out, config::input_files(cfg));
+    if (std::filesystem::is_directory(outdir)) check_output_path(out);
+  }
   std::vector<report::ReportFigure> figures;
   for (const auto& path : bench_svgs)
     figures.push_back(report::read_svg_figure(path, "Speed against error (" + path + ")"));

@@ -34,6 +34,16 @@ std::string flag_of(const std::string& option) {
   return it == flags.end() ? option : it->second;
 }
 
+/// Runs `f`, naming the flag of an option it refuses (some are checked against the data).
+template <class F>
+auto flagged(F&& f) {
+  try {
+    return f();
+  } catch (const OptionError& e) {
+    throw OptionError(flag_of(e.option()), e.reason());
+  }
+}
+
 }  // namespace
 
 int run_reconstruct(const std::vector<std::string>& args) {
@@ -109,14 +119,16 @@ int run_reconstruct(const std::vector<std::string>& args) {
   wopts.separation_mm = reader->info().separation_mm;
   auto writer = io::create_location_writer(output, wopts);
   if (multi) {
-    const reconstruct::MultiSummary ms = reconstruct::multi_tracer_stream(*reader, *writer, mo);
+    const reconstruct::MultiSummary ms =
+        flagged([&] { return reconstruct::multi_tracer_stream(*reader, *writer, mo); });
     check_interrupted();
     writer->commit();
     fmt::print("{}\n", ms.brief());
     fmt::print("wrote {} locations to {}\n", ms.locations, output);
     return 0;
   }
-  const reconstruct::ReconstructSummary s = reconstruct::reconstruct_stream(*reader, *writer, o);
+  const reconstruct::ReconstructSummary s =
+      flagged([&] { return reconstruct::reconstruct_stream(*reader, *writer, o); });
   check_interrupted();
   writer->commit();
 

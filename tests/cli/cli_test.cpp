@@ -100,7 +100,8 @@ TEST_CASE("bad input: one line naming the file, non-zero exit, no output left", 
   for (const auto& c : cases) {
     INFO(c.args);
     const auto r = test::run_cli(c.args, dir);
-    CHECK(r.exit_code == 1);
+    // Bad data or files: 1; a value an option cannot take is a usage error: 2 (README).
+    CHECK(r.exit_code == (c.expect.rfind("option '", 0) == 0 ? 2 : 1));
     CHECK(test::line_count(r.err) == 1);
     CHECK_THAT(r.err, Catch::StartsWith("peptflow: error: ") && Catch::Contains(c.expect));
     CHECK_FALSE(fs::exists(dir / "out.csv"));

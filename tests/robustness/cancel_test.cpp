@@ -2,11 +2,15 @@
 // their output is not committed (what Ctrl-C relies on; the CLI side: kill_test.cpp).
 #include "peptflow/core/cancel.hpp"
 
+#include <Eigen/Geometry>
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "peptflow/io/writer.hpp"
+#include "peptflow/reconstruct/birmingham.hpp"
 #include "peptflow/reconstruct/multi.hpp"
 #include "peptflow/reconstruct/stream.hpp"
 #include "test_util.hpp"
@@ -58,4 +62,47 @@ TEST_CASE("reconstruct_stream and multi_tracer_stream throw Cancelled once the f
     CHECK_THROWS_AS(reconstruct::multi_tracer_stream(reader, *writer, o), Cancelled);
   }
   CHECK(std::string(Cancelled().what()) == "interrupted");
+}
+
+TEST_CASE("Cancel stops a run inside one huge sample within a second", "[robustness][cancel]") {
+  // One sample of 100,000 LoRs (the most allowed): the classic iteration may take minutes
+  // on it, so the flag is polled inside the sample, not only between chunks.
+  LorBatch lors;
+  std::uint64_t state = 12345;
+  auto uniform = [&] {  // deterministic, no library generator needed
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  // Every line 5 mm from the point (100, 200, 300): no line is ever beyond 1.5 x the RMS
+  // distance, so the iteration drops one line per pass (pept's rule), 50,000 passes.
+  for (std::size_t i = 0; i < 100000; ++i) {
+    const double a = 6.283185307179586 * uniform(), b = 0.3 + 0.9 * uniform();
+    const Eigen::Vector3d d(std::cos(a) * std::sin(b), std::sin(a) * std::sin(b), std::cos(b));
+    const Eigen::Vector3d u =
+        d.cross(Eigen::Vector3d(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5)).normalized();
+    const Eigen::Vector3d p = Eigen::Vector3d(100, 200, 300) + 5.0 * u;
+    const Eigen::Vector3d p1 = p - p.z() / d.z() * d, p2 = p + (600 - p.z()) / d.z() * d;
+    lors.push_back({0.01 * static_cast<double>(i), p1.x(), p1.y(), 0, p2.x(), p2.y(), 600});
+  }
+  std::atomic<bool> flag{false};
+  reconstruct::BirminghamOptions o;
+  o.sample_size = lors.size();
+  o.threads = 1;
+  o.cancel = &flag;
+  std::chrono::steady_clock::time_point set_at;
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    set_at = std::chrono::steady_clock::now();
+    flag = true;
+  });
+  bool cancelled = false;
+  try {
+    (void)reconstruct::birmingham(lors, o);
+  } catch (const Cancelled&) {
+    cancelled = true;
+  }
+  const auto end = std::chrono::steady_clock::now();
+  stopper.join();
+  REQUIRE(cancelled);  // the sample takes far longer than 300 ms
+  CHECK(std::chrono::duration<double>(end - set_at).count() < 1.0);
 }

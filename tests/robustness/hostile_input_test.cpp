@@ -7,6 +7,7 @@
 // the replacement below and must stay under kMaxAllocation). docs/robustness.md lists the
 // table with the exact messages; this test writes it to tests/tmp/hostile/table.md.
 #include <fmt/format.h>
+#include <hdf5.h>
 
 #include <atomic>
 #include <catch2/catch.hpp>
@@ -141,6 +142,35 @@ std::string config_with(const std::string& from, const std::string& to) {
   return s.replace(at, from.size(), to);
 }
 
+/// `text` as UTF-16LE, with or without a byte-order mark.
+std::string utf16le(const std::string& text, bool bom) {
+  std::string s = bom ? std::string("\xFF\xFE", 2) : std::string();
+  for (char ch : text) s += std::string{ch, '\0'};
+  return s;
+}
+
+/// The bytes of an HDF5 LoR file whose dataset is `rows` x `width` doubles, chunked in
+/// chunk x chunk_width (chunk 0: contiguous), with no value ever written.
+std::string hdf5_file(unsigned long long rows, unsigned long long width, unsigned long long chunk,
+                      bool square_chunks) {
+  const fs::path tmp = fs::path(PEPTFLOW_TEST_TMP) / "hostile_hdf5_scratch.h5";
+  const hid_t f = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  const hsize_t dims[2] = {rows, width};
+  const hsize_t maxdims[2] = {H5S_UNLIMITED, width};
+  const hid_t space = H5Screate_simple(2, dims, chunk ? maxdims : nullptr);
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  if (chunk) {
+    const hsize_t shape[2] = {chunk, square_chunks ? chunk : width};
+    H5Pset_chunk(dcpl, 2, shape);
+  }
+  const hid_t d = H5Dcreate2(f, "lors", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  H5Dclose(d);
+  H5Pclose(dcpl);
+  H5Sclose(space);
+  H5Fclose(f);
+  return test::read_file(tmp);
+}
+
 const std::vector<Case>& cases() {
   static const std::vector<Case> all = {
       // --- Birmingham text
@@ -184,7 +214,15 @@ const std::vector<Case>& cases() {
        [] { return std::string(kBirminghamHeader); }, "not followed by any LoR rows"},
       {"B14", "a number too large for a double (1e400)", Reader::birmingham, "b14.txt",
        [] { return kBirminghamHeader + rows(1) + "1e400\t1\t2\t3\t4\n"; },
-       "column t: '1e400' is not a number"},
+       "column t: '1e400' is beyond the range of a double"},
+      {"B15", "a sign after a sign (+-190 once read as -190)", Reader::birmingham, "b15.txt",
+       [] { return kBirminghamHeader + rows(1) + "0.3\t+-190\t1\t2\t3\n"; },
+       "column x1: '+-190' is not a number"},
+      {"B16", "two Separation= lines (the last once won)", Reader::birmingham, "b16.txt",
+       [] { return "x\nSeparation= 600\nSeparation= 712\n\n" + rows(3); },
+       "a second 'Separation=' line (the first is line 2)"},
+      {"B17", "UTF-16 text (once called binary garbage)", Reader::birmingham, "b17.txt",
+       [] { return utf16le(std::string(kBirminghamHeader) + rows(2), true); }, "UTF-16 text"},
       // --- CSV
       {"C1", "a header of 100,000 columns", Reader::csv_lors, "c1.csv",
        [] {
@@ -228,6 +266,19 @@ const std::vector<Case>& cases() {
       {"X3", "a truncated HDF5 file (signature, then nothing)", Reader::hdf5, "x3.h5",
        [] { return std::string("\x89HDF\r\n\x1a\n", 8) + std::string(40, '\0'); },
        "cannot open as HDF5: unable to open file"},
+      {"X4", "UTF-16 text without a byte-order mark, format detected", Reader::lors, "x4.csv",
+       [] { return utf16le(std::string(kCsvHeader) + kCsvRow, false); }, "UTF-16 text"},
+      {"X5", "another kind of file: its first line is never printed whole", Reader::lors, "x5.csv",
+       [] { return "secret,key," + std::string(5000, 'k') + "\x1b[2J\n1,2\n"; },
+       "header 'secret,key,kkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkkk...' names neither"},
+      // --- HDF5 (memory bounded as a whole: columns, declared rows, chunk shapes)
+      {"H1", "a dataset of 300 columns", Reader::hdf5, "h1.h5",
+       [] { return hdf5_file(10, 300, 0, false); }, "has 300 columns; at most 256 are supported"},
+      {"H2", "a few kB declaring 10^12 rows never written", Reader::hdf5, "h2.h5",
+       [] { return hdf5_file(1000000000000ull, 7, 8192, false); },
+       "declares 1000000000000 rows (5.6e+13 bytes) but the file stores 0 bytes of it"},
+      {"H3", "1 x 1 chunks", Reader::hdf5, "h3.h5", [] { return hdf5_file(100000, 7, 1, true); },
+       "chunks of 1 x 1 values are too small for its 100000 x 7 values"},
       // --- ADAC list mode
       {"A1", "shorter than the header", Reader::adac, "a1.da01",
        [] { return std::string(100, '\0'); },
@@ -300,6 +351,31 @@ const std::vector<Case>& cases() {
       {"G5", "a speed that is not a number", Reader::config_text, "g5.ini",
        [] { return config_with("speed = 55", "speed = fast"); },
        "key 'mill.speed': expected a number, got 'fast'"},
+      {"G6", "a class name with a '/' (it becomes a file name)", Reader::config_text, "g6.ini",
+       [] { return config_with("name = a", "name = up/../../x"); },
+       "class name may not contain '/'"},
+      {"G7", "the same data file listed twice (counted twice)", Reader::config_text, "g7.ini",
+       [] { return config_with("data = a.csv", "data = a.csv, ./a.csv"); }, "is listed twice"},
+      {"G8", "an axis of 1e300 components (0 W everywhere)", Reader::config_text, "g8.ini",
+       [] { return config_with("axis = 0,0,1", "axis = 0,0,1e300"); }, "is too long to normalise"},
+      {"G9", "a mill larger than any built", Reader::config_text, "g9.ini",
+       [] { return config_with("diameter = 300", "diameter = 3e7"); }, "is larger than any mill"},
+      {"G10", "a centre 10^9 mm away", Reader::config_text, "g10.ini",
+       [] { return config_with("centre = 0,0,0", "centre = 1e9,0,0"); },
+       "km from the camera's origin"},
+      {"G11", "a velocity window of 10^5 points (every velocity flattened)", Reader::config_text,
+       "g11.ini", [] { return std::string(kConfig) + "[track]\nvelocity_window = 100001\n"; },
+       "more than 1001 points"},
+      {"G12", "a binary file given as the configuration", Reader::config_file, "g12.ini",
+       [] { return std::string("[mill]\0\x01\x02", 9); }, "NUL byte"},
+      {"G13", "cells x blocks beyond memory (each alone allowed)", Reader::config_text, "g13.ini",
+       [] { return std::string(kConfig) + "[grid]\nnr = 10000\nntheta = 1001\n"; },
+       "10010000 cells (10000 x 1001): at most 10000000"},
+      {"G14", "classes x cells x blocks beyond memory", Reader::config_text, "g14.ini",
+       [] {
+         return std::string(kConfig) + "[grid]\nnr = 1000\nntheta = 1000\n[blocks]\ncount = 100\n";
+       },
+       "1000000 cells x 101 grids (100 time blocks and the total) x 1 classes need 15.4 GB"},
   };
   return all;
 }

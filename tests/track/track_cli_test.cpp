@@ -46,13 +46,13 @@ TEST_CASE("cli track: two tracers to a CSV with tracer and velocity columns", "[
   const auto bad = test::run_cli(fmt::format("track '{}' -o '{}' --degree 5",
                                              (dir / "in.csv").string(), (dir / "bad.csv").string()),
                                  dir);
-  CHECK(bad.exit_code == 1);
+  CHECK(bad.exit_code == 2);  // an option error is a usage error
   CHECK(bad.err.find("'degree'") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "bad.csv"));
   const auto even =
       test::run_cli(fmt::format("track '{}' -o '{}' --window 10", (dir / "in.csv").string(),
                                 (dir / "bad.csv").string()),
                     dir);
-  CHECK(even.exit_code == 1);
+  CHECK(even.exit_code == 2);
   CHECK(even.err.find("'window'") != std::string::npos);
 }

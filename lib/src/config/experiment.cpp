@@ -60,7 +60,7 @@ double parse_number(const std::string& v) {
   double out = 0.0;
   const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), out);
   if (t.empty() || ec != std::errc() || ptr != t.data() + t.size() || !std::isfinite(out))
-    throw BadValue{"expected a number, got '" + t + "'"};
+    throw BadValue{"expected a number, got '" + excerpt(t) + "'"};
   return out;
 }
 
@@ -69,7 +69,7 @@ std::int64_t parse_integer(const std::string& v) {
   std::int64_t out = 0;
   const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), out);
   if (t.empty() || ec != std::errc() || ptr != t.data() + t.size())
-    throw BadValue{"expected a whole number, got '" + t + "'"};
+    throw BadValue{"expected a whole number, got '" + excerpt(t) + "'"};
   return out;
 }
 
@@ -260,13 +260,14 @@ std::vector<Section> split_sections(const std::string& text, const std::string& 
     if (line.empty()) continue;
     if (line.front() == '[') {
       if (line.back() != ']' || line.size() < 3)
-        throw InputError::at_line(file, line_no, "bad section header '" + line + "'");
+        throw InputError::at_line(file, line_no, "bad section header '" + excerpt(line) + "'");
       sections.push_back(Section{trim(line.substr(1, line.size() - 2)), line_no, {}});
       continue;
     }
     const std::size_t eq = line.find('=');
     if (eq == std::string::npos)
-      throw InputError::at_line(file, line_no, "expected 'key = value', got '" + line + "'");
+      throw InputError::at_line(file, line_no,
+                                "expected 'key = value', got '" + excerpt(line) + "'");
     if (sections.empty())
       throw InputError::at_line(file, line_no,
                                 "key '" + trim(line.substr(0, eq)) + "' before any [section]");
@@ -383,6 +384,47 @@ fs::path resolve(const fs::path& base, const std::string& value) {
   return p.is_absolute() ? p : (base / p).lexically_normal();
 }
 
+/// Why `name` cannot be a class name ("" if it can): class names become parts of file
+/// names (trajectories_NAME.vtp), HDF5 group names and CSV fields, so a '/' would leave
+/// the output folder and control characters would corrupt the tables.
+std::string unsafe_name_reason(const std::string& name) {
+  if (name.empty()) return "empty class name";
+  if (name.size() > 64) return "class name longer than 64 characters";
+  if (name.front() == '.') return "class name '" + name + "' starts with '.'";
+  for (char ch : name) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '/' || ch == '\\' || u < 0x20 || u == 0x7f)
+      return "class name may not contain '/', '\\' or control characters (it becomes part of "
+             "file and HDF5 names)";
+  }
+  return "";
+}
+
+/// Every class keeps its grid of cells per time block and in total (grid/eulerian.hpp):
+/// with a block count the product is known here, before any data is read.
+void check_grid_memory(const ExperimentConfig& cfg, const std::string& file) {
+  if (cfg.blocks.block_ms > 0.0) return;  // block length: bounded per class when binning
+  const grid::GridOptions& g = cfg.grid;
+  const std::size_t cells = g.kind == grid::GridKind::polar ? g.nr * g.ntheta : g.nx * g.ny;
+  const double bytes = static_cast<double>(cells) * static_cast<double>(cfg.blocks.count + 1) *
+                       static_cast<double>(cfg.classes.size()) *
+                       static_cast<double>(sizeof(grid::CellSums));
+  if (bytes > grid::kMaxGridBytes)
+    throw InputError::in_file(
+        file, fmt::format("[grid] and [blocks]: {} cells x {} grids ({} time blocks and the "
+                          "total) x {} classes need {:.1f} GB of cell sums, more than the {:.0f} "
+                          "GB allowed: use fewer cells or blocks",
+                          cells, cfg.blocks.count + 1, cfg.blocks.count, cfg.classes.size(),
+                          bytes / 1e9, grid::kMaxGridBytes / 1e9));
+}
+
+/// Same file: the same path, or two paths to one inode (a link, '..' in a path).
+bool same_file(const fs::path& a, const fs::path& b) {
+  if (a.lexically_normal() == b.lexically_normal()) return true;
+  std::error_code ec;
+  return fs::equivalent(a, b, ec) && !ec;
+}
+
 }  // namespace
 
 ExperimentConfig load_experiment(const std::filesystem::path& path) {
@@ -399,10 +441,30 @@ ExperimentConfig load_experiment(const std::filesystem::path& path) {
         path.string(), fmt::format("{} bytes is too large for an experiment file (at most {}): "
                                    "is it a recording?",
                                    size, kMaxConfigBytes));
-  std::ostringstream text;
-  text << in.rdbuf();
+  // Read at most one byte past the limit whatever the file is: a FIFO or a device
+  // (/dev/zero) has no size to check up front and is read once, bounded.
+  std::string text(kMaxConfigBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) throw IoError("read", path.string(), std::strerror(errno));
-  return parse_experiment(text.str(), path);
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxConfigBytes)
+    throw InputError::in_file(path.string(),
+                              fmt::format("more than {} bytes is too large for an experiment file: "
+                                          "is it a recording or a device?",
+                                          kMaxConfigBytes));
+  if (text.find('\0') != std::string::npos)
+    throw InputError::in_file(path.string(),
+                              "NUL byte: an experiment file is text (is it a binary file?)");
+  return parse_experiment(text, path);
+}
+
+std::vector<std::filesystem::path> input_files(const ExperimentConfig& cfg) {
+  std::vector<fs::path> files{cfg.source};
+  for (const fs::path& p :
+       {cfg.speed_log, cfg.measurement.torque_log, cfg.measurement.empty_torque_log})
+    if (!p.empty()) files.push_back(p);
+  for (const auto& c : cfg.classes) files.insert(files.end(), c.data.begin(), c.data.end());
+  return files;
 }
 
 ExperimentConfig parse_experiment(const std::string& text, const std::filesystem::path& path) {
@@ -460,11 +522,19 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
           throw InputError::at_line(file, s.line,
                                     std::string("missing key 'class.") + key + "' in this [class]");
       c.name = r.get<Text>("name")->v;
+      if (const std::string why = unsafe_name_reason(c.name); !why.empty()) r.fail("name", why);
       c.diameter_mm = r.get<Positive>("diameter")->v;
       c.mass_kg = r.get<Positive>("mass")->v;
       // A named copy: a range-for over a member of the temporary optional would dangle.
       const PathList data = *r.get<PathList>("data");
-      for (const auto& p : data.v) c.data.push_back(resolve(base, p));
+      for (const auto& p : data.v) {
+        const fs::path full = resolve(base, p);
+        for (const auto& seen : c.data)
+          if (same_file(seen, full))
+            r.fail("data", "'" + full.string() + "' is listed twice (as '" + seen.string() +
+                               "'): its rows would count twice");
+        c.data.push_back(full);
+      }
       // DEM keys: how dumps are read and which particles they contribute.
       io::DumpReadOptions& d = c.dump;
       r.with<IdList>("select_type", [&](const IdList& v) {
@@ -595,8 +665,11 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       r.with<Positive>("max_error_mm", [&](const Positive& v) { t.max_error_mm = v.v; });
       r.with<Positive>("max_gap_ms", [&](const Positive& v) { t.max_gap_ms = v.v; });
       r.with<Positive>("max_speed", [&](const Positive& v) { t.max_speed_m_s = v.v; });
-      r.with<Count<3>>("velocity_window",
-                       [&](const Count<3>& v) { t.velocity_window = static_cast<int>(v.v); });
+      r.with<Count<3>>("velocity_window", [&](const Count<3>& v) {
+        if (v.v > 1001)
+          throw BadValue{"more than 1001 points: a fit that wide flattens the velocities"};
+        t.velocity_window = static_cast<int>(v.v);
+      });
     } else if (s.name == "time") {
       r.key<Number>("begin").key<Number>("end").parse();
       r.with<Number>("begin", [&](const Number& v) { cfg.t_begin_s = v.v; });
@@ -669,6 +742,7 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
   } catch (const OptionError& e) {
     throw InputError::in_file(file, e.what());
   }
+  check_grid_memory(cfg, file);
   return cfg;
 }
 

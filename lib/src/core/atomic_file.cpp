@@ -3,12 +3,14 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <system_error>
 
 #include "peptflow/core/error.hpp"
@@ -48,19 +50,63 @@ void remove_stale_temporaries(const fs::path& dir, const fs::path& target) {
   }
 }
 
+/// `target` with its symlinks followed (at most 40 levels, as the kernel allows), or
+/// `target` itself when it is not a link. Throws IoError for a dangling or looping link.
+fs::path follow_symlinks(const fs::path& target) {
+  fs::path p = target;
+  std::error_code ec;
+  for (int depth = 0; fs::is_symlink(fs::symlink_status(p, ec)); ++depth) {
+    if (depth == 40) throw IoError("write", target.string(), "too many levels of symbolic links");
+    fs::path next = fs::read_symlink(p, ec);
+    if (ec) throw IoError("write", target.string(), ec.message());
+    p = next.is_absolute() ? next : p.parent_path() / next;
+  }
+  return p;
+}
+
+/// Throws IoError unless `path` (symlinks followed) is absent or a writable regular file.
+void check_replaceable(const fs::path& shown, const fs::path& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) return;
+    throw IoError("write", shown.string(), std::strerror(errno));
+  }
+  if (S_ISDIR(st.st_mode)) throw IoError("write", shown.string(), "it is a directory");
+  if (!S_ISREG(st.st_mode))
+    throw IoError("write", shown.string(),
+                  "it is not a regular file (a device, FIFO or socket): an output only "
+                  "replaces regular files");
+  // Mode bits, not access(): root may write anything, but a file made read-only is
+  // protected on purpose.
+  if ((st.st_mode & (S_IWUSR | S_IWGRP | S_IWOTH)) == 0 || ::access(path.c_str(), W_OK) != 0)
+    throw IoError("write", shown.string(),
+                  "it is read-only: refusing to replace it (make it writable or remove it)");
+}
+
 }  // namespace
 
-AtomicOutput::AtomicOutput(fs::path target) : target_(std::move(target)) {
-  static std::atomic<unsigned> counter{0};
-  fs::path dir = target_.parent_path();
-  if (dir.empty()) dir = ".";
+fs::path check_output_path(const fs::path& target) {
+  const fs::path resolved = follow_symlinks(target);
   std::error_code ec;
+  if (resolved != target && !fs::exists(resolved, ec))
+    throw IoError("write", target.string(),
+                  fmt::format("it is a symlink to {}, which does not exist (a dangling link "
+                              "is not followed: remove it or point it at a file)",
+                              resolved.string()));
+  const fs::path dir = resolved.has_parent_path() ? resolved.parent_path() : fs::path(".");
   if (!fs::is_directory(dir, ec))
-    throw IoError("write", target_.string(),
+    throw IoError("write", target.string(),
                   fmt::format("directory {} does not exist", dir.string()));
-  if (fs::is_directory(target_, ec)) throw IoError("write", target_.string(), "it is a directory");
-  remove_stale_temporaries(dir, target_);
-  temp_ = dir / fmt::format(".{}.tmp-{}-{}", target_.filename().string(), ::getpid(),
+  check_replaceable(target, resolved);
+  return resolved;
+}
+
+AtomicOutput::AtomicOutput(fs::path target)
+    : target_(std::move(target)), resolved_(check_output_path(target_)) {
+  static std::atomic<unsigned> counter{0};
+  const fs::path dir = resolved_.has_parent_path() ? resolved_.parent_path() : fs::path(".");
+  remove_stale_temporaries(dir, resolved_);
+  temp_ = dir / fmt::format(".{}.tmp-{}-{}", resolved_.filename().string(), ::getpid(),
                             counter.fetch_add(1));
 }
 
@@ -77,19 +123,47 @@ void AtomicOutput::commit() {
   if (fd < 0) throw IoError("commit", target_.string(), std::strerror(errno));
   ::fsync(fd);
   ::close(fd);
-  if (std::rename(temp_.c_str(), target_.c_str()) != 0)
+  if (std::rename(temp_.c_str(), resolved_.c_str()) != 0)
     throw IoError("rename onto", target_.string(), std::strerror(errno));
   committed_ = true;
 }
 
-void write_file_atomic(const fs::path& path, const std::string& text) {
-  AtomicOutput out(path);
+void refuse_overwriting_input(const fs::path& output, const std::vector<fs::path>& inputs) {
+  for (const fs::path& in : inputs) {
+    std::error_code ec;
+    if (fs::equivalent(output, in, ec) && !ec)
+      throw IoError("write", output.string(),
+                    in == output ? "it is also an input of this run: an output never replaces "
+                                   "an input (choose another output name)"
+                                 : fmt::format("it is the same file as the input {}: an output "
+                                               "never replaces an input (choose another name)",
+                                               in.string()));
+  }
+}
+
+namespace {
+void write_temporary(const AtomicOutput& out, const std::string& text) {
   std::FILE* f = std::fopen(out.temp_path().c_str(), "wb");
   if (!f) throw IoError("create", out.temp_path().string(), std::strerror(errno));
   const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
   if (std::fclose(f) != 0 || !ok)
     throw IoError("write", out.temp_path().string(), std::strerror(errno));
+}
+}  // namespace
+
+void write_file_atomic(const fs::path& path, const std::string& text) {
+  AtomicOutput out(path);
+  write_temporary(out, text);
   out.commit();
+}
+
+void write_files_atomic(const std::vector<std::pair<fs::path, std::string>>& files) {
+  std::vector<std::unique_ptr<AtomicOutput>> outs;
+  for (const auto& [path, text] : files) {
+    outs.push_back(std::make_unique<AtomicOutput>(path));
+    write_temporary(*outs.back(), text);
+  }
+  for (auto& o : outs) o->commit();
 }
 
 }  // namespace peptflow

@@ -4,6 +4,19 @@
 
 namespace peptflow {
 
+std::string excerpt(std::string_view text, std::size_t max_chars) {
+  std::string out;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    if (out.size() >= max_chars) return out + "...";
+    const auto u = static_cast<unsigned char>(text[k]);
+    if (u >= 0x20 && u < 0x7f)
+      out += text[k];
+    else
+      out += fmt::format("\\x{:02x}", u);
+  }
+  return out;
+}
+
 InputError::InputError(std::string message, std::string path, Where where, std::uint64_t position,
                        std::string reason)
     : Error(std::move(message)),

@@ -38,6 +38,15 @@ TracerWeighting tracer_weighting_from_string(std::string_view text, const std::s
   throw OptionError(option, fmt::format("'{}' is not a tracer weighting (equal or by_time)", text));
 }
 
+std::string grid_memory_message(std::size_t cells, std::size_t blocks, std::size_t copies,
+                                double bytes) {
+  return fmt::format(
+      "{} cells x {} time blocks{} need {:.1f} GB of cell sums, more than the "
+      "{:.0f} GB allowed: use fewer cells or blocks",
+      cells, blocks, copies > 1 ? fmt::format(" x {} threads", copies) : "", bytes / 1e9,
+      kMaxGridBytes / 1e9);
+}
+
 void GridOptions::validate() const {
   auto count = [](std::size_t n, const char* name) {
     if (n < 1 || n > 100000)
@@ -51,6 +60,12 @@ void GridOptions::validate() const {
     count(nx, "grid.nx");
     count(ny, "grid.ny");
   }
+  const std::size_t cells = kind == GridKind::polar ? nr * ntheta : nx * ny;
+  if (cells > kMaxCells)
+    throw OptionError(kind == GridKind::polar ? "grid.ntheta" : "grid.ny",
+                      fmt::format("{} cells ({} x {}): at most {} are supported", cells,
+                                  kind == GridKind::polar ? nr : nx,
+                                  kind == GridKind::polar ? ntheta : ny, kMaxCells));
   if (!std::isfinite(radius_mm) || radius_mm <= 0.0)
     throw OptionError("grid.radius_mm",
                       fmt::format("must be > 0 mm (the mill radius), got {}", radius_mm));
@@ -357,6 +372,21 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
   if (nb > 100000)
     throw OptionError(blocks.block_ms > 0.0 ? "blocks.block_ms" : "blocks.count",
                       fmt::format("gives {} time blocks; at most 100000 are supported", nb));
+  {
+    // Cells, blocks and threads are each bounded, but not their product: one CellSums per
+    // cell per block (and per block again in each extra thread's copy) must fit.
+    const std::size_t cells =
+        options.kind == GridKind::polar ? options.nr * options.ntheta : options.nx * options.ny;
+    std::size_t th =
+        options.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : options.threads;
+    th = std::min(th, std::max<std::size_t>(1, n / 65536));
+    const double bytes = static_cast<double>(cells) *
+                         (static_cast<double>(nb) * static_cast<double>(th) + 1.0) *
+                         static_cast<double>(sizeof(CellSums));
+    if (bytes > kMaxGridBytes)
+      throw OptionError(blocks.block_ms > 0.0 ? "blocks.block_ms" : "blocks.count",
+                        grid_memory_message(cells, nb, th, bytes));
+  }
   const double t_end = std::min(t1, t0 + bl * static_cast<double>(nb));
 
   BinnedClass out;
@@ -558,6 +588,13 @@ BinnedClass bin_class(const LocationBatch& locs, const GridOptions& options,
         "Eulerian grid: no usable samples (every sample is isolated by gaps longer than "
         "grid.max_gap_ms or outside the time line)");
   for (const ClassGrid& g : out.blocks) out.total.add(g);
+  // Every sample outside the mill: the mill's centre or axis is not in the data's frame
+  // (or its units); the fields would be empty and every power 0 W without a word.
+  if (out.total.total_weight() > 0.0 && !(out.total.fraction_outside() < 1.0))
+    throw Error(fmt::format(
+        "Eulerian grid: every sample lies outside the mill (radius {} mm, length {} mm about "
+        "its axis): are the mill's centre and axis in the frame and units of the data?",
+        options.radius_mm, options.length_mm));
   return out;
 }
 

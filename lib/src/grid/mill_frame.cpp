@@ -19,14 +19,28 @@ Rotation rotation_from_string(std::string_view text, const std::string& option) 
 }
 
 namespace {
+constexpr double kMaxMillDiameterMm = 20'000.0, kMaxMillLengthMm = 30'000.0;
+constexpr double kMaxMillMm = 1e6;  // 1 km: no camera frame places a mill further away
+
 void check_vector(const Eigen::Vector3d& v, const char* name) {
   if (!v.allFinite()) throw OptionError(name, "has a non-finite component");
-  if (v.norm() == 0.0) throw OptionError(name, "is the zero vector");
+  // |v| must be a finite, non-zero double: components of 1e300 overflow it (the frame
+  // would silently become zero and every power 0 W), components of 1e-300 underflow it.
+  const double n = v.norm();
+  if (n == 0.0) throw OptionError(name, "is the zero vector (or its components underflow)");
+  if (!std::isfinite(n))
+    throw OptionError(name, fmt::format("is too long to normalise ({}, {}, {}): give a direction "
+                                        "with components of order 1",
+                                        v.x(), v.y(), v.z()));
 }
 }  // namespace
 
 void MillGeometry::validate() const {
   if (!centre.allFinite()) throw OptionError("mill.centre", "has a non-finite component");
+  if (centre.cwiseAbs().maxCoeff() > kMaxMillMm)
+    throw OptionError("mill.centre",
+                      fmt::format("({}, {}, {}) mm is more than {} km from the camera's origin",
+                                  centre.x(), centre.y(), centre.z(), kMaxMillMm / 1e6));
   check_vector(axis, "mill.axis");
   check_vector(up, "mill.up");
   const double c = std::abs(axis.normalized().dot(up.normalized()));
@@ -37,6 +51,16 @@ void MillGeometry::validate() const {
     throw OptionError("mill.diameter_mm", fmt::format("must be > 0 mm, got {}", diameter_mm));
   if (!std::isfinite(length_mm) || length_mm <= 0.0)
     throw OptionError("mill.length_mm", fmt::format("must be > 0 mm, got {}", length_mm));
+  // The largest tumbling mills built are some 12 m across and 15 m long: a larger value is
+  // a unit error (m read as mm would be far smaller; um as mm this large).
+  if (diameter_mm > kMaxMillDiameterMm)
+    throw OptionError("mill.diameter_mm",
+                      fmt::format("{} mm is larger than any mill ({} m at most): is it in mm?",
+                                  diameter_mm, kMaxMillDiameterMm / 1000));
+  if (length_mm > kMaxMillLengthMm)
+    throw OptionError("mill.length_mm",
+                      fmt::format("{} mm is longer than any mill ({} m at most): is it in mm?",
+                                  length_mm, kMaxMillLengthMm / 1000));
 }
 
 MillFrame::MillFrame(const MillGeometry& geometry) : geometry_(geometry) {

@@ -43,6 +43,7 @@ bool read_header(TextSource& src, SourceInfo& info, std::string_view& first_row)
   info.columns.assign(LorBatch::column_names.begin(), LorBatch::column_names.end());
   std::string_view line;
   bool have_separation = false;
+  std::uint64_t separation_line = 0;
   while (src.next_line(line)) {
     if (have_separation && detail::is_blank(line)) return false;
     if (looks_like_row(line)) {
@@ -55,12 +56,19 @@ bool read_header(TextSource& src, SourceInfo& info, std::string_view& first_row)
     const auto pos = line.find("eparation=");
     if (pos != std::string_view::npos && pos > 0 &&
         (line[pos - 1] == 'S' || line[pos - 1] == 's')) {
+      if (have_separation)
+        throw InputError::at_line(
+            src.path(), src.line_number(),
+            fmt::format("a second 'Separation=' line (the first is line {}): which one holds?",
+                        separation_line));
+      separation_line = src.line_number();
       std::string_view f[2];
       std::string_view rest = line.substr(pos + 10);
       double s = 0;
       if (detail::split_fields(rest, ' ', f, 2) < 1 || !detail::parse_double(f[0], s))
-        throw InputError::at_line(src.path(), src.line_number(),
-                                  fmt::format("cannot read the separation from '{}'", line));
+        throw InputError::at_line(
+            src.path(), src.line_number(),
+            fmt::format("cannot read the separation from '{}'", excerpt(line)));
       if (!std::isfinite(s) || s <= 0 || s > kMaxSeparationMm)
         throw InputError::at_line(
             src.path(), src.line_number(),
@@ -128,6 +136,12 @@ class BirminghamReader final : public LorReader {
       }
       throw InputError::at_line(src_.path(), no,
                                 fmt::format("expected 5 fields (t x1 y1 x2 y2), found {}", n));
+    }
+    if (!src_.line_terminated()) {
+      // The file ends inside this row (no line break after it): it may be cut inside its
+      // last number ("203" of "203.4"), so it is not data either.
+      counters_["rows: truncated last row dropped"] += 1;
+      return false;
     }
     double v[5];
     for (int k = 0; k < 5; ++k) {

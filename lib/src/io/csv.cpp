@@ -75,10 +75,10 @@ CsvLayout read_layout(TextSource& src) {
       throw InputError::at_line(src.path(), layout.header_line,
                                 fmt::format("the first row must be a header naming the columns; "
                                             "column {} is '{}'",
-                                            k + 1, name));
+                                            k + 1, excerpt(name)));
     if (has(layout.names, name))
       throw InputError::at_line(src.path(), layout.header_line,
-                                fmt::format("column '{}' appears twice", name));
+                                fmt::format("column '{}' appears twice", excerpt(name)));
     layout.names.push_back(std::move(name));
   }
   auto all = [&](auto const& list) {
@@ -95,7 +95,7 @@ CsvLayout read_layout(TextSource& src) {
         src.path(), layout.header_line,
         fmt::format("header '{}' names neither LoR columns (t,x1,y1,z1,x2,y2,z2) nor location "
                     "columns (t,x,y,z)",
-                    line));
+                    excerpt(line, 60)));
   }
   return layout;
 }
@@ -143,6 +143,7 @@ class CsvReader final : public BatchReader<Batch> {
   }
 
   const SourceInfo& info() const noexcept override { return info_; }
+  ReadCounters counters() const override { return counters_; }
 
   bool next(Batch& out, std::size_t max_rows) override {
     out.clear();
@@ -158,6 +159,12 @@ class CsvReader final : public BatchReader<Batch> {
       if (detail::is_blank(line)) continue;
       const std::uint64_t no = src_.line_number();
       const std::size_t n = detail::split_fields(line, layout_.delim, f.data(), ncol + 1);
+      if (n <= ncol && !src_.line_terminated()) {
+        // The file ends inside this row (no line break): cut short, perhaps inside its
+        // last number, so the row is dropped and counted, never read as data.
+        counters_["rows: truncated last row dropped"] += 1;
+        break;
+      }
       if (n != ncol)
         throw InputError::at_line(src_.path(), no,
                                   fmt::format("expected {} fields, found {}", ncol, n));
@@ -216,6 +223,7 @@ class CsvReader final : public BatchReader<Batch> {
   bool per_tracer_ = false;
   double last_time_ = -std::numeric_limits<double>::infinity();
   std::map<double, double> last_by_tracer_;
+  ReadCounters counters_;
 };
 
 /// CSV writer: header row, core columns then extras, shortest round-trip numbers.

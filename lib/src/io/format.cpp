@@ -8,6 +8,7 @@
 
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/hdf5.hpp"
+#include "text_source.hpp"
 
 namespace peptflow::io {
 
@@ -47,6 +48,21 @@ std::string_view to_string(DataKind k) noexcept {
 }
 
 Format detect_format(const std::filesystem::path& path) {
+  // Detection reads the head of the file and the reader then opens it again: a FIFO or
+  // /dev/stdin would lose its first block, and a device like /dev/zero never ends. Such
+  // inputs are refused here; with --format they are read once, streaming (text formats).
+  std::error_code sec;
+  const auto st = std::filesystem::status(path, sec);
+  if (!sec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st) &&
+      !std::filesystem::is_directory(st))
+    throw InputError::in_file(
+        path.string(),
+        fmt::format("is {}, not a regular file: its format cannot be detected without reading "
+                    "it twice (give --format to read it once, or save it to a file)",
+                    std::filesystem::is_fifo(st)             ? "a FIFO (pipe)"
+                    : std::filesystem::is_character_file(st) ? "a character device"
+                    : std::filesystem::is_socket(st)         ? "a socket"
+                                                             : "a special file"));
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     std::error_code ec;
@@ -77,6 +93,8 @@ Format detect_format(const std::filesystem::path& path) {
 
   // Text: a Birmingham header has a "Separation=" line before the rows.
   const std::string_view text(head.data(), n);
+  if (const std::string why = detail::utf16_reason(text); !why.empty())
+    throw InputError::in_file(path.string(), why);
   if (text.find('\0') != std::string_view::npos)
     throw InputError::in_file(path.string(),
                               "unrecognised binary file (use --format to force one)");

@@ -120,6 +120,18 @@ std::unique_ptr<LocationReader> open_one_location_file(const fs::path& path,
 
 void require_paths(const std::vector<fs::path>& paths) {
   if (paths.empty()) throw OptionError("input", "no input file given");
+  // The same file twice would count its rows twice (or fail later on times running
+  // backwards, far from the cause): say so up front.
+  for (std::size_t i = 1; i < paths.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j) {
+      std::error_code ec;
+      if (paths[i].lexically_normal() == paths[j].lexically_normal() ||
+          (fs::equivalent(paths[i], paths[j], ec) && !ec))
+        throw InputError::in_file(paths[i].string(),
+                                  fmt::format("is given twice (input {} is the same file as "
+                                              "input {}): its rows would count twice",
+                                              i + 1, j + 1));
+    }
 }
 
 }  // namespace

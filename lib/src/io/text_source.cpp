@@ -2,10 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include "peptflow/core/error.hpp"
 
@@ -54,11 +57,21 @@ bool TextSource::next_line(std::string_view& line) {
     if (nl || (eof_ && avail > 0)) {
       std::size_t len = nl ? static_cast<std::size_t>(static_cast<const char*>(nl) - start) : avail;
       begin_ += nl ? len + 1 : len;
+      terminated_ = nl != nullptr;
       ++line_no_;
       if (len > kMaxLineBytes)
         throw InputError::at_line(path_, line_no_,
                                   fmt::format("line longer than {} bytes", kMaxLineBytes));
       if (len && start[len - 1] == '\r') --len;
+      if (line_no_ == 1) {
+        const std::string_view first(start, len);
+        if (const std::string why = utf16_reason(first); !why.empty())
+          throw InputError::at_line(path_, line_no_, why);
+        if (first.substr(0, 3) == "\xEF\xBB\xBF") {  // a UTF-8 byte-order mark: not data
+          start += 3;
+          len -= 3;
+        }
+      }
       if (std::memchr(start, '\0', len))
         throw InputError::at_line(path_, line_no_, "NUL byte in a text file (binary garbage?)");
       line = std::string_view(start, len);
@@ -76,6 +89,21 @@ bool TextSource::rest_is_blank() {
   while (next_line(line))
     if (!is_blank(line)) return false;
   return true;
+}
+
+std::string utf16_reason(std::string_view head) {
+  const std::string_view bom_le("\xFF\xFE", 2), bom_be("\xFE\xFF", 2);
+  bool utf16 = head.substr(0, 2) == bom_le || head.substr(0, 2) == bom_be;
+  if (!utf16 && head.size() >= 8) {
+    // No mark: ASCII text in UTF-16 has a NUL in every other byte and none elsewhere.
+    std::size_t nul[2] = {0, 0};
+    const std::size_t n = std::min<std::size_t>(head.size() & ~std::size_t{1}, 512);
+    for (std::size_t k = 0; k < n; ++k) nul[k % 2] += head[k] == '\0';
+    utf16 = (nul[0] == n / 2 && nul[1] == 0) || (nul[1] == n / 2 && nul[0] == 0);
+  }
+  return utf16 ? "UTF-16 text: peptflow reads ASCII/UTF-8 text (convert it, e.g. "
+                 "iconv -f UTF-16 -t UTF-8)"
+               : "";
 }
 
 bool is_blank(std::string_view line) noexcept {
@@ -122,19 +150,49 @@ std::size_t split_fields(std::string_view line, char delim, std::string_view* fi
 bool parse_double(std::string_view field, double& value) noexcept {
   const char* b = field.data();
   const char* e = b + field.size();
-  if (b != e && *b == '+') ++b;  // from_chars rejects a leading '+'
+  if (b != e && *b == '+') {
+    ++b;  // from_chars rejects a leading '+'; "+-1" must stay an error
+    if (b != e && (*b == '-' || *b == '+')) return false;
+  }
   if (b == e) return false;
   const auto r = std::from_chars(b, e, value);
-  return r.ec == std::errc() && r.ptr == e;
+  if (r.ptr != e) return false;
+  if (r.ec == std::errc()) return true;
+  if (r.ec != std::errc::result_out_of_range) return false;
+  // Out of range: a magnitude below the smallest double (1e-400) is zero, as strtod rounds
+  // it; one above the largest (1e400) stays an error (bad_number names it).
+  char buf[64];
+  if (field.size() >= sizeof buf) return false;
+  std::memcpy(buf, field.data(), field.size());
+  buf[field.size()] = '\0';
+  const double x = std::strtod(buf, nullptr);
+  if (std::isinf(x)) return false;
+  value = x;
+  return true;
 }
+
+namespace {
+/// True if `text` has the syntax of a number but a magnitude beyond the largest double.
+bool overflows(std::string_view text) {
+  double v = 0;
+  const char* b = text.data();
+  const char* e = b + text.size();
+  if (b != e && *b == '+') ++b;
+  const auto r = std::from_chars(b, e, v);
+  return r.ptr == e && r.ec == std::errc::result_out_of_range;
+}
+}  // namespace
 
 void bad_number(const std::string& path, std::uint64_t line, std::string_view column,
                 std::string_view text, bool parsed) {
-  std::string shown(text.substr(0, 40));
-  if (text.size() > 40) shown += "...";
+  const std::string shown = excerpt(text);
   if (parsed)
     throw InputError::at_line(path, line,
                               fmt::format("column {}: non-finite value '{}'", column, shown));
+  if (overflows(text))
+    throw InputError::at_line(
+        path, line,
+        fmt::format("column {}: '{}' is beyond the range of a double (1.8e308)", column, shown));
   throw InputError::at_line(path, line,
                             fmt::format("column {}: '{}' is not a number", column, shown));
 }

@@ -35,6 +35,10 @@ class TextSource {
   /// truncated last row (a recording cut short) from a malformed row in the middle.
   bool rest_is_blank();
 
+  /// False if the line last returned ended at the end of the file without a line break:
+  /// a recording cut short ends so, possibly inside its last number.
+  bool line_terminated() const noexcept { return terminated_; }
+
   /// Line number (1-based) of the line last returned.
   std::uint64_t line_number() const noexcept { return line_no_; }
   const std::string& path() const noexcept { return path_; }
@@ -47,8 +51,13 @@ class TextSource {
   std::vector<char> buf_;
   std::size_t begin_ = 0, end_ = 0;  // unread bytes are buf_[begin_, end_)
   bool eof_ = false;
+  bool terminated_ = true;
   std::uint64_t line_no_ = 0;
 };
+
+/// If `head` (the first bytes of a file) is UTF-16 text (a UTF-16 byte-order mark, or
+/// every other byte NUL in ASCII text), a message saying so; "" otherwise.
+std::string utf16_reason(std::string_view head);
 
 /// True if `line` holds only blanks.
 bool is_blank(std::string_view line) noexcept;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/hdf5.hpp"
 #include "peptflow/io/text.hpp"
@@ -33,14 +34,25 @@ Format output_format(const std::filesystem::path& path, const WriteOptions& opti
                                       path.string()));
 }
 
+namespace {
+/// An output never replaces one of the files it was made from (`reconstruct X -o X`).
+void refuse_overwriting_sources(const std::filesystem::path& path, const WriteOptions& options) {
+  refuse_overwriting_input(path,
+                           std::vector<std::filesystem::path>(options.provenance.sources.begin(),
+                                                              options.provenance.sources.end()));
+}
+}  // namespace
+
 std::unique_ptr<LorWriter> create_lor_writer(const std::filesystem::path& path,
                                              const WriteOptions& options) {
+  refuse_overwriting_sources(path, options);
   if (output_format(path, options) == Format::hdf5) return create_hdf5_lor_writer(path, options);
   return create_csv_lor_writer(path, options);
 }
 
 std::unique_ptr<LocationWriter> create_location_writer(const std::filesystem::path& path,
                                                        const WriteOptions& options) {
+  refuse_overwriting_sources(path, options);
   if (output_format(path, options) == Format::hdf5)
     return create_hdf5_location_writer(path, options);
   return create_csv_location_writer(path, options);

@@ -56,7 +56,7 @@ TimeSeries read_log(const std::filesystem::path& path,
           p, src.line_number(),
           fmt::format("the first row must be a header naming the columns (time_s, {}); "
                       "column {} is '{}'",
-                      value_label, k + 1, name));
+                      value_label, k + 1, excerpt(name)));
     for (std::string_view n : {"time_s", "t_s", "time", "t"})
       if (name == n) it = k;
     for (std::string_view n : value_names)

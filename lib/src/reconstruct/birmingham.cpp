@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 #include "peptflow/core/error.hpp"
@@ -48,14 +49,30 @@ std::string_view to_string(RejectReason r) noexcept {
 void BirminghamOptions::validate() const {
   if (time_window_ms == 0.0) {
     if (sample_size < 2) throw OptionError("sample_size", "must be at least 2");
+    if (sample_size > detail::kMaxSampleLors)
+      throw OptionError("sample_size",
+                        fmt::format("{} LoRs per sample is more than {}: a sample's fit costs "
+                                    "time quadratic in its size (some 40 s at {})",
+                                    sample_size, detail::kMaxSampleLors, detail::kMaxSampleLors));
     if (overlap >= sample_size)
       throw OptionError("overlap", fmt::format("must be less than sample_size ({}), got {}",
                                                sample_size, overlap));
+    if (sample_size / (sample_size - overlap) > detail::kMaxSamplesPerLor)
+      throw OptionError("overlap", fmt::format("{} of {} puts every LoR in more than {} samples "
+                                               "(the work grows with that): use a smaller overlap",
+                                               overlap, sample_size, detail::kMaxSamplesPerLor));
   } else {
     if (!(time_window_ms > 0.0) || !std::isfinite(time_window_ms))
       throw OptionError("time_window_ms", "must be a positive number of milliseconds");
     if (!(time_overlap_ms >= 0.0) || !(time_overlap_ms < time_window_ms))
       throw OptionError("time_overlap_ms", "must be >= 0 and less than time_window_ms");
+    if (time_window_ms / (time_window_ms - time_overlap_ms) >
+        static_cast<double>(detail::kMaxSamplesPerLor))
+      throw OptionError("time_overlap_ms",
+                        fmt::format("{} ms of a {} ms window puts every LoR in more than {} "
+                                    "samples (the work and memory grow with that): use a "
+                                    "smaller overlap",
+                                    time_overlap_ms, time_window_ms, detail::kMaxSamplesPerLor));
   }
   if (!(fopt > 0.0 && fopt <= 1.0)) throw OptionError("fopt", "must be in (0, 1]");
   if (!(drop_factor > 0.0) || !std::isfinite(drop_factor))
@@ -122,6 +139,27 @@ void ReconstructSummary::merge(const ReconstructSummary& o) noexcept {
 
 namespace detail {
 
+void check_time_windows(double window_ms, double step_ms, double t_ms) {
+  // 64 spacings of doubles: window starts t0 + k * step then land within 1/64 of a step
+  // of where they should; below that the windows stop advancing (a run that never ends).
+  const double spacing = std::nextafter(t_ms, std::numeric_limits<double>::infinity()) - t_ms;
+  if (step_ms < 64.0 * spacing || window_ms < 64.0 * spacing)
+    throw OptionError(
+        "time_window_ms",
+        fmt::format("windows of {} ms advancing by {} ms (window - overlap) cannot be told apart "
+                    "at the recording's times near {} ms, where adjacent doubles are {:.3g} ms "
+                    "apart: use a window and a step of at least {:.3g} ms",
+                    window_ms, step_ms, t_ms, spacing, 64.0 * spacing));
+}
+
+std::string window_too_full(double window_ms, double t_ms) {
+  return fmt::format(
+      "the {} ms window from {} ms holds more than {} LoRs (a sample's fit costs "
+      "time quadratic in its size, and the window is held in memory): use a "
+      "shorter window",
+      window_ms, t_ms, kMaxSampleLors);
+}
+
 namespace {
 /// First row in [from, n) with time >= t (rows sorted by time).
 std::size_t lower_bound_time(const double* rows, std::size_t from, std::size_t n, double t) {
@@ -168,6 +206,7 @@ std::size_t Sampler::plan(const double* rows, std::size_t n, bool final,
   checked_ = n;
   if (n == 0) return 0;
   const double w = o_.time_window_ms, step = o_.time_window_ms - o_.time_overlap_ms;
+  check_time_windows(w, step, std::max(std::abs(t0_), std::abs(last_t_)));
   for (;;) {
     const double start = t0_ + static_cast<double>(k_) * step;
     const double stop = start + w;
@@ -182,9 +221,14 @@ std::size_t Sampler::plan(const double* rows, std::size_t n, bool final,
       k_ = std::max(k_ + 1, jump);
       continue;
     }
+    if (e - b > kMaxSampleLors)
+      throw OptionError("time_window_ms", window_too_full(w, rows[7 * b]));
     out.push_back({b, e});
     ++k_;
   }
+  if (!final &&
+      n - lower_bound_time(rows, 0, n, t0_ + static_cast<double>(k_) * step) > kMaxSampleLors)
+    throw OptionError("time_window_ms", window_too_full(w, t0_ + static_cast<double>(k_) * step));
   const std::size_t keep = lower_bound_time(rows, 0, n, t0_ + static_cast<double>(k_) * step);
   checked_ -= keep;
   return keep;
@@ -226,6 +270,7 @@ void Runner::run(const double* rows, const std::vector<SampleRange>& ranges, Loc
     work(0);
     for (auto& th : pool) th.join();
   }
+  throw_if_cancelled(o_.cancel);  // samples stopped by the flag are not results
   out.reserve(out.size() + count);
   for (const SampleResult& r : results_) {
     ++summary.samples;

@@ -4,11 +4,24 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "peptflow/reconstruct/birmingham.hpp"
 
 namespace peptflow::reconstruct::detail {
+
+/// Most LoRs in one sample (count or time window): the classic iteration may drop one line
+/// per pass, so a sample costs time quadratic in its size (30,000 LoRs: some 4 s).
+inline constexpr std::size_t kMaxSampleLors = 100'000;
+/// Most samples one LoR may be part of (overlap close to the sample size or the window).
+inline constexpr std::size_t kMaxSamplesPerLor = 10'000;
+
+/// Throws OptionError (time_window_ms) if windows of `window_ms` advancing by `step_ms`
+/// cannot be placed at times near `t_ms` (the spacing of doubles there is too coarse).
+void check_time_windows(double window_ms, double step_ms, double t_ms);
+/// The message for a time window holding more than kMaxSampleLors LoRs.
+std::string window_too_full(double window_ms, double t_ms);
 
 /// A sample: rows [begin, end) of the current buffer.
 struct SampleRange {

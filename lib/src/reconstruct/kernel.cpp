@@ -394,14 +394,18 @@ enum class Status { ok, ill };
 
 /// The classic Birmingham iteration (pept's rule). On return p is the final point,
 /// L.m the final set (0/1), L.dev the distances to p, err2 the mean dev of the set.
+/// A sample may need as many iterations as lines (time quadratic in its size), so each
+/// iteration polls `cancel` (one relaxed load beside an O(n) pass): once it is set the
+/// sample stops as Status::ill and the caller throws Cancelled (Runner::run).
 PEPTFLOW_HOT Status classic(const Lines& L, std::size_t n, std::size_t npad, std::size_t nfin,
                             double factor2, double p[3], double& err2, std::size_t& used,
-                            std::size_t& iterations, Normal& N) {
+                            std::size_t& iterations, Normal& N, CancelFlag cancel) {
   N = accumulate(L, npad);
   used = n;
   iterations = 0;
   for (;;) {
     ++iterations;
+    if (cancel && cancel->load(std::memory_order_relaxed)) return Status::ill;
     if (!solve3(N, p)) return Status::ill;
     const DistanceStats ds = distances(L, npad, p);
     err2 = ds.err / static_cast<double>(used);
@@ -524,8 +528,8 @@ PEPTFLOW_HOT SampleResult locate_body(const double* rows, std::size_t count,
   double err2 = 0;
   std::size_t used = 0;
   Normal N{};
-  Status st =
-      classic(L, n, npad, nfin, o.drop_factor * o.drop_factor, p, err2, used, res.iterations, N);
+  Status st = classic(L, n, npad, nfin, o.drop_factor * o.drop_factor, p, err2, used,
+                      res.iterations, N, o.cancel);
   if (st == Status::ok && o.method == Method::robust)
     st = robust(L, n, npad, o, p, res.iterations, N);
   if (st == Status::ill) {

@@ -479,6 +479,20 @@ std::string summary_json(const power::ExperimentResult& r) {
   return j.str() + "\n";
 }
 
+namespace {
+/// A text field of a CSV table, quoted as RFC 4180 wants when it holds the separator, a
+/// quote or a line break (a class named "a,b" must not add a column).
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string q = "\"";
+  for (char ch : text) {
+    if (ch == '"') q += '"';
+    q += ch;
+  }
+  return q + '"';
+}
+}  // namespace
+
 std::string cell_fields_csv(const std::vector<NamedGrid>& grids) {
   bool with_power = !grids.empty();
   for (const auto& g : grids) with_power = with_power && g.omega_rad_s > 0.0;
@@ -504,8 +518,8 @@ std::string cell_fields_csv(const std::vector<NamedGrid>& grids) {
       out += fmt::format(
           "{},{},{},{},{:.6g},{:.6g},{:.6g},{:.8g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
           "{:.6g},{:.6g},{:.6g},{},{}",
-          ng.name, i, a, b, x, y, geo.area_mm2, f.f, ng.mass_kg * f.f, f.vx, f.vy, f.vz, f.vt, f.vr,
-          f.speed, f.omega, f.samples, f.passes);
+          csv_field(ng.name), i, a, b, x, y, geo.area_mm2, f.f, ng.mass_kg * f.f, f.vx, f.vy, f.vz,
+          f.vt, f.vr, f.speed, f.omega, f.samples, f.passes);
       out += with_power ? fmt::format(",{:.6g}\n", p[i]) : "\n";
     }
   }
@@ -517,8 +531,8 @@ std::string estimators_csv(const power::ExperimentResult& r) {
   for (Estimator e : kEstimators) {
     if (!computed(r, e)) continue;
     for (const auto& c : r.power.classes)
-      out += fmt::format("{},{},{:.6g},{:.6g},\n", power::to_string(e), c.name, c[e].value_w,
-                         c[e].stderr_w);
+      out += fmt::format("{},{},{:.6g},{:.6g},\n", power::to_string(e), csv_field(c.name),
+                         c[e].value_w, c[e].stderr_w);
     out += fmt::format("{},total,{:.6g},{:.6g},{}\n", power::to_string(e), r.power[e].value_w,
                        r.power[e].stderr_w, r.agrees[idx(e)] ? "yes" : "no");
   }

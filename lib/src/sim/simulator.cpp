@@ -30,6 +30,9 @@ void SimulationOptions::validate() const {
     throw OptionError("duration_ms", fmt::format("must be > 0, not {}", *duration_ms));
   if (max_lors && *max_lors == 0) throw OptionError("max_lors", "must be at least 1");
   if (threads == 0) throw OptionError("threads", "must be at least 1");
+  // Each thread holds its own slices of LoRs: 100,000 threads exhaust memory and never start.
+  if (threads > 4096)
+    throw OptionError("threads", fmt::format("must be at most 4096, got {}", threads));
 }
 
 namespace {

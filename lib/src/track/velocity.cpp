@@ -21,6 +21,12 @@ void VelocityOptions::validate() const {
   if (window_ms == 0.0) {
     if (window < 3 || window % 2 == 0)
       throw OptionError("window", fmt::format("must be odd and >= 3, got {}", window));
+    // A fit over thousands of points averages the motion of whole circulations away:
+    // every velocity would come out flattened, without an error.
+    if (window > 1001)
+      throw OptionError("window", fmt::format("{} points is more than 1001: a fit that wide "
+                                              "flattens the velocities it should measure",
+                                              window));
     if (window < degree + 2)
       throw OptionError("window", fmt::format("{} points cannot fit degree {} with a residual "
                                               "(need at least {})",
@@ -28,6 +34,10 @@ void VelocityOptions::validate() const {
   } else if (!(window_ms > 0.0) || !std::isfinite(window_ms)) {
     throw OptionError("window_ms",
                       fmt::format("must be 0 (use window) or > 0 ms, got {}", window_ms));
+  } else if (window_ms > 10000.0) {
+    throw OptionError("window_ms", fmt::format("{} ms is more than 10 s: a fit that long "
+                                               "flattens the velocities it should measure",
+                                               window_ms));
   }
   if (!(max_gap_ms > 0.0) || !std::isfinite(max_gap_ms))
     throw OptionError("max_gap_ms",

@@ -138,6 +138,10 @@ struct ExperimentConfig {
 /// and InputError naming the file, line and key for anything wrong in it.
 ExperimentConfig load_experiment(const std::filesystem::path& path);
 
+/// Every file the experiment reads: the configuration itself, the logs and each class's
+/// data (for outputs to check that they never replace one).
+std::vector<std::filesystem::path> input_files(const ExperimentConfig& cfg);
+
 /// The same from text; `path` names the file in messages and is the base of relative paths.
 ExperimentConfig parse_experiment(const std::string& text, const std::filesystem::path& path);
 

@@ -10,8 +10,14 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace peptflow {
+
+/// At most `max_chars` bytes of `text` for a message, printable: control and non-ASCII
+/// bytes as \xNN, a longer text cut with "...". Messages quote file contents only
+/// through this (an error on a foreign file must not print its contents).
+std::string excerpt(std::string_view text, std::size_t max_chars = 40);
 
 /// Base of every exception peptflow throws.
 class Error : public std::runtime_error {

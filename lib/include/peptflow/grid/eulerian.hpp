@@ -61,6 +61,15 @@ std::string_view to_string(TracerWeighting w) noexcept;
 TracerWeighting tracer_weighting_from_string(std::string_view text,
                                              const std::string& option = "grid.weighting");
 
+/// Most cells of a grid (nr x ntheta or nx x ny), each bounded to 100,000 alone.
+inline constexpr std::size_t kMaxCells = 10'000'000;
+/// Most memory the cell sums of one binning may take (bytes): cells x blocks (x threads).
+inline constexpr double kMaxGridBytes = 4e9;
+
+/// The message of a grid whose cells x blocks (x copies) need `bytes` > kMaxGridBytes.
+std::string grid_memory_message(std::size_t cells, std::size_t blocks, std::size_t copies,
+                                double bytes);
+
 /// Layout of the grid and how samples are weighted.
 struct GridOptions {
   GridKind kind = GridKind::polar;

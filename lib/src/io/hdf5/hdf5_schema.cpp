@@ -356,6 +356,41 @@ std::optional<double> read_separation(hid_t file, const std::string& path) {
 
 }  // namespace
 
+namespace {
+// As a CSV header; chunks are index entries, reads, decompressed whole; compressed data.
+constexpr hsize_t kMaxColumns = 256;
+constexpr double kMinChunkValues = 256, kMaxChunkBytes = 1.1e9, kMaxCompression = 1000.0;
+
+/// Refuses tiny chunks (1 x 1: a read and an index entry per value) and huge ones.
+void check_chunks(const std::string& p, const std::string& label, const hsize_t dims[2],
+                  const hsize_t chunk[2], std::size_t chunk_bytes) {
+  const double values = static_cast<double>(dims[0]) * static_cast<double>(dims[1]);
+  if (static_cast<double>(chunk[0] * chunk[1]) < kMinChunkValues && values > 65536.0)
+    throw InputError::in_file(
+        p, fmt::format("{}: chunks of {} x {} values are too small for its {} x {} values (each "
+                       "chunk is one read): rewrite it with larger chunks (peptflow convert)",
+                       label, chunk[0], chunk[1], dims[0], dims[1]));
+  if (static_cast<double>(chunk_bytes) > kMaxChunkBytes)
+    throw InputError::in_file(
+        p, fmt::format("{}: a chunk of {} bytes (at most 1.1 GB)", label, chunk_bytes));
+}
+
+/// Refuses declared rows never written (10^12 rows in a few kB: days of zero rows).
+void check_storage(const Table& t, const std::string& p, std::size_t value_bytes) {
+  const double declared =
+      static_cast<double>(t.rows) * static_cast<double>(t.width) * static_cast<double>(value_bytes);
+  if (declared == 0.0) return;
+  const auto stored = static_cast<double>(H5Dget_storage_size(t.dataset.get()));
+  const double allowed = t.filtered ? stored * kMaxCompression : stored;
+  if (declared > allowed + 4096.0)
+    throw InputError::in_file(
+        p,
+        fmt::format("{} declares {} rows ({:.3g} bytes) but the file stores {:.3g} bytes of it{}: "
+                    "were the rows never written? (set the 'rows' attribute to those written)",
+                    t.label, t.rows, declared, stored, t.filtered ? " (compressed)" : ""));
+}
+}  // namespace
+
 Table open_table(const fs::path& path, std::optional<DataKind> want) {
   silence_errors();
   const std::string p = path.string();
@@ -416,6 +451,7 @@ Table open_table(const fs::path& path, std::optional<DataKind> want) {
   if (!t.dataset) read_failed(p, fmt::format("{} is not a dataset", t.label));
 
   // Type and shape.
+  std::size_t value_bytes = 8;
   {
     Datatype type(H5Dget_type(t.dataset.get()));
     if (!type) read_failed(p, t.label);
@@ -433,8 +469,12 @@ Table open_table(const fs::path& path, std::optional<DataKind> want) {
     hsize_t dims[2] = {0, 0};
     H5Sget_simple_extent_dims(space.get(), dims, nullptr);
     if (dims[1] == 0) throw InputError::in_file(p, fmt::format("{} has no columns", t.label));
+    if (dims[1] > kMaxColumns)  // as CSV headers: every row is buffered whole
+      throw InputError::in_file(p, fmt::format("{} has {} columns; at most {} are supported",
+                                               t.label, dims[1], kMaxColumns));
     t.width = static_cast<std::size_t>(dims[1]);
     t.rows = dims[0];
+    value_bytes = H5Tget_size(type.get());
 
     PropertyList dcpl(H5Dget_create_plist(t.dataset.get()));
     if (!dcpl) read_failed(p, t.label);
@@ -444,6 +484,7 @@ Table open_table(const fs::path& path, std::optional<DataKind> want) {
         read_failed(p, fmt::format("{}: chunk shape", t.label));
       t.chunk_rows = static_cast<std::size_t>(chunk[0]);
       t.chunk_bytes = static_cast<std::size_t>(chunk[0] * chunk[1]) * H5Tget_size(type.get());
+      check_chunks(p, t.label, dims, chunk, t.chunk_bytes);
     }
     const int nfilters = H5Pget_nfilters(dcpl.get());
     t.filtered = nfilters > 0;
@@ -543,6 +584,7 @@ Table open_table(const fs::path& path, std::optional<DataKind> want) {
                          t.label, *rows, t.rows));
     t.rows = *rows;
   }
+  check_storage(t, p, value_bytes);
 
   t.info.format = Format::hdf5;
   t.info.kind = t.kind;

@@ -120,7 +120,7 @@ struct LiggghtsDumpReader::Impl {
       s = trim(s);
       if (s.substr(0, 6) != "ITEM: ")
         fail(fmt::format("expected an 'ITEM:' line of a dump custom step, found '{}'",
-                         s.substr(0, 60)));
+                         excerpt(s, 60)));
       const std::string_view item = trim(s.substr(6));
       if (item == "TIMESTEP") {
         const std::string_view v = need_line("the timestep");

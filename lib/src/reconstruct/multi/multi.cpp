@@ -12,6 +12,7 @@
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
+#include "reconstruct/engine.hpp"
 #include "reconstruct/multi/sample.hpp"
 
 namespace peptflow::reconstruct {
@@ -50,6 +51,12 @@ void MultiOptions::validate() const {
           time_overlap_ms < time_window_ms))
       fail("time_overlap_ms", fmt::format("must be in [0, time_window_ms {}) (got {})",
                                           time_window_ms, time_overlap_ms));
+    if (time_window_ms / (time_window_ms - time_overlap_ms) >
+        static_cast<double>(reconstruct::detail::kMaxSamplesPerLor))
+      fail("time_overlap_ms",
+           fmt::format("{} ms of a {} ms window puts every LoR in more than {} samples: use a "
+                       "smaller overlap",
+                       time_overlap_ms, time_window_ms, reconstruct::detail::kMaxSamplesPerLor));
   }
   if (max_sample_lors < 2 || max_sample_lors > 4096)
     fail("max_sample_lors", fmt::format("must be in [2, 4096] (got {})", max_sample_lors));
@@ -149,6 +156,8 @@ std::vector<SampleRows> cut_samples(LorView lors, const MultiOptions& o, bool fi
   }
   const double w = o.time_window_ms, step = o.time_window_ms - o.time_overlap_ms;
   auto time = [&](std::size_t i) { return lors(i, LorBatch::t); };
+  if (n > 0)
+    reconstruct::detail::check_time_windows(w, step, std::max(std::abs(t0), std::abs(time(n - 1))));
   auto first_at_or_after = [&](double tt) {
     std::size_t a = 0, b = n;
     while (a < b) {
