@@ -81,6 +81,11 @@ TEST_CASE("hostile CLI: FIFOs and devices are refused or read once, never hang",
               dir);
   CHECK(r.exit_code == 0);
   CHECK_THAT(r.out, Catch::Contains("wrote"));
+  // /dev/stdin from a pipe is a FIFO too (it was read twice).
+  r = run_cli(
+      "info /dev/stdin < /dev/null; cat " + q(kBed) + " | '" + PEPTFLOW_CLI + "' info /dev/stdin",
+      dir);
+  CHECK_THAT(r.err, Catch::Contains("/dev/stdin: is a FIFO (pipe), not a regular file"));
   // A device: detection refuses it; an experiment file is read at most 1 MiB + 1 byte.
   r = run_cli("info /dev/zero", dir);
   CHECK_THAT(r.err, Catch::Contains("is a character device, not a regular file"));

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "peptflow/core/parallel.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
 
 namespace peptflow::reconstruct::detail {
@@ -65,8 +66,8 @@ class Runner {
 
  private:
   const BirminghamOptions& o_;
-  std::size_t threads_;
-  std::vector<SampleWorkspace> workspaces_;
+  ThreadPool pool_;                          // started once, reused for every chunk
+  std::vector<SampleWorkspace> workspaces_;  // one a worker
   std::vector<SampleResult> results_;
 };
 
