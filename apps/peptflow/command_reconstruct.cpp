@@ -2,6 +2,8 @@
 // robust variant, or several tracers at once by cutpoint clustering).
 #include <fmt/format.h>
 
+#include <map>
+
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
@@ -12,6 +14,37 @@
 #include "peptflow/reconstruct/reconstruct.hpp"
 
 namespace peptflow::cli {
+
+namespace {
+
+/// The CLI flag of a BirminghamOptions / MultiOptions field, for error messages.
+std::string flag_of(const std::string& option) {
+  static const std::map<std::string, std::string> flags{{"sample_size", "--sample-size"},
+                                                        {"overlap", "--overlap"},
+                                                        {"time_window_ms", "--time-window"},
+                                                        {"time_overlap_ms", "--time-overlap"},
+                                                        {"fopt", "--fopt"},
+                                                        {"threads", "--threads"},
+                                                        {"chunk_rows", "--chunk"},
+                                                        {"robust_sigma_mm", "--robust-sigma"},
+                                                        {"tracers", "--tracers"},
+                                                        {"max_distance_mm", "--max-distance"},
+                                                        {"cell_mm", "--cell"}};
+  const auto it = flags.find(option);
+  return it == flags.end() ? option : it->second;
+}
+
+/// Runs `f`, naming the flag of an option it refuses (some are checked against the data).
+template <class F>
+auto flagged(F&& f) {
+  try {
+    return f();
+  } catch (const OptionError& e) {
+    throw OptionError(flag_of(e.option()), e.reason());
+  }
+}
+
+}  // namespace
 
 int run_reconstruct(const std::vector<std::string>& args) {
   const auto& table = reconstruct::reconstruct_option_table();
@@ -60,7 +93,8 @@ int run_reconstruct(const std::vector<std::string>& args) {
   auto reader = io::open_lors(paths, ropts);
   wopts.separation_mm = reader->info().separation_mm;
   auto writer = io::create_location_writer(output, wopts);
-  const reconstruct::ReconstructReport r = reconstruct::reconstruct(*reader, *writer, o);
+  const reconstruct::ReconstructReport r =
+      flagged([&] { return reconstruct::reconstruct(*reader, *writer, o); });
   check_interrupted();
   writer->commit();
 

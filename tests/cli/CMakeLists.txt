@@ -13,3 +13,5 @@ peptflow_add_cli_test(test_power_cli cli/power_cli_test.cpp cli/render_test.cpp)
 # Runs killed or interrupted mid-way, and byte-identical outputs for any thread count / chunk
 # (docs/robustness.md).
 peptflow_add_cli_test(test_robustness_cli cli/kill_test.cpp cli/determinism_test.cpp)
+# Hostile input round two through the CLI (docs/robustness.md).
+peptflow_add_cli_test(test_cli_hostile cli/hostile_test.cpp)
