@@ -7,7 +7,7 @@
 #include <memory>
 #include <mutex>
 
-#include "core/huge_pages.hpp"
+#include "peptflow/core/huge_pages.hpp"
 #include "peptflow/io/prefetch.hpp"
 #include "reconstruct/engine.hpp"
 

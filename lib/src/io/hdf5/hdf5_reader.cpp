@@ -8,9 +8,9 @@
 #include <cstring>
 #include <limits>
 
-#include "core/huge_pages.hpp"
 #include "io/hdf5/hdf5_schema.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/huge_pages.hpp"
 #include "peptflow/io/hdf5.hpp"
 
 namespace peptflow::io {
