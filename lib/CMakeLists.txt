@@ -19,6 +19,7 @@ set(PEPTFLOW_REPORT_SOURCES
   src/report/json.cpp
   src/report/svg.cpp
   src/report/html.cpp
+  src/report/headline.cpp
   src/report/fields_hdf5.cpp
   src/report/vtk.cpp
 )

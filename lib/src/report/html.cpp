@@ -14,8 +14,10 @@
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/core/version.hpp"
+#include "peptflow/power/uncertainty.hpp"
 #include "peptflow/report/json.hpp"
 #include "peptflow/report/svg.hpp"
+#include "report/headline.hpp"
 
 namespace peptflow::report {
 namespace {
@@ -223,6 +225,7 @@ std::string render_report(const pipeline::ExperimentResult& r,
   h += fmt::format(
       "<h1>Mill power report</h1>\n<p>Configuration <code>{}</code>; peptflow {}.</p>\n",
       xml_escape(cfg.source.string()), xml_escape(std::string(version())));
+  h += headline_html(r);  // the recommended estimator, the seed's sums, classical models
 
   // Power comparison.
   h += "<h2>Measured and estimated power</h2>\n";
@@ -472,6 +475,7 @@ std::string summary_json(const pipeline::ExperimentResult& r) {
   j.end_array();
   j.key("charge_mass_kg").value(r.charge_mass_kg);
   j.key("blocks").value(static_cast<std::uint64_t>(r.power.blocks));
+  headline_json(j, r);
   j.key("notes").begin_array();
   for (const auto& n : r.notes) j.value(n);
   j.end_array();
@@ -513,17 +517,25 @@ std::string cell_fields_csv(const std::vector<NamedGrid>& grids) {
 }
 
 std::string estimators_csv(const pipeline::ExperimentResult& r) {
-  std::string out = "estimator,class,power_W,stderr_W,agrees\n";
+  // The last three columns: degrees of freedom, 95 % half-width, where the error comes from
+  // (power/uncertainty.hpp); empty where the error is not determined.
+  auto tail = [](const power::Estimate& e) {
+    if (!e.determined) return fmt::format(",,,{}", power::to_string(e.source));
+    return fmt::format(",{:.6g},{:.6g},{}", e.dof, power::interval95_w(e),
+                       power::to_string(e.source));
+  };
+  std::string out = "estimator,class,power_W,stderr_W,agrees,dof,interval95_W,error_source\n";
   for (Estimator e : kEstimators) {
     if (!computed(r, e)) continue;
     for (const auto& c : r.power.classes)
-      out += fmt::format("{},{},{:.6g},{:.6g},\n", power::to_string(e), c.name, c[e].value_w,
-                         c[e].stderr_w);
-    out += fmt::format("{},total,{:.6g},{:.6g},{}\n", power::to_string(e), r.power[e].value_w,
-                       r.power[e].stderr_w, r.agrees[idx(e)] ? "yes" : "no");
+      out += fmt::format("{},{},{:.6g},{:.6g},{}\n", power::to_string(e), c.name, c[e].value_w,
+                         c[e].stderr_w, tail(c[e]));
+    out += fmt::format("{},total,{:.6g},{:.6g},{}{}\n", power::to_string(e), r.power[e].value_w,
+                       r.power[e].stderr_w, r.agrees[idx(e)] ? "yes" : "no", tail(r.power[e]));
   }
-  out +=
-      fmt::format("measured,total,{:.6g},{:.6g},\n", r.measured.net_power_w, r.measured.stderr_w);
+  out += classical_csv_rows(r);
+  out += fmt::format("measured,total,{:.6g},{:.6g},,{},,blocks\n", r.measured.net_power_w,
+                     r.measured.stderr_w, r.measured.blocks >= 2 ? r.measured.blocks - 1 : 1);
   return out;
 }
 
