@@ -239,9 +239,11 @@ TEST_CASE("LoR recordings are reconstructed and tracked: same lever arm", "[expe
   const auto& b = r2.power[Estimator::lever_arm];
   INFO("from LoRs " << a.value_w << " +- " << a.stderr_w << ", from the path " << b.value_w
                     << " +- " << b.stderr_w);
-  // The same path: the reconstruction's ~1-2 mm noise moves the mean X by far less than
-  // the block spread of either estimate.
-  CHECK(std::abs(a.value_w - b.value_w) < std::hypot(a.stderr_w, b.stderr_w));
+  // The same path: the reconstruction's ~1-2 mm noise moves the mean X of ~1,400 locations by
+  // ~0.05 mm, 0.1 % of X_cm (tolerance 0.5 %). One tracer over a run too short to tell its
+  // memory: one time block, so the error is not determined (power/uncertainty.hpp).
+  CHECK(std::abs(a.value_w - b.value_w) < 5e-3 * b.value_w);
+  CHECK_FALSE(a.determined);
 }
 
 #include <hdf5.h>

@@ -79,10 +79,14 @@ TEST_CASE("report: notes on one tracer, an unsteady charge and too few blocks",
   CHECK_FALSE(has_note(report::headline_notes(r), "one physical tracer"));
   r.classes[0].binned.tracers = 1;
   CHECK(has_note(report::headline_notes(r), "class '3mm' is seen through one physical tracer"));
-  // X_cm drifts by 5 % between the halves: far beyond the block scatter (about 1 %).
+  // Ten blocks whose X_cm scatters by 1 % and drifts by 5 % between the halves.
+  r.power.blocks = 10;
   for (auto& c : r.power.classes) {
-    auto& v = c.estimates[static_cast<std::size_t>(Estimator::lever_arm)].block_values_w;
-    for (std::size_t b = v.size() / 2; b < v.size(); ++b) v[b] *= 1.05;
+    auto& e = c.estimates[static_cast<std::size_t>(Estimator::lever_arm)];
+    e.block_values_w.clear();
+    for (std::size_t b = 0; b < 10; ++b)
+      e.block_values_w.push_back(e.value_w * (1.0 + 0.01 * (static_cast<double>(b % 3) - 1.0)) *
+                                 (b < 5 ? 1.0 : 1.05));
   }
   CHECK(has_note(report::headline_notes(r), "the charge is not steady"));
   // One block: no time-block error, never a 0 W error.

@@ -10,6 +10,7 @@
 #include "peptflow/grid/mill_frame.hpp"
 #include "peptflow/io/memory.hpp"
 #include "peptflow/io/reader.hpp"
+#include "peptflow/power/uncertainty.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
 #include "peptflow/reconstruct/multi.hpp"
 #include "peptflow/reconstruct/stream.hpp"
@@ -127,52 +128,6 @@ LocationBatch dem_trajectories(const config::ExperimentConfig& config,
                            "class '" + cls.name + "'", cls.data.front().string());
 }
 
-/// Tracer groups for the scatter between tracers: at most this many, tracer rank mod G.
-constexpr std::size_t kTracerGroups = 16;
-
-/// A class's tracers in G = min(tracers, kTracerGroups) groups (by the rank of the tracer
-/// id, modulo G), each binned on its own over the whole time line: independent repeats of
-/// the experiment with fewer tracers. Empty for a class of one tracer. Groups that give no
-/// usable grid (too few samples) are left out.
-std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& traj,
-                                                const grid::GridOptions& go,
-                                                const grid::BlockOptions& blocks) {
-  std::vector<grid::ClassGrid> out;
-  const ExtraColumn* tr = traj.find_extra("tracer");
-  if (!tr) return out;
-  std::vector<double> ids(tr->values.begin(), tr->values.end());
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  if (ids.size() < 2) return out;
-  const std::size_t groups = std::min(ids.size(), kTracerGroups);
-  std::vector<LocationBatch> rows(groups);
-  for (auto& g : rows)
-    for (const auto& e : traj.extras()) g.add_extra(e.name);
-  for (std::size_t i = 0; i < traj.size();) {
-    const double id = tr->values[i];
-    std::size_t j = i + 1;
-    while (j < traj.size() && tr->values[j] == id) ++j;  // a run of one tracer's rows
-    const auto rank =
-        static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
-    rows[rank % groups].append(traj, i, j - i);
-    i = j;
-  }
-  grid::BlockOptions one = blocks;
-  one.count = 1;
-  one.block_ms = 0.0;
-  for (auto& g : rows) {
-    try {
-      out.push_back(grid::bin_class(g, go, one).total);
-    } catch (const OptionError&) {
-      throw;
-    } catch (const Error&) {
-      // A group without usable samples is no repeat of the experiment: leave it out.
-    }
-  }
-  if (out.size() < 2) out.clear();
-  return out;
-}
-
 }  // namespace
 
 std::string_view to_string(DataSource s) noexcept {
@@ -284,8 +239,10 @@ std::vector<ClassRun> bin_classes(const config::ExperimentConfig& config, const 
     if (options.on_trajectories) options.on_trajectories(cls, traj);
     try {
       run.binned = grid::bin_class(traj, config.grid, options.blocks);
-      if (options.tracer_groups)
-        run.tracer_groups = tracer_group_grids(traj, config.grid, options.blocks);
+      if (options.tracer_groups) run.tracer_groups = power::tracer_group_grids(traj, config.grid);
+      if (options.memory_window_ms > 0.0)
+        run.memory_ms =
+            power::memory_time_ms(traj, options.memory_window_ms, config.grid.max_gap_ms);
     } catch (const OptionError&) {
       throw;
     } catch (const Error& e) {

@@ -1,6 +1,8 @@
 // The `peptflow power` chain: recordings -> trajectories -> grids -> powers -> comparison.
 #include "peptflow/pipeline/experiment.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -8,6 +10,7 @@
 #include "peptflow/core/cancel.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/liggghts.hpp"
+#include "peptflow/power/uncertainty.hpp"
 
 namespace peptflow::pipeline {
 namespace {
@@ -96,7 +99,30 @@ void measure(const config::ExperimentConfig& config, ExperimentResult& res) {
   res.omega_rad_s = power::rpm_to_rad_s(res.speed_rpm);
 }
 
-/// The charge grid, every estimator (with the tracer-group scatter) and its agreement.
+/// Time blocks long enough for the longest class memory (power/uncertainty.hpp): the binned
+/// blocks are merged into fewer, longer ones; a note says so.
+void merge_to_memory(ExperimentResult& res) {
+  std::optional<double> memory = 0.0;
+  for (const auto& c : res.classes)
+    memory = c.memory_ms && memory ? std::optional(std::max(*memory, *c.memory_ms)) : std::nullopt;
+  const grid::BinnedClass& b = res.classes.front().binned;
+  const std::size_t fine = b.blocks.size();
+  const double span = b.t_end_ms - b.t_begin_ms;
+  const std::size_t nb = power::memory_block_count(fine, span, memory);
+  for (auto& c : res.classes) power::merge_blocks(c.binned, nb);
+  if (!memory)
+    res.notes.push_back(fmt::format(
+        "the run is too short to tell the charge's memory (fewer than 8 windows of two "
+        "revolutions): one time block; standard errors only from 3 or more physical tracers"));
+  else if (nb < fine)
+    res.notes.push_back(fmt::format(
+        "time blocks: {} of {:.2f} s instead of {} (the charge's memory is {:.2f} s; blocks are at "
+        "least {:g} memories long)",
+        nb, 1e-3 * span / static_cast<double>(nb), fine, 1e-3 * *memory, power::kMemoryBlocks));
+}
+
+/// The charge grid, every estimator (jackknife over tracers where there are 3 or more) and
+/// its agreement.
 void estimate(const power::PowerOptions& po, ExperimentResult& res) {
   std::vector<const grid::ClassGrid*> grids;
   std::vector<double> masses;
@@ -111,13 +137,18 @@ void estimate(const power::PowerOptions& po, ExperimentResult& res) {
   }
   res.charge = grid::charge_grid(grids, masses);
   res.power = power::estimate_power(sizes, po);
-  for (auto& note : power::apply_tracer_scatter(res.power, tracer_groups, res.charge, po))
+  for (auto& note : power::apply_tracer_jackknife(res.power, tracer_groups, res.charge, po))
     res.notes.push_back(std::move(note));
+  // t agreement with the measurement (power/uncertainty.hpp): B - 1 dof of its blocks.
+  const double measured_dof =
+      res.measured.blocks >= 2 ? static_cast<double>(res.measured.blocks - 1) : 1.0;
   for (std::size_t k = 0; k < power::kEstimators.size(); ++k) {
     const power::Estimator e = power::kEstimators[k];
     if (!res.power.has_velocity && e != power::Estimator::lever_arm) continue;
-    res.agrees[k] = power::in_agreement(res.power[e].value_w, res.power[e].stderr_w,
-                                        res.measured.net_power_w, res.measured.stderr_w);
+    const power::Estimate& p = res.power[e];
+    res.agrees[k] = p.determined &&
+                    power::in_agreement_t(p.value_w, p.stderr_w, p.dof, res.measured.net_power_w,
+                                          res.measured.stderr_w, measured_dof);
   }
   if (!res.power.has_velocity)
     res.notes.push_back("some class has no velocities: only the lever-arm estimator is computed");
@@ -162,6 +193,7 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFl
   BinOptions bo;
   bo.blocks = experiment_blocks(config);
   bo.tracer_groups = true;
+  bo.memory_window_ms = 2.0 * 60000.0 / res.speed_rpm;  // two revolutions
   res.classes = bin_classes(config, bo, cancel);
   for (const auto& c : res.classes) res.charge_mass_kg += c.mass_kg;
   // Every class on the same time blocks: the block count must match.
@@ -170,6 +202,8 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFl
       throw Error("classes '" + res.classes.front().name + "' and '" + c.name +
                   "' have different numbers of time blocks: give [time] begin/end or "
                   "[blocks] count so that every class covers the same time line");
+
+  merge_to_memory(res);
 
   power::PowerOptions po = config.power;
   po.mill_speed_rad_s = res.omega_rad_s;

@@ -253,6 +253,32 @@ ErrorBlocks plan_error_blocks(std::span<const LocationBatch* const> classes,
   return out;
 }
 
+std::size_t memory_block_count(std::size_t fine, double span_ms,
+                               std::optional<double> memory_ms) noexcept {
+  if (fine <= 1 || !memory_ms) return 1;
+  if (!(span_ms > 0.0)) return fine;
+  const double length = block_length_ms(span_ms / static_cast<double>(fine), *memory_ms);
+  const auto b = static_cast<std::size_t>(std::floor(span_ms / length + 1e-9));
+  return std::clamp<std::size_t>(b, 1, fine);
+}
+
+void merge_blocks(grid::BinnedClass& c, std::size_t count) {
+  const std::size_t fine = c.blocks.size();
+  if (count == 0 || count > fine)
+    throw OptionError("blocks.count",
+                      fmt::format("cannot merge {} time blocks into {}", fine, count));
+  if (count == fine) return;
+  std::vector<grid::ClassGrid> merged;
+  for (std::size_t b = 0; b < count; ++b) {
+    const std::size_t lo = b * fine / count, hi = (b + 1) * fine / count;
+    grid::ClassGrid g = c.blocks[lo];
+    for (std::size_t i = lo + 1; i < hi; ++i) g.add(c.blocks[i]);
+    merged.push_back(std::move(g));
+  }
+  c.blocks = std::move(merged);
+  c.block_ms = (c.t_end_ms - c.t_begin_ms) / static_cast<double>(count);
+}
+
 std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& traj,
                                                 const grid::GridOptions& go) {
   std::vector<grid::ClassGrid> out;

@@ -49,16 +49,23 @@ struct ClassRun {
   std::uint64_t locations = 0;  ///< trajectory rows binned (after the time range)
   grid::BinnedClass binned;     ///< mill frame, with time blocks
   std::optional<grid::ChargeDescriptors> descriptors;  ///< polar grids with velocities
-  /// With BinOptions::tracer_groups: the class's tracers in up to 16 groups (by the rank of
+  /// With BinOptions::tracer_groups: the class's tracers in up to 32 groups (by the rank of
   /// the tracer id), each binned over the whole time line: independent repeats of the
-  /// experiment with fewer tracers (power::apply_tracer_scatter). Empty for one tracer.
+  /// experiment (power::tracer_group_grids, power::apply_tracer_jackknife). Empty for fewer
+  /// than 3 tracers.
   std::vector<grid::ClassGrid> tracer_groups;
+  /// With BinOptions::memory_window_ms: the class's memory (power::memory_time_ms), unset if
+  /// the run is too short to tell.
+  std::optional<double> memory_ms;
 };
 
 /// How bin_classes bins.
 struct BinOptions {
   grid::BlockOptions blocks;   ///< time blocks (experiment_blocks: [blocks] and [time])
   bool tracer_groups = false;  ///< also bin the tracer groups (ClassRun::tracer_groups)
+  /// > 0: also measure each class's memory with windows of this length (ms; two mill
+  /// revolutions), ClassRun::memory_ms.
+  double memory_window_ms = 0.0;
   /// Called with each class's mill-frame trajectories before they are binned (e.g. to write
   /// them out); may be empty.
   std::function<void(const config::ClassConfig&, const LocationBatch&)> on_trajectories;

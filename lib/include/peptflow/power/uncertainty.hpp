@@ -89,6 +89,16 @@ ErrorBlocks plan_error_blocks(std::span<const LocationBatch* const> classes,
                               const grid::BlockOptions& requested, double t_begin_ms,
                               double t_end_ms, double revolution_ms, double max_gap_ms);
 
+/// Blocks for a memory: B = floor(span / max(span / fine, kMemoryBlocks memory)), within
+/// [1, fine]; 1 when the memory could not be told (std::nullopt).
+std::size_t memory_block_count(std::size_t fine, double span_ms,
+                               std::optional<double> memory_ms) noexcept;
+
+/// Merges a class's consecutive time blocks into `count` blocks (block b is the sum of the
+/// fine blocks [b F / count, (b + 1) F / count), F the fine count); the grids are sums, so the
+/// merged blocks are what binning with `count` blocks of those bounds gives. count in [1, F].
+void merge_blocks(grid::BinnedClass& c, std::size_t count);
+
 /// Physical tracers of a class in G = min(tracers, kJackknifeGroups) groups (tracer rank mod
 /// G), each binned on its own over the whole time line (one block). Empty if the class has
 /// fewer than 3 tracers or fewer than 3 groups give a usable grid.
