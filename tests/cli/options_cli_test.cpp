@@ -46,7 +46,7 @@ TEST_CASE("reconstruct: a bad option value exits 2 with one line naming the flag
   }
 }
 
-TEST_CASE("reconstruct: every table entry is a flag, and the provenance lists every option",
+TEST_CASE("reconstruct: every table entry is a flag; the provenance lists every result option",
           "[cli][options]") {
   const auto dir = test::fresh_dir("cli_options_prov");
   const auto& table = reconstruct::reconstruct_option_table();
@@ -64,7 +64,10 @@ TEST_CASE("reconstruct: every table entry is a flag, and the provenance lists ev
   REQUIRE(it != info.attributes.end());
   const std::string& prov = it->second;
   for (const auto& e : table.entries())
-    CHECK_THAT(prov, Catch::Contains(" " + e.name + "=") || Catch::StartsWith(e.name + "="));
+    if (!e.execution_only)
+      CHECK_THAT(prov, Catch::Contains(" " + e.name + "=") || Catch::StartsWith(e.name + "="));
+    else
+      CHECK_THAT(prov, !Catch::Contains(e.name + "="));
   CHECK_THAT(prov, Catch::Contains("method=robust") && Catch::Contains("sample_size=150") &&
                        Catch::Contains("robust_sigma_mm=3") && Catch::Contains("tracers=2") &&
                        Catch::Contains("fopt=0.5"));

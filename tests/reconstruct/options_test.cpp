@@ -74,7 +74,7 @@ TEST_CASE("the table's defaults are the method structs' defaults", "[reconstruct
   CHECK(o.chunk_rows == m.chunk_rows);
 }
 
-TEST_CASE("the provenance string names every option once, and parses back",
+TEST_CASE("the provenance string names every result-changing option once, and parses back",
           "[reconstruct][options]") {
   const auto& t = reconstruct::reconstruct_option_table();
   ReconstructOptions o;
@@ -89,8 +89,16 @@ TEST_CASE("the provenance string names every option once, and parses back",
     REQUIRE(eq != std::string::npos);
     CHECK(seen.insert(w.substr(0, eq)).second);
   }
-  CHECK(seen.size() == t.entries().size());
-  for (const auto& e : t.entries()) CHECK(seen.count(e.name) == 1);
+  // Every option that changes the results, once; threads and chunk size only change how the
+  // work is done and are left out, so outputs are byte-identical for every setting.
+  std::size_t result_options = 0;
+  for (const auto& e : t.entries()) {
+    CHECK(seen.count(e.name) == (e.execution_only ? 0u : 1u));
+    result_options += e.execution_only ? 0 : 1;
+  }
+  CHECK(seen.size() == result_options);
+  CHECK(seen.count("threads") == 0);
+  CHECK(seen.count("chunk_rows") == 0);
   CHECK_THAT(s, Catch::Contains("method=multi") && Catch::Contains("tracers=3") &&
                     Catch::Contains("fopt=0.3") && Catch::Contains("time_window_ms=0") &&
                     Catch::Contains("fov=sample") && Catch::Contains("split_levels=0.1,0.2,0.4"));

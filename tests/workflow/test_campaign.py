@@ -212,8 +212,11 @@ speed_fraction = 0.7
     summary = json.load(open(os.path.join(out, "runs", "tiny70", "summary.json")))
     assert summary["regime"]["fraction_of_critical"] == pytest.approx(0.7, abs=0.02)
     lever = summary["estimators"]["lever_arm"]
-    # One revolution of a few hundred beads, four tracers: the lever arm within 3 sigma.
-    assert abs(lever["power_W"] - rec["measured_net_power_W"]) < 3 * lever["combined_stderr_W"]
+    # One revolution of a few hundred beads, two tracers a class: no time block and no tracer
+    # jackknife gives an error, so none is stated (null, never 0 W); the lever arm of four beads
+    # over one revolution is within 15 % of the shell power (the case is deterministic: 5 %).
+    assert lever["error_determined"] is False and lever["stderr_W"] is None
+    assert lever["power_W"] == pytest.approx(rec["measured_net_power_W"], rel=0.15)
     # A second run reuses the simulated case (case.done) and the experiment made from it.
     case_log = os.path.join(out, "dem", "tiny70", "case", "log.liggghts")
     mtime = os.stat(case_log).st_mtime_ns

@@ -40,6 +40,12 @@ void set_fov(O& o, std::string_view text, const std::string& option) {
   o.multi.fov_set = true;
 }
 
+/// Marks an entry as one that does not change the results (left out of the provenance).
+op::Entry<O> execution_only(op::Entry<O> e) {
+  e.execution_only = true;
+  return e;
+}
+
 std::vector<op::Entry<O>> sampling_entries() {
   return {
       op::choice<O>(
@@ -67,13 +73,14 @@ std::vector<op::Entry<O>> sampling_entries() {
                         "time_overlap_ms", "ms", "overlap of consecutive time windows",
                         [](auto& o) -> auto& { return o.time_overlap_ms; }, op::at_least(0)),
                     "time-overlap"),
-      op::count<O>(
+      execution_only(op::count<O>(
           "threads", "", "worker threads (0: all cores)",
-          [](auto& o) -> auto& { return o.threads; }, op::between(0, 4096)),
-      op::with_flag(op::count<O>(
-                        "chunk_rows", "LoRs", "LoRs read per chunk",
-                        [](auto& o) -> auto& { return o.chunk_rows; }, op::at_least(1)),
-                    "chunk"),
+          [](auto& o) -> auto& { return o.threads; }, op::between(0, 4096))),
+      execution_only(
+          op::with_flag(op::count<O>(
+                            "chunk_rows", "LoRs", "LoRs read per chunk",
+                            [](auto& o) -> auto& { return o.chunk_rows; }, op::at_least(1)),
+                        "chunk")),
   };
 }
 

@@ -418,8 +418,15 @@ std::string summary_json(const pipeline::ExperimentResult& r) {
     j.key("computed").value(ok);
     if (ok) {
       j.key("power_W").value(r.power[e].value_w);
-      j.key("stderr_W").value(r.power[e].stderr_w);
-      j.key("combined_stderr_W").value(r.combined_stderr_w(e));
+      // An error that nothing determines is null, never 0 W.
+      j.key("error_determined").value(r.power[e].determined);
+      if (r.power[e].determined) {
+        j.key("stderr_W").value(r.power[e].stderr_w);
+        j.key("combined_stderr_W").value(r.combined_stderr_w(e));
+      } else {
+        j.key("stderr_W").null();
+        j.key("combined_stderr_W").null();
+      }
     } else {
       j.key("power_W").null();
       j.key("stderr_W").null();
@@ -431,7 +438,10 @@ std::string summary_json(const pipeline::ExperimentResult& r) {
       j.key(c.name).begin_object();
       if (ok) {
         j.key("power_W").value(c[e].value_w);
-        j.key("stderr_W").value(c[e].stderr_w);
+        if (c[e].determined)
+          j.key("stderr_W").value(c[e].stderr_w);
+        else
+          j.key("stderr_W").null();
       } else {
         j.key("power_W").null();
         j.key("stderr_W").null();

@@ -1,4 +1,5 @@
-// Internal (peptflow::detail, not part of the API): asking Linux for transparent huge pages on a large buffer before it is touched.
+// Internal (peptflow::detail, not part of the API): asking Linux for transparent huge pages on a
+// large buffer before it is touched.
 //
 // A buffer's first touch costs one page fault per 4 KiB page, and on virtual machines a
 // fault is expensive (about 10 us measured on the development machine: 10^5 faults are a

@@ -80,6 +80,10 @@ struct Entry {
   std::vector<std::string> aliases;          ///< older spellings still accepted (keywords, keys)
   std::function<std::string(const T&)> get;  ///< the value as text
   std::function<void(T&, std::string_view value)> set;  ///< parses, checks, stores
+  /// How the work is done (threads, chunk size), not what it computes: the results are the
+  /// same for every value, so the provenance string leaves it out (outputs stay
+  /// byte-identical for every setting).
+  bool execution_only = false;
 
   /// "--name-with-dashes".
   std::string flag() const {
@@ -142,10 +146,12 @@ class Table {
     return n;
   }
 
-  /// "name=value name=value ..." over every entry: the provenance string.
+  /// "name=value name=value ..." over every entry that is not execution_only: the provenance
+  /// string.
   std::string provenance(const T& o) const {
     std::string s;
     for (const auto& e : entries_) {
+      if (e.execution_only) continue;
       if (!s.empty()) s += ' ';
       s += e.name;
       s += '=';
