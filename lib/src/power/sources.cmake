@@ -1,6 +1,5 @@
 list(APPEND PEPTFLOW_MILL_SOURCES
   src/power/estimators.cpp
-  src/power/tracer_scatter.cpp
   src/power/charge_state.cpp
   src/power/measured.cpp
   src/power/regime.cpp

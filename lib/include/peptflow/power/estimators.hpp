@@ -157,16 +157,6 @@ EnergyTerms energy_power(const grid::ClassGrid& g, double mass_kg, std::span<con
 /// charge of block b). Throws OptionError for bad options or masses, Error otherwise.
 PowerResult estimate_power(std::span<const SizeClass> classes, const PowerOptions& options);
 
-/// Raises each class's standard errors to the scatter between its tracer groups where that
-/// is larger (a tracer keeps to its layer of the charge for longer than a time block, so
-/// time blocks alone understate the uncertainty of a class seen through a few tracers),
-/// then recombines the totals in quadrature. `groups[k]` holds class k's tracer-group grids
-/// (independent repeats of the experiment with fewer tracers; fewer than 2: class left
-/// alone); the cell sets are decided on `charge`. Returns the notes to report.
-std::vector<std::string> apply_tracer_scatter(
-    PowerResult& power, const std::vector<std::vector<grid::ClassGrid>>& groups,
-    const grid::ClassGrid& charge, const PowerOptions& options);
-
 /// Sets r.total's standard errors from the classes' (values are left alone): quadrature,
 /// Welch-Satterthwaite degrees of freedom; determined only if every class's error is.
 void combine_totals(PowerResult& r);
