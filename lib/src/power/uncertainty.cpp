@@ -317,14 +317,9 @@ std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& traj,
 }
 
 double jackknife_stderr(std::span<const double> v) noexcept {
+  // sqrt((n-1)/n * sum (x - mean)^2) = (n - 1) * sd/sqrt(n): the block standard error's sum.
   const std::size_t n = v.size();
-  if (n < 2) return 0.0;
-  double mean = 0.0;
-  for (double x : v) mean += x;
-  mean /= static_cast<double>(n);
-  double ss = 0.0;
-  for (double x : v) ss += (x - mean) * (x - mean);
-  return std::sqrt(ss * static_cast<double>(n - 1) / static_cast<double>(n));
+  return n < 2 ? 0.0 : static_cast<double>(n - 1) * block_stderr(v);
 }
 
 namespace {
