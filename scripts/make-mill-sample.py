@@ -7,7 +7,8 @@ counter-clockwise about +Z, X > 0 where the charge rises, Y up; mm, ms):
     camera's z axis, the centre is at (300, 250, 356) mm in the camera frame and the
     rotation is 'cw' about that axis, so every part of the camera->mill transformation
     (centre, tilt, sense of rotation) is exercised;
-  - two size classes (3 mm: 12 kg, 6 mm: 15 kg), three tracers each, 30 s (27.5 revolutions);
+  - two size classes (3 mm: 12 kg, 6 mm: 15 kg), three tracers each, 30 s (27.5 revolutions,
+    of which the first 27 whole ones, 0-29.4545 s, are analysed);
   - each tracer loops: it rides with the shell in rigid rotation (omega = Omega) on a layer
     of radius r (drawn per loop; the 6 mm beads sit further out) from the toe angle
     (about -120 deg) to the shoulder angle (about 40 deg), then cascades back to the toe
@@ -18,7 +19,9 @@ counter-clockwise about +Z, X > 0 where the charge rises, Y up; mm, ms):
   - the torque log (100 Hz) is T = P / Omega + T_empty + an 8-lifter ripple + noise,
     with P the lever-arm power of the noiseless trajectories,
     P = Omega g sum_k M_k <X>_k (<X>_k: mean over the class's tracers of their time-average
-    X), integrated on a 0.1 ms grid. truth.json records P and its parts.
+    X), integrated on a 0.1 ms grid over the whole recording. truth.json records P and its
+    parts over the analysed whole revolutions (and, when the recording is not whole
+    revolutions, span_s and the recording's torque_log_power_W).
 Run: python3 scripts/make-mill-sample.py data-samples/mill
 Options change the scene for campaigns (data-samples/campaign/ is made with them): --rpm, --seconds,
 --shoulder-deg (the mean shoulder angle), --seed, and --experiment, which also writes the
@@ -47,6 +50,10 @@ RPM = OPTS.rpm
 OMEGA = RPM * 2 * math.pi / 60  # rad/s
 G = 9.81
 T_END_MS = OPTS.seconds * 1000.0
+# The analysed span: the whole revolutions of the recording (peptflow power analyses the PEPT
+# data and the torque log over the same whole revolutions from the first torque sample, t = 0).
+REVOLUTIONS = math.floor(T_END_MS * RPM / 60000.0 + 1e-9)
+T_SPAN_MS = REVOLUTIONS * 60000.0 / RPM
 SHOULDER_DEG = OPTS.shoulder_deg
 T_EMPTY = 0.35
 CENTRE = (300.0, 250.0, 356.0)
@@ -140,26 +147,31 @@ def main():
     rng = random.Random(SEED)
     os.makedirs(OUT, exist_ok=True)
     truth = {"seed": SEED, "omega_rad_s": OMEGA, "g": G, "classes": {}}
-    p_total = 0.0
+    p_total = p_span_total = 0.0
     for name, bead, mass, radii, ntracers in CLASSES:
         rows = []
-        x_means = []
+        x_means, x_span = [], []
         for tracer in range(ntracers):
             path = Path(rng, radii)
             z0 = rng.uniform(-40.0, 40.0)
             tz = rng.uniform(6000.0, 9000.0)
             phz = rng.uniform(0.0, 2 * math.pi)
-            # Exact time-average X on a fine grid (trapezoid, 0.1 ms).
+            # Exact time-average X on a fine grid (trapezoid, 0.1 ms), over the whole recording
+            # (the torque log's power) and over its whole revolutions (the analysed span).
             fine = Path.__new__(Path)
             fine.segments, fine.k = path.segments, 0
             n = int(T_END_MS / 0.1)
-            acc = 0.0
+            n_span = min(n, int(round(T_SPAN_MS / 0.1)))
+            acc = acc_span = 0.0
             prev = fine.at(0.0)[0][0]
             for i in range(1, n + 1):
                 cur = fine.at(i * 0.1)[0][0]
                 acc += 0.5 * (prev + cur) * 0.1
                 prev = cur
+                if i == n_span:
+                    acc_span = acc
             x_means.append(acc / T_END_MS)
+            x_span.append(acc_span / (n_span * 0.1))
             path.k = 0
             t = 0.0
             while t <= T_END_MS:
@@ -179,9 +191,24 @@ def main():
                         f"{vc[0]:.4f},{vc[1]:.4f},{vc[2]:.4f}\n")
         x_cm = sum(x_means) / len(x_means)  # mm
         p = OMEGA * G * mass * x_cm * 1e-3
-        truth["classes"][name] = {"mass_kg": mass, "x_cm_mm": x_cm, "lever_arm_power_W": p}
         p_total += p
-    truth["lever_arm_power_W"] = p_total
+        if T_SPAN_MS < T_END_MS - 1e-6:
+            x_cm = sum(x_span) / len(x_span)
+            p_span = OMEGA * G * mass * x_cm * 1e-3
+            p_span_total += p_span
+            truth["classes"][name] = {"mass_kg": mass, "x_cm_mm": x_cm, "lever_arm_power_W": p_span,
+                                      "recording_lever_arm_power_W": p}
+        else:
+            truth["classes"][name] = {"mass_kg": mass, "x_cm_mm": x_cm, "lever_arm_power_W": p}
+    if T_SPAN_MS < T_END_MS - 1e-6:
+        # Not whole revolutions: the truth is that of the analysed whole revolutions; the
+        # torque log was made from the whole recording's power.
+        truth["span_s"] = [0.0, T_SPAN_MS / 1000.0]
+        truth["revolutions"] = REVOLUTIONS
+        truth["lever_arm_power_W"] = p_span_total
+        truth["torque_log_power_W"] = p_total
+    else:
+        truth["lever_arm_power_W"] = p_total
     truth["empty_torque_Nm"] = T_EMPTY
     # Torque log: 100 Hz over the same span.
     with open(os.path.join(OUT, "torque.csv"), "w") as f:

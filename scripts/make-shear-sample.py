@@ -41,6 +41,10 @@ RPM = OPTS.rpm
 OMEGA = RPM * 2 * math.pi / 60  # rad/s
 G = 9.81
 T_END_MS = OPTS.seconds * 1000.0
+# The analysed span: the recording's whole revolutions from t = 0 (peptflow power analyses the
+# PEPT data and the torque log over the same whole revolutions).
+REVOLUTIONS = math.floor(T_END_MS * RPM / 60000.0 + 1e-9)
+T_SPAN_MS = REVOLUTIONS * 60000.0 / RPM
 SHOULDER_DEG = OPTS.shoulder_deg
 T_EMPTY = 0.35
 CENTRE = (300.0, 250.0, 356.0)
@@ -137,11 +141,11 @@ def main():
     os.makedirs(OUT, exist_ok=True)
     truth = {"seed": SEED, "omega_rad_s": OMEGA, "g": G, "classes": {}}
     p_total = 0.0
-    pe_total = 0.0
+    pe_total = p_span_total = 0.0
     for name, bead, mass, radii, ntracers in CLASSES:
         rows = []
-        x_means = []
-        vy_means = []
+        x_means, x_span = [], []
+        vy_means, vy_span = [], []
         for tracer in range(ntracers):
             path = Path(rng, radii)
             z0 = rng.uniform(-40.0, 40.0)
@@ -151,16 +155,22 @@ def main():
             fine = Path.__new__(Path)
             fine.segments, fine.k = path.segments, 0
             n = int(T_END_MS / 0.1)
+            n_span = min(n, int(round(T_SPAN_MS / 0.1)))
             acc = 0.0
             acc_vy = 0.0
+            span_x = span_vy = 0.0
             p_prev, v_prev = fine.at(0.0)
             for i in range(1, n + 1):
                 p_cur, v_cur = fine.at(i * 0.1)
                 acc += 0.5 * (p_prev[0] + p_cur[0]) * 0.1
                 acc_vy += 0.5 * (max(v_prev[1], 0.0) + max(v_cur[1], 0.0)) * 0.1
                 p_prev, v_prev = p_cur, v_cur
+                if i == n_span:
+                    span_x, span_vy = acc, acc_vy
             x_means.append(acc / T_END_MS)
             vy_means.append(acc_vy / T_END_MS)  # mm/ms = m/s
+            x_span.append(span_x / (n_span * 0.1))
+            vy_span.append(span_vy / (n_span * 0.1))
             path.k = 0
             t = 0.0
             while t <= T_END_MS:
@@ -178,15 +188,23 @@ def main():
             for t, pc, err, tracer, vc in rows:
                 f.write(f"{t:.3f},{pc[0]:.2f},{pc[1]:.2f},{pc[2]:.2f},{err:.2f},100,{tracer},"
                         f"{vc[0]:.4f},{vc[1]:.4f},{vc[2]:.4f}\n")
-        x_cm = sum(x_means) / len(x_means)  # mm
+        x_rec = sum(x_means) / len(x_means)  # mm, the whole recording's (the torque log's)
+        p_total += OMEGA * G * mass * x_rec * 1e-3
+        # The truth over the analysed whole revolutions (the whole recording when it is such).
+        xs, vys = (x_span, vy_span) if T_SPAN_MS < T_END_MS - 1e-6 else (x_means, vy_means)
+        x_cm = sum(xs) / len(xs)  # mm
         p = OMEGA * G * mass * x_cm * 1e-3
-        pe = G * mass * sum(vy_means) / len(vy_means)
+        pe = G * mass * sum(vys) / len(vys)
         truth["classes"][name] = {"mass_kg": mass, "x_cm_mm": x_cm, "lever_arm_power_W": p,
                                   "rising_potential_energy_rate_W": pe}
-        p_total += p
+        p_span_total += p
         pe_total += pe
-    truth["lever_arm_power_W"] = p_total
-    truth["shell_power_W"] = p_total  # the angular-momentum balance of the noiseless paths
+    if T_SPAN_MS < T_END_MS - 1e-6:
+        truth["span_s"] = [0.0, T_SPAN_MS / 1000.0]
+        truth["revolutions"] = REVOLUTIONS
+        truth["torque_log_power_W"] = p_total  # the whole recording's, which the log encodes
+    truth["lever_arm_power_W"] = p_span_total
+    truth["shell_power_W"] = p_span_total  # the angular-momentum balance of the noiseless paths
     truth["rising_potential_energy_rate_W"] = pe_total
     truth["empty_torque_Nm"] = T_EMPTY
     # Torque log: 100 Hz over the same span.

@@ -10,8 +10,8 @@
  *  3. errors: an invalid option names the option and returns PF_ERROR_OPTION, NULL
  *     arguments give PF_ERROR_ARGUMENT, a missing configuration file PF_ERROR_IO;
  *  4. power from data-samples/mill/experiment.ini: the lever-arm estimate is within 4
- *     standard errors of the exact 63.317 W of the sample's truth.json, and agrees with the
- *     measurement.
+ *     standard errors of the exact 63.056 W of the sample's truth.json (its 27 whole
+ *     revolutions), and agrees with the measurement.
  */
 #include <math.h>
 #include <stdio.h>
@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
   CHECK(pf_estimator_name(PF_ESTIMATORS) == NULL);
   CHECK(s.computed[3] == 1);
   CHECK(s.estimator_stderr_w[3] > 0.0);
-  CHECK(fabs(s.estimator_w[3] - 63.31723479458599) < 4.0 * s.estimator_stderr_w[3]);
+  CHECK(fabs(s.estimator_w[3] - 63.05568182347823) < 4.0 * s.estimator_stderr_w[3]);
   CHECK(s.agrees[3] == 1);
   CHECK(fabs(s.speed_rpm - 55.0) < 1e-9);
   CHECK(s.measured_w > 0.0 && s.measured_stderr_w > 0.0);

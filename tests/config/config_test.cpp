@@ -87,7 +87,7 @@ TEST_CASE("the bundled sample experiment parses", "[config]") {
   CHECK(cfg.grid.ntheta == 36);
   CHECK(cfg.blocks.count == 10);
   CHECK(cfg.headline_cell_set == peptflow::power::CellSet::en_masse);
-  CHECK(*cfg.t_end_s == 30.0);
+  CHECK(*cfg.t_end_s == 29.454545454545);  // 27 whole revolutions at 55 rpm
 }
 
 TEST_CASE("repeated class sections and a comma list of recordings", "[config]") {

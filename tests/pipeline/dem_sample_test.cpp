@@ -4,6 +4,8 @@
 // 90% of critical speed).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 
@@ -94,16 +96,28 @@ TEST_CASE(
     CHECK(c.source == pipeline::DataSource::virtual_pept);
     CHECK(c.binned.tracers == 3);
   }
+  // The same beads' exact DEM paths and velocities (virtual_pept = false).
+  std::ifstream in(sample_dir() / "experiment.ini");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (std::size_t at; (at = text.find("virtual_pept = true")) != std::string::npos;)
+    text.replace(at, 19, "virtual_pept = false");
+  const auto exact =
+      pipeline::run_experiment(config::parse_experiment(text, sample_dir() / "experiment.ini"));
   for (const Expected& x : kExpected) {
     const auto& est = r.power[x.e];
-    // Three independent beads per class: the validation's single-tracer scatter / sqrt(3),
-    // twice that for the test. (The time-block standard error of a few-bead class is
-    // smaller than this scatter: a bead keeps to its layer of the charge for longer than a
-    // block; docs/dem-validation.md.)
+    // The bead sample: three independent beads per class, so the validation's single-tracer
+    // scatter / sqrt(3), twice that for the test, around the all-bead ratio (the exact paths
+    // of these 9 beads read 0.76-0.90 of all beads; docs/tracking.md). The lever arm needs no
+    // velocities.
     const double tol = 2.0 * x.single_tracer_sd_w / std::sqrt(3.0);
-    INFO(power::to_string(x.e) << ": " << est.value_w << " W, expected " << x.ratio_vpept * p_dem
-                               << " +- " << tol << " W");
-    CHECK(std::abs(est.value_w - x.ratio_vpept * p_dem) < tol);
+    INFO(power::to_string(x.e) << ": " << est.value_w << " W, all beads " << x.ratio_all * p_dem
+                               << " +- " << tol << " W, exact paths " << exact.power[x.e].value_w);
+    if (x.e == Estimator::lever_arm) CHECK(std::abs(est.value_w - p_dem) < tol);
+    // The velocities: against the exact paths of the same beads, within 5 % (the en-masse
+    // sum, a threshold on omega within 15 % of Omega, within 10 %); 11 points per velocity
+    // fit read them 12-60 % low.
+    const double rel = x.e == Estimator::cellwise_en_masse ? 0.10 : 0.05;
+    CHECK(std::abs(est.value_w - exact.power[x.e].value_w) < rel * exact.power[x.e].value_w);
   }
   // The reported standard error is honest: with three beads per class it is the scatter
   // between the beads (time blocks alone gave 0.03 W), and it matches the validation's

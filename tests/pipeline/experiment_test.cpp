@@ -69,9 +69,14 @@ TEST_CASE("lever-arm power of the sample agrees with the generator's exact power
     CHECK(std::abs(c[Estimator::lever_arm].value_w - t) < c[Estimator::lever_arm].stderr_w);
   }
   // The measurement: torque log = P / Omega + T_empty + zero-mean ripple and noise
-  // (sd 0.3 N m at 100 Hz): the whole-revolution mean is P within 3 standard errors.
-  CHECK(std::abs(r.measured.net_power_w - truth) < 3 * r.measured.stderr_w + 1e-9);
+  // (sd 0.3 N m at 100 Hz), P the whole 30 s recording's lever arm: the whole-revolution mean
+  // is that P within 3 standard errors.
+  const double torque_truth = truth_value("", "torque_log_power_W");
+  CHECK(std::abs(r.measured.net_power_w - torque_truth) < 3 * r.measured.stderr_w + 1e-9);
   CHECK(r.measured.revolutions == 27);  // 29.45 s of whole revolutions at 55 rpm
+  // The PEPT data cover the same 27 revolutions as the torque log (the truth's span).
+  CHECK(r.classes[0].binned.t_begin_ms == 0.0);
+  CHECK(r.classes[0].binned.t_end_ms == Approx(27 * 60000.0 / 55.0).epsilon(1e-12));
   CHECK(r.agrees[static_cast<std::size_t>(Estimator::lever_arm)]);
   // Every class's recording is trajectories (with velocities), 3 tracers each.
   for (const auto& c : r.classes) {
@@ -121,7 +126,11 @@ TEST_CASE("a time range crops both the PEPT data and the torque log", "[experime
   // 15 s at 55 rpm = 13.75 revolutions: 13 whole ones.
   CHECK(r.measured.revolutions == 13);
   CHECK(r.measured.t_end_s <= 15.0);
-  for (const auto& c : r.classes) CHECK(c.binned.total.observed_time_s() <= 3 * 15.0 + 1e-6);
+  // The PEPT data over the same 13 revolutions, not the whole 15 s.
+  for (const auto& c : r.classes) {
+    CHECK(c.binned.t_end_ms == Approx(13 * 60000.0 / 55.0).epsilon(1e-12));
+    CHECK(c.binned.total.observed_time_s() <= 3 * 13 * 60.0 / 55.0 + 1e-6);
+  }
   CHECK(r.power[Estimator::lever_arm].value_w ==
         Approx(truth_total()).margin(4 * r.power[Estimator::lever_arm].stderr_w));
 }

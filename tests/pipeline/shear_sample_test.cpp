@@ -38,7 +38,7 @@ TEST_CASE("mill-shear sample: the lever arm is confirmed, the cell-wise sums are
           "[power][experiment][shear]") {
   const pipeline::ExperimentResult r = pipeline::run_experiment(
       config::load_experiment(test::data_dir() / "mill-shear" / "experiment.ini"));
-  const double shell = truth("shell_power_W");  // 69.608 W
+  const double shell = truth("shell_power_W");  // 69.552 W over the 27 whole revolutions
   const double rising_pe = truth("rising_potential_energy_rate_W");
   REQUIRE(shell > 60.0);
   REQUIRE(rising_pe > 40.0);

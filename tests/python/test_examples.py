@@ -38,7 +38,7 @@ def test_readme_python_example(source_dir, scratch):
     # True speed 2 pi 60 mm x 1 rev/s = 0.377 m/s; the sliding fit over ~1 mm location errors
     # recovers it within a few per cent (4 %).
     assert abs(float(m.group(2)) - 0.377) < 0.015
-    # The sample mill (data-samples/mill/truth.json): lever-arm power 63.32 W by construction;
+    # The sample mill (data-samples/mill/truth.json): lever-arm power 63.06 W over its 27 revolutions;
     # its block standard error is ~1 W, so 2 sigma = 2 W; the measured net power comes from
     # the synthetic torque log made with the same power, to its 0.04 W standard error (x 2,
     # plus the lever arm's 2 W between them).

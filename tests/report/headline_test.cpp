@@ -46,10 +46,10 @@ TEST_CASE("report: the lever arm leads, the cell-wise sums follow with their DEM
   // beads at 50/70/90 % of critical: 0.608, 0.543, 0.508) and one line on what they measure.
   CHECK(h.find("0.61 / 0.54 / 0.51") != std::string::npos);
   CHECK(h.find("gains potential energy") != std::string::npos);
-  // The per-class lever-arm table: X_cm = P / (Omega g M) of each class (truth.json: 38.48 and
-  // 43.92 mm; the binned paths are within 0.1 mm of it).
-  CHECK(h.find("<td>38.4") != std::string::npos);
-  CHECK(h.find("<td>43.9") != std::string::npos);
+  // The per-class lever-arm table: X_cm = P / (Omega g M) of each class (truth.json, over
+  // the 27 whole revolutions: 38.60 and 43.52 mm; the binned paths are within 0.1 mm of it).
+  CHECK(h.find("<td>38.5") != std::string::npos);
+  CHECK(h.find("<td>43.5") != std::string::npos);
 
   const std::string j = report::summary_json(r);
   CHECK(j.find("\"recommended\": \"lever_arm\"") != std::string::npos);
@@ -77,7 +77,7 @@ TEST_CASE("report: notes on one tracer, an unsteady charge and too few blocks",
   pipeline::ExperimentResult r = mill_run();
   CHECK_FALSE(has_note(report::headline_notes(r), "not steady"));
   CHECK_FALSE(has_note(report::headline_notes(r), "one physical tracer"));
-  r.classes[0].binned.tracers = 1;
+  r.classes[0].binned.physical_tracers = 1;
   CHECK(has_note(report::headline_notes(r), "class '3mm' is seen through one physical tracer"));
   // Ten blocks whose X_cm scatters by 1 % and drifts by 5 % between the halves.
   r.power.blocks = 10;

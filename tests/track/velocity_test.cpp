@@ -242,6 +242,68 @@ TEST_CASE("velocity: time windows and interleaved tracers", "[track][velocity]")
   CHECK(worst < 1e-9);
 }
 
+TEST_CASE("velocity: a time window the location rate cannot fill is widened to min_points",
+          "[track][velocity]") {
+  // A tracer on a 140 mm circle at 54.5 rpm (omega = 5.709 rad/s = 5.709e-3 rad/ms), sampled
+  // every 27 ms (37 locations/s, as virtual PEPT of the DEM sample) for its first 2 s and
+  // every 2 ms after. The default window of the chain, 1/20 revolution = 55 ms, holds only 2-3
+  // of the sparse locations.
+  const double w = 5.709e-3, R = 140.0;
+  std::vector<double> t;
+  for (double x = 0.0; x < 2000.0; x += 27.0) t.push_back(x);
+  for (double x = 2001.0; x < 3000.0; x += 2.0) t.push_back(x);
+  const auto b = trajectory(
+      t, [&](double x) { return Eigen::Vector3d(R * std::cos(w * x), R * std::sin(w * x), 0.0); });
+  const std::size_t sparse = 75;  // locations before 2000 ms
+  // Mean speed / (omega R) over the sparse and the dense rows away from the ends and the
+  // switch (where windows are one-sided or mixed).
+  auto ratios = [&](const VelocityResult& r) {
+    double s0 = 0.0, s1 = 0.0;
+    std::size_t n0 = 0, n1 = 0;
+    for (std::size_t i = 0; i < r.locations.size(); ++i) {
+      const double v = vel(r.locations, i).norm() / (w * R);
+      const double ti = r.locations(i, LocationBatch::t);
+      if (ti > 300.0 && ti < 1700.0) {
+        s0 += v;
+        ++n0;
+      } else if (ti > 2300.0 && ti < 2700.0) {
+        s1 += v;
+        ++n1;
+      }
+    }
+    return std::pair(n0 ? s0 / static_cast<double>(n0) : 0.0, s1 / static_cast<double>(n1));
+  };
+  VelocityOptions o;
+  o.window_ms = 55.0;
+  const auto dropped = compute_velocities(b, o);  // no widening: the sparse rows get nothing
+  CHECK(dropped.summary.dropped_singular_rows >= sparse - 2);
+  CHECK(dropped.summary.widened_rows == 0);
+  o.min_points = 5;
+  const auto widened = compute_velocities(b, o);
+  CHECK(widened.summary.rows_with_velocity == t.size());
+  // The sparse rows, and the dense ones next to the switch, are widened; the dense are not.
+  CHECK(widened.summary.widened_rows >= sparse - 1);
+  CHECK(widened.summary.widened_rows <= sparse + 2);
+  const double mean_span =
+      widened.summary.widened_span_ms / static_cast<double>(widened.summary.widened_rows);
+  CHECK(mean_span == Approx(4 * 27.0).margin(2.0));
+  // A quadratic fit over n points at spacing h reads the speed low by about
+  // (omega h)^2 / 6 * sum k^4 / sum k^2 (less the next order, + (omega h)^4 / 120 * sum k^6 /
+  // sum k^2): 1.3 % for 5 points, 6.9 % for 11 points; over the 55 ms time window of the
+  // dense part, 0.25 %.
+  const auto [sparse5, dense5] = ratios(widened);
+  CHECK(sparse5 == Approx(1.0 - 0.0134).margin(0.003));
+  CHECK(dense5 == Approx(1.0 - 0.0025).margin(0.001));
+  VelocityOptions points;  // the old default: 11 points everywhere
+  const auto [sparse11, dense11] = ratios(compute_velocities(b, points));
+  CHECK(sparse11 == Approx(1.0 - 0.069).margin(0.003));
+  CHECK(dense11 > 0.999);
+  o.min_points = 4;
+  CHECK_THROWS_AS(o.validate(), OptionError);
+  o.min_points = 3;  // fewer than degree + 2
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("'min_points'"));
+}
+
 TEST_CASE("velocity: weighting by error tames a bad location", "[track][velocity]") {
   std::vector<double> t;
   for (int i = 0; i < 41; ++i) t.push_back(i * 1.0);

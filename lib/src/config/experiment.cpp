@@ -685,6 +685,7 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       auto& t = cfg.track;
       r.key<Count<0>>("tracers").key<Positive>("max_error_mm").key<Positive>("max_gap_ms");
       r.key<Positive>("max_speed").key<Count<3>>("velocity_window");
+      r.key<Positive>("velocity_window_ms");
       r.parse();
       r.with<Count<0>>("tracers",
                        [&](const Count<0>& v) { t.expected_tracers = static_cast<int>(v.v); });
@@ -694,7 +695,15 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       r.with<Count<3>>("velocity_window", [&](const Count<3>& v) {
         if (v.v > 1001)
           throw BadValue{"more than 1001 points: a fit that wide flattens the velocities"};
+        if (v.v % 2 == 0) throw BadValue{"must be odd (a window centred on each location)"};
         t.velocity_window = static_cast<int>(v.v);
+      });
+      r.with<Positive>("velocity_window_ms", [&](const Positive& v) {
+        if (t.velocity_window)
+          throw BadValue{"give velocity_window or velocity_window_ms, not both"};
+        if (v.v > 10000.0)
+          throw BadValue{"more than 10 s: a fit that long flattens the velocities"};
+        t.velocity_window_ms = v.v;
       });
     } else if (s.name == "time") {
       r.key<Number>("begin").key<Number>("end").parse();

@@ -2,6 +2,8 @@
 #include "peptflow/dem/particles.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 
 #include "peptflow/core/error.hpp"
 
@@ -59,6 +61,41 @@ std::map<std::int64_t, sim::Trajectory> read_tracer_paths(io::LocationReader& du
       const double t = chunk(i, LocationBatch::t);
       // A step repeated at the seam of two dump files is the same state: keep the first.
       if (!tr.times_ms.empty() && t <= tr.times_ms.back()) continue;
+      tr.times_ms.push_back(t);
+      tr.positions.emplace_back(chunk(i, LocationBatch::x), chunk(i, LocationBatch::y),
+                                chunk(i, LocationBatch::z));
+    }
+  }
+  return paths;
+}
+
+std::map<std::int64_t, sim::Trajectory> read_tracer_paths(io::LiggghtsDumpReader& dump,
+                                                          PeriodicBox& box) {
+  box = PeriodicBox{};
+  std::map<std::int64_t, sim::Trajectory> paths;
+  LocationBatch chunk;
+  io::DumpStep step;
+  bool first = true;
+  while (dump.next_step(chunk, step)) {
+    for (int a = 0; a < 3; ++a) {
+      const double period = step.hi_mm[a] - step.lo_mm[a];
+      if (first) {
+        box.periodic[a] = step.periodic[a] && period > 0.0;
+        box.lo_mm[a] = step.lo_mm[a];
+        box.period_mm[a] = period;
+      } else if (box.periodic[a] && (std::abs(step.lo_mm[a] - box.lo_mm[a]) > 1e-9 * period ||
+                                     std::abs(period - box.period_mm[a]) > 1e-9 * period)) {
+        throw InputError::at_line(step.path.string(), step.line,
+                                  "the periodic box bounds along " + std::string(1, "xyz"[a]) +
+                                      " change between steps: the paths cannot be unwrapped");
+      }
+    }
+    first = false;
+    const ExtraColumn* id = chunk.find_extra("tracer");
+    for (std::size_t i = 0; i < chunk.size(); ++i) {
+      sim::Trajectory& tr = paths[static_cast<std::int64_t>(id->values[i])];
+      const double t = chunk(i, LocationBatch::t);
+      if (!tr.times_ms.empty() && t <= tr.times_ms.back()) continue;  // a repeated seam step
       tr.times_ms.push_back(t);
       tr.positions.emplace_back(chunk(i, LocationBatch::x), chunk(i, LocationBatch::y),
                                 chunk(i, LocationBatch::z));

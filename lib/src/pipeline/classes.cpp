@@ -12,6 +12,7 @@
 #include "peptflow/io/reader.hpp"
 #include "peptflow/power/uncertainty.hpp"
 #include "peptflow/reconstruct/reconstruct.hpp"
+#include "peptflow/track/periodic.hpp"
 #include "peptflow/track/track.hpp"
 
 namespace peptflow::pipeline {
@@ -39,15 +40,39 @@ LocationBatch reconstruct_lors(const std::filesystem::path& path,
   return reconstruct_lors(*reader, rc, lors_read, cancel);
 }
 
-LocationBatch track_locations(const LocationBatch& locations, const config::TrackConfig& tc) {
+/// Tracks locations; the velocity window is [track]'s, else 1/20 of a revolution in time
+/// (widened to kMinVelocityPoints where the location rate is too low), else 11 points.
+LocationBatch track_locations(const LocationBatch& locations, const config::TrackConfig& tc,
+                              ClassTracking& tracking) {
   track::TrackOptions to;
   if (tc.max_error_mm) to.filter.max_error_mm = *tc.max_error_mm;
   to.link.max_gap_ms = tc.max_gap_ms;
   to.link.max_speed_mm_per_ms = tc.max_speed_m_s;
   to.link.expected_tracers = tc.expected_tracers;
-  to.velocity.window = tc.velocity_window;
   to.velocity.max_gap_ms = tc.max_gap_ms;
-  return track::track(locations, to).trajectories;
+  if (tc.velocity_window) {
+    to.velocity.window = *tc.velocity_window;
+  } else if (tc.velocity_window_ms) {
+    to.velocity.window_ms = *tc.velocity_window_ms;
+  } else if (tracking.mill_speed_rpm > 0.0) {
+    to.velocity.window_ms = config::kVelocityWindowRevolutions * 60000.0 / tracking.mill_speed_rpm;
+    to.velocity.min_points = config::kMinVelocityPoints;
+  }
+  track::TrackResult r = track::track(locations, to);
+  tracking.velocity_window_ms = to.velocity.window_ms;
+  tracking.rows += r.velocity.rows_with_velocity;
+  tracking.widened_rows += r.velocity.widened_rows;
+  tracking.widened_span_ms += r.velocity.widened_span_ms;
+  return std::move(r.trajectories);
+}
+
+/// Adds the column `physical_tracer` (grid/eulerian.hpp): `one` for every row (the file's
+/// tracker fragments are pieces of one tracer), or each row's `tracer` id.
+void set_physical_tracers(LocationBatch& b, std::optional<double> one) {
+  const std::size_t c = b.add_extra("physical_tracer");
+  const ExtraColumn* tracer = b.find_extra("tracer");
+  std::vector<double>& v = b.extras()[c].values;
+  for (std::size_t i = 0; i < b.size(); ++i) v[i] = one ? *one : tracer->values[i];
 }
 
 /// Keeps rows with t (ms) in [begin, end].
@@ -78,7 +103,7 @@ LocationBatch in_time_range(const LocationBatch& b, std::optional<double> begin_
 /// Returns camera-frame (= DEM-frame) trajectories with `tracer` = particle id.
 LocationBatch dem_trajectories(const config::ExperimentConfig& config,
                                const config::ClassConfig& cls, DataSource& kind,
-                               std::uint64_t& read, CancelFlag cancel) {
+                               std::uint64_t& read, CancelFlag cancel, ClassTracking& tracking) {
   std::unique_ptr<io::LiggghtsDumpReader> reader;
   try {
     reader = dem::open_dump(cls.data, cls.dump);
@@ -106,9 +131,20 @@ LocationBatch dem_trajectories(const config::ExperimentConfig& config,
   stages.reconstruct = [&](io::LorReader& lors) {
     return reconstruct_lors(lors, config.reconstruct, read, cancel);
   };
-  stages.track = [&](const LocationBatch& locs) { return track_locations(locs, tc); };
-  return dem::virtual_pept(dem::read_tracer_paths(*reader), cls.dump.select.ids, vo, stages,
-                           "class '" + cls.name + "'", cls.data.front().string());
+  stages.track = [&](const LocationBatch& locs) { return track_locations(locs, tc, tracking); };
+  // Periodic boundaries: the camera and the tracker follow the unwrapped paths; the tracked
+  // rows are wrapped back into the slice for binning.
+  dem::PeriodicBox box;
+  auto paths = dem::read_tracer_paths(*reader, box);
+  for (auto& [id, path] : paths)
+    for (int a = 0; a < 3; ++a)
+      if (box.periodic[a])
+        tracking.periodic_jumps += track::unwrap_periodic(path.positions, a, box.period_mm[a]);
+  LocationBatch traj = dem::virtual_pept(std::move(paths), cls.dump.select.ids, vo, stages,
+                                         "class '" + cls.name + "'", cls.data.front().string());
+  for (int a = 0; a < 3; ++a)
+    if (box.periodic[a]) track::wrap_periodic(traj, a, box.lo_mm[a], box.period_mm[a]);
+  return traj;
 }
 
 }  // namespace
@@ -131,7 +167,11 @@ std::string_view to_string(DataSource s) noexcept {
 
 LocationBatch class_trajectories(const config::ExperimentConfig& config,
                                  const config::ClassConfig& cls, DataSource* source,
-                                 std::uint64_t* rows_read, CancelFlag cancel) {
+                                 std::uint64_t* rows_read, CancelFlag cancel,
+                                 ClassTracking* tracking_out) {
+  ClassTracking tracking;
+  if (tracking_out) tracking.mill_speed_rpm = tracking_out->mill_speed_rpm;
+  if (!(tracking.mill_speed_rpm > 0.0)) tracking.mill_speed_rpm = config.speed_rpm.value_or(0.0);
   LocationBatch all;
   double next_tracer = 0.0;
   DataSource kind = DataSource::trajectories;
@@ -151,28 +191,33 @@ LocationBatch class_trajectories(const config::ExperimentConfig& config,
                                   cls.data.front().string() + " is " +
                                   std::string(io::to_string(io::detect_format(cls.data.front()))));
   if (dumps > 0) {
-    all = dem_trajectories(config, cls, kind, read, cancel);
+    all = dem_trajectories(config, cls, kind, read, cancel, tracking);
     if (all.empty())
       throw InputError::in_file(cls.data.front().string(),
                                 "class '" + cls.name + "': the selection keeps no particle");
+    set_physical_tracers(all, std::nullopt);  // DEM: one particle id = one physical tracer
   }
   for (const auto& path : cls.data) {
     if (dumps > 0) break;
     throw_if_cancelled(cancel);
     const io::SourceInfo info = io::probe(path);
     LocationBatch traj;
+    // The tracker's ids are fragments of the file's tracer(s) unless it merged them into
+    // the known count ([track] tracers); ids that came with trajectories are the data's own.
+    bool ids_physical = config.track.expected_tracers > 0;
     if (info.kind == io::DataKind::lors) {
       const LocationBatch locs = reconstruct_lors(path, config.reconstruct, read, cancel);
       if (locs.empty()) throw InputError::in_file(path.string(), "reconstruction gave no location");
-      traj = track_locations(locs, config.track);
+      traj = track_locations(locs, config.track, tracking);
       kind = DataSource::lors;
     } else {
       LocationBatch locs = io::read_all_locations({path});
       read += locs.size();
       if (has_velocity_columns(locs)) {
+        ids_physical = locs.find_extra("tracer") != nullptr;
         traj = std::move(locs);
       } else {
-        traj = track_locations(locs, config.track);
+        traj = track_locations(locs, config.track, tracking);
         if (kind != DataSource::lors) kind = DataSource::locations;
       }
     }
@@ -188,11 +233,13 @@ LocationBatch class_trajectories(const config::ExperimentConfig& config,
       id += next_tracer;
       max_id = std::max(max_id, id);
     }
+    set_physical_tracers(traj, ids_physical ? std::nullopt : std::optional(next_tracer));
     next_tracer = max_id + 1.0;
     all.append(traj);
   }
   if (source) *source = kind;
   if (rows_read) *rows_read = read;
+  if (tracking_out) *tracking_out = tracking;
   LocationBatch ranged = in_time_range(all, config.t_begin_s, config.t_end_s);
   if (ranged.empty())
     throw Error("class '" + cls.name + "': no trajectory rows inside the [time] range");
@@ -216,7 +263,9 @@ std::vector<ClassRun> bin_classes(const config::ExperimentConfig& config, const 
     run.name = cls.name;
     run.mass_kg = cls.mass_kg;
     run.diameter_mm = cls.diameter_mm;
-    const LocationBatch traj = class_trajectories(config, cls, &run.source, &run.rows_read, cancel);
+    run.tracking.mill_speed_rpm = options.mill_speed_rpm;
+    const LocationBatch traj =
+        class_trajectories(config, cls, &run.source, &run.rows_read, cancel, &run.tracking);
     throw_if_cancelled(cancel);
     run.locations = traj.size();
     if (options.on_trajectories) options.on_trajectories(cls, traj);

@@ -21,13 +21,15 @@ using power::MeasuredPower;
 using power::Signal;
 using power::TimeSeries;
 
+/// The samples in [begin, end] and the first one after end: the log is linear between
+/// samples, so a revolution that ends at `end` between two samples is whole.
 TimeSeries crop(const TimeSeries& ts, std::optional<double> begin_s, std::optional<double> end_s) {
   if (!begin_s && !end_s) return ts;
   TimeSeries out;
   out.source = ts.source;
   for (std::size_t i = 0; i < ts.t_s.size(); ++i) {
     if (begin_s && ts.t_s[i] < *begin_s) continue;
-    if (end_s && ts.t_s[i] > *end_s) continue;
+    if (end_s && ts.t_s[i] > *end_s && (i == 0 || ts.t_s[i - 1] > *end_s)) continue;
     out.t_s.push_back(ts.t_s[i]);
     out.value.push_back(ts.value[i]);
   }
@@ -179,6 +181,24 @@ void describe(const config::ExperimentConfig& config, const power::PowerOptions&
     res.state = power::charge_state(res.charge, config.descriptors.charge_fraction, po);
 }
 
+/// A note for each class whose location rate could not fill the velocity window.
+void note_velocity_windows(ExperimentResult& res) {
+  for (const auto& c : res.classes) {
+    const ClassTracking& t = c.tracking;
+    if (t.rows == 0 || t.velocity_window_ms <= 0.0) continue;
+    const double share = static_cast<double>(t.widened_rows) / static_cast<double>(t.rows);
+    if (share < 0.01) continue;
+    const double span = t.widened_span_ms / static_cast<double>(t.widened_rows);
+    res.notes.push_back(fmt::format(
+        "class '{}': the location rate cannot support the velocity window of {:.0f} ms (1/20 "
+        "revolution): {:.0f} % of the velocities are fitted on the {} nearest locations "
+        "instead, on average {:.0f} ms = {:.0f} degrees of rotation (velocities smoothed over "
+        "that span; set [track] velocity_window_ms or velocity_window to choose)",
+        c.name, t.velocity_window_ms, 100.0 * share, config::kMinVelocityPoints, span,
+        360.0 * span * res.speed_rpm / 60000.0));
+  }
+}
+
 }  // namespace
 
 double ExperimentResult::combined_stderr_w(power::Estimator e) const {
@@ -191,11 +211,24 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFl
   res.config = config;
   measure(config, res);
 
+  // The PEPT data over the same whole revolutions as the measured power.
+  config::ExperimentConfig span = config;
+  span.t_begin_s = res.measured.t_begin_s;
+  span.t_end_s = res.measured.t_end_s;
+  const double rev_s = 60.0 / res.speed_rpm;
+  if (std::abs(span.t_begin_s.value() - config.t_begin_s.value_or(-INFINITY)) > 0.01 * rev_s ||
+      std::abs(span.t_end_s.value() - config.t_end_s.value_or(INFINITY)) > 0.01 * rev_s)
+    res.notes.push_back(fmt::format(
+        "the PEPT data are analysed over the torque log's {} whole revolutions, {:.3f}-{:.3f} s, "
+        "like the measured power",
+        res.measured.revolutions, *span.t_begin_s, *span.t_end_s));
   BinOptions bo;
-  bo.blocks = experiment_blocks(config);
+  bo.blocks = experiment_blocks(span);
   bo.tracer_groups = true;
   bo.memory_window_ms = 2.0 * 60000.0 / res.speed_rpm;  // two revolutions
-  res.classes = bin_classes(config, bo, cancel);
+  bo.mill_speed_rpm = res.speed_rpm;
+  res.classes = bin_classes(span, bo, cancel);
+  note_velocity_windows(res);
   for (const auto& c : res.classes) res.charge_mass_kg += c.mass_kg;
   // Every class on the same time blocks: the block count must match.
   for (const auto& c : res.classes)

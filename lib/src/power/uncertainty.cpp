@@ -282,7 +282,9 @@ void merge_blocks(grid::BinnedClass& c, std::size_t count) {
 std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& traj,
                                                 const grid::GridOptions& go) {
   std::vector<grid::ClassGrid> out;
-  const ExtraColumn* tr = traj.find_extra("tracer");
+  // Repeats of the experiment are physical tracers, not the tracker's fragments of one.
+  const ExtraColumn* tr = traj.find_extra("physical_tracer");
+  if (!tr) tr = traj.find_extra("tracer");
   if (!tr) return out;
   std::vector<double> ids(tr->values.begin(), tr->values.end());
   std::sort(ids.begin(), ids.end());

@@ -120,7 +120,7 @@ std::vector<std::string> headline_notes(const pipeline::ExperimentResult& r) {
   std::vector<std::string> out;
   for (std::size_t k = 0; k < r.classes.size(); ++k) {
     const auto& c = r.classes[k];
-    if (c.binned.tracers == 1)
+    if (c.binned.physical_tracers == 1)
       out.push_back(fmt::format(
           "class '{}' is seen through one physical tracer: its power is that tracer's time "
           "average, and its error comes from time blocks as long as the tracer's memory; it "
@@ -192,7 +192,8 @@ std::string headline_html(const pipeline::ExperimentResult& r) {
     h += fmt::format(
         "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{:.2f}</td><td>{}</td><td>{}</td>"
         "<td>{}</td><td class=\"l\">{}</td></tr>\n",
-        xml_escape(c.name), c.mass_kg, k < r.classes.size() ? r.classes[k].binned.tracers : 0,
+        xml_escape(c.name), c.mass_kg,
+        k < r.classes.size() ? r.classes[k].binned.physical_tracers : 0,
         x_cm_mm(r, e.value_w, c.mass_kg), with_error(e), e.determined ? w3(e.stderr_w) : "&ndash;",
         dof_text(e), power::to_string(e.source));
   }

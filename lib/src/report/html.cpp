@@ -478,6 +478,7 @@ std::string summary_json(const pipeline::ExperimentResult& r) {
     j.key("rows_read").value(c.rows_read);
     j.key("rows_binned").value(c.locations);
     j.key("tracers").value(static_cast<std::uint64_t>(c.binned.tracers));
+    j.key("physical_tracers").value(static_cast<std::uint64_t>(c.binned.physical_tracers));
     j.key("observed_s").value(c.binned.total.observed_time_s());
     j.key("fraction_outside").value(c.binned.total.fraction_outside());
     j.end_object();

@@ -39,6 +39,10 @@ void VelocityOptions::validate() const {
                                                "flattens the velocities it should measure",
                                                window_ms));
   }
+  if (min_points != 0 && (min_points < degree + 2 || min_points % 2 == 0 || min_points > 1001))
+    throw OptionError("min_points",
+                      fmt::format("must be 0 or odd, >= degree + 2 = {} and <= 1001, got {}",
+                                  degree + 2, min_points));
   if (!(max_gap_ms > 0.0) || !std::isfinite(max_gap_ms))
     throw OptionError("max_gap_ms",
                       fmt::format("must be a finite value > 0 ms, got {}", max_gap_ms));
@@ -47,12 +51,25 @@ void VelocityOptions::validate() const {
 std::string VelocitySummary::brief() const {
   return fmt::format(
       "velocity for {} of {} rows; {} pieces ({} too short, {} rows dropped), "
-      "{} rows in windows that cannot carry the fit dropped",
+      "{} rows in windows that cannot carry the fit dropped{}",
       rows_with_velocity, input_rows, pieces, short_pieces, dropped_short_rows,
-      dropped_singular_rows);
+      dropped_singular_rows,
+      widened_rows > 0
+          ? fmt::format("; {} time windows widened to the minimum points (mean {:.1f} ms)",
+                        widened_rows, widened_span_ms / static_cast<double>(widened_rows))
+          : std::string());
 }
 
 namespace {
+
+/// The window [lo, hi) of n points centred on i, shifted to stay inside [0, len).
+void point_window(std::size_t i, std::size_t n, std::size_t len, std::size_t& lo, std::size_t& hi) {
+  n = std::min(n, len);
+  const std::size_t half = n / 2;
+  lo = i >= half ? i - half : 0;
+  lo = std::min(lo, len - n);
+  hi = lo + n;
+}
 
 using Mat4 = Eigen::Matrix4d;
 using Mat43 = Eigen::Matrix<double, 4, 3>;
@@ -150,14 +167,12 @@ VelocityResult compute_velocities(const LocationBatch& in, const VelocityOptions
         pc.w[k] = options.weight_by_error ? 1.0 / (e * e) : 1.0;
       }
       const double t_first = pc.t.front(), t_last = pc.t.back();
-      std::size_t lo = 0, hi = 0;  // window [lo, hi) in the piece, sliding (times sorted)
+      std::size_t lo = 0, hi = 0;    // window [lo, hi) in the piece, sliding (times sorted)
+      std::size_t tlo = 0, thi = 0;  // the time window's own sliding bounds
+      const auto min_points = static_cast<std::size_t>(options.min_points);
       for (std::size_t i = 0; i < len; ++i) {
         if (options.window_ms == 0.0) {
-          const std::size_t n = std::min(static_cast<std::size_t>(options.window), len);
-          const std::size_t half = n / 2;
-          lo = i >= half ? i - half : 0;
-          lo = std::min(lo, len - n);
-          hi = lo + n;
+          point_window(i, static_cast<std::size_t>(options.window), len, lo, hi);
         } else {
           // Shift the time window to stay inside the piece.
           const double w = options.window_ms;
@@ -165,9 +180,16 @@ VelocityResult compute_velocities(const LocationBatch& in, const VelocityOptions
           if (a + w > t_last) a = t_last - w;
           if (a < t_first) a = t_first;
           const double b = a + w;
-          while (lo < len && pc.t[lo] < a) ++lo;
-          hi = std::max(hi, lo);
-          while (hi < len && pc.t[hi] <= b) ++hi;
+          while (tlo < len && pc.t[tlo] < a) ++tlo;
+          thi = std::max(thi, tlo);
+          while (thi < len && pc.t[thi] <= b) ++thi;
+          lo = tlo;
+          hi = thi;
+          if (min_points > 0 && hi - lo < min_points && len >= need) {
+            point_window(i, min_points, len, lo, hi);
+            ++s.widened_rows;
+            s.widened_span_ms += pc.t[hi - 1] - pc.t[lo];
+          }
           if (hi - lo < need) {
             ++s.dropped_singular_rows;
             continue;

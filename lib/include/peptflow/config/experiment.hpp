@@ -106,8 +106,17 @@ struct TrackConfig {
   std::optional<double> max_error_mm;  ///< drop locations with a larger error (mm); unset: keep all
   double max_gap_ms = 50.0;            ///< longer gaps split a trajectory (ms)
   double max_speed_m_s = 5.0;          ///< link gate (m/s = mm/ms)
-  int velocity_window = 11;            ///< points of the sliding polynomial fit
+  /// The sliding polynomial fit's window: velocity_window points, or velocity_window_ms.
+  /// Neither given: 1/20 of a mill revolution in time, and where the location rate cannot
+  /// fill that with kMinVelocityPoints locations, the kMinVelocityPoints nearest (a note
+  /// says so; pipeline/classes.hpp).
+  std::optional<int> velocity_window;
+  std::optional<double> velocity_window_ms;
 };
+/// The default velocity window as a fraction of a mill revolution.
+inline constexpr double kVelocityWindowRevolutions = 1.0 / 20.0;
+/// The fewest locations in a velocity window (degree 2 with two residual degrees of freedom).
+inline constexpr int kMinVelocityPoints = 5;
 
 /// Everything `peptflow power` needs.
 struct ExperimentConfig {

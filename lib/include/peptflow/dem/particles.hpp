@@ -36,4 +36,18 @@ LocationBatch read_particles(io::LiggghtsDumpReader& dump, std::size_t every,
 /// at the seam of two dump files is kept once. Small: one point per dump step and tracer.
 std::map<std::int64_t, sim::Trajectory> read_tracer_paths(io::LocationReader& dump);
 
+/// The periodic axes of a dump's box.
+struct PeriodicBox {
+  bool periodic[3] = {false, false, false};               ///< per axis x, y, z ("pp")
+  double lo_mm[3] = {0, 0, 0}, period_mm[3] = {0, 0, 0};  ///< of the first step's box
+};
+
+/// The same from a LIGGGHTS dump, step by step; `box` receives the box's periodic axes (the
+/// coordinates along them are wrapped into the box: unwrap the paths with
+/// track::unwrap_periodic before the camera and the tracker see them, as pipeline does).
+/// Throws InputError naming the file and line of a step whose periodic bounds differ from
+/// the first step's.
+std::map<std::int64_t, sim::Trajectory> read_tracer_paths(io::LiggghtsDumpReader& dump,
+                                                          PeriodicBox& box);
+
 }  // namespace peptflow::dem

@@ -39,6 +39,22 @@ enum class DataSource { trajectories, locations, lors, dem, virtual_pept };
 /// "trajectories", "locations", "lors", "dem", "virtual_pept".
 std::string_view to_string(DataSource s) noexcept;
 
+/// How the chain's tracking found a class's velocities (all zero: the data had them).
+struct ClassTracking {
+  /// In: the mean mill speed (rpm) for the default velocity window of 1/20 revolution;
+  /// 0: [mill] speed, and without it a window of 11 points.
+  double mill_speed_rpm = 0.0;
+  double velocity_window_ms = 0.0;  ///< out: the time window used (0: a window of points)
+  std::uint64_t rows = 0;           ///< out: rows given a velocity
+  /// Out: rows whose time window held fewer than config::kMinVelocityPoints locations (the
+  /// location rate too low for it), fitted on that many nearest instead, and the sum of
+  /// those windows' spans (ms).
+  std::uint64_t widened_rows = 0;
+  double widened_span_ms = 0.0;
+  /// Out, virtual PEPT: jumps of one period removed from the DEM paths (periodic box).
+  std::size_t periodic_jumps = 0;
+};
+
 /// One size class after reading, tracking and binning.
 struct ClassRun {
   std::string name;
@@ -57,6 +73,7 @@ struct ClassRun {
   /// With BinOptions::memory_window_ms: the class's memory (power::memory_time_ms), unset if
   /// the run is too short to tell.
   std::optional<double> memory_ms;
+  ClassTracking tracking;  ///< the velocity window (classes tracked by the chain)
 };
 
 /// How bin_classes bins.
@@ -66,6 +83,8 @@ struct BinOptions {
   /// > 0: also measure each class's memory with windows of this length (ms; two mill
   /// revolutions), ClassRun::memory_ms.
   double memory_window_ms = 0.0;
+  /// The mean mill speed (rpm) for the default velocity window (ClassTracking).
+  double mill_speed_rpm = 0.0;
   /// Called with each class's mill-frame trajectories before they are binned (e.g. to write
   /// them out); may be empty.
   std::function<void(const config::ClassConfig&, const LocationBatch&)> on_trajectories;
@@ -76,10 +95,12 @@ grid::BlockOptions experiment_blocks(const config::ExperimentConfig& config);
 
 /// Reads one class's recordings and returns its trajectories in the MILL frame (t in ms,
 /// positions mm, velocities m/s when available), with the time range applied; `source`
-/// and `rows_read` receive what the files held.
+/// and `rows_read` receive what the files held, `tracking` (in: the mill speed) how the
+/// velocities were found.
 LocationBatch class_trajectories(const config::ExperimentConfig& config,
                                  const config::ClassConfig& cls, DataSource* source = nullptr,
-                                 std::uint64_t* rows_read = nullptr, CancelFlag cancel = nullptr);
+                                 std::uint64_t* rows_read = nullptr, CancelFlag cancel = nullptr,
+                                 ClassTracking* tracking = nullptr);
 
 /// Every class of `config`: read (class_trajectories) and binned (grid::bin_class on
 /// config.grid and options.blocks). Errors of the binning are prefixed with the class's name;

@@ -99,9 +99,10 @@ std::size_t memory_block_count(std::size_t fine, double span_ms,
 /// merged blocks are what binning with `count` blocks of those bounds gives. count in [1, F].
 void merge_blocks(grid::BinnedClass& c, std::size_t count);
 
-/// Physical tracers of a class in G = min(tracers, kJackknifeGroups) groups (tracer rank mod
-/// G), each binned on its own over the whole time line (one block). Empty if the class has
-/// fewer than 3 tracers or fewer than 3 groups give a usable grid.
+/// Physical tracers of a class (column `physical_tracer`, else `tracer`) in G = min(tracers,
+/// kJackknifeGroups) groups (tracer rank mod G), each binned on its own over the whole time line
+/// (one block). Empty if the class has fewer than 3 tracers or fewer than 3 groups give a usable
+/// grid.
 std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& mill_frame,
                                                 const grid::GridOptions& options);
 

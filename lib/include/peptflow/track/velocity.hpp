@@ -28,6 +28,10 @@ struct VelocityOptions {
   /// If > 0: the window is the points within +-window_ms/2 of t_i (ms), shifted at the
   /// ends to keep that width; windows with fewer than degree + 2 points get no velocity.
   double window_ms = 0.0;
+  /// With window_ms: a time window holding fewer than this many points (where the location
+  /// rate is too low for window_ms) is widened to the min_points nearest points instead
+  /// (counted in VelocitySummary::widened_rows). 0: no widening. Odd, >= degree + 2.
+  int min_points = 0;
   /// Polynomial degree, 1..3.
   int degree = 2;
   /// Gaps longer than this split a trajectory (ms); > 0.
@@ -35,7 +39,7 @@ struct VelocityOptions {
   /// Weight each point by 1 / error^2 (the location's error column) instead of equally.
   bool weight_by_error = false;
 
-  /// Throws OptionError naming "window", "window_ms", "degree" or "max_gap_ms".
+  /// Throws OptionError naming "window", "window_ms", "min_points", "degree" or "max_gap_ms".
   void validate() const;
 };
 
@@ -46,6 +50,8 @@ struct VelocitySummary {
   std::uint64_t short_pieces = 0;           ///< pieces with fewer than degree + 2 points
   std::uint64_t dropped_short_rows = 0;     ///< their rows (no velocity, dropped)
   std::uint64_t dropped_singular_rows = 0;  ///< windows whose times cannot carry the fit
+  std::uint64_t widened_rows = 0;           ///< time windows widened to min_points points
+  double widened_span_ms = 0.0;             ///< sum of the widened windows' time spans (ms)
   std::string brief() const;
 };
 
