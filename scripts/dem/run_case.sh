@@ -6,14 +6,16 @@
 # Writes into CASE_DIR: shell.stl, case_vars.in, case_classes.in, case.json (every
 # parameter: dt, rotation start, omega), in.mill (the input used), log.liggghts (the
 # LIGGGHTS log; screen output goes to screen.txt), dump.mill (dump custom: id type radius
-# x y z vx vy vz, SI) and torque.txt (fix ave/time: step Fx Fy Fz Tx Ty Tz, N and N*m about
-# the origin on the mill axis +y). Exits non-zero if liggghts is missing or fails.
+# x y z vx vy vz, SI), torque.txt (fix ave/time: step Fx Fy Fz Tx Ty Tz, N and N*m about
+# the origin on the mill axis +y: sums over the bead types) and torque_types.txt (step,
+# T_y of each type's copy of the shell mesh: the torque of class k on the shell), plus
+# force_check.txt with check_forces=1 (tiny). Exits non-zero if liggghts is missing or fails.
 # --np N runs under mpirun with N ranks (needs mpirun; default 1 rank, no MPI launcher).
 set -euo pipefail
 
 here="$(cd "$(dirname "$0")" && pwd)"
 if [ $# -lt 1 ]; then
-  sed -n '2,12p' "$0" >&2
+  sed -n '2,14p' "$0" >&2
   exit 2
 fi
 case_dir="$1"; shift
@@ -38,7 +40,8 @@ PYTHON="${PYTHON:-python3}"
 command -v "$PYTHON" >/dev/null 2>&1 || { echo "run_case.sh: python3 not found" >&2; exit 3; }
 
 mkdir -p "$case_dir"
-rm -f "$case_dir/dump.mill" "$case_dir/tracers.mill" "$case_dir/torque.txt" "$case_dir/log.liggghts"
+rm -f "$case_dir/dump.mill" "$case_dir/tracers.mill" "$case_dir/torque.txt" \
+  "$case_dir/torque_types.txt" "$case_dir/force_check.txt" "$case_dir/log.liggghts"
 "$PYTHON" "$here/make_case.py" --preset "$preset" --out "$case_dir" ${sets[@]+"${sets[@]}"}
 cp "$here/in.mill" "$case_dir/in.mill"
 

@@ -8,7 +8,11 @@
 //  - once turning, the charge's centre of mass moves to the rising side (x < 0);
 //  - the charge's mean torque on the shell about +y is negative (shell power -T omega > 0)
 //    and balances gravity's torque about the axis, T = m g x_com (steady state: the charge's
-//    angular momentum does not grow), from two independent outputs (mesh forces, dump).
+//    angular momentum does not grow), from two independent outputs (mesh forces, dump);
+//  - per class (one copy of the shell mesh per bead type, scripts/dem/make_case.py): the
+//    class torques add up to the logged total, and each class mesh's force is exactly minus
+//    the wall forces on that class's beads (the same contacts seen from the particles), so
+//    no contact is lost or given to the wrong class.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -17,6 +21,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "peptflow/io/liggghts.hpp"
 #include "test_util.hpp"
@@ -38,6 +43,57 @@ std::map<std::string, double> read_case_vars(const std::filesystem::path& path) 
     if (ss >> kw >> name >> eq >> v && kw == "variable" && eq == "equal") vars[name] = v;
   }
   return vars;
+}
+
+// Column `name` of a fix ave/time log, read like the torque.
+std::vector<double> log_column(const std::filesystem::path& path, TorqueReadOptions o,
+                               const std::string& name) {
+  o.column = name;
+  return read_torque_log(path, o).torque_Nm;
+}
+
+// Per-class torques (torque_types.txt: f_shell<k>[5]) against the total (torque.txt: v_Ty),
+// and force_check.txt: each class mesh's force (x, z) against minus the sum of the wall forces
+// on that class's beads (fix wall/gran store_force), step by step.
+void check_class_torques(const std::filesystem::path& dir, const TorqueReadOptions& to,
+                         const TorqueSeries& total, double omega, double rotate_s,
+                         const ShellPower& p) {
+  const std::vector<double> t1 = log_column(dir / "torque_types.txt", to, "f_shell1[5]");
+  const std::vector<double> t2 = log_column(dir / "torque_types.txt", to, "f_shell2[5]");
+  REQUIRE(t1.size() == total.torque_Nm.size());
+  REQUIRE(t2.size() == total.torque_Nm.size());
+  double rms = 0, worst = 0;
+  TorqueSeries sum = total;
+  for (std::size_t i = 0; i < t1.size(); ++i) {
+    sum.torque_Nm[i] = t1[i] + t2[i];
+    rms += total.torque_Nm[i] * total.torque_Nm[i];
+    worst = std::max(worst, std::abs(sum.torque_Nm[i] - total.torque_Nm[i]));
+  }
+  rms = std::sqrt(rms / static_cast<double>(t1.size()));
+  // Both files print 6 significant digits: rows agree to rounding (1e-5 of the rms).
+  CHECK(worst < 1e-4 * rms);
+  const ShellPower ps = shell_power(sum, omega, 0.5, rotate_s, 0.1);
+  INFO("class torques sum to " << ps.mean_torque_Nm << " N m, total " << p.mean_torque_Nm);
+  CHECK(ps.mean_torque_Nm == Approx(p.mean_torque_Nm).epsilon(0.01));
+  for (const char* k : {"1", "2"}) {
+    for (const char* axis : {"1", "3"}) {
+      const std::string c = std::string(axis) == "1" ? "v_fxa" : "v_fza";
+      const auto mesh =
+          log_column(dir / "force_check.txt", to, std::string("f_shell") + k + "[" + axis + "]");
+      const auto beads = log_column(dir / "force_check.txt", to, c + k);
+      REQUIRE(mesh.size() == beads.size());
+      REQUIRE(mesh.size() > 100);
+      double scale = 0, diff = 0;
+      for (std::size_t i = 0; i < mesh.size(); ++i) {
+        scale = std::max(scale, std::abs(mesh[i]));
+        diff = std::max(diff, std::abs(mesh[i] - beads[i]));
+      }
+      INFO("class " << k << " axis " << axis << ": max |mesh - beads| " << diff << " N of " << scale
+                    << " N");
+      CHECK(scale > 1e-3);  // the class does press on the shell (~0.1-1 N)
+      CHECK(diff < 1e-5 * scale);
+    }
+  }
 }
 
 }  // namespace
@@ -113,6 +169,7 @@ TEST_CASE("liggghts: tiny mill end to end through the readers") {
   TorqueReadOptions to;
   to.dt_s = dt;
   to.step_origin = start;
+  to.column = "v_Ty";  // the sum of the class meshes' T_y
   const TorqueSeries torque = read_torque_log(dir / "torque.txt", to);
   REQUIRE(torque.time_s.back() == Approx(rotate_s));
   const ShellPower p = shell_power(torque, omega, 0.5, rotate_s, 0.1);
@@ -125,4 +182,5 @@ TEST_CASE("liggghts: tiny mill end to end through the readers") {
   // mean torque is ~3%, so 10% is about three standard errors.
   const double expected = mass * kG * late_xcom * 1e-3;
   CHECK(p.mean_torque_Nm == Approx(expected).epsilon(0.10));
+  check_class_torques(dir, to, torque, omega, rotate_s, p);
 }
