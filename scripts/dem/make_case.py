@@ -41,6 +41,14 @@ PRESETS = {
                 settle=0.80, rotate=5.0, dump_every=0.0025, torque_every=0.001,
                 segments=120, tracer_stride=200, tracer_every=0.001, end_walls=0,
                 check_forces=0),
+    # A smaller laboratory mill (0.2 m, 15 mm slice closed by end walls, 7 mm lifters, the
+    # same 3/4/5 mm glass, ~3,300 beads): cheap enough for tens of revolutions on one core.
+    "small": dict(D=0.20, L=0.015, lifters=6, lifter_h=0.007, lifter_w=0.007,
+                  diameters=[0.003, 0.004, 0.005], densities=[2500.0, 2500.0, 2500.0],
+                  fractions=[1 / 3, 1 / 3, 1 / 3], fill=0.30, speed=0.70, dt=2e-5,
+                  settle=0.60, rotate=19.0, dump_every=0.01, torque_every=0.001,
+                  segments=96, tracer_stride=50, tracer_every=0.001, end_walls=1,
+                  check_forces=0),
 }
 COMMON = dict(E=1e7, poisson=0.25, restitution=0.85, friction=0.4, bulk_fraction=0.6)
 # LIGGGHTS wants primes > 10000 as seeds; fixed ones make every run of a case identical.
@@ -64,33 +72,24 @@ def quad(out, a, b, c, d):
     stl_facet(out, a, c, d)
 
 
-def write_discs(out, R, L, segments):
-    """End walls: discs of radius R at y = 0 and y = L (normals into the slice), in rings of
-    near-equilateral triangles so no element is a sliver."""
-    rings = max(2, segments // 12)
-    for k in range(segments):
-        a0 = 2 * math.pi * k / segments
-        a1 = 2 * math.pi * (k + 1) / segments
-        for i in range(rings):
-            r0, r1 = R * i / rings, R * (i + 1) / rings
-            for y, flip in ((0.0, False), (L, True)):
-                p = [(r * math.cos(a), y, r * math.sin(a)) for r, a in
-                     ((r0, a0), (r1, a0), (r1, a1), (r0, a1))]
-                if i == 0:
-                    tri = [p[0], p[2], p[1]]
-                    stl_facet(out, *(tri[::-1] if flip else tri))
-                else:
-                    q = [p[0], p[3], p[2], p[1]]
-                    quad(out, *(q[::-1] if flip else q))
+def write_end_walls(out, half, L):
+    """End walls: the planes y = 0 and y = L (normals into the slice) as squares of half-side
+    `half` > R, two triangles each: large elements keep the mesh neighbour lists short (a
+    disc of many small triangles doubled the cost per bead-step); the corners outside the
+    shell are never touched."""
+    for y, flip in ((0.0, False), (L, True)):
+        q = [(-half, y, -half), (-half, y, half), (half, y, half), (half, y, -half)]
+        quad(out, *(q[::-1] if flip else q))
 
 
-def write_stl(path, R, L, segments, lifters, h, w, end_walls=False):
+def write_stl(path, R, L, segments, lifters, h, w, end_walls=0.0):
     """Cylinder x^2 + z^2 = R^2, 0 <= y <= L, normals facing the axis; plus `lifters` square
     bars (height h radially, width w), equally spaced, spanning the slice; with end_walls,
-    discs closing the slice at both ends (they turn with the shell: one mesh)."""
+    plane end walls of half-side end_walls (> R) closing the slice at both ends (they turn
+    with the shell: one mesh, so their torque is the shell's)."""
     out = ["solid shell\n"]
     if end_walls:
-        write_discs(out, R, L, segments)
+        write_end_walls(out, end_walls, L)
     for k in range(segments):
         a0 = 2 * math.pi * k / segments
         a1 = 2 * math.pi * (k + 1) / segments
@@ -209,7 +208,7 @@ def main(argv):
     os.makedirs(args.out, exist_ok=True)
     end_walls = bool(int(p["end_walls"]))
     write_stl(os.path.join(args.out, "shell.stl"), R, p["L"], int(p["segments"]), lifters,
-              p["lifter_h"], p["lifter_w"], end_walls)
+              p["lifter_h"], p["lifter_w"], (R + 0.2 * p["lifter_h"] + 0.5 * dmax) if end_walls else 0.0)
     write_walls(os.path.join(args.out, "case_walls.in"), n, bool(int(p["check_forces"])))
 
     seeds = iter(SEEDS)

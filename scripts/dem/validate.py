@@ -103,6 +103,60 @@ def write_torque_csv(case_dir, meta, out_path, t_min=0.0):
     return len(rows)
 
 
+def class_torque_series(case_dir, meta):
+    """torque_types.txt (step, T_y of each type's copy of the shell mesh) -> {type: [(t, -T_k)]}:
+    each class's share of the drive torque at the centre time of each block, t = 0 at the
+    start of rotation (as write_torque_csv). Empty when the case has no per-type meshes."""
+    path = os.path.join(case_dir, "torque_types.txt")
+    if not os.path.exists(path):
+        return {}
+    dt, n, start = meta["dt"], meta["torque_steps"], meta["rotation_start_step"]
+    types, out = None, {}
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#"):
+                cols = line[1:].split()
+                if cols and cols[0] == "TimeStep":
+                    # f_shell<k>[5] -> k
+                    types = [int(c[len("f_shell"):c.index("[")]) for c in cols[1:]]
+                continue
+            v = line.split()
+            if not v or types is None:
+                continue
+            t = (int(v[0]) - start - 0.5 * n) * dt
+            for k, val in zip(types, v[1:]):
+                out.setdefault(k, []).append((t, -float(val)))
+    return out
+
+
+def mean_power(series, omega, t_begin, t_end, period):
+    """-mean(T) * omega over t_begin < t <= t_end (series of (t, drive torque)), with the
+    standard error of one-revolution block means (as peptflow's measured power)."""
+    rows = [(t, tq) for t, tq in series if t_begin < t <= t_end]
+    if not rows:
+        return float("nan"), float("nan")
+    blocks = {}
+    for t, tq in rows:
+        blocks.setdefault(int((t - t_begin) / period), []).append(tq)
+    full = max(len(b) for b in blocks.values())
+    means = [sum(b) / len(b) for _, b in sorted(blocks.items()) if len(b) >= 0.9 * full]
+    p = omega * sum(tq for _, tq in rows) / len(rows)
+    if len(means) < 2:
+        return p, float("nan")
+    m = sum(means) / len(means)
+    se = math.sqrt(sum((x - m) ** 2 for x in means) / (len(means) - 1) / len(means))
+    return p, omega * se
+
+
+def dem_class_powers(case_dir, meta, measured):
+    """{type: (P_k, se_k)}: each class's share of the DEM shell power over the measured span
+    (whole revolutions), and the sum check against the total."""
+    series = class_torque_series(case_dir, meta)
+    omega, period = meta["omega_rad_s"], meta["period_s"]
+    t0, t1 = measured["t_begin_s"], measured["t_end_s"]
+    return {k: mean_power(v, omega, t0, t1, period) for k, v in series.items()}
+
+
 def experiment_ini(meta, mass, diam, classes, discard_s, title):
     """Text of an experiment configuration in the DEM frame (axis +y, up +z, ccw)."""
     L_mm = 1000.0 * meta["L"]
@@ -175,6 +229,8 @@ def main(argv):
     ap.add_argument("--peptflow", required=True)
     ap.add_argument("--out", required=True, help="output prefix: writes OUT.md and OUT.csv")
     ap.add_argument("--discard", type=float, default=1.5, help="start-up transient (s)")
+    ap.add_argument("--skip-vpept", action="store_true",
+                    help="all beads only (no virtual PEPT, no single tracers)")
     ap.add_argument("--singles", type=int, default=5,
                     help="single-tracer experiments per case (K-th candidate of each class)")
     args = ap.parse_args(argv)
@@ -199,6 +255,8 @@ def main(argv):
         for j in range(nsingle):
             cfg = [dict(c, data="tracers.mill", tracer_ids=[tracers[c["type"]][j]]) for c in base]
             runs["single_%d" % j] = ("virtual PEPT, tracer %d of each class" % j, cfg)
+        if args.skip_vpept:
+            runs = {"all": runs["all"]}
         wall_file = os.path.join(case_dir, "wall_seconds.txt")
         wall = open(wall_file).read().strip() if os.path.exists(wall_file) else "?"
         case = dict(case=os.path.basename(case_dir), meta=meta, mass=mass, tracers=tracers,
@@ -213,6 +271,15 @@ def main(argv):
             summary, wall = run_power(peptflow, ini, os.path.join(case_dir, "out_" + key))
             case["runs"][key] = dict(summary=summary, wall_s=wall)
             print("%s %s: %.1f s" % (case["case"], key, wall), file=sys.stderr)
+        meas = case["runs"]["all"]["summary"]["measured"]
+        dem = dem_class_powers(case_dir, meta, meas)
+        case["dem_classes"] = {names[k]: v for k, v in dem.items()}
+        if dem:
+            total = sum(v[0] for v in dem.values())
+            print("%s: class shell powers %s sum to %.6f W, measured %.6f W (%.2e relative)" %
+                  (case["case"], ", ".join("%s %.4f" % (names[k], v[0]) for k, v in
+                                            sorted(dem.items())),
+                   total, meas["net_power_W"], total / meas["net_power_W"] - 1), file=sys.stderr)
         results.append(case)
     write_tables(results, args.out)
     return 0
@@ -222,37 +289,96 @@ def fmt_pe(p, e):
     return "%.3f ± %.3f" % (p, e)
 
 
+def table_rows(case):
+    """Rows of the validation table of one case: per estimator and data set the total and,
+    where the case logged per-type torques, each class against its share of the shell power."""
+    meta = case["meta"]
+    meas = case["runs"]["all"]["summary"]["measured"]
+    dem = dict(case.get("dem_classes", {}))
+    dem["total"] = (meas["net_power_W"], meas["stderr_W"])
+    singles = [k for k in case["runs"] if k.startswith("single_")]
+    ntracers = sum(len(v) for v in case["tracers"].values())
+    rows = []
+
+    def row(est, label, cls, p, e, agrees, tracers):
+        d, de = dem[cls]
+        if agrees is None:
+            agrees = abs(p - d) < 2 * math.hypot(e, de)
+        rows.append(dict(case=case["case"], speed_frac=meta["speed"],
+                         speed_rpm=meta["speed_rpm"], estimator=est, data=label, **{"class": cls},
+                         dem_W=d, dem_se_W=de, power_W=p, stderr_W=e, ratio=p / d,
+                         agrees=agrees, tracers=tracers))
+
+    for est in ESTIMATORS:
+        for key, label in (("all", "all particles"), ("vpept", "virtual PEPT (pooled)")):
+            if key not in case["runs"]:
+                continue
+            e = case["runs"][key]["summary"]["estimators"][est]
+            if not e.get("computed", True):
+                continue
+            nt = ntracers if key == "vpept" else 0
+            row(est, label, "total", e["power_W"], e["stderr_W"], e["agrees"], nt)
+            for cls, pc in sorted(e.get("per_class", {}).items()):
+                if cls in dem:
+                    row(est, label, cls, pc["power_W"], pc["stderr_W"], None, nt)
+        vals = [case["runs"][k]["summary"]["estimators"][est]["power_W"] for k in singles]
+        if len(vals) >= 2:
+            m = sum(vals) / len(vals)
+            sd = math.sqrt(sum((v - m) ** 2 for v in vals) / (len(vals) - 1))
+            row(est, "single tracer per class (mean, sd of %d)" % len(vals), "total", m, sd,
+                None, len(vals))
+    return rows
+
+
+def case_section(case, rows):
+    meta = case["meta"]
+    s = case["runs"]["all"]["summary"]
+    meas = s["measured"]
+    reg = s.get("regime", {})
+    md = ["## %s: %.0f%% of critical speed (%.2f rpm)" %
+          (case["case"], 100 * meta["speed"], meta["speed_rpm"]), ""]
+    md.append("Mill D = %g m, slice %g mm%s, friction %g, restitution %g. DEM shell power %s W "
+              "over %d revolutions; charge %.3f kg; regime %s; Froude number %.3f; LIGGGHTS "
+              "wall time %s s." %
+              (meta["D"], 1000 * meta["L"],
+               " closed by end walls" if int(meta.get("end_walls", 0)) else " (periodic)",
+               meta["friction"], meta["restitution"],
+               fmt_pe(meas["net_power_W"], meas["stderr_W"]), meas["revolutions"],
+               sum(case["mass"].values()), "/".join(reg.get("mellmann", ["?"])),
+               reg.get("froude", float("nan")), case["wall"]))
+    md += ["", "| estimator | data | power (W) | ratio to DEM | agrees |", "|---|---|---:|---:|---|"]
+    for r in rows:
+        if r["class"] == "total":
+            md.append("| %s | %s | %s | %.3f | %s |" %
+                      (r["estimator"], r["data"], fmt_pe(r["power_W"], r["stderr_W"]),
+                       r["ratio"], "yes" if r["agrees"] else "no"))
+    classes = sorted(case.get("dem_classes", {}))
+    if classes:
+        md += ["", "Per class: each class's DEM shell power is the torque of its beads on its own "
+               "copy of the shell mesh (shell, lifters, end walls), −T_k ω.", "",
+               "| class | DEM shell power (W) | share | estimator | all beads (W) | ratio | "
+               "virtual PEPT (W) | ratio |", "|---|---:|---:|---|---:|---:|---:|---:|"]
+        total = case["dem_classes"]
+        tsum = sum(v[0] for v in total.values())
+        for cls in classes:
+            for est in ESTIMATORS:
+                cells = []
+                for label in ("all particles", "virtual PEPT (pooled)"):
+                    r = [x for x in rows if x["class"] == cls and x["estimator"] == est and
+                         x["data"] == label]
+                    cells += (["%s" % fmt_pe(r[0]["power_W"], r[0]["stderr_W"]),
+                               "%.3f%s" % (r[0]["ratio"], " ✓" if r[0]["agrees"] else "")]
+                              if r else ["—", "—"])
+                md.append("| %s | %s | %.3f | %s | %s |" %
+                          (cls, fmt_pe(*total[cls]), total[cls][0] / tsum, est, " | ".join(cells)))
+    md.append("")
+    return md
+
+
 def write_tables(results, out):
     rows = []
     for case in results:
-        meta = case["meta"]
-        all_s = case["runs"]["all"]["summary"]
-        meas = all_s["measured"]
-        singles = [k for k in case["runs"] if k.startswith("single_")]
-        for est in ESTIMATORS:
-            for key, label in (("all", "all particles"), ("vpept", "virtual PEPT (pooled)")):
-                e = case["runs"][key]["summary"]["estimators"][est]
-                if not e.get("computed", True):
-                    continue
-                rows.append(dict(case=case["case"], speed_frac=meta["speed"],
-                                 speed_rpm=meta["speed_rpm"], estimator=est, data=label,
-                                 dem_W=meas["net_power_W"], dem_se_W=meas["stderr_W"],
-                                 power_W=e["power_W"], stderr_W=e["stderr_W"],
-                                 ratio=e["power_W"] / meas["net_power_W"],
-                                 agrees=e["agrees"],
-                                 tracers=sum(len(v) for v in case["tracers"].values())
-                                 if key == "vpept" else 0))
-            vals = [case["runs"][k]["summary"]["estimators"][est]["power_W"] for k in singles]
-            if len(vals) >= 2:
-                m = sum(vals) / len(vals)
-                sd = math.sqrt(sum((v - m) ** 2 for v in vals) / (len(vals) - 1))
-                rows.append(dict(case=case["case"], speed_frac=meta["speed"],
-                                 speed_rpm=meta["speed_rpm"], estimator=est,
-                                 data="single tracer per class (mean, sd of %d)" % len(vals),
-                                 dem_W=meas["net_power_W"], dem_se_W=meas["stderr_W"],
-                                 power_W=m, stderr_W=sd, ratio=m / meas["net_power_W"],
-                                 agrees=abs(m - meas["net_power_W"]) < 2 * math.hypot(
-                                     sd, meas["stderr_W"]), tracers=len(vals)))
+        rows += table_rows(case)
     tmp = out + ".csv.tmp"
     with open(tmp, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
@@ -266,41 +392,22 @@ def write_tables(results, out):
           "shell torque after the start-up transient, whole revolutions, one revolution per "
           "block (standard error). Estimators: `peptflow power` on all beads of each class "
           "(dumped positions and velocities) and on virtual PEPT (candidate beads through "
-          "the simulated camera, reconstruction and tracking). 'agrees': within 2 combined "
+          "the simulated camera, reconstruction and tracking). 'agrees' (✓): within 2 combined "
           "standard errors.", ""]
     for case in results:
-        meta = case["meta"]
-        s = case["runs"]["all"]["summary"]
-        meas = s["measured"]
-        reg = s.get("regime", {})
-        md.append("## %s: %.0f%% of critical speed (%.2f rpm)" %
-                  (case["case"], 100 * meta["speed"], meta["speed_rpm"]))
-        md.append("")
-        md.append("DEM shell power %s W over %d revolutions; charge %.3f kg; "
-                  "regime %s; Froude number %.3f; LIGGGHTS wall time %s s." %
-                  (fmt_pe(meas["net_power_W"], meas["stderr_W"]), meas["revolutions"],
-                   sum(case["mass"].values()), "/".join(reg.get("mellmann", ["?"])),
-                   reg.get("froude", float("nan")), case["wall"]))
-        md.append("")
-        md.append("| estimator | data | power (W) | ratio to DEM | agrees |")
-        md.append("|---|---|---:|---:|---|")
-        for r in rows:
-            if r["case"] != case["case"]:
-                continue
-            md.append("| %s | %s | %s | %.3f | %s |" %
-                      (r["estimator"], r["data"], fmt_pe(r["power_W"], r["stderr_W"]),
-                       r["ratio"], "yes" if r["agrees"] else "no"))
-        md.append("")
-    md.append("## Summary: mean |ratio − 1| over the speeds")
+        md += case_section(case, [r for r in rows if r["case"] == case["case"]])
+    md.append("## Summary: mean |ratio − 1| over the cases")
     md.append("")
-    md.append("| estimator | all particles | virtual PEPT (pooled) |")
-    md.append("|---|---:|---:|")
+    md.append("| estimator | class | all particles | virtual PEPT (pooled) |")
+    md.append("|---|---|---:|---:|")
     for est in ESTIMATORS:
-        cells = []
-        for label in ("all particles", "virtual PEPT (pooled)"):
-            v = [abs(r["ratio"] - 1) for r in rows if r["estimator"] == est and r["data"] == label]
-            cells.append("%.3f" % (sum(v) / len(v)) if v else "—")
-        md.append("| %s | %s | %s |" % (est, cells[0], cells[1]))
+        for cls in ["total"] + sorted({r["class"] for r in rows} - {"total"}):
+            cells = []
+            for label in ("all particles", "virtual PEPT (pooled)"):
+                v = [abs(r["ratio"] - 1) for r in rows if r["estimator"] == est and
+                     r["data"] == label and r["class"] == cls]
+                cells.append("%.3f" % (sum(v) / len(v)) if v else "—")
+            md.append("| %s | %s | %s | %s |" % (est, cls, cells[0], cells[1]))
     md.append("")
     tmp = out + ".md.tmp"
     with open(tmp, "w") as f:
