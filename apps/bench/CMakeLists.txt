@@ -15,3 +15,14 @@ target_link_libraries(peptflow_bench_process PRIVATE peptflow::peptflow fmt::fmt
 # Read throughput and peak RSS of the ECAT HR++, GATE and track/ctrack readers.
 add_executable(peptflow_bench_readers bench_readers.cpp)
 target_link_libraries(peptflow_bench_readers PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)
+# In-memory kernel speed and error (birmingham, robust, multi) against a baseline build of the
+# same program linked with an older libpeptflow.a (-DPEPTFLOW_BENCH_BASELINE_LIB=...).
+add_executable(peptflow_bench_kernel bench_kernel.cpp)
+target_link_libraries(peptflow_bench_kernel PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)
+set(PEPTFLOW_BENCH_BASELINE_LIB "" CACHE FILEPATH "older libpeptflow.a for peptflow_bench_kernel_baseline")
+if(PEPTFLOW_BENCH_BASELINE_LIB)
+  add_executable(peptflow_bench_kernel_baseline bench_kernel.cpp)
+  target_include_directories(peptflow_bench_kernel_baseline PRIVATE ${PROJECT_SOURCE_DIR}/lib/include)
+  target_link_libraries(peptflow_bench_kernel_baseline PRIVATE ${PEPTFLOW_BENCH_BASELINE_LIB}
+                        Eigen3::Eigen fmt::fmt hdf5::hdf5 Boost::program_options Threads::Threads)
+endif()

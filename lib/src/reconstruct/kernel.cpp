@@ -38,7 +38,7 @@ namespace peptflow::reconstruct {
 namespace {
 
 constexpr std::size_t kLanes = 8;
-constexpr std::size_t kArrays = 16;
+constexpr std::size_t kArrays = 17;
 /// Relative pivot threshold of the 3x3 LDL^T solve (against the trace): below it the
 /// system is singular to working precision.
 constexpr double kPivotTolerance = 1e-13;
@@ -46,15 +46,16 @@ constexpr double kPivotTolerance = 1e-13;
 constexpr double kRayleighMedian = 1.1774100225154747;
 
 struct Lines {
-  double *ax, *ay, *az, *dx, *dy, *dz, *pxx, *pxy, *pxz, *pyy, *pyz, *pzz, *t, *dev, *m, *tmp;
+  double *ax, *ay, *az, *dx, *dy, *dz, *pxx, *pxy, *pxz, *pyy, *pyz, *pzz, *t, *dev, *m, *tmp,
+      *tmp2;
 };
 
 Lines lines_of(SampleWorkspace& ws) {
   double* b = ws.soa.data();
   const std::size_t c = ws.capacity;
-  return Lines{b,          b + c,      b + 2 * c,  b + 3 * c, b + 4 * c,  b + 5 * c,
-               b + 6 * c,  b + 7 * c,  b + 8 * c,  b + 9 * c, b + 10 * c, b + 11 * c,
-               b + 12 * c, b + 13 * c, b + 14 * c, b + 15 * c};
+  return Lines{b,          b + c,      b + 2 * c,  b + 3 * c,  b + 4 * c,  b + 5 * c,
+               b + 6 * c,  b + 7 * c,  b + 8 * c,  b + 9 * c,  b + 10 * c, b + 11 * c,
+               b + 12 * c, b + 13 * c, b + 14 * c, b + 15 * c, b + 16 * c};
 }
 
 /// sum m_i P_i (6), sum m_i a_i (3), sum m_i.
@@ -105,21 +106,20 @@ PEPTFLOW_HOT Normal accumulate(const Lines& L, std::size_t npad) {
 
 /// What a distance pass found besides the distances.
 struct DistanceStats {
-  double err = 0;                // sum m_i dev_i
-  double max_used = -1.0;        // largest dev among m_i > 0 (-1 if none)
-  std::size_t arg_max_used = 0;  // its lowest index
+  double err = 0;          // sum m_i dev_i
+  double max_used = -1.0;  // largest dev among m_i > 0 (-1 if none)
   double min_unused = std::numeric_limits<double>::infinity();  // smallest dev, m_i = 0
 };
 
 /// Squared distances of all npad lines to p into L.dev, with their sum over the set and
-/// the extremes that decide whether the set changes. Padding lines sit at 1e150 mm, so
-/// their distance is huge (finite) and they are never the closest unused line.
+/// the extremes that decide whether the set changes (the index of the largest is found by
+/// arg_extreme only when it is needed). Padding lines sit at 1e150 mm, so their distance
+/// is huge (finite) and they are never the closest unused line.
 PEPTFLOW_HOT DistanceStats distances(const Lines& L, std::size_t npad, const double p[3]) {
   const double inf = std::numeric_limits<double>::infinity();
-  Vec e = {}, mx = splat(-1.0), mi = {}, mn = splat(inf), idx;
-  for (std::size_t l = 0; l < kLanes; ++l) idx[l] = static_cast<double>(l);
+  Vec e = {}, mx = splat(-1.0), mn = splat(inf);
   const Vec px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
-  const Vec step = splat(static_cast<double>(kLanes)), minus1 = splat(-1.0), vinf = splat(inf);
+  const Vec minus1 = splat(-1.0), vinf = splat(inf);
   for (std::size_t i = 0; i < npad; i += kLanes) {
     const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
     const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
@@ -131,20 +131,13 @@ PEPTFLOW_HOT DistanceStats distances(const Lines& L, std::size_t npad, const dou
     e += w * d2;
     const auto used = w > 0.0;
     const Vec du = used ? d2 : minus1;
-    const auto bigger = du > mx;
-    mx = bigger ? du : mx;
-    mi = bigger ? idx : mi;
+    mx = du > mx ? du : mx;
     const Vec dn = used ? vinf : d2;
     mn = dn < mn ? dn : mn;
-    idx += step;
   }
   DistanceStats st;
   for (std::size_t l = 0; l < kLanes; ++l) {
-    const auto li = static_cast<std::size_t>(mi[l]);
-    if (mx[l] > st.max_used || (mx[l] == st.max_used && li < st.arg_max_used)) {
-      st.max_used = mx[l];
-      st.arg_max_used = li;
-    }
+    st.max_used = std::max(st.max_used, mx[l]);
     st.min_unused = std::min(st.min_unused, mn[l]);
   }
   st.err = hsum(e);
@@ -236,14 +229,45 @@ bool well_conditioned(const Normal& N, double ratio) {
   return eigen_ratio(N) >= ratio;
 }
 
+/// The k-th smallest (0-based, k < n) of src[0, n): the value std::nth_element finds, by a
+/// three-way quickselect whose partition has no data-dependent branch (the smaller and the
+/// larger values are written to the two ends of the other buffer; a and b are scratch of n
+/// values, src may be b). Values are finite.
+double select_kth(const double* src, double* a, double* b, std::size_t n, std::size_t k) {
+  const double* in = src;
+  for (int round = 0; n > 32 && round < 24; ++round) {
+    const double x = in[0], y = in[n / 2], z = in[n - 1];
+    const double pivot = std::max(std::min(x, y), std::min(std::max(x, y), z));
+    std::size_t nl = 0, ng = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = in[i];
+      a[nl] = v;  // both slots are free: nl + ng <= i
+      a[n - 1 - ng] = v;
+      nl += v < pivot ? 1 : 0;
+      ng += v > pivot ? 1 : 0;
+    }
+    if (k >= nl && k < n - ng) return pivot;
+    in = a;
+    if (k < nl) {
+      n = nl;
+    } else {  // the larger values, at the back of a
+      k -= n - ng;
+      in = a + (n - ng);
+      n = ng;
+    }
+    std::swap(a, b);
+  }
+  if (in != a) std::copy(in, in + n, a);
+  std::nth_element(a, a + k, a + n);
+  return a[k];
+}
+
 /// Makes the set (m = 1) the `keep` lines of [0, n) with the smallest distance, ties
 /// broken by lower index (uses L.tmp). After the threshold step the set is always a
 /// distance-prefix of all lines, so pept's "restore the closest unused line until nfin"
 /// and "remove the furthest used line until fewer than before" both end in this set.
 void keep_smallest(const Lines& L, std::size_t n, std::size_t keep) {
-  std::copy(L.dev, L.dev + n, L.tmp);
-  std::nth_element(L.tmp, L.tmp + (keep - 1), L.tmp + n);
-  const double v = L.tmp[keep - 1];
+  const double v = select_kth(L.dev, L.tmp, L.tmp2, n, keep - 1);
   std::size_t below = 0;
   for (std::size_t i = 0; i < n; ++i) below += L.dev[i] < v ? 1 : 0;
   std::size_t ties = keep - below;  // lines at exactly v to keep, lowest index first
@@ -290,12 +314,12 @@ PEPTFLOW_HOT std::size_t arg_extreme(const Lines& L, std::size_t npad, bool want
 /// Lower median of dev over lines [0, n) with m > 0 (uses L.tmp). 0 if none.
 double median_dev(const Lines& L, std::size_t n) {
   std::size_t k = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (L.m[i] > 0.0) L.tmp[k++] = L.dev[i];
+  for (std::size_t i = 0; i < n; ++i) {
+    L.tmp[k] = L.dev[i];
+    k += L.m[i] > 0.0 ? 1 : 0;
+  }
   if (k == 0) return 0.0;
-  const std::size_t mid = (k - 1) / 2;
-  std::nth_element(L.tmp, L.tmp + mid, L.tmp + k);
-  return L.tmp[mid];
+  return select_kth(L.tmp, L.tmp2, L.tmp, k, (k - 1) / 2);
 }
 
 /// Copies, centres and reduces the sample into SoA form. Returns the number of usable
@@ -415,7 +439,7 @@ PEPTFLOW_HOT Status classic(const Lines& L, std::size_t n, std::size_t npad, std
     if (ds.max_used <= thr2 && ds.min_unused > thr2) {
       // The threshold keeps exactly the current set, so pept drops the furthest line
       // (lowest index among equals): update the sums by that one line.
-      const std::size_t j = ds.arg_max_used;
+      const std::size_t j = arg_extreme(L, npad, true);
       L.m[j] = 0.0;
       N.a[0] -= L.pxx[j];
       N.a[1] -= L.pxy[j];
