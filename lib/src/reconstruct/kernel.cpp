@@ -72,10 +72,12 @@ using VecU = double __attribute__((vector_size(kLanes * sizeof(double)), aligned
 PEPTFLOW_HOT Vec load(const double* p) { return *reinterpret_cast<const VecU*>(p); }
 PEPTFLOW_HOT void store(double* p, Vec v) { *reinterpret_cast<VecU*>(p) = v; }
 PEPTFLOW_HOT Vec splat(double x) { return Vec{} + x; }
-PEPTFLOW_HOT double hsum(Vec v) {  // fixed order: deterministic
-  double acc = 0;
-  for (std::size_t l = 0; l < kLanes; ++l) acc += v[l];
-  return acc;
+using Vec4 = double __attribute__((vector_size(4 * sizeof(double))));
+using Vec2 = double __attribute__((vector_size(2 * sizeof(double))));
+PEPTFLOW_HOT double hsum(Vec v) {  // fixed pairwise order: deterministic
+  const Vec4 h = Vec4{v[0], v[1], v[2], v[3]} + Vec4{v[4], v[5], v[6], v[7]};
+  const Vec2 q = Vec2{h[0], h[1]} + Vec2{h[2], h[3]};
+  return q[0] + q[1];
 }
 
 PEPTFLOW_HOT Normal reduce(const Vec s[10]) {
