@@ -147,6 +147,22 @@ TEST_CASE("errors name the file, the line and the key", "[config]") {
   CHECK_THAT(error_of(with("speed = 55", "speed 55")), Contains("/cfg/exp.ini:7:"));
 }
 
+TEST_CASE("[track] velocity window: points or ms, not both", "[config]") {
+  using Catch::Contains;
+  // Neither: the chain's default of 1/20 revolution (pipeline/classes.hpp).
+  const auto none = parse_experiment(kMinimal, "/cfg/exp.ini");
+  CHECK(!none.track.velocity_window);
+  CHECK(!none.track.velocity_window_ms);
+  const auto ms = parse_experiment(kMinimal + "[track]\nvelocity_window_ms = 40\n", "/cfg/exp.ini");
+  CHECK(*ms.track.velocity_window_ms == 40.0);
+  CHECK_THAT(error_of(kMinimal + "[track]\nvelocity_window = 7\nvelocity_window_ms = 40\n"),
+             Contains("/cfg/exp.ini:21:") && Contains("not both"));
+  CHECK_THAT(error_of(kMinimal + "[track]\nvelocity_window = 8\n"),
+             Contains("'track.velocity_window'") && Contains("odd"));
+  CHECK_THAT(error_of(kMinimal + "[track]\nvelocity_window_ms = 20000\n"),
+             Contains("'track.velocity_window_ms'") && Contains("10 s"));
+}
+
 TEST_CASE("comments after values and blank lines are ignored", "[config]") {
   const auto cfg = parse_experiment(
       with("speed = 55", "\n   # a comment line\nspeed = 42   # rpm ; really"), "/cfg/exp.ini");
