@@ -22,7 +22,7 @@ set(PEPTFLOW_REPORT_SOURCES
   src/report/svg.cpp
   src/report/html.cpp
   src/report/headline.cpp
-  src/report/fields_hdf5.cpp
+  src/report/cells.cpp
   src/report/vtk.cpp
 )
 include(src/io/adac/sources.cmake)

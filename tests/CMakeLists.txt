@@ -62,6 +62,7 @@ include(package/CMakeLists.txt)
 peptflow_add_test(test_report
   report/report_test.cpp
   report/vtk_test.cpp
+  report/cells_test.cpp
   report/headline_test.cpp
 )
 peptflow_add_test(test_config config/config_test.cpp)

@@ -30,7 +30,7 @@ int run_bin(const std::vector<std::string>& args) {
       "into the mill frame and writes the time-weighted Eulerian fields of every cell:\n"
       "class,cell,ir,it,x_mm,y_mm,area_mm2,f,mass_kg,vx,vy,vz,vt,vr,speed,omega,samples,passes.\n"
       "No torque log is needed. HDF5: one group per class under /fields, one dataset per\n"
-      "quantity (see report/html.hpp). .partial: the binned sums of every class and time\n"
+      "column, the same names (docs/cells.md). .partial: the binned sums of every class and time\n"
       "block with their provenance, which `peptflow merge` adds up (docs/campaigns.md).",
       visible, hidden, pos, args);
   const auto ext = std::filesystem::path(output).extension();

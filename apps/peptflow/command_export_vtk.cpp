@@ -37,8 +37,9 @@ int run_export_vtk(const std::vector<std::string>& args) {
       "--trajectories: one polyline per tracer with point data time (ms), tracer, error,\n"
       "velocity and speed (m/s, when the file has vx, vy, vz).\n"
       "--config: reads and tracks every size class as `peptflow bin` does and writes\n"
-      "OUTDIR/grid.vtu (mill frame, Z = 0 plane; cell data CLASS_occupancy, _velocity,\n"
-      "_speed, _omega, _samples, _mass_kg and, with a constant [mill] speed, _power_W) and\n"
+      "OUTDIR/grid.vtu (mill frame, Z = 0 plane; cell data CLASS_COLUMN for the columns of\n"
+      "cells.csv, e.g. CLASS_f, _omega, _mass_kg, with a constant [mill] speed _cell_power_W,\n"
+      "and CLASS_velocity) and\n"
       "OUTDIR/trajectories_CLASS.vtp (mill frame).",
       visible, hidden, pos, args);
   if (trajectories.empty() == config_path.empty())

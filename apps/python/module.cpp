@@ -26,6 +26,7 @@
 #include "peptflow/io/writer.hpp"
 #include "peptflow/pipeline/experiment.hpp"
 #include "peptflow/reconstruct/reconstruct.hpp"
+#include "peptflow/report/cells.hpp"
 #include "peptflow/report/html.hpp"
 #include "peptflow/report/vtk.hpp"
 #include "peptflow/sim/simulator.hpp"
@@ -93,28 +94,15 @@ io::ReadOptions read_options(const std::string& format) {
   return o;
 }
 
-py::dict fields_dict(const grid::ClassGrid& g, double mass_kg, double gravity) {
-  const std::size_t n = g.cell_count();
-  std::vector<double> f(n), x(n), y(n), vx(n), vy(n), vz(n), vt(n), vr(n), speed(n), omega(n),
-      samples(n), power(n), cx(n), cy(n), area(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const grid::CellField c = g.field(i);
-    const grid::CellGeometry geo = g.geometry(i);
-    f[i] = c.f, x[i] = c.x_mm, y[i] = c.y_mm, vx[i] = c.vx, vy[i] = c.vy, vz[i] = c.vz;
-    vt[i] = c.vt, vr[i] = c.vr, speed[i] = c.speed, omega[i] = c.omega;
-    samples[i] = static_cast<double>(c.samples);
-    cx[i] = geo.x_mm, cy[i] = geo.y_mm, area[i] = geo.area_mm2;
-    power[i] = c.occupied ? mass_kg * c.f * gravity * 1e-3 * c.x_mm * c.omega : 0.0;
-  }
+/// A class's cell table (report::cell_table: the columns of cells.csv) as arrays.
+py::dict fields_dict(const report::NamedGrid& ng) {
+  report::CellTable t = report::cell_table(ng);
+  const std::size_t n = ng.grid->cell_count();
   py::dict d;
-  auto put = [&](const char* name, std::vector<double>& v) { d[name] = adopt(std::move(v), n, 0); };
-  put("f", f), put("x_mm", x), put("y_mm", y), put("vx", vx), put("vy", vy), put("vz", vz);
-  put("vt", vt), put("vr", vr), put("speed", speed), put("omega", omega), put("samples", samples);
-  put("cell_x_mm", cx), put("cell_y_mm", cy), put("area_mm2", area);
-  if (mass_kg > 0.0) put("power_W", power);
-  d["has_velocity"] = g.has_velocity();
-  d["observed_s"] = g.observed_time_s();
-  d["fraction_outside"] = g.fraction_outside();
+  for (auto& c : t.columns) d[py::str(c.name)] = adopt(std::move(c.values), n, 0);
+  d["has_velocity"] = ng.grid->has_velocity();
+  d["observed_s"] = ng.grid->observed_time_s();
+  d["fraction_outside"] = ng.grid->fraction_outside();
   return d;
 }
 
@@ -337,7 +325,7 @@ PYBIND11_MODULE(_core, m) {
         }
         py::dict out;
         for (const auto& run : runs) {
-          py::dict d = fields_dict(run.binned.total, 0.0, cfg.power.g);
+          py::dict d = fields_dict({run.name, &run.binned.total, run.mass_kg, 0.0, cfg.power.g});
           d["tracers"] = run.binned.tracers;
           out[py::str(run.name)] = d;
         }

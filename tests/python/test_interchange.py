@@ -145,17 +145,17 @@ def test_grid_vtu_carries_cell_power(data_dir, scratch):
     _, c = vtk_arrays(root, "Cells")
     assert np.all(c["types"][1] == 7) and len(c["offsets"][1]) == cells
     for name in ("3mm", "6mm"):
-        f = cd[f"{name}_occupancy"][1]
+        f = cd[f"{name}_f"][1]
         assert len(f) == cells and np.allclose(f, fields[name]["f"], rtol=1e-12, atol=0)
         assert cd[f"{name}_velocity"][0] == 3 and len(cd[f"{name}_velocity"][1]) == 3 * cells
         # Summed over all cells, the per-cell power is the cell-wise estimator over all cells.
-        total = cd[f"{name}_power_W"][1].sum()
+        total = cd[f"{name}_cell_power_W"][1].sum()
         expected = s["estimators"]["cellwise_all"]["per_class"][name]["power_W"]
         assert total == pytest.approx(expected, rel=1e-9)
         mass = cd[f"{name}_mass_kg"][1].sum()
         assert mass == pytest.approx(s["classes"][0 if name == "3mm" else 1]["mass_kg"]
                                      * f.sum(), rel=1e-12)
-    assert "charge_occupancy" in cd
+    assert "charge_f" in cd
 
 
 def test_cli_export_vtk(data_dir, scratch, cli):
@@ -166,7 +166,7 @@ def test_cli_export_vtk(data_dir, scratch, cli):
     for name in ("grid.vtu", "trajectories_3mm.vtp", "trajectories_6mm.vtp"):
         ET.parse(out / name)  # well-formed XML
     piece, cd = vtk_arrays(ET.parse(out / "grid.vtu").getroot(), "CellData")
-    assert "3mm_power_W" in cd  # [mill] speed = 55 rpm is constant
+    assert "3mm_cell_power_W" in cd  # [mill] speed = 55 rpm is constant
     root = ET.parse(out / "trajectories_3mm.vtp").getroot()
     piece, pd = vtk_arrays(root, "PointData")
     assert int(piece.get("NumberOfLines")) == 3  # three tracers per class

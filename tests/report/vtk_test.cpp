@@ -79,8 +79,10 @@ TEST_CASE("grids: one polygon per cell, fields per class, layouts must match", "
   // Inner ring: 3 outer-arc points + the centre; outer ring: 3 + 3 points.
   CHECK(doc.find("NumberOfPoints=\"" + std::to_string(4 * 4 + 4 * 6) + "\"") != std::string::npos);
   CHECK(array_text(doc, "types") == "7 7 7 7 7 7 7 7");
-  CHECK(array_text(doc, "a_occupancy") == "0 0 0 0 0 0 0 0");
-  CHECK(doc.find("a_power_W") == std::string::npos);  // no mass, no speed
+  CHECK(array_text(doc, "a_f") == "0 0 0 0 0 0 0 0");
+  CHECK(array_text(doc, "a_cell") == "0 1 2 3 4 5 6 7");
+  CHECK(array_text(doc, "a_ir") == "0 0 0 0 1 1 1 1");
+  CHECK(doc.find("a_cell_power_W") == std::string::npos);  // no speed
 
   grid::GridOptions other = o;
   other.nr = 3;

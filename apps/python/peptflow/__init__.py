@@ -222,8 +222,9 @@ def track(locations, expected_tracers: int = 0, max_gap_ms: float = 50.0,
 
 def bin(config: PathLike) -> Dict[str, dict]:
     """The Eulerian cell fields of every size class of an experiment file (as ``peptflow
-    bin``): {class: {"f", "vx", "vy", "vz", "vt", "vr", "speed", "omega", "samples",
-    "x_mm", "y_mm", "cell_x_mm", "cell_y_mm", "area_mm2": arrays per cell, ...}}."""
+    bin``): {class: {"cell", "ir", "it", "x_mm", "y_mm", "area_mm2", "f", "mass_kg", "vx",
+    "vy", "vz", "vt", "vr", "speed", "omega", "samples", "passes": arrays per cell (the
+    columns of cells.csv, docs/cells.md), ...}}."""
     return _core.bin_config(_os.fspath(config))
 
 

@@ -107,6 +107,12 @@ void check_class(const grid::ClassGrid& g, double mass_kg, std::size_t mask_size
 }
 }  // namespace
 
+double cell_power_w(const grid::CellField& f, double mass_kg, double gravity) noexcept {
+  if (!f.occupied) return 0.0;
+  // tau_i = m_i g X_i (N m), times the cell's mean angular velocity (rad/s).
+  return mass_kg * f.f * gravity * (f.x_mm * 1e-3) * f.omega;
+}
+
 double cellwise_power(const grid::ClassGrid& g, double mass_kg, std::span<const char> mask,
                       const PowerOptions& o) {
   o.validate();
@@ -116,10 +122,7 @@ double cellwise_power(const grid::ClassGrid& g, double mass_kg, std::span<const 
   double p = 0.0;
   for (std::size_t i = 0; i < g.cell_count(); ++i) {
     if (!mask[i]) continue;
-    const grid::CellField f = g.field(i);
-    if (!f.occupied) continue;
-    // tau_i = m_i g X_i (N m), times the cell's mean angular velocity (rad/s).
-    p += m * f.f * gx * (f.x_mm * 1e-3) * f.omega;
+    p += cell_power_w(g.field(i), m, gx);
   }
   return p;
 }

@@ -14,6 +14,7 @@
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/core/version.hpp"
+#include "peptflow/power/estimators.hpp"
 #include "peptflow/power/uncertainty.hpp"
 #include "peptflow/report/json.hpp"
 #include "peptflow/report/svg.hpp"
@@ -31,17 +32,6 @@ std::size_t idx(Estimator e) { return static_cast<std::size_t>(e); }
 
 bool computed(const pipeline::ExperimentResult& r, Estimator e) {
   return r.power.has_velocity || e == Estimator::lever_arm;
-}
-
-/// Power of each cell of one class: M f_i g X_i omega_i (W).
-std::vector<double> cell_power(const grid::ClassGrid& g, double mass_kg, double gravity) {
-  std::vector<double> p(g.cell_count(), 0.0);
-  for (std::size_t i = 0; i < g.cell_count(); ++i) {
-    const grid::CellField c = g.field(i);
-    if (!c.occupied) continue;
-    p[i] = mass_kg * c.f * gravity * 1e-3 * c.x_mm * c.omega;
-  }
-  return p;
 }
 
 /// Edges and values of a grid as a CellMap, values from `value(cell)`.
@@ -171,10 +161,9 @@ std::string maps_for(const std::string& title, const grid::ClassGrid& g, double 
     mo.title = title + ": cell power";
     mo.value_label = "m g X \u03c9 (W)";
     mo.diverging = true;
-    const std::vector<double> p = cell_power(g, mass_kg, gravity);
     const CellMap pm = make_map(g, [&](std::size_t c, double& v) {
       if (g.occupancy(c) <= 0.0) return false;
-      v = p[c];
+      v = power::cell_power_w(g.field(c), mass_kg, gravity);
       return true;
     });
     html += cell_map_svg(pm, {}, mo);
@@ -493,53 +482,6 @@ std::string summary_json(const pipeline::ExperimentResult& r) {
   return j.str() + "\n";
 }
 
-namespace {
-/// A text field of a CSV table, quoted as RFC 4180 wants when it holds the separator, a
-/// quote or a line break (a class named "a,b" must not add a column).
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string q = "\"";
-  for (char ch : text) {
-    if (ch == '"') q += '"';
-    q += ch;
-  }
-  return q + '"';
-}
-}  // namespace
-
-std::string cell_fields_csv(const std::vector<NamedGrid>& grids) {
-  bool with_power = !grids.empty();
-  for (const auto& g : grids) with_power = with_power && g.omega_rad_s > 0.0;
-  std::string out =
-      "class,cell,ir,it,x_mm,y_mm,area_mm2,f,mass_kg,vx,vy,vz,vt,vr,speed,omega,samples,passes";
-  out += with_power ? ",cell_power_W\n" : "\n";
-  for (const auto& ng : grids) {
-    const grid::ClassGrid& g = *ng.grid;
-    const auto& o = g.options();
-    const std::vector<double> p = cell_power(g, ng.mass_kg, ng.g);
-    for (std::size_t i = 0; i < g.cell_count(); ++i) {
-      const grid::CellField f = g.field(i);
-      const grid::CellGeometry geo = g.geometry(i);
-      std::size_t a = 0, b = 0;
-      if (o.kind == grid::GridKind::polar) {
-        a = i / o.ntheta;
-        b = i % o.ntheta;
-      } else {
-        a = i % o.nx;
-        b = i / o.nx;
-      }
-      const double x = f.occupied ? f.x_mm : geo.x_mm, y = f.occupied ? f.y_mm : geo.y_mm;
-      out += fmt::format(
-          "{},{},{},{},{:.6g},{:.6g},{:.6g},{:.8g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
-          "{:.6g},{:.6g},{:.6g},{},{}",
-          csv_field(ng.name), i, a, b, x, y, geo.area_mm2, f.f, ng.mass_kg * f.f, f.vx, f.vy, f.vz,
-          f.vt, f.vr, f.speed, f.omega, f.samples, f.passes);
-      out += with_power ? fmt::format(",{:.6g}\n", p[i]) : "\n";
-    }
-  }
-  return out;
-}
-
 std::string estimators_csv(const pipeline::ExperimentResult& r) {
   // The last three columns: degrees of freedom, 95 % half-width, where the error comes from
   // (power/uncertainty.hpp); empty where the error is not determined.
@@ -552,7 +494,7 @@ std::string estimators_csv(const pipeline::ExperimentResult& r) {
   for (Estimator e : kEstimators) {
     if (!computed(r, e)) continue;
     for (const auto& c : r.power.classes)
-      out += fmt::format("{},{},{:.6g},{:.6g},{}\n", power::to_string(e), csv_field(c.name),
+      out += fmt::format("{},{},{:.6g},{:.6g},{}\n", power::to_string(e), csv_quote(c.name),
                          c[e].value_w, c[e].stderr_w, tail(c[e]));
     out += fmt::format("{},total,{:.6g},{:.6g},{}{}\n", power::to_string(e), r.power[e].value_w,
                        r.power[e].stderr_w, r.agrees[idx(e)] ? "yes" : "no", tail(r.power[e]));

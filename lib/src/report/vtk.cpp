@@ -207,38 +207,21 @@ std::string grids_vtu(const std::vector<NamedGrid>& grids, const VtkGridOptions&
       "header_type=\"UInt64\">\n  <UnstructuredGrid>\n";
   out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", points.size() / 3,
                      cells);
-  out += fmt::format("      <CellData Scalars=\"{}_occupancy\" Vectors=\"{}_velocity\">\n",
+  out += fmt::format("      <CellData Scalars=\"{}_f\" Vectors=\"{}_velocity\">\n",
                      grids.front().name, grids.front().name);
   for (const auto& ng : grids) {
-    const grid::ClassGrid& g = *ng.grid;
-    std::vector<double> f(cells), vel(3 * cells), speed(cells), omega(cells), samples(cells),
-        mass(cells), power(cells);
-    for (std::size_t i = 0; i < cells; ++i) {
-      const grid::CellField c = g.field(i);
-      f[i] = c.f;
-      vel[3 * i] = c.vx;
-      vel[3 * i + 1] = c.vy;
-      vel[3 * i + 2] = c.vz;
-      speed[i] = c.speed;
-      omega[i] = c.omega;
-      samples[i] = static_cast<double>(c.samples);
-      mass[i] = ng.mass_kg * c.f;
-      // Cell-wise power m_i g X_i omega_i (X in m): as report::cell_fields_csv.
-      power[i] = c.occupied ? ng.mass_kg * c.f * ng.g * 1e-3 * c.x_mm * c.omega : 0.0;
-      for (double v :
-           {f[i], vel[3 * i], vel[3 * i + 1], vel[3 * i + 2], speed[i], omega[i], power[i]})
-        check_finite(v, "a cell field", i);
-    }
-    data_array(out, ng.name + "_occupancy", 1, f);
-    if (g.has_velocity()) {
+    const CellTable t = cell_table(ng);
+    for (const auto& c : t.columns)
+      for (std::size_t i = 0; i < cells; ++i) check_finite(c.values[i], "a cell field", i);
+    for (const auto& c : t.columns) data_array(out, ng.name + "_" + c.name, 1, c.values);
+    if (ng.grid->has_velocity()) {
+      // The velocity as one 3-component array too, for glyphs.
+      std::vector<double> vel(3 * cells);
+      const CellColumn* v[3] = {t.find("vx"), t.find("vy"), t.find("vz")};
+      for (std::size_t i = 0; i < cells; ++i)
+        for (std::size_t k = 0; k < 3; ++k) vel[3 * i + k] = v[k]->values[i];
       data_array(out, ng.name + "_velocity", 3, vel);
-      data_array(out, ng.name + "_speed", 1, speed);
-      data_array(out, ng.name + "_omega", 1, omega);
     }
-    data_array(out, ng.name + "_samples", 1, samples);
-    if (ng.mass_kg > 0.0) data_array(out, ng.name + "_mass_kg", 1, mass);
-    if (ng.mass_kg > 0.0 && ng.omega_rad_s > 0.0 && g.has_velocity())
-      data_array(out, ng.name + "_power_W", 1, power);
   }
   out += "      </CellData>\n      <Points>\n";
   data_array(out, "Points", 3, points);

@@ -143,6 +143,11 @@ std::vector<char> cell_set(const grid::ClassGrid& charge, CellSet set, const Pow
 /// M_k / (1 - g.fraction_outside()): the class mass spread over the grid's inside (kg).
 double inside_mass(const grid::ClassGrid& g, double mass_kg) noexcept;
 
+/// Power of one cell: m f_i g X_i omega_i (W), with m the class mass spread over the cells
+/// (kg), g the gravity across the axis (m/s^2), X_i in m; 0 for an empty cell. The one place
+/// the cell-power formula is written: the estimator sums it, the cell tables show it.
+double cell_power_w(const grid::CellField& cell, double mass_kg, double gravity) noexcept;
+
 /// Cell-wise power of one class grid over the cells where `mask` is non-zero (W).
 double cellwise_power(const grid::ClassGrid& g, double mass_kg, std::span<const char> mask,
                       const PowerOptions& options);

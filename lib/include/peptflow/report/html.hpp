@@ -22,6 +22,7 @@
 
 #include "peptflow/grid/eulerian.hpp"
 #include "peptflow/pipeline/experiment.hpp"
+#include "peptflow/report/cells.hpp"
 
 namespace peptflow::report {
 
@@ -41,26 +42,6 @@ std::string render_report(const pipeline::ExperimentResult& result,
 
 /// summary.json text.
 std::string summary_json(const pipeline::ExperimentResult& result);
-
-/// One named grid for a table of cell fields.
-struct NamedGrid {
-  std::string name;
-  const grid::ClassGrid* grid = nullptr;
-  double mass_kg = 0.0;      ///< for cell mass and power; 0: not given
-  double omega_rad_s = 0.0;  ///< > 0: add the cell power column
-  double g = 9.81;
-};
-
-/// CSV of per-cell fields: class, cell, ir, it, x_mm, y_mm, area_mm2, f, mass_kg, vx, vy, vz,
-/// vt, vr, speed, omega, samples, passes (and cell_power_W when omega_rad_s > 0 for all).
-std::string cell_fields_csv(const std::vector<NamedGrid>& grids);
-
-/// The same fields as HDF5 at `path` (atomically): root attributes grid_kind, n1, n2 (nr,
-/// ntheta or nx, ny), radius_mm, length_mm, frame; per class the group /fields/NAME with
-/// attributes mass_kg, observed_s, fraction_outside and 1-D datasets (one value per cell,
-/// in cell order, each with a `units` attribute): f, x, y, area, vx, vy, vz, vt, vr,
-/// speed, omega, samples, passes. Throws IoError.
-void write_cell_fields_hdf5(const std::vector<NamedGrid>& grids, const std::filesystem::path& path);
 
 /// CSV of the estimators: estimator, class ("total" for the sum), power_W, stderr_W,
 /// then the measured power and its standard error on a row of its own.

@@ -11,10 +11,10 @@
 // plane Z = 0 of the mill frame (mm; X horizontal towards the rising charge, Y up): polar
 // cells are annular sectors drawn with `arc_segments` straight segments per arc, cartesian
 // cells are quads. The fields are integrated over the mill length. Cell data, for each
-// named grid NAME (a size class, or "charge"): NAME_occupancy (time fraction f_i),
-// NAME_velocity (3 components vx, vy, vz, m/s), NAME_speed (mean |v|, m/s), NAME_omega
-// (rad/s), NAME_samples, and with a mass NAME_mass_kg, and with a mass and a mill speed
-// NAME_power_W (m_i g X_i omega_i, the cell-wise power of the seed paper). Empty cells hold 0.
+// named grid NAME (a size class, or "charge"): NAME_COLUMN for every column of its cell
+// table (report/cells.hpp, docs/cells.md: NAME_f, NAME_x_mm, ..., NAME_omega, NAME_samples,
+// NAME_passes, and with a mill speed NAME_cell_power_W), and, when the grid has velocities,
+// NAME_velocity (3 components vx, vy, vz, m/s). Empty cells hold 0.
 //
 // Numbers are written in ASCII with the shortest round-trip decimal form, so a reader gets
 // the same doubles back. Files are written atomically (AtomicOutput). Non-finite values are
@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "peptflow/core/batch.hpp"
-#include "peptflow/report/html.hpp"
+#include "peptflow/report/cells.hpp"
 
 namespace peptflow::report {
 

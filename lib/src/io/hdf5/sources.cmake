@@ -3,4 +3,5 @@ list(APPEND PEPTFLOW_IO_SOURCES
   src/io/hdf5/hdf5_schema.cpp
   src/io/hdf5/hdf5_reader.cpp
   src/io/hdf5/hdf5_writer.cpp
+  src/io/hdf5/hdf5_columns.cpp
 )
