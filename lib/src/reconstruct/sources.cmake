@@ -1,6 +1,7 @@
 list(APPEND PEPTFLOW_RECONSTRUCT_SOURCES
   src/reconstruct/birmingham.cpp
   src/reconstruct/kernel.cpp
+  src/reconstruct/kernel_select.cpp
   src/reconstruct/options.cpp
   src/reconstruct/reconstruct.cpp
   src/reconstruct/stream.cpp
