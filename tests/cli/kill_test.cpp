@@ -136,7 +136,7 @@ TEST_CASE("Ctrl-C stops reconstruct cleanly: 'interrupted', exit 130, previous o
           "[robustness][kill]") {
   const fs::path dir = peptflow::test::fresh_dir("interrupt");
   // A long simulated recording: 6e6 LoRs through the multi-tracer method (~1.7 M LoRs/s)
-  // on one thread is a run of over 3 s on an idle machine, interrupted after 300 ms.
+  // on one thread is a run of over 3 s on an idle machine, interrupted once it is under way.
   const fs::path input = dir / "long.h5";
   {
     const auto [code, secs] =
@@ -152,7 +152,20 @@ TEST_CASE("Ctrl-C stops reconstruct cleanly: 'interrupted', exit 130, previous o
       "reconstruct", input.string(), "--threads", "1",  "--chunk",
       "4096",        "--method",     "multi",     "-o", (out / "loc.csv").string()};
   Child child(args, dir / "int.err");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Wait for a real sign that the run is under way (not a fixed sleep, which a loaded
+  // machine outlasts before the process has even installed its handler): the output's
+  // temporary ".loc.csv.tmp-PID-N" exists once main has installed the Ctrl-C handler and the
+  // command has opened its input and created its writer; the run then lasts seconds more.
+  const std::string temp_prefix = ".loc.csv.tmp-" + std::to_string(child.pid()) + "-";
+  const auto started = [&] {
+    for (const auto& e : fs::directory_iterator(out))
+      if (e.path().filename().string().rfind(temp_prefix, 0) == 0) return true;
+    return false;
+  };
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!started() && std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  REQUIRE(started());
   child.signal(SIGINT);
   const int status = child.wait();
   const std::string err = peptflow::test::read_file(dir / "int.err");
