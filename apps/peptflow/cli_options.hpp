@@ -37,6 +37,10 @@ po::variables_map parse_command_line(const std::string& name, const std::string&
                                      const po::positional_options_description& positional,
                                      const std::vector<std::string>& args);
 
+/// Writes a note (a line ending in '\n') on stderr; never throws: a closed or full stderr
+/// loses the note, not the run.
+void print_note(const std::string& line) noexcept;
+
 /// The help line of a table entry: its help and unit.
 std::string table_help(const std::string& help, const std::string& unit);
 

@@ -77,6 +77,9 @@ int run_reconstruct(const std::vector<std::string>& args) {
       "reason, never written. The output appears only when complete.",
       visible, hidden, pos, args);
   apply_table_flags("reconstruct", vm, table, o);  // a bad value: exit 2 naming the flag
+  for (const auto& ignored : reconstruct::ignored_options(o))
+    print_note(fmt::format("peptflow: note: reconstruct: option '{}' {}\n",
+                           table.find(ignored.name)->flag(), ignored.reason));
   o.cancel = interrupt_flag();
 
   io::ReadOptions ropts;

@@ -4,7 +4,7 @@
 set(PEPTFLOW_PYTHON_DIR ${CMAKE_BINARY_DIR}/python CACHE INTERNAL "")
 set(PEPTFLOW_PYTHON_EXECUTABLE ${Python_EXECUTABLE} CACHE INTERNAL "")
 set(PEPTFLOW_PYTHON_VERSION ${Python_VERSION_MAJOR}.${Python_VERSION_MINOR} CACHE INTERNAL "")
-pybind11_add_module(peptflow_python MODULE module.cpp)
+pybind11_add_module(peptflow_python MODULE module.cpp arrays.cpp)
 set_target_properties(peptflow_python PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${PEPTFLOW_PYTHON_DIR}/peptflow)
 target_link_libraries(peptflow_python PRIVATE peptflow::peptflow peptflow_warnings)

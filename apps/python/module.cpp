@@ -11,12 +11,16 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "arrays.hpp"
 #include "peptflow/config/experiment.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/core/options.hpp"
@@ -59,32 +63,17 @@ py::tuple to_python(RowBatch<N>&& batch) {
   return py::make_tuple(core, extras);
 }
 
-/// The array as C-contiguous float64 with N columns: the same object when it already is.
-template <std::size_t N>
-py::array_t<double, py::array::c_style> as_rows(const py::array& a, const char* what) {
-  auto rows = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-  if (!rows) throw py::type_error(std::string(what) + ": expected a float array");
-  if (rows.ndim() != 2 || rows.shape(1) != static_cast<py::ssize_t>(N))
-    throw py::value_error(std::string(what) + ": expected an array of shape (n, " +
-                          std::to_string(N) + ")");
-  return rows;
-}
+constexpr const char* kLorNames[] = {"t", "x1", "y1", "z1", "x2", "y2", "z2"};
 
-/// A LocationBatch (copy: track and bin need an owning batch) from core rows and extras.
-LocationBatch location_batch(const py::array& core, const py::dict& extras) {
-  auto rows = as_rows<6>(core, "locations");
-  LocationBatch b;
-  const std::size_t n = static_cast<std::size_t>(rows.shape(0));
-  b.storage().assign(rows.data(), rows.data() + n * 6);
-  for (auto item : extras) {
-    auto col = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(item.second);
-    if (!col || col.ndim() != 1 || static_cast<std::size_t>(col.shape(0)) != n)
-      throw py::value_error("extra column '" + py::str(item.first).cast<std::string>() +
-                            "': expected a 1-D array of " + std::to_string(n) + " values");
-    const std::size_t k = b.add_extra(py::str(item.first).cast<std::string>());
-    b.extras()[k].values.assign(col.data(), col.data() + n);
+/// Checked LoR rows (arrays.hpp): refused up front as a file with the same rows would be.
+py::array_t<double, py::array::c_style> lor_rows(const py::handle& lors) {
+  auto rows = python::checked_rows(lors, 7, kLorNames, "lors");
+  {
+    py::gil_scoped_release nogil;
+    python::check_rows(rows.data(), static_cast<std::size_t>(rows.shape(0)), 7, kLorNames, nullptr,
+                       "lors");
   }
-  return b;
+  return rows;
 }
 
 io::ReadOptions read_options(const std::string& format) {
@@ -162,6 +151,26 @@ py::list option_rows(const options::Table<T>& table) {
     rows.append(d);
   }
   return rows;
+}
+
+/// Refuses, before any work, a simulation whose LoRs (all kept in memory here, 64 bytes
+/// each with `origin`) would need more than half of this machine's memory.
+void refuse_oversized_simulation(const sim::SimulationOptions& o) {
+  const double by_time = o.duration_ms ? o.camera.lor_rate_per_s * *o.duration_ms / 1000.0
+                                       : std::numeric_limits<double>::infinity();
+  const double lors = o.max_lors ? std::min(by_time, static_cast<double>(*o.max_lors)) : by_time;
+  const double bytes = lors * 8.0 * sizeof(double);
+  const double memory = static_cast<double>(python::physical_memory_bytes());
+  if (memory <= 0 || bytes <= memory / 2) return;
+  const char* option =
+      o.max_lors && static_cast<double>(*o.max_lors) <= by_time ? "max_lors" : "duration_ms";
+  char what[320];
+  std::snprintf(what, sizeof what,
+                "about %.3g LoRs (%.3g GB in memory) is more than half of this machine's "
+                "%.3g GB: give a smaller max_lors or duration_ms, or stream them to a file "
+                "with `peptflow simulate -o FILE`",
+                lors, bytes / 1e9, memory / 1e9);
+  throw OptionError(option, what);
 }
 
 }  // namespace
@@ -250,8 +259,8 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "write_lors",
-      [](const py::array& core, const std::filesystem::path& path, const std::string& dialect) {
-        auto rows = as_rows<7>(core, "lors");
+      [](const py::object& core, const std::filesystem::path& path, const std::string& dialect) {
+        auto rows = lor_rows(core);
         LorBatch b;
         b.storage().assign(rows.data(), rows.data() + rows.shape(0) * 7);
         io::WriteOptions o;
@@ -264,9 +273,9 @@ PYBIND11_MODULE(_core, m) {
       py::arg("lors"), py::arg("path"), py::arg("dialect") = "standard");
   m.def(
       "write_locations",
-      [](const py::array& core, const py::dict& extras, const std::filesystem::path& path,
+      [](const py::object& core, const py::dict& extras, const std::filesystem::path& path,
          const std::string& dialect) {
-        LocationBatch b = location_batch(core, extras);
+        LocationBatch b = python::location_batch(core, extras);
         io::WriteOptions o;
         o.csv_dialect = io::csv_dialect_from_string(dialect, "dialect");
         py::gil_scoped_release nogil;
@@ -278,10 +287,15 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "reconstruct",
-      [](const py::array& lors, const py::kwargs& kwargs) {
-        auto rows = as_rows<7>(lors, "lors");
-        const LorView view(rows.data(), static_cast<std::size_t>(rows.shape(0)));
+      [](const py::object& lors, const py::kwargs& kwargs) {
+        auto rows = lor_rows(lors);
+        const LorView view = python::lor_view(rows);
         const auto o = options_from_kwargs(reconstruct::reconstruct_option_table(), kwargs);
+        // Keywords the method ignores: a warning naming each (the CLI prints a note).
+        for (const auto& ignored : reconstruct::ignored_options(o)) {
+          const std::string text = "keyword '" + ignored.name + "' " + ignored.reason;
+          if (PyErr_WarnEx(PyExc_UserWarning, text.c_str(), 1) < 0) throw py::error_already_set();
+        }
         LocationBatch out;
         {
           py::gil_scoped_release nogil;
@@ -298,10 +312,10 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "track",
-      [](const py::array& core, const py::dict& extras, int expected_tracers, double max_gap_ms,
+      [](const py::object& core, const py::dict& extras, int expected_tracers, double max_gap_ms,
          double max_speed_m_s, std::optional<double> max_error_mm, int velocity_window,
          bool compute_velocity) {
-        LocationBatch in = location_batch(core, extras);
+        LocationBatch in = python::location_batch(core, extras);
         track::TrackOptions o;
         o.link.expected_tracers = expected_tracers;
         o.link.max_gap_ms = max_gap_ms;
@@ -389,6 +403,8 @@ PYBIND11_MODULE(_core, m) {
         o.camera.random_fraction = random_fraction;
         if (!duration_ms && !max_lors)
           throw OptionError("duration_ms", "give duration_ms or max_lors (the stream is endless)");
+        o.validate();
+        refuse_oversized_simulation(o);
         LorBatch all, chunk;
         {
           py::gil_scoped_release nogil;
@@ -404,8 +420,8 @@ PYBIND11_MODULE(_core, m) {
 
   m.def(
       "write_vtp",
-      [](const py::array& core, const py::dict& extras, const std::filesystem::path& path) {
-        LocationBatch b = location_batch(core, extras);
+      [](const py::object& core, const py::dict& extras, const std::filesystem::path& path) {
+        LocationBatch b = python::location_batch(core, extras);
         py::gil_scoped_release nogil;
         report::write_trajectories_vtp(b, path);
       },

@@ -214,3 +214,62 @@ TEST_CASE("hostile CLI: bench and simulate refuse work that cannot finish", "[cl
   CHECK(r.exit_code == 1);
   CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 5.0);
 }
+
+TEST_CASE("hostile CLI: '-1' for a count is refused naming the flag, ignored options noted",
+          "[cli][hostile]") {
+  const auto dir = test::fresh_dir("hostile_cli_options");
+  // Boost once read -1 for an unsigned flag as 2^64 - 1: `simulate --lors -1` simulated
+  // without end, `--seed -1` and `--chunk -1` ran with the wrapped value. Every unsigned
+  // flag of every command is checked by the same parser (cli_options.cpp).
+  for (const char* flag : {"--lors -1", "--seed -1", "--chunk=-1", "--threads -1"}) {
+    INFO(flag);
+    const auto r =
+        run_cli(std::string("simulate --duration-ms 10 ") + flag + " -o " + q(dir / "s.csv"), dir);
+    CHECK(r.exit_code == 2);
+    const std::string name = std::string(flag).substr(2, std::string(flag).find_first_of(" =") - 2);
+    CHECK_THAT(r.err, Catch::Contains("simulate: option '--" + name +
+                                      "': expected a whole number >= 0, got '-1'"));
+    CHECK_FALSE(fs::exists(dir / "s.csv"));
+  }
+  auto r = run_cli("export-vtk --config x.ini --arc-segments -1 -o " + q(dir / "v"), dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("option '--arc-segments': expected a whole number >= 0"));
+  // A table flag (reconstruct) said so already, naming the flag.
+  r = run_cli("reconstruct " + q(kBed) + " --sample-size -1 -o " + q(dir / "a.csv"), dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("option '--sample-size': expected a whole number >= 0"));
+
+  // Options the method ignores: a note on stderr naming the flag, the run goes on.
+  r = run_cli("reconstruct " + q(kBed) + " --tracers 2 --time-overlap 1 -o " + q(dir / "b.csv"),
+              dir);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.err, Catch::Contains("peptflow: note: reconstruct: option '--tracers' is used by "
+                                    "method multi only: method birmingham ignores it"));
+  CHECK_THAT(r.err, Catch::Contains("option '--time-overlap' overlaps time windows, but no time "
+                                    "window is set"));
+  r = run_cli("reconstruct " + q(kBed) +
+                  " --method multi --fopt 0.3 --time-window 50 "
+                  "--sample-size 100 -o " +
+                  q(dir / "c.csv"),
+              dir);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.err, Catch::Contains("option '--fopt' is used by method birmingham and robust "
+                                    "only: method multi ignores it"));
+  CHECK_THAT(r.err, Catch::Contains("option '--sample-size' counts LoRs per sample, but the "
+                                    "samples are time windows"));
+  // Options the method uses give no note.
+  r = run_cli("reconstruct " + q(kBed) + " --fopt 0.3 -o " + q(dir / "d.csv"), dir);
+  CHECK(r.exit_code == 0);
+  CHECK(r.err.empty());
+
+  // [track] tracers: more tracers than PEPT resolves is refused at load (was unbounded).
+  const auto cfg = mill_copy(dir, "[grid]", "[track]\ntracers = 1000000\n\n[grid]");
+  r = run_cli("bin " + q(cfg) + " -o " + q(dir / "f.csv"), dir);
+  CHECK(r.exit_code != 0);
+  CHECK_THAT(r.err, Catch::Contains("key 'track.tracers'"));
+  CHECK_THAT(r.err, Catch::Contains("more than 1000 tracers"));
+  r = run_cli("reconstruct " + q(kBed) + " --method multi --tracers 5000 -o " + q(dir / "e.csv"),
+              dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("option '--tracers'"));
+}

@@ -53,16 +53,19 @@ class Table:
 
     def __init__(self, data: _np.ndarray, extras: Optional[Dict[str, _np.ndarray]] = None,
                  kind: Optional[str] = None):
-        data = _np.asarray(data, dtype=_np.float64)
+        data = _interop.numbers(data, "Table data")
         if data.ndim != 2 or data.shape[1] not in (6, 7):
-            raise ValueError(f"Table: expected an (n, 6) or (n, 7) array, got {data.shape}")
+            raise ValueError(f"Table data: expected an (n, 6) or (n, 7) array, got shape "
+                             f"{data.shape}")
         self.data = data
         self.kind = kind or ("lors" if data.shape[1] == 7 else "locations")
-        self.extras = dict(extras or {})
-        for name, col in self.extras.items():
-            if len(col) != len(data):
-                raise ValueError(f"Table: extra column '{name}' has {len(col)} values, "
-                                 f"not {len(data)}")
+        self.extras = {}
+        for name, col in dict(extras or {}).items():
+            col = _interop.numbers(col, f"Table extras['{name}']")
+            if col.shape != (len(data),):
+                raise ValueError(f"Table extras['{name}']: expected {len(data)} values (one per "
+                                 f"row), got shape {col.shape}")
+            self.extras[name] = col
 
     @property
     def core_columns(self) -> Sequence[str]:
@@ -153,9 +156,12 @@ def _core_and_extras(rows, columns: int):
             want = "LoRs (.lines)" if columns == 7 else "locations (.points)"
             raise ValueError(f"{type(rows).__name__}: expected {want}")
         return data, extras
-    rows = _np.asarray(rows)
+    what = "lors" if columns == 7 else "locations"
+    if not isinstance(rows, _np.ndarray):
+        rows = _interop.numbers(rows, what)
     if rows.ndim != 2 or rows.shape[1] != columns:
-        raise ValueError(f"expected a Table or an (n, {columns}) array, got shape {rows.shape}")
+        raise ValueError(f"{what}: expected a Table or an (n, {columns}) array, got shape "
+                         f"{rows.shape}")
     return rows, {}
 
 
@@ -216,6 +222,14 @@ def track(locations, expected_tracers: int = 0, max_gap_ms: float = 50.0,
           velocity_window: int = 11, compute_velocity: bool = True) -> Table:
     """Tracer ids (``tracer``), filters and velocities (``vx, vy, vz`` in m/s)."""
     data, extras = _core_and_extras(locations, 6)
+    expected_tracers = _interop.count(expected_tracers, "expected_tracers")
+    max_gap_ms = _interop.real(max_gap_ms, "max_gap_ms", positive=True)
+    max_speed_m_s = _interop.real(max_speed_m_s, "max_speed_m_s", positive=True)
+    if max_error_mm is not None:
+        max_error_mm = _interop.real(max_error_mm, "max_error_mm", positive=True)
+    velocity_window = _interop.count(velocity_window, "velocity_window", 1)
+    if not isinstance(compute_velocity, (bool, _np.bool_)):
+        raise TypeError(f"compute_velocity: expected True or False, got {compute_velocity!r}")
     return _table(_core.track(data, extras, expected_tracers, max_gap_ms, max_speed_m_s,
                               max_error_mm, velocity_window, compute_velocity), "locations")
 
@@ -249,10 +263,26 @@ def simulate(tracers: Iterable[str] = ("circle",), duration_ms: Optional[float] 
     ``origin``: k > 0 true LoR of tracer k, < 0 scattered, 0 random). Tracers as in
     ``peptflow simulate --tracer``, e.g. "circle centre=300,250,300 radius=60 rev_per_s=1"
     or "static position=300,250,300". Same seed, same rows."""
+    if isinstance(tracers, str):
+        tracers = [tracers]
+    tracers = list(tracers)
+    for spec in tracers:
+        if not isinstance(spec, str):
+            raise TypeError(f"tracers: expected tracer specs as text (\"circle ...\"), got "
+                            f"{type(spec).__name__} {spec!r}")
+    if duration_ms is not None:
+        duration_ms = _interop.real(duration_ms, "duration_ms", positive=True)
+    if max_lors is not None:
+        max_lors = _interop.count(max_lors, "max_lors", 1)
+    seed = _interop.count(seed, "seed")
+    lor_rate_per_s = _interop.real(lor_rate_per_s, "lor_rate_per_s", positive=True)
+    scatter_fraction = _interop.real(scatter_fraction, "scatter_fraction")
+    random_fraction = _interop.real(random_fraction, "random_fraction")
+    threads = _interop.count(threads, "threads", 1)
     kwargs = {}
     if blur_fwhm_mm is not None:
-        kwargs["blur_fwhm_mm"] = blur_fwhm_mm
-    return _table(_core.simulate(list(tracers), duration_ms, max_lors, seed, lor_rate_per_s,
+        kwargs["blur_fwhm_mm"] = _interop.real(blur_fwhm_mm, "blur_fwhm_mm")
+    return _table(_core.simulate(tracers, duration_ms, max_lors, seed, lor_rate_per_s,
                                  scatter_fraction=scatter_fraction,
                                  random_fraction=random_fraction, threads=threads, **kwargs),
                   "lors")

@@ -27,6 +27,46 @@ LOCATION_COLUMNS = ("t", "x", "y", "z", "error", "n_used")
 _LOCATION_DEFAULTS = {"error": 0.0, "n_used": 0.0}
 
 
+def numbers(obj, what: str) -> _np.ndarray:
+    """``obj`` as a float64 array (no copy when it already is one), refusing what holds no
+    numbers as the library's bindings do: bool, object (a None inside), complex, text and
+    structured arrays are a TypeError naming ``what``."""
+    a = obj if isinstance(obj, _np.ndarray) else _np.asarray(obj)
+    kind = a.dtype.kind
+    if kind == "b":
+        raise TypeError(f"{what}: a bool array holds no coordinates or times: give numbers "
+                        "(float64)")
+    if kind == "O":
+        raise TypeError(f"{what}: an array of Python objects (dtype object: a None or something "
+                        "that is not a number inside?): give numbers (float64)")
+    if kind not in "fiu":
+        raise TypeError(f"{what}: dtype {a.dtype} is not real numbers: give float64")
+    return _np.asarray(a, dtype=_np.float64)
+
+
+def count(value, name: str, minimum: int = 0) -> int:
+    """An integer argument (a Python or numpy integer, not a bool) of at least ``minimum``:
+    TypeError / ValueError naming ``name`` otherwise."""
+    if isinstance(value, (bool, _np.bool_)) or not isinstance(value, (int, _np.integer)):
+        raise TypeError(f"{name}: expected an integer, got {type(value).__name__} {value!r}")
+    if value < minimum:
+        raise ValueError(f"{name}: must be at least {minimum}, got {value}")
+    return int(value)
+
+
+def real(value, name: str, positive: bool = False) -> float:
+    """A finite real argument (not a bool; > 0 when ``positive``): TypeError / ValueError
+    naming ``name`` otherwise."""
+    if isinstance(value, (bool, _np.bool_)) or not isinstance(value, (int, float, _np.integer,
+                                                                     _np.floating)):
+        raise TypeError(f"{name}: expected a number, got {type(value).__name__} {value!r}")
+    value = float(value)
+    if not _np.isfinite(value) or (positive and value <= 0):
+        raise ValueError(f"{name}: must be a finite number{' > 0' if positive else ''}, "
+                         f"got {value}")
+    return value
+
+
 def pept_kind(obj) -> Optional[str]:
     """"lors" for an object shaped like pept.LineData, "locations" for one shaped like
     pept.PointData (an array attribute ``lines`` / ``points`` and ``columns``), else None."""
@@ -41,9 +81,9 @@ def pept_kind(obj) -> Optional[str]:
 
 def _named_array(obj, kind: str) -> Tuple[_np.ndarray, list]:
     name = "lines" if kind == "lors" else "points"
-    data = _np.asarray(getattr(obj, name), dtype=_np.float64)
-    columns = [str(c) for c in obj.columns]
     what = f"{type(obj).__name__}.{name}"
+    data = numbers(getattr(obj, name), what)
+    columns = [str(c) for c in obj.columns]
     if data.ndim != 2:
         raise ValueError(f"{what}: expected a 2-D array, got shape {data.shape}")
     if len(columns) != data.shape[1]:

@@ -686,8 +686,11 @@ ExperimentConfig parse_experiment(const std::string& text, const std::filesystem
       r.key<Count<0>>("tracers").key<Positive>("max_error_mm").key<Positive>("max_gap_ms");
       r.key<Positive>("max_speed").key<Count<3>>("velocity_window");
       r.parse();
-      r.with<Count<0>>("tracers",
-                       [&](const Count<0>& v) { t.expected_tracers = static_cast<int>(v.v); });
+      r.with<Count<0>>("tracers", [&](const Count<0>& v) {
+        if (v.v > 1000)  // track::LinkOptions::kMaxExpectedTracers (config does not use track)
+          throw BadValue{"more than 1000 tracers: more than PEPT resolves (a typo?)"};
+        t.expected_tracers = static_cast<int>(v.v);
+      });
       r.with<Positive>("max_error_mm", [&](const Positive& v) { t.max_error_mm = v.v; });
       r.with<Positive>("max_gap_ms", [&](const Positive& v) { t.max_gap_ms = v.v; });
       r.with<Positive>("max_speed", [&](const Positive& v) { t.max_speed_m_s = v.v; });

@@ -12,6 +12,7 @@
 #include "peptflow/grid/mill_frame.hpp"
 #include "peptflow/io/liggghts.hpp"
 #include "peptflow/power/uncertainty.hpp"
+#include "peptflow/reconstruct/options.hpp"
 
 namespace peptflow::pipeline {
 namespace {
@@ -211,6 +212,8 @@ ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFl
   po.axis_tilt_rad = grid::MillFrame(config.mill).axis_tilt_rad();  // only g across the axis
   estimate(po, res);
   describe(config, po, res);
+  for (const auto& ignored : reconstruct::ignored_options(config.reconstruct))
+    res.notes.push_back("[reconstruct] key '" + ignored.name + "' " + ignored.reason);
 
   // Regime from the nominal state; the smallest bead decides the critical speed.
   double d_min = config.classes.front().diameter_mm;

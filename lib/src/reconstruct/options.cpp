@@ -4,6 +4,9 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "peptflow/core/error.hpp"
 
@@ -131,7 +134,7 @@ std::vector<op::Entry<O>> multi_entries() {
           "tracers", "",
           "multi: at most this many locations per sample, the densest "
           "(0: as found)",
-          [](auto& o) -> auto& { return o.multi.tracers; }),
+          [](auto& o) -> auto& { return o.multi.tracers; }, op::between(0, 1000)),
       op::count<O>(
           "max_sample_lors", "LoRs", "multi: most lines a time window uses",
           [](auto& o) -> auto& { return o.multi.max_sample_lors; }, op::between(2, 4096)),
@@ -217,7 +220,67 @@ op::Table<O> make_table() {
   return op::Table<O>(std::move(all));
 }
 
+// Which methods use an option (bits; the groups of make_table).
+constexpr unsigned kBirmingham = 1, kRobust = 2, kMulti = 4, kAll = 7;
+
+unsigned method_bit(ReconstructMethod m) {
+  switch (m) {
+    case ReconstructMethod::birmingham:
+      return kBirmingham;
+    case ReconstructMethod::robust:
+      return kRobust;
+    case ReconstructMethod::multi:
+      return kMulti;
+  }
+  return kAll;
+}
+
+unsigned users_of(const std::string& name) {
+  static const std::map<std::string, unsigned> users = [] {
+    std::map<std::string, unsigned> u;
+    for (const auto& e : sampling_entries()) u[e.name] = kAll;
+    for (const auto& e : birmingham_entries()) u[e.name] = kBirmingham | kRobust;
+    for (const char* n : {"tukey_c", "robust_sigma_mm", "robust_iterations", "robust_tolerance_mm"})
+      u[n] = kRobust;
+    u["min_lor_length_mm"] = kAll;
+    for (const auto& e : multi_entries()) u[e.name] = kMulti;
+    return u;
+  }();
+  const auto it = users.find(name);
+  return it == users.end() ? kAll : it->second;
+}
+
+std::string method_names(unsigned bits) {
+  std::string s;
+  for (auto m :
+       {ReconstructMethod::birmingham, ReconstructMethod::robust, ReconstructMethod::multi})
+    if (bits & method_bit(m)) s += (s.empty() ? "" : " and ") + std::string(to_string(m));
+  return s;
+}
+
 }  // namespace
+
+std::vector<IgnoredOption> ignored_options(const ReconstructOptions& o) {
+  const ReconstructOptions defaults;
+  std::vector<IgnoredOption> out;
+  for (const auto& e : reconstruct_option_table().entries()) {
+    if (e.get(o) == e.get(defaults)) continue;
+    const unsigned users = users_of(e.name);
+    if (!(users & method_bit(o.method))) {
+      out.push_back({e.name, fmt::format("is used by method {} only: method {} ignores it",
+                                         method_names(users), to_string(o.method))});
+    } else if (o.time_window_ms > 0 && (e.name == "sample_size" || e.name == "overlap")) {
+      out.push_back({e.name,
+                     "counts LoRs per sample, but the samples are time windows (a time "
+                     "window is set): it is ignored"});
+    } else if (o.time_window_ms == 0 && e.name == "time_overlap_ms") {
+      out.push_back({e.name,
+                     "overlaps time windows, but no time window is set (the samples are "
+                     "LoR counts): it is ignored"});
+    }
+  }
+  return out;
+}
 
 std::string_view to_string(ReconstructMethod m) noexcept {
   switch (m) {

@@ -46,8 +46,10 @@ void LinkOptions::validate() const {
   if (frame_ms >= max_gap_ms)
     throw OptionError("frame_ms",
                       fmt::format("{} ms must be below max_gap_ms = {} ms", frame_ms, max_gap_ms));
-  if (expected_tracers < 0)
-    throw OptionError("expected_tracers", fmt::format("must be >= 0, got {}", expected_tracers));
+  if (expected_tracers < 0 || expected_tracers > kMaxExpectedTracers)
+    throw OptionError("expected_tracers",
+                      fmt::format("must be in 0..{} (more tracers than PEPT resolves), got {}",
+                                  kMaxExpectedTracers, expected_tracers));
   if (relink_fit_points < 2)
     throw OptionError("relink_fit_points", fmt::format("must be >= 2, got {}", relink_fit_points));
   if (prediction_points < 2)

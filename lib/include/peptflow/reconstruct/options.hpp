@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "peptflow/core/cancel.hpp"
 #include "peptflow/core/options.hpp"
@@ -74,5 +75,15 @@ struct ReconstructOptions {
 
 /// The table of ReconstructOptions: every option, its flag, key, default, unit and check.
 const options::Table<ReconstructOptions>& reconstruct_option_table();
+
+/// An option set to something other than its default that the run does not use.
+struct IgnoredOption {
+  std::string name;    ///< the table entry's name (its flag: table.find(name)->flag())
+  std::string reason;  ///< "is used by method multi only: method birmingham ignores it"
+};
+/// The options of `o` that differ from their defaults but that its method ignores (another
+/// method's options; sample_size / overlap with time windows; time_overlap_ms without them).
+/// The library never prints: the CLI writes these as notes on stderr, Python as warnings.
+std::vector<IgnoredOption> ignored_options(const ReconstructOptions& o);
 
 }  // namespace peptflow::reconstruct

@@ -89,8 +89,12 @@ struct LinkOptions {
   /// of times within one sample of a multi-tracer reconstruction and below the interval
   /// between samples. 0: only equal times form a frame.
   double frame_ms = 0.0;
-  /// Number of tracers if known (0 = unknown): the chains are merged into this many ids.
+  /// Number of tracers if known (0 = unknown): the chains are merged into this many ids;
+  /// at most kMaxExpectedTracers.
   int expected_tracers = 0;
+  /// More tracers than any PEPT recording resolves (multi-tracer PEPT separates tens): a
+  /// larger count is a typo or a misread option, refused rather than silently ignored.
+  static constexpr int kMaxExpectedTracers = 1000;
   PredictionModel prediction = PredictionModel::constant_velocity;
   /// Points of a track's end used to fit its velocity (>= 2).
   int prediction_points = 10;
