@@ -50,7 +50,11 @@ PRESETS = {
                   segments=96, tracer_stride=50, tracer_every=0.001, end_walls=1,
                   check_forces=0),
 }
-COMMON = dict(E=1e7, poisson=0.25, restitution=0.85, friction=0.4, bulk_fraction=0.6)
+# grid: the MPI processor grid (LIGGGHTS `processors`), e.g. 2x1x1 to cut the mill at x = 0
+# (the default lets LIGGGHTS choose; for a mill it cuts along z, which leaves the upper rank
+# almost without beads).
+COMMON = dict(E=1e7, poisson=0.25, restitution=0.85, friction=0.4, bulk_fraction=0.6,
+              grid="*x1x*")
 # LIGGGHTS wants primes > 10000 as seeds; fixed ones make every run of a case identical.
 SEEDS = [15485863, 15485867, 32452843, 32452867, 49979687, 49979693, 67867967, 67867979,
          86028121, 86028157, 104395301]
@@ -218,6 +222,11 @@ def main(argv):
     # the slice); without, it is periodic over exactly 0 <= y <= L.
     y_margin = dmax if end_walls else 0.0
     v.append("variable ybc string %s\n" % ("f" if end_walls else "p"))
+    grid = str(p["grid"]).split("x")
+    if len(grid) != 3 or not all(g == "*" or g.isdigit() for g in grid):
+        ap.error("grid must be NXxNYxNZ (numbers or *), got %r" % p["grid"])
+    for axis, g in zip("xyz", grid):
+        v.append("variable grid_%s string %s\n" % (axis, g))
     for name, val in [("R", R), ("L", p["L"]), ("box", R + margin), ("dt", dt),
                       ("ylo", -y_margin), ("yhi", p["L"] + y_margin),
                       ("y_insert_lo", 1e-4 if end_walls else 0.0),

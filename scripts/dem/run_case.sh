@@ -48,7 +48,11 @@ cp "$here/in.mill" "$case_dir/in.mill"
 start=$(date +%s.%N)
 cd "$case_dir"
 if [ "$np" -gt 1 ]; then
-  mpirun -np "$np" "$LIGGGHTS" -in in.mill -log log.liggghts > screen.txt 2>&1 || status=$?
+  # OpenMPI refuses to start as root without --allow-run-as-root (containers, CI).
+  mpi_flags=()
+  [ "$(id -u)" = 0 ] && mpi_flags+=(--allow-run-as-root)
+  "${MPIRUN:-mpirun}" ${mpi_flags[@]+"${mpi_flags[@]}"} -np "$np" "$LIGGGHTS" -in in.mill \
+    -log log.liggghts > screen.txt 2>&1 || status=$?
 else
   "$LIGGGHTS" -in in.mill -log log.liggghts > screen.txt 2>&1 || status=$?
 fi
