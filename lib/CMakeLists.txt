@@ -13,6 +13,7 @@ set(PEPTFLOW_IO_SOURCES
   src/io/reader.cpp
   src/io/writer.cpp
   src/io/text_source.cpp
+  src/io/word_blocks.cpp
   src/io/birmingham.cpp
   src/io/csv.cpp
   src/io/time_series.cpp
@@ -29,6 +30,7 @@ include(src/io/adac/sources.cmake)
 include(src/io/track_text/sources.cmake)
 include(src/io/gate/sources.cmake)
 include(src/io/ecat/sources.cmake)
+include(src/io/modular/sources.cmake)
 include(src/io/hdf5/sources.cmake)
 include(src/io/liggghts/sources.cmake)
 include(src/reconstruct/sources.cmake)

@@ -15,7 +15,7 @@ build=${PEPTFLOW_FUZZ_DIR:-$root/build-fuzz}
 # fuzz_hdf5 (raw file bytes into libhdf5) is left out by default: Debian's libhdf5 1.10
 # hangs on some corrupted files inside H5Aread (tests/fuzz/libhdf5-hangs/, docs/robustness.md),
 # which peptflow cannot fix; fuzz_hdf5_schema covers peptflow's own HDF5 code.
-targets=${PEPTFLOW_FUZZ_TARGETS:-"fuzz_birmingham fuzz_csv fuzz_hdf5_schema fuzz_adac fuzz_liggghts_dump fuzz_liggghts_torque fuzz_measured fuzz_config fuzz_ecat fuzz_camera_text"}
+targets=${PEPTFLOW_FUZZ_TARGETS:-"fuzz_birmingham fuzz_csv fuzz_hdf5_schema fuzz_adac fuzz_liggghts_dump fuzz_liggghts_torque fuzz_measured fuzz_config fuzz_ecat fuzz_camera_text fuzz_modular"}
 "$root/scripts/install-fuzz-deps.sh"
 if [ ! -f "$build/CMakeCache.txt" ]; then
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "child_read.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 
@@ -78,26 +79,6 @@ void write_with_writer(const fs::path& path, std::size_t rows) {
   w->commit();
 }
 
-/// Child mode: read `path` to the end; print "rows wall_s cpu_s maxrss_kB checksum".
-int read_child(const char* path, std::size_t chunk) {
-  const auto start = std::chrono::steady_clock::now();
-  auto reader = io::open_lors({path});
-  LorBatch b;
-  std::size_t rows = 0;
-  double checksum = 0;
-  while (reader->next(b, chunk)) {
-    rows += b.size();
-    checksum += b(b.size() - 1, 0);
-  }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  const double cpu = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-                     static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
-  std::printf("%zu %.6f %.6f %ld %g\n", rows, s, cpu, ru.ru_maxrss, checksum);
-  return 0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -115,7 +96,7 @@ int main(int argc, char** argv) {
     if (a == "--read") {
       const std::string path = value("--read");
       const std::size_t read_chunk = std::stoul(value("chunk"));
-      return read_child(path.c_str(), read_chunk);
+      return bench::read_child(path, read_chunk);
     }
     if (a == "--rows")
       rows = std::stoul(value("--rows"));
@@ -144,13 +125,7 @@ int main(int argc, char** argv) {
       "| format | file MB | wall s | CPU s | M LoRs/s (wall) | M LoRs/s (CPU) | MB/s (wall) | peak "
       "RSS MB |\n");
   fmt::print("|---|---:|---:|---:|---:|---:|---:|---:|\n");
-  std::size_t start = 0;
-  while (start <= formats.size()) {
-    std::size_t end = formats.find(',', start);
-    if (end == std::string::npos) end = formats.size();
-    const std::string format = formats.substr(start, end - start);
-    start = end + 1;
-    if (format.empty()) continue;
+  for (const std::string& format : bench::split_list(formats)) {
     fs::path path;
     try {
       if (format == "birmingham") {
@@ -171,21 +146,16 @@ int main(int argc, char** argv) {
       continue;
     }
     const double mb = static_cast<double>(fs::file_size(path)) / 1e6;
-    const std::string cmd = fmt::format("'{}' --read '{}' {}", self, path.string(), chunk);
-    std::FILE* p = popen(cmd.c_str(), "r");
-    std::size_t got = 0;
-    double s = 0, cpu = 0, checksum = 0;
-    long rss_kb = 0;
-    const bool ok =
-        p && std::fscanf(p, "%zu %lf %lf %ld %lf", &got, &s, &cpu, &rss_kb, &checksum) == 5;
-    const int status = p ? pclose(p) : -1;
-    if (!ok || status != 0 || got != rows) {
-      fmt::print("| {} | {:.0f} | read failed (status {}, rows {}) |\n", format, mb, status, got);
+    int status = 0;
+    const auto r = bench::read_in_child(self, path, chunk, status);
+    if (!r || r->rows != rows) {
+      fmt::print("| {} | {:.0f} | read failed (status {}, rows {}) |\n", format, mb, status,
+                 r ? r->rows : 0);
     } else {
       const double n = static_cast<double>(rows);
       fmt::print("| {} | {:.0f} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {:.0f} | {:.1f} |\n", format,
-                 mb, s, cpu, n / s / 1e6, n / cpu / 1e6, mb / s,
-                 static_cast<double>(rss_kb) / 1024.0);
+                 mb, r->wall_s, r->cpu_s, n / r->wall_s / 1e6, n / r->cpu_s / 1e6, mb / r->wall_s,
+                 static_cast<double>(r->rss_kb) / 1024.0);
     }
     std::fflush(stdout);
     fs::remove(path);

@@ -1,13 +1,15 @@
 // peptflow_bench_readers - read throughput and peak memory of the camera readers added for
-// the Cape Town and GATE users: ECAT HR++ list mode, GATE coincidences, track/ctrack `.a`.
+// the Cape Town and GATE users: ECAT HR++ list mode, GATE coincidences, track/ctrack `.a`,
+// and the Birmingham modular camera.
 //
-//   peptflow_bench_readers [--events N] [--dir DIR] [--formats ecat,gate,track] [--chunk ROWS]
+//   peptflow_bench_readers [--events N] [--dir DIR] [--formats ecat,gate,track,modular]
+//                          [--chunk ROWS]
 //
 // Writes an N-event file of each format into DIR (default: a scratch folder under /tmp,
 // removed afterwards) in chunks (ECAT with io::encode_ecat, GATE and track text with the
-// C formats those programs use), then reads each to the end in a fresh child process (so
-// the child's peak RSS is the reader's alone) and prints a table: format, file size, rows,
-// wall and CPU seconds, million events per CPU-second, peak RSS.
+// C formats those programs use, modular with io::encode_modular), then reads each to the end in a
+// fresh child process (so the child's peak RSS is the reader's alone) and prints a table: format,
+// file size, rows, wall and CPU seconds, million events per CPU-second, peak RSS.
 #include <fmt/format.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -20,7 +22,9 @@
 #include <string>
 #include <thread>
 
+#include "child_read.hpp"
 #include "peptflow/io/ecat.hpp"
+#include "peptflow/io/modular.hpp"
 #include "peptflow/io/reader.hpp"
 
 namespace fs = std::filesystem;
@@ -85,33 +89,44 @@ void write_track(const fs::path& path, std::size_t n) {
   std::fclose(f);
 }
 
-/// Child mode: read `path` to the end; print "rows wall_s cpu_s maxrss_kB".
-int read_child(const char* path, std::size_t chunk) {
-  const auto start = std::chrono::steady_clock::now();
-  std::size_t rows = 0;
-  if (io::probe(path).kind == io::DataKind::lors) {
-    auto reader = io::open_lors({path});
-    LorBatch b;
-    while (reader->next(b, chunk)) rows += b.size();
-  } else {
-    auto reader = io::open_locations({path});
-    LocationBatch b;
-    while (reader->next(b, chunk)) rows += b.size();
+/// N modular-camera events (pept's set-up, board 0, module pairs whose buckets are both
+/// placed), 2 ticks apart, in buffers of 4096 words.
+void write_modular(const fs::path& path, std::size_t n) {
+  static constexpr std::uint32_t kPairs[] = {4,  5,  6,  7,  10, 11, 12, 13,
+                                             16, 17, 18, 19, 22, 23, 24, 25};
+  std::mt19937_64 rng(4);
+  std::uniform_int_distribution<std::uint32_t> pair(0, 15), q(0, 3), seg(0, 7);
+  std::FILE* f = std::fopen(path.string().c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot write " + path.string());
+  std::vector<io::ModularEvent> events;
+  for (std::size_t done = 0; done < n;) {
+    events.clear();
+    const std::size_t m = std::min(kChunk, n - done);
+    for (std::size_t i = 0; i < m; ++i)
+      events.push_back({2 * (done + i), kPairs[pair(rng)], 0, q(rng), q(rng), seg(rng), seg(rng),
+                        q(rng), q(rng)});
+    std::vector<std::uint8_t> bytes = io::encode_modular(events);
+    // Every chunk is a complete file: keep the header only in the first.
+    const std::size_t skip = done == 0 ? 0 : 1000;
+    std::fwrite(bytes.data() + skip, 1, bytes.size() - skip, f);
+    done += m;
   }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  const double cpu = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-                     static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
-  std::printf("%zu %.6f %.6f %ld\n", rows, s, cpu, ru.ru_maxrss);
-  return 0;
+  std::fclose(f);
+}
+
+/// How every child opens its file (the modular camera needs its tick and geometry).
+io::ReadOptions read_options() {
+  io::ReadOptions o;
+  o.modular.tick_ms = 0.0005;
+  o.modular.buckets = io::modular_pept_geometry();
+  return o;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::size_t events = 10'000'000, chunk = 1 << 16;
-  std::string dir_arg, formats = "ecat,gate,track";
+  std::string dir_arg, formats = "ecat,gate,track,modular";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* name) {
@@ -123,7 +138,7 @@ int main(int argc, char** argv) {
     };
     if (a == "--read") {
       const std::string path = value("--read");
-      return read_child(path.c_str(), std::stoul(value("chunk")));
+      return bench::read_child(path, std::stoul(value("chunk")), read_options());
     }
     if (a == "--events")
       events = std::stoul(value("--events"));
@@ -136,7 +151,7 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: peptflow_bench_readers [--events N] [--dir DIR] "
-                   "[--formats ecat,gate,track] [--chunk ROWS]\n");
+                   "[--formats ecat,gate,track,modular] [--chunk ROWS]\n");
       return 2;
     }
   }
@@ -149,12 +164,7 @@ int main(int argc, char** argv) {
              events, chunk, std::thread::hardware_concurrency());
   fmt::print("| format | file MB | rows | wall s | CPU s | M events / CPU-s | peak RSS MB |\n");
   fmt::print("|---|---:|---:|---:|---:|---:|---:|\n");
-  for (std::size_t start = 0; start <= formats.size();) {
-    std::size_t end = formats.find(',', start);
-    if (end == std::string::npos) end = formats.size();
-    const std::string format = formats.substr(start, end - start);
-    start = end + 1;
-    if (format.empty()) continue;
+  for (const std::string& format : bench::split_list(formats)) {
     fs::path path;
     if (format == "ecat") {
       write_ecat(path = dir / "bench_1.lm", events);
@@ -162,23 +172,21 @@ int main(int argc, char** argv) {
       write_gate(path = dir / "bench_Coincidences.dat", events);
     } else if (format == "track") {
       write_track(path = dir / "bench.a", events);
+    } else if (format == "modular") {
+      write_modular(path = dir / "bench_modular.dat", events);
     } else {
       fmt::print(stderr, "unknown format {}\n", format);
       return 2;
     }
     const double mb = static_cast<double>(fs::file_size(path)) / 1e6;
-    const std::string cmd = fmt::format("'{}' --read '{}' {}", self, path.string(), chunk);
-    std::FILE* p = popen(cmd.c_str(), "r");
-    std::size_t got = 0;
-    double s = 0, cpu = 0;
-    long rss_kb = 0;
-    const bool ok = p && std::fscanf(p, "%zu %lf %lf %ld", &got, &s, &cpu, &rss_kb) == 4;
-    const int status = p ? pclose(p) : -1;
-    if (!ok || status != 0)
+    int status = 0;
+    const auto r = bench::read_in_child(self, path, chunk, status);
+    if (!r)
       fmt::print("| {} | {:.0f} | read failed (status {}) |\n", format, mb, status);
     else
-      fmt::print("| {} | {:.0f} | {} | {:.2f} | {:.2f} | {:.2f} | {:.1f} |\n", format, mb, got, s,
-                 cpu, static_cast<double>(got) / cpu / 1e6, static_cast<double>(rss_kb) / 1024.0);
+      fmt::print("| {} | {:.0f} | {} | {:.2f} | {:.2f} | {:.2f} | {:.1f} |\n", format, mb, r->rows,
+                 r->wall_s, r->cpu_s, static_cast<double>(r->rows) / r->cpu_s / 1e6,
+                 static_cast<double>(r->rss_kb) / 1024.0);
     std::fflush(stdout);
     fs::remove(path);
   }

@@ -3,6 +3,7 @@ add_executable(peptflow_cli
   main.cpp
   interrupt.cpp
   cli_options.cpp
+  read_flags.cpp
   command_info.cpp
   command_convert.cpp
   command_bench.cpp

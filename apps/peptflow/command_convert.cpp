@@ -9,6 +9,7 @@
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "progress.hpp"
+#include "read_flags.hpp"
 
 namespace peptflow::cli {
 
@@ -43,6 +44,8 @@ int run_convert(const std::vector<std::string>& args) {
       "csv-dialect", po::value(&dialect)->default_value(dialect),
       "CSV layout: standard (comma-separated) or pept (space-separated, for pept.read_csv)")(
       "chunk", po::value(&chunk)->default_value(chunk), "rows per chunk while streaming");
+  ModularFlags modular;
+  add_modular_flags(visible, modular);
   po::options_description hidden;
   std::vector<std::string> inputs;
   const po::positional_options_description pos = positional_inputs(hidden, inputs);
@@ -56,6 +59,7 @@ int run_convert(const std::vector<std::string>& args) {
   io::ReadOptions options;
   options.format = io::format_from_string(format);
   options.gate_axes = io::gate_axes_from_string(gate_axes);
+  apply_modular_flags(modular, options);
   const std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
 
   io::WriteOptions wopts;

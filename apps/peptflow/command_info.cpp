@@ -11,6 +11,7 @@
 #include "peptflow/io/gate_options.hpp"
 #include "peptflow/io/reader.hpp"
 #include "progress.hpp"
+#include "read_flags.hpp"
 
 namespace peptflow::cli {
 
@@ -79,6 +80,8 @@ int run_info(const std::vector<std::string>& args) {
                                  "LIGGGHTS dumps: the timestep taken as t = 0")(
       "dem-length-to-mm", po::value(&options.dump.length_to_mm)->default_value(1000.0),
       "LIGGGHTS dumps: mm per dump length unit (1000 for SI)");
+  ModularFlags modular;
+  add_modular_flags(visible, modular);
   po::options_description hidden;
   std::vector<std::string> inputs;
   const po::positional_options_description pos = positional_inputs(hidden, inputs);
@@ -91,6 +94,7 @@ int run_info(const std::vector<std::string>& args) {
                      visible, hidden, pos, args);
   options.format = io::format_from_string(format);
   options.gate_axes = io::gate_axes_from_string(gate_axes);
+  apply_modular_flags(modular, options);
 
   // Each argument is its own recording, except that ADAC parts come in as one.
   for (const auto& input : inputs) {

@@ -12,6 +12,7 @@
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/reconstruct/reconstruct.hpp"
+#include "read_flags.hpp"
 
 namespace peptflow::cli {
 
@@ -52,6 +53,7 @@ int run_reconstruct(const std::vector<std::string>& args) {
   po::options_description visible("options");
   std::string output, format = "auto", gate_axes = "xyz";
   io::EcatOptions ecat;
+  ModularFlags modular;
   visible.add_options()("output,o", po::value(&output)->required(),
                         "output location file: .csv or .h5");
   add_table_flags(visible, table, o);
@@ -64,6 +66,7 @@ int run_reconstruct(const std::vector<std::string>& args) {
       "ECAT HR++: rotation of the ring frame about its axis into the camera frame (degrees)")(
       "ecat-keep-randoms", po::bool_switch(&ecat.keep_randoms),
       "ECAT HR++: delayed-window (random) events become LoRs too (default: only counted)");
+  add_modular_flags(visible, modular);
   po::options_description hidden;
   std::vector<std::string> inputs;
   const po::positional_options_description pos = positional_inputs(hidden, inputs);
@@ -83,6 +86,7 @@ int run_reconstruct(const std::vector<std::string>& args) {
   ropts.format = io::format_from_string(format);
   ropts.gate_axes = io::gate_axes_from_string(gate_axes);
   ropts.ecat = ecat;
+  apply_modular_flags(modular, ropts);
   const std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
   io::WriteOptions wopts;
   wopts.provenance.sources = inputs;

@@ -14,6 +14,7 @@ set(PEPTFLOW_FUZZ_TARGETS
   fuzz_config
   fuzz_ecat
   fuzz_camera_text
+  fuzz_modular
 )
 foreach(target IN LISTS PEPTFLOW_FUZZ_TARGETS)
   add_executable(${target} ${target}.cpp)

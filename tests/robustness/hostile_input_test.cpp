@@ -24,6 +24,7 @@
 #include "peptflow/io/adac.hpp"
 #include "peptflow/io/hdf5.hpp"
 #include "peptflow/io/liggghts.hpp"
+#include "peptflow/io/modular.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/text.hpp"
 #include "peptflow/power/measured.hpp"
@@ -78,6 +79,7 @@ enum class Reader {
   torque_log,
   speed_log,
   measured,
+  modular,
   config_file,
   config_text
 };
@@ -111,6 +113,20 @@ std::string adac_header(std::int32_t separation, std::uint32_t marker = 0xFACEFA
   return le32(static_cast<std::uint32_t>(separation)) + le32(0) + std::string(1000, '\0') +
          le32(marker);
 }
+
+std::string be32(std::uint32_t v) {
+  std::string s(4, '\0');
+  for (int k = 0; k < 4; ++k)
+    s[static_cast<std::size_t>(k)] = static_cast<char>((v >> (8 * (3 - k))) & 0xFF);
+  return s;
+}
+/// A track/ctrack location file: its header, then `lines`.
+std::string track_text(std::initializer_list<const char*> lines) {
+  std::string s = "Separation=\n\nf(opt) :  0.460\n\nFixed slices:    500 events/slice\n\n";
+  for (const char* l : lines) s += std::string(l) + "\n";
+  return s;
+}
+const char* kGateRow = "0.001 1 2 3 0.001 4 5 6\n";
 
 const char* kDumpStep =
     "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff pp ff\n-0.06 0.06\n0 "
@@ -298,6 +314,50 @@ const std::vector<Case>& cases() {
       {"A7", "CPU time running backwards", Reader::adac, "a7.da01",
        [] { return adac_header(600) + le32(50) + le32(0) + le32(0xFACEFACEu) + le32(10); },
        "CPU time 10 ms of this buffer is before 50 ms"},
+      // --- track / ctrack locations (.a), GATE coincidences, ECAT HR++, modular camera
+      {"K1", "a track row of 9 fields", Reader::locations, "k1.a",
+       [] {
+         return track_text({"  1.0 1.0 2.0 3.0 1.2 0.0 0.00 250", "  2.0 1 2 3 1.2 0 0 250 9"});
+       },
+       "expected 8 fields (t x y z error c6 c7 n_used), found 9"},
+      {"K2", "a negative LoR count", Reader::locations, "k2.a",
+       [] { return track_text({"  1.0 1.0 2.0 3.0 1.2 0.0 0.00 -250"}); }, "is not a count"},
+      {"K3", "track times running backwards", Reader::locations, "k3.a",
+       [] {
+         return track_text({"  5.0 1 2 3 1.2 0 0 250", "  1.0 1 2 3 1.2 0 0 250"});
+       },
+       "time runs backwards"},
+      {"Q1", "a first row of 1000 numbers (GATE has at most 128)", Reader::lors,
+       "q1Coincidences.dat",
+       [] {
+         std::string row;
+         for (int i = 0; i < 1000; ++i) row += " 1.5";
+         return row + "\n";
+       },
+       "1000 columns in the header; at most 256 are supported"},
+      {"Q2", "a GATE row of another width", Reader::lors, "q2Coincidences.dat",
+       [] { return std::string(kGateRow) + "0.002 1 2 3 0.002 4 5\n" + kGateRow; },
+       "7 columns, but the first row has 8"},
+      {"Q3", "GATE times running backwards", Reader::lors, "q3Coincidences.dat",
+       [] { return "0.5 1 2 3 0.5 4 5 6\n0.1 1 2 3 0.1 4 5 6\n"; }, "time runs backwards"},
+      {"E1", "an ECAT part cut inside a record", Reader::lors, "e1_1.lm",
+       [] { return be32(0x80000005u) + be32(0x00001234u) + "ab"; }, "byte 8: a partial record"},
+      {"E2", "an ECAT time mark going backwards", Reader::lors, "e2_1.lm",
+       [] { return be32(0x80000050u) + be32(0x00001234u) + be32(0x80000010u); },
+       "byte 8: time mark 16 ms after 80 ms"},
+      {"E3", "an ECAT time mark of 2^27-1 ms then one of 0", Reader::lors, "e3_1.lm",
+       [] { return be32(0x87FFFFFFu) + be32(0x80000000u); }, "byte 4: time mark 0 ms after"},
+      {"P1", "a modular file shorter than its header", Reader::modular, "p1.dat",
+       [] { return std::string(700, ' '); }, "byte 700: the file ends after 700 bytes"},
+      {"P2", "no buffer marker after the modular header", Reader::modular, "p2.dat",
+       [] { return std::string(1000, '\0') + le32(0x12345678u) + le32(1); },
+       "byte 1000: expected the buffer marker 0xFACEFACE after the header, found 0x12345678"},
+      {"P3", "a trailing partial modular word", Reader::modular, "p3.dat",
+       [] { return std::string(1000, '\0') + le32(0xFACEFACEu) + le32(0) + "ab"; },
+       "byte 1008: a partial word"},
+      {"P4", "a modular file read without the tick length", Reader::lors, "p4.dat",
+       [] { return std::string(1000, '\0') + le32(0xFACEFACEu) + le32(0) + le32(0); },
+       "option 'modular.tick_ms': is required"},
       // --- LIGGGHTS dump
       {"D1", "NUMBER OF ATOMS promising 10^15 atoms", Reader::dump, "d1.dump",
        [] {
@@ -444,6 +504,14 @@ std::string run(const Case& c, const fs::path& path) {
         (void)power::measured_power(power::read_torque_log(path), power::Signal::of(55.0),
                                     power::Signal::of(0.0));
         break;
+      case Reader::modular: {
+        io::ModularOptions o;
+        o.tick_ms = 0.001;
+        o.buckets = io::modular_pept_geometry();
+        auto r = io::open_modular(path, o);
+        drain<LorBatch>(*r);
+        break;
+      }
       case Reader::config_file:
         (void)config::load_experiment(path);
         break;

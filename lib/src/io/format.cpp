@@ -15,7 +15,7 @@
 namespace peptflow::io {
 
 namespace {
-constexpr std::array<FormatEntry, 9> kFormats{{
+constexpr std::array<FormatEntry, 10> kFormats{{
     {Format::automatic, "auto", "decide from the content, then the extension"},
     {Format::birmingham, "birmingham", "Birmingham LoR text (Separation= header; t x1 y1 x2 y2)"},
     {Format::csv, "csv", "CSV/TSV of LoRs or locations with a header naming the columns"},
@@ -26,6 +26,9 @@ constexpr std::array<FormatEntry, 9> kFormats{{
     {Format::gate, "gate", "GATE ASCII coincidences (8-column mask or full form)"},
     {Format::ecat, "ecat",
      "Siemens ECAT HR++ list mode (PREFIX_1.lm, _2.lm, ...; untested on real files)"},
+    {Format::modular, "modular",
+     "Birmingham modular camera list mode (experimental; needs --modular-tick-ms and "
+     "--modular-geometry)"},
 }};
 
 std::string lower(std::string s) {
@@ -101,10 +104,10 @@ Format detect_format(const std::filesystem::path& path) {
   if (is_hdf5_file(path)) return Format::hdf5;
 
   const std::string ext = lower(path.extension().string());
-  // ADAC list mode: .daNN, or the 0xFACEFACE marker at byte 1008.
-  if (ext.size() == 5 && ext.rfind(".da", 0) == 0 &&
-      std::isdigit(static_cast<unsigned char>(ext[3])) &&
-      std::isdigit(static_cast<unsigned char>(ext[4])))
+  // ADAC list mode: .daNN or .daNN_MM, or the 0xFACEFACE marker at byte 1008.
+  auto digit = [&](std::size_t i) { return std::isdigit(static_cast<unsigned char>(ext[i])); };
+  if ((ext.size() == 5 || (ext.size() == 8 && ext[5] == '_' && digit(6) && digit(7))) &&
+      ext.rfind(".da", 0) == 0 && digit(3) && digit(4))
     return Format::adac;
   // Siemens ECAT HR++ list mode has no header: only its extension tells it.
   if (ext == ".lm") return Format::ecat;
@@ -112,6 +115,12 @@ Format detect_format(const std::filesystem::path& path) {
     std::uint32_t marker;
     std::memcpy(&marker, head.data() + 1008, 4);
     if (marker == 0xFACEFACEu) return Format::adac;
+  }
+  // Birmingham modular camera: a 1000-byte header, then the marker (little-endian).
+  if (n >= 1004) {
+    std::uint32_t marker;
+    std::memcpy(&marker, head.data() + 1000, 4);
+    if (marker == 0xFACEFACEu) return Format::modular;
   }
 
   // Text: a Birmingham header has a "Separation=" line before the rows.

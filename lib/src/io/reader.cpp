@@ -8,6 +8,7 @@
 #include "peptflow/io/gate.hpp"
 #include "peptflow/io/hdf5.hpp"
 #include "peptflow/io/liggghts.hpp"
+#include "peptflow/io/modular.hpp"
 #include "peptflow/io/text.hpp"
 
 namespace peptflow::io {
@@ -101,6 +102,8 @@ std::unique_ptr<LorReader> open_one_lor_file(const fs::path& path, const ReadOpt
       return open_gate(path, options.gate_axes);
     case Format::ecat:
       return open_ecat({path}, options.ecat);
+    case Format::modular:
+      return open_modular(path, options.modular);
     case Format::liggghts:
       throw InputError::in_file(path.string(),
                                 "is a LIGGGHTS dump: it holds particle positions, not LoRs");
@@ -163,6 +166,8 @@ SourceInfo probe(const fs::path& path, const ReadOptions& options) {
       return probe_gate(path, options.gate_axes);
     case Format::ecat:
       return probe_ecat(ecat_parts(path), options.ecat);
+    case Format::modular:
+      return probe_modular(path);
     case Format::liggghts: {
       // The header of the first step is enough; its time is not needed, so a dump without
       // ITEM: TIME can be probed without a time step.

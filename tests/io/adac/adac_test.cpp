@@ -408,12 +408,35 @@ TEST_CASE("ADAC parts: x.da01 brings the consecutive parts, anything else is alo
   for (const char* name :
        {"a.da01", "a.da02", "a.da03", "a.da05", "b.da02", "b.da03", "C.DA01", "C.DA02", "d.dat"})
     test::write_file(dir / name, "x");
-  CHECK(adac_parts(dir / "a.da01") ==
-        std::vector<fs::path>{dir / "a.da01", dir / "a.da02", dir / "a.da03"});
+  // a.da05 after a.da03: a.da04 is missing, said rather than silently dropping a.da05.
+  CHECK_THROWS_WITH(adac_parts(dir / "a.da01"), Catch::Contains((dir / "a.da05").string()) &&
+                                                    Catch::Contains("a.da04") &&
+                                                    Catch::Contains("gap"));
   CHECK(adac_parts(dir / "b.da02") == std::vector<fs::path>{dir / "b.da02"});
   CHECK(adac_parts(dir / "C.DA01") == std::vector<fs::path>{dir / "C.DA01", dir / "C.DA02"});
   CHECK(adac_parts(dir / "d.dat") == std::vector<fs::path>{dir / "d.dat"});
   CHECK(adac_parts(dir / "missing.da01") == std::vector<fs::path>{dir / "missing.da01"});
+}
+
+TEST_CASE("ADAC parts named .daNN_MM join the chain in order, gaps are errors", "[io][adac]") {
+  const fs::path dir = test::fresh_dir("adac_partnames_mm");
+  for (const char* name :
+       {"r.da01", "r.da01_01", "r.da01_02", "r.da02_01", "r.da02_02", "r.da03", "s.da01_01",
+        "s.da01_03", "t.da01_00", "t.da01_01", "u.da01", "u.da02_02", "v.da01_02"})
+    test::write_file(dir / name, "x");
+  CHECK(adac_parts(dir / "r.da01") == std::vector<fs::path>{dir / "r.da01", dir / "r.da01_01",
+                                                            dir / "r.da01_02", dir / "r.da02_01",
+                                                            dir / "r.da02_02", dir / "r.da03"});
+  CHECK(detect_format(dir / "r.da01_02") == Format::adac);
+  CHECK_THROWS_WITH(adac_parts(dir / "s.da01_01"), Catch::Contains((dir / "s.da01_03").string()) &&
+                                                       Catch::Contains("s.da01_02") &&
+                                                       Catch::Contains("gap"));
+  CHECK(adac_parts(dir / "t.da01_00") ==
+        std::vector<fs::path>{dir / "t.da01_00", dir / "t.da01_01"});
+  CHECK(adac_parts(dir / "t.da01_01") == std::vector<fs::path>{dir / "t.da01_01"});
+  CHECK_THROWS_WITH(adac_parts(dir / "u.da01"),
+                    Catch::Contains((dir / "u.da02_02").string()) && Catch::Contains("u.da02"));
+  CHECK(adac_parts(dir / "v.da01_02") == std::vector<fs::path>{dir / "v.da01_02"});
 }
 
 TEST_CASE("ADAC bad files give InputError at the right byte", "[io][adac]") {

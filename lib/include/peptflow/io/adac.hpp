@@ -25,9 +25,12 @@
 
 namespace peptflow::io {
 
-/// `first` plus the consecutive parts after it that exist (x.da01 -> x.da01, x.da02, ...,
-/// up to the first missing number; the extension's case is kept). Any other path
-/// (including x.da02 or x.dat) is returned alone. Does not open the files.
+/// `first` plus the parts after it in its folder: x.da01 (or x.da01_00, x.da01_01) brings
+/// in x.da01_01, x.da01_02, ..., x.da02, x.da02_01, ... in order of (NN, MM), the plain
+/// .daNN before its _MM parts (names as found, any case of "da"). A gap (x.da03 without
+/// x.da02, x.da01_03 without x.da01_02) is an InputError naming the part after it and the
+/// one missing. Any other path (x.da02, x.da01_02, x.dat, a missing file) is returned
+/// alone. Lists the folder; opens no file.
 std::vector<std::filesystem::path> adac_parts(const std::filesystem::path& first);
 
 /// Opens the parts of one ADAC recording, read in order as one stream with continuous time

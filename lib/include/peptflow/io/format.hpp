@@ -16,9 +16,10 @@ namespace peptflow::io {
 /// `liggghts` is a LIGGGHTS / LAMMPS `dump custom` text file (DEM particles; read only),
 /// recognised by its first line `ITEM: TIMESTEP`. `track` is the location text of the
 /// Birmingham `track` program and of Cape Town's `ctrack` (`*.a`); `gate` GATE's ASCII
-/// coincidences (io/gate.hpp); `ecat` Siemens ECAT HR++ list mode (io/ecat.hpp). The one list of
-/// them, with names and descriptions, is formats().
-enum class Format { automatic, birmingham, csv, hdf5, adac, liggghts, track, gate, ecat };
+/// coincidences (io/gate.hpp); `ecat` Siemens ECAT HR++ list mode (io/ecat.hpp); `modular` the
+/// Birmingham modular camera (io/modular.hpp, experimental). The one list of them, with names and
+/// descriptions, is formats().
+enum class Format { automatic, birmingham, csv, hdf5, adac, liggghts, track, gate, ecat, modular };
 
 /// One row of the table of formats: every `--format` flag, the Python `format=` argument and
 /// the C API take `name`; `--help` prints `summary`.
@@ -37,7 +38,8 @@ std::string format_names();
 /// A help text for a `--format` option: one line per format, "  NAME  SUMMARY".
 std::string format_help();
 
-/// "auto", "birmingham", "csv", "hdf5", "adac", "liggghts", "track", "gate", "ecat" (formats()).
+/// "auto", "birmingham", "csv", "hdf5", "adac", "liggghts", "track", "gate", "ecat",
+/// "modular" (formats()).
 std::string_view to_string(Format f) noexcept;
 /// Inverse of to_string; throws OptionError naming `option` for an unknown name.
 Format format_from_string(std::string_view name, std::string_view option = "--format");

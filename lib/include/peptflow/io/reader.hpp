@@ -22,6 +22,7 @@
 #include "peptflow/io/ecat_options.hpp"
 #include "peptflow/io/format.hpp"
 #include "peptflow/io/gate_options.hpp"
+#include "peptflow/io/modular_options.hpp"
 
 namespace peptflow::io {
 
@@ -53,6 +54,8 @@ struct ReadOptions {
   GateAxes gate_axes;
   /// Siemens ECAT HR++ list mode (Format::ecat): ring geometry, orientation, randoms.
   EcatOptions ecat;
+  /// Birmingham modular camera (Format::modular): tick length and geometry, both required.
+  ModularOptions modular;
 };
 
 /// Opens `paths` as one stream of LoRs, in order. For ADAC, `x.da01` alone also brings in

@@ -421,26 +421,7 @@ class AdacReader final : public LorReader {
                 at_end_ = 0, glitches_ = 0, both_ = 0, repeated_ = 0;
 };
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 }  // namespace
-
-std::vector<fs::path> adac_parts(const fs::path& first) {
-  const std::string ext = first.extension().string();
-  std::vector<fs::path> parts{first};
-  if (ext.size() != 5 || lower(ext.substr(0, 3)) != ".da" || ext.substr(3) != "01") return parts;
-  for (int n = 2; n <= 99; ++n) {
-    fs::path next = first;
-    next.replace_extension(fmt::format("{}{:02d}", ext.substr(0, 3), n));
-    std::error_code ec;
-    if (!fs::is_regular_file(next, ec)) break;
-    parts.push_back(std::move(next));
-  }
-  return parts;
-}
 
 namespace {
 std::vector<PartHeader> read_headers(const std::vector<fs::path>& parts) {

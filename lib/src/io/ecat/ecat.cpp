@@ -11,6 +11,7 @@
 #include <numbers>
 #include <string>
 
+#include "io/word_blocks.hpp"
 #include "peptflow/core/error.hpp"
 
 namespace peptflow::io {
@@ -21,7 +22,6 @@ namespace {
 
 constexpr std::uint32_t kTimeMark = 0x80000000u;
 constexpr std::uint32_t kMsMask = (1u << 27) - 1;
-constexpr std::size_t kBlockRecords = 1 << 18;  // 1 MiB of records per read
 
 std::uint32_t big_endian(const unsigned char* p) {
   return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
@@ -56,15 +56,10 @@ Event decode(std::uint32_t w) {
 class EcatReader final : public LorReader {
  public:
   EcatReader(std::vector<fs::path> parts, const EcatOptions& options)
-      : parts_(std::move(parts)), o_(options), block_(4 * kBlockRecords) {
+      : parts_(std::move(parts)), o_(options) {
     info_ = probe_ecat(parts_, o_);
-    open_part(0);
+    file_ = std::make_unique<detail::WordBlocks>(parts_[0], 0);
   }
-  ~EcatReader() override {
-    if (file_) std::fclose(file_);
-  }
-  EcatReader(const EcatReader&) = delete;
-  EcatReader& operator=(const EcatReader&) = delete;
 
   const SourceInfo& info() const noexcept override { return info_; }
   ReadCounters counters() const override { return counters_; }
@@ -74,12 +69,15 @@ class EcatReader final : public LorReader {
     if (max_rows == 0) max_rows = 1;
     out.reserve(max_rows);
     while (out.size() < max_rows) {
-      if (pos_ == end_ && !refill()) break;
-      const std::uint32_t w = big_endian(&block_[pos_]);
-      const std::uint64_t offset = offset_ + pos_;
-      pos_ += 4;
+      const unsigned char* p = file_->next_word();
+      if (!p) {  // the end of this part: on to the next, time marks carry on
+        if (part_ + 1 >= parts_.size()) break;
+        file_ = std::make_unique<detail::WordBlocks>(parts_[++part_], 0);
+        continue;
+      }
+      const std::uint32_t w = big_endian(p);
       if (w & kTimeMark) {
-        time_mark(w & kMsMask, offset);
+        time_mark(w & kMsMask, file_->offset());
       } else {
         event(w, out);
       }
@@ -88,35 +86,6 @@ class EcatReader final : public LorReader {
   }
 
  private:
-  void open_part(std::size_t k) {
-    if (file_) std::fclose(file_);
-    file_ = std::fopen(parts_[k].string().c_str(), "rb");
-    if (!file_) throw IoError("open", parts_[k].string(), std::strerror(errno));
-    part_ = k;
-    offset_ = 0;
-    pos_ = end_ = 0;
-  }
-
-  /// Loads the next block (of this part or the next); false at the end of the recording.
-  bool refill() {
-    while (true) {
-      offset_ += end_;
-      pos_ = end_ = 0;
-      const std::size_t n = std::fread(block_.data(), 1, block_.size(), file_);
-      if (n == 0) {
-        if (std::ferror(file_)) throw IoError("read", parts_[part_].string(), std::strerror(errno));
-        if (part_ + 1 >= parts_.size()) return false;
-        open_part(part_ + 1);
-        continue;
-      }
-      if (n % 4 != 0)
-        throw InputError::at_byte(parts_[part_].string(), offset_ + n - n % 4,
-                                  "a partial record at the end (records are 4 bytes)");
-      end_ = n;
-      return true;
-    }
-  }
-
   void time_mark(std::uint32_t ms, std::uint64_t offset) {
     if (have_time_ && ms < ms_)
       throw InputError::at_byte(parts_[part_].string(), offset,
@@ -150,11 +119,8 @@ class EcatReader final : public LorReader {
   std::vector<fs::path> parts_;
   EcatOptions o_;
   SourceInfo info_;
-  std::vector<unsigned char> block_;
-  std::FILE* file_ = nullptr;
+  std::unique_ptr<detail::WordBlocks> file_;
   std::size_t part_ = 0;
-  std::uint64_t offset_ = 0;  // byte offset of block_[0] in the current part
-  std::size_t pos_ = 0, end_ = 0;
   std::uint32_t ms_ = 0;
   bool have_time_ = false;
   ReadCounters counters_;
