@@ -3,14 +3,20 @@
 // tracer on a 60 mm circle at 1 rev/s in the mid-plane; 20,000 LoRs/s; 20 % corrupt LoRs
 // (half scattered, half random); Gaussian blur sigma = 4 mm. Prints a table and writes it
 // as CSV and as an SVG plot (throughput against RMS error).
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <type_traits>
@@ -19,15 +25,20 @@
 #include "commands.hpp"
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/io/writer.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
 #include "peptflow/reconstruct/reconstruct.hpp"
 #include "peptflow/report/svg.hpp"
 #include "peptflow/sim/evaluate.hpp"
 #include "peptflow/sim/simulator.hpp"
 
+extern char** environ;
+
 namespace peptflow::cli {
 
 namespace {
+
+namespace fs = std::filesystem;
 
 template <class T>
 std::vector<T> parse_list(const std::string& text, const char* option) {
@@ -60,6 +71,7 @@ struct Row {
   double fopt = 0;
   double cpu_1t = 0, wall_1t = 0, wall_all = 0;  // LoRs/s
   double locations_per_s = 0;                    // per CPU-second of one thread
+  double process = 0;  // LoRs/s of a whole `peptflow reconstruct` process (wall), 0: not run
   sim::TruthErrors err;
   std::size_t rejected = 0;
   bool timed = true;
@@ -112,13 +124,90 @@ LocationBatch oracle(const LorBatch& lors, std::size_t n) {
   return out;
 }
 
+/// A temporary directory for the whole-process runs, removed with everything in it.
+struct TempDir {
+  fs::path path;
+  TempDir() : path(fs::temp_directory_path() / fmt::format("peptflow-bench-{}", ::getpid())) {
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
+
+/// The scene's LoRs as an HDF5 file (no extra columns), the input of the whole-process runs.
+fs::path write_input(const LorBatch& data, const fs::path& dir, std::size_t index) {
+  LorBatch plain = data;
+  plain.extras().clear();
+  const fs::path path = dir / fmt::format("scene-{}.h5", index);
+  auto w = io::create_lor_writer(path);
+  w->write(plain);
+  w->commit();
+  return path;
+}
+
+/// Wall seconds of one `peptflow reconstruct INPUT -o OUTPUT` on one thread, run as a user
+/// runs it: this executable (/proc/self/exe) in a child process, output to /dev/null.
+double whole_process_seconds(const fs::path& input, const fs::path& output,
+                             const std::string& method, std::size_t n, double fopt) {
+  std::vector<std::string> argv{"/proc/self/exe",
+                                "reconstruct",
+                                input.string(),
+                                "-o",
+                                output.string(),
+                                "--method",
+                                method,
+                                "--sample-size",
+                                std::to_string(n),
+                                "--threads",
+                                "1"};
+  if (fopt > 0.0) {
+    argv.emplace_back("--fopt");
+    argv.push_back(fmt::format("{}", fopt));
+  }
+  std::vector<char*> args;
+  for (auto& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw Error("bench: cannot start the whole-process run (/proc/self/exe)");
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) throw Error("bench: waitpid failed for the whole-process run");
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw Error(
+        fmt::format("bench: the whole-process run `peptflow reconstruct {} --method {}` "
+                    "failed",
+                    input.string(), method));
+  return s;
+}
+
+/// The best of `repeat` whole-process runs of method `m` on `input`.
+double best_process_seconds(const fs::path& input, const fs::path& output, const Method& m,
+                            std::size_t n, int repeat) {
+  double best = 1e300;
+  for (int k = 0; k < repeat; ++k)
+    best = std::min(best, whole_process_seconds(input, output, m.name, n, m.fopt));
+  return best;
+}
+
 void print_row(const Row& r, std::size_t cores) {
   auto m = [](double v) { return v > 0 ? fmt::format("{:.2f}", v / 1e6) : std::string("-"); };
   fmt::print(
-      "| {:<10} | {:>4.0f}% | {:>5} | {:>4} | {:>7} | {:>7} | {:>7} | {:>9} | {:>6.3f} | {:>6.3f} "
-      "| {:>6.3f} | {:>6.3f} | {:>4} |\n",
+      "| {:<10} | {:>4.0f}% | {:>5} | {:>4} | {:>7} | {:>7} | {:>7} | {:>7} | {:>9} | {:>6.3f} | "
+      "{:>6.3f} | {:>6.3f} | {:>6.3f} | {:>4} |\n",
       r.method, 100 * r.corrupt, r.sample_size, r.fopt > 0 ? fmt::format("{:.2f}", r.fopt) : "-",
-      m(r.cpu_1t), m(r.wall_1t), m(r.wall_all),
+      m(r.cpu_1t), m(r.wall_1t), m(r.wall_all), m(r.process),
       r.timed ? fmt::format("{:.0f}", r.locations_per_s) : "-", r.err.rms_x, r.err.rms_y,
       r.err.rms_z, r.err.rms_3d, r.rejected);
   (void)cores;
@@ -128,13 +217,14 @@ void print_row(const Row& r, std::size_t cores) {
 std::string to_csv(const std::vector<Row>& rows, std::size_t cores) {
   std::string csv = fmt::format(
       "method,corrupt_fraction,sample_size,fopt,lors_per_s_1thread_cpu,lors_per_s_1thread_wall,"
-      "lors_per_s_{}threads_wall,locations_per_s_1thread_cpu,rms_x_mm,rms_y_mm,rms_z_mm,rms_3d_mm,"
-      "rejected\n",
+      "lors_per_s_{}threads_wall,lors_per_s_whole_process_1thread_wall,locations_per_s_1thread_cpu,"
+      "rms_x_mm,rms_y_mm,rms_z_mm,rms_3d_mm,rejected\n",
       cores);
   for (const auto& r : rows)
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.method, r.corrupt,
-                       r.sample_size, r.fopt, r.cpu_1t, r.wall_1t, r.wall_all, r.locations_per_s,
-                       r.err.rms_x, r.err.rms_y, r.err.rms_z, r.err.rms_3d, r.rejected);
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.method, r.corrupt,
+                       r.sample_size, r.fopt, r.cpu_1t, r.wall_1t, r.wall_all, r.process,
+                       r.locations_per_s, r.err.rms_x, r.err.rms_y, r.err.rms_z, r.err.rms_3d,
+                       r.rejected);
   return csv;
 }
 
@@ -223,22 +313,28 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
         "multi-thread column\n",
         b.lors, b.repeat, cores);
     fmt::print(
-        "LoRs/s in millions (one thread per CPU-second, one thread and {} threads wall clock); "
+        "LoRs/s in millions (one thread per CPU-second, one thread and {} threads wall clock, "
+        "and a whole `peptflow reconstruct` process of an HDF5 file on one thread, wall clock); "
         "locations/s per CPU-second; RMS in mm against truth\n\n",
         cores);
     fmt::print(
-        "| method     | corr. |     N | fopt | 1t cpu  | 1t wall | {}t wall | locs/s    | rms x  | "
-        "rms y  | rms z  | rms 3D | rej. |\n",
+        "| method     | corr. |     N | fopt | 1t cpu  | 1t wall | {}t wall | process | locs/s    "
+        "| "
+        "rms x  | rms y  | rms z  | rms 3D | rej. |\n",
         cores);
     fmt::print(
-        "|------------|-------|-------|------|---------|---------|---------|-----------|--------|--"
-        "------|--------|--------|------|\n");
+        "|------------|-------|-------|------|---------|---------|---------|---------|-----------|-"
+        "-"
+        "------|--------|--------|--------|------|\n");
   }
 
   std::vector<Row> rows;
+  std::optional<TempDir> tmp;
+  if (b.whole_process) tmp.emplace();
   for (std::size_t ci = 0; ci < corrupt_list.size(); ++ci) {
     const double c = corrupt_list[ci];
     const LorBatch data = simulate(scene, c, b.lors, b.seed + ci);
+    const fs::path input = tmp ? write_input(data, tmp->path, ci) : fs::path();
     for (std::size_t n : n_list) {
       if (ci > 0 && n != 200) continue;
       Row o{.method = "oracle", .corrupt = c, .sample_size = n, .fopt = 1.0, .timed = false};
@@ -270,6 +366,7 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
         const double l = static_cast<double>(data.size());
         r.cpu_1t = l / best_cpu, r.wall_1t = l / best_wall, r.wall_all = l / best_all;
         r.locations_per_s = static_cast<double>(one.size()) / best_cpu;
+        if (tmp) r.process = l / best_process_seconds(input, tmp->path / "out.h5", m, n, b.repeat);
         r.err = sim::errors_against_scene(one, scene);
         r.rejected = data.size() / n > one.size() ? data.size() / n - one.size() : 0;
         if (print) print_row(r, cores);
@@ -283,6 +380,8 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
 int run_bench(const std::vector<std::string>& args) {
   po::options_description visible("options");
   BenchSettings b;
+  b.whole_process = true;
+  bool no_process = false;
   std::string csv, svg;
   visible.add_options()("lors", po::value(&b.lors)->default_value(b.lors),
                         "LoRs simulated per scene")(
@@ -299,13 +398,16 @@ int run_bench(const std::vector<std::string>& args) {
       "timing runs per row (the best is kept)")("seed", po::value(&b.seed)->default_value(b.seed),
                                                 "simulation seed")("csv", po::value(&csv),
                                                                    "also write the table as CSV")(
-      "svg", po::value(&svg), "also write speed against error as an SVG plot");
+      "svg", po::value(&svg), "also write speed against error as an SVG plot")(
+      "no-process", po::bool_switch(&no_process),
+      "leave out the whole-process column (a `peptflow reconstruct` child per row)");
   parse_command_line(
       "bench", "[options]",
       "Simulates the standard scene and times every reconstruction method against its\n"
       "RMS error (per axis and 3-D) with one thread and all threads; an oracle row (a fit\n"
       "of only the true LoRs of each sample) gives the floor for one sample.",
       visible, {}, {}, args);
+  if (no_process) b.whole_process = false;
   for (const std::string& out : {csv, svg})  // refuse a bad output before the long run
     if (!out.empty()) check_output_path(out);
   const BenchResult r = run_benchmark(b, true);

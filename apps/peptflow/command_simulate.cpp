@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/parallel.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/sim/simulator.hpp"
@@ -103,6 +104,7 @@ int run_simulate(const std::vector<std::string>& args) {
   std::uint64_t lors = 0;
   double duration = 0.0;
   std::size_t chunk = 1 << 16;
+  unsigned threads = 0;  // all cores: the output is the same for every count
 
   // clang-format off
   po::options_description visible("options");
@@ -151,8 +153,8 @@ int run_simulate(const std::vector<std::string>& args) {
       ("truth-interval-ms", po::value(&truth_interval)->default_value(truth_interval),
        "interval of the ground-truth samples (ms)")
       ("chunk", po::value(&chunk)->default_value(chunk), "LoRs per chunk while streaming")
-      ("threads", po::value(&options.threads)->default_value(options.threads),
-       "threads generating LoRs (the output does not depend on it)");
+      ("threads", po::value(&threads)->default_value(threads),
+       "threads generating LoRs (0 = all cores; the output does not depend on it)");
   visible.add(scene_opts).add(camera_opts);
   // clang-format on
   const po::variables_map vm = parse_command_line(
@@ -173,6 +175,7 @@ int run_simulate(const std::vector<std::string>& args) {
   cam.rate_model = sim::rate_model_from_string(rate_model.c_str(), "--rate-model");
   if (vm.count("duration-ms")) options.duration_ms = duration;
   if (vm.count("lors")) options.max_lors = lors;
+  options.threads = static_cast<unsigned>(resolve_threads(threads));
 
   sim::Scene scene;
   const Eigen::Vector3d fov_centre = cam.centre();

@@ -41,6 +41,9 @@ struct BenchSettings {
   std::size_t threads = 0;  ///< multi-thread column (0: all cores)
   int repeat = 3;           ///< timing runs per row (best kept)
   std::uint64_t seed = 2024;
+  /// Also time a whole `peptflow reconstruct` process per row (this executable on an HDF5
+  /// file of the scene, one thread): the "process" column.
+  bool whole_process = false;
 };
 /// The benchmark's table (CSV) and its speed-against-error figure (SVG).
 struct BenchResult {
