@@ -304,6 +304,31 @@ TEST_CASE("duplicated LoRs", "[reconstruct]") {
   CHECK(std::abs(c.z - static_cast<double>(ref.z)) < 1e-6);
 }
 
+TEST_CASE("robust: every line eight times gives the same point (a median among ties)",
+          "[reconstruct]") {
+  // With fopt 1 the classic set is every line either way, and the lower median of the
+  // eight-fold distances is the original's: the scale, the Tukey weights (eight times each)
+  // and so the point are the same. What differs is the order of rounding in the sums, which
+  // can change the IRLS stopping step by one: the tolerance is that step (1e-4 mm).
+  const auto scene = make_scene(Camera{}, test::standard_circle, 100, 20.0, 0.2, 14);
+  LorBatch eightfold;
+  for (std::size_t i = 0; i < scene.lors.size(); ++i)
+    for (int k = 0; k < 8; ++k) eightfold.append(scene.lors, i, 1);
+  BirminghamOptions o;
+  o.method = Method::robust;
+  o.fopt = 1.0;
+  const auto a = locate_sample(scene.lors, 0, 100, o);
+  const auto b = locate_sample(eightfold, 0, 800, o);
+  REQUIRE(a.valid);
+  REQUIRE(b.valid);
+  const double tol = o.robust_tolerance_mm;
+  CHECK(std::abs(a.x - b.x) < tol);
+  CHECK(std::abs(a.y - b.y) < tol);
+  CHECK(std::abs(a.z - b.z) < tol);
+  CHECK(std::abs(a.error - b.error) < tol);
+  CHECK(b.n_used == 8 * a.n_used);
+}
+
 TEST_CASE("zero-length LoRs are dropped and counted", "[reconstruct]") {
   const auto scene = make_scene(Camera{}, test::standard_circle, 190, 20.0, 0.2, 13);
   LorBatch with_zero;
