@@ -26,6 +26,7 @@ std::string flag_of(const std::string& option) {
                                                         {"fopt", "--fopt"},
                                                         {"threads", "--threads"},
                                                         {"chunk_rows", "--chunk"},
+                                                        {"max_work_hours", "--max-work-hours"},
                                                         {"robust_sigma_mm", "--robust-sigma"},
                                                         {"tracers", "--tracers"},
                                                         {"max_distance_mm", "--max-distance"},

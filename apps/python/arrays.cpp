@@ -93,7 +93,10 @@ py::array_t<double, py::array::c_style> checked_rows(const py::handle& obj, std:
   const py::array a = real_array(obj, what);
   if (a.ndim() != 2 || a.shape(1) != static_cast<py::ssize_t>(columns)) {
     std::string want;
-    for (std::size_t j = 0; j < columns; ++j) want += (j ? ", " : "") + std::string(names[j]);
+    for (std::size_t j = 0; j < columns; ++j) {
+      if (j > 0) want.append(", ");
+      want.append(names[j]);  // appends: GCC 12 warns falsely on "..." + string under LTO
+    }
     throw py::value_error(what + ": expected an array of shape (n, " + std::to_string(columns) +
                           ") (columns " + want + "), got " + shape_text(a));
   }

@@ -208,6 +208,21 @@ TEST_CASE("hostile CLI: bench and simulate refuse work that cannot finish", "[cl
   r = run_cli("simulate --lors 1000 --threads 100000 -o " + q(dir / "s.csv"), dir);
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.err, Catch::Contains("--threads"));
+  // A reconstruction estimated from the input's size to outlast its limit is refused before
+  // it starts, with the estimate (max_work_hours, 24 h by default; 0: no limit). Here every
+  // LoR is in 10^4 samples: about 0.03 h on one thread, far above the 0.0001 h allowed.
+  const auto t1 = std::chrono::steady_clock::now();
+  r = run_cli("reconstruct " + q(kBed) +
+                  " --sample-size 100000 --overlap 99990 --threads 1 --max-work-hours 0.0001 -o " +
+                  q(dir / "w.csv"),
+              dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("option '--max-work-hours': about "));
+  CHECK_THAT(r.err, Catch::Contains("LoRs (from the size of the input, at 32 bytes a LoR) with "
+                                    "these options is about "));
+  CHECK_THAT(r.err, Catch::Contains("more than the 0.0001 h allowed"));
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count() < 5.0);
+  CHECK_FALSE(fs::exists(dir / "w.csv"));
   // An output that cannot be written is refused before the benchmark runs.
   const auto t0 = std::chrono::steady_clock::now();
   r = run_cli("bench --csv " + q(dir / "no" / "b.csv"), dir);

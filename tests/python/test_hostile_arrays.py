@@ -196,3 +196,11 @@ def test_more_tracers_than_pept_resolves_are_refused(locations):
     with pytest.raises(peptflow.OptionError, match="^option 'expected_tracers': must be in "
                                                    "0..1000"):
         peptflow.track(locations, expected_tracers=5000)
+
+
+def test_work_beyond_max_work_hours_is_refused_up_front(lors):
+    # 4000 LoRs on one thread: about 1e-7 h of work; the limit 1e-9 h refuses it at once.
+    with pytest.raises(peptflow.OptionError, match=r"^option 'max_work_hours': about 4e\+03 "
+                                                   r"LoRs \(given\) with these options"):
+        peptflow.reconstruct(lors, threads=1, max_work_hours=1e-9)
+    assert len(peptflow.reconstruct(lors, threads=1, max_work_hours=0)) > 0  # 0: no limit

@@ -3,9 +3,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "peptflow/core/error.hpp"
@@ -79,6 +81,10 @@ std::vector<op::Entry<O>> sampling_entries() {
       execution_only(op::count<O>(
           "threads", "", "worker threads (0: all cores)",
           [](auto& o) -> auto& { return o.threads; }, op::between(0, 4096))),
+      execution_only(op::real<O>(
+          "max_work_hours", "h",
+          "refuse a run estimated (from the input's size) to take longer; 0: no limit",
+          [](auto& o) -> auto& { return o.max_work_hours; }, op::at_least(0))),
       execution_only(
           op::with_flag(op::count<O>(
                             "chunk_rows", "LoRs", "LoRs read per chunk",
@@ -259,6 +265,33 @@ std::string method_names(unsigned bits) {
 }
 
 }  // namespace
+
+double estimated_hours(const ReconstructOptions& o, double lors) {
+  const double per_lor =
+      o.time_window_ms > 0
+          ? o.time_window_ms / std::max(o.time_window_ms - o.time_overlap_ms, 1e-300)
+          : static_cast<double>(o.sample_size) /
+                static_cast<double>(std::max<std::size_t>(o.sample_size - o.overlap, 1));
+  const double rate = o.method == ReconstructMethod::multi    ? 2e6
+                      : o.method == ReconstructMethod::robust ? 5e6
+                                                              : 1e7;
+  const double threads =
+      o.threads > 0 ? static_cast<double>(o.threads)
+                    : static_cast<double>(std::max(1u, std::thread::hardware_concurrency()));
+  return lors * per_lor / (rate * threads) / 3600.0;
+}
+
+void check_work(const ReconstructOptions& o, double lors, std::string_view what) {
+  if (!(o.max_work_hours > 0)) return;
+  const double hours = estimated_hours(o, lors);
+  if (hours <= o.max_work_hours) return;
+  throw OptionError("max_work_hours",
+                    fmt::format("about {:.3g} LoRs ({}) with these options is about {:.3g} hours "
+                                "of work, more than the {:g} h allowed: use a smaller overlap or "
+                                "a part of the recording, or set max_work_hours to 0 (no limit) "
+                                "to run it anyway",
+                                lors, what, hours, o.max_work_hours));
+}
 
 std::vector<IgnoredOption> ignored_options(const ReconstructOptions& o) {
   const ReconstructOptions defaults;

@@ -1,6 +1,10 @@
 // The one reconstruction entry point: dispatch on ReconstructOptions::method.
 #include "peptflow/reconstruct/reconstruct.hpp"
 
+#include <filesystem>
+#include <system_error>
+#include <utility>
+
 #include "peptflow/reconstruct/stream.hpp"
 
 namespace peptflow::reconstruct {
@@ -17,9 +21,30 @@ std::string ReconstructReport::brief() const {
   return method == ReconstructMethod::multi ? multi.brief() : single.brief();
 }
 
+namespace {
+
+/// The LoRs of a source, as far as known before reading: the rows its files declare, else
+/// their size at 32 bytes a LoR (text rows are longer, binary events shorter); 0 when
+/// unknown (a FIFO).
+std::pair<double, const char*> source_lors(const io::SourceInfo& info) {
+  if (info.declared_rows) return {static_cast<double>(*info.declared_rows), "declared"};
+  double bytes = 0;
+  for (const auto& p : info.paths) {
+    std::error_code ec;
+    const auto size = std::filesystem::is_regular_file(p, ec) ? std::filesystem::file_size(p, ec)
+                                                              : std::uintmax_t{0};
+    if (!ec) bytes += static_cast<double>(size);
+  }
+  return {bytes / 32.0, "from the size of the input, at 32 bytes a LoR"};
+}
+
+}  // namespace
+
 ReconstructReport reconstruct(io::LorReader& source, io::LocationWriter& sink,
                               const ReconstructOptions& options) {
   options.validate();
+  const auto [lors, what] = source_lors(source.info());
+  check_work(options, lors, what);
   ReconstructReport r;
   r.method = options.method;
   if (options.method == ReconstructMethod::multi)
@@ -32,6 +57,7 @@ ReconstructReport reconstruct(io::LorReader& source, io::LocationWriter& sink,
 LocationBatch reconstruct(LorView lors, const ReconstructOptions& options,
                           ReconstructReport* report) {
   options.validate();
+  check_work(options, static_cast<double>(lors.size()), "given");
   ReconstructReport r;
   r.method = options.method;
   LocationBatch out = options.method == ReconstructMethod::multi

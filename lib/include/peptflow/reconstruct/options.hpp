@@ -54,6 +54,9 @@ struct ReconstructOptions {
   std::size_t threads = 0;
   /// Streaming: LoRs asked of the reader per call.
   std::size_t chunk_rows = std::size_t{1} << 16;
+  /// A run estimated (from the input's size) to take longer than this many hours is
+  /// refused before it starts (check_work); 0: no limit.
+  double max_work_hours = 24.0;
   /// Streaming: polled before every chunk; once set, reconstruct() throws Cancelled. Not an
   /// option of the table: it does not change the output.
   CancelFlag cancel = nullptr;
@@ -75,6 +78,16 @@ struct ReconstructOptions {
 
 /// The table of ReconstructOptions: every option, its flag, key, default, unit and check.
 const options::Table<ReconstructOptions>& reconstruct_option_table();
+
+/// Estimated hours of reconstructing `lors` LoRs with `o` on its threads: every LoR is in
+/// sample_size / (sample_size - overlap) samples (time windows: window / (window - overlap))
+/// and a core handles about 10^7 (birmingham), 5 x 10^6 (robust) or 2 x 10^6 (multi) LoRs
+/// of samples a second (measured rates, rounded up: the estimate errs low, never refusing a
+/// run that would finish in time).
+double estimated_hours(const ReconstructOptions& o, double lors);
+/// Throws OptionError("max_work_hours", ...) with the estimate when estimated_hours(o, lors)
+/// exceeds o.max_work_hours (> 0); `what` says where `lors` comes from ("from the file size").
+void check_work(const ReconstructOptions& o, double lors, std::string_view what);
 
 /// An option set to something other than its default that the run does not use.
 struct IgnoredOption {
