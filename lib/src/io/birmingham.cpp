@@ -89,51 +89,31 @@ bool read_header(TextSource& src, SourceInfo& info, std::string_view& first_row)
   throw InputError::in_file(src.path(), "the header is not followed by any LoR rows");
 }
 
-class BirminghamReader final : public LorReader {
+class BirminghamReader final : public detail::TextTableReader<LorBatch> {
  public:
-  explicit BirminghamReader(const std::filesystem::path& path) : src_(path) {
-    pending_ = read_header(src_, info_, pending_line_);
+  explicit BirminghamReader(const std::filesystem::path& path) : TextTableReader(path) {
+    std::string_view first;
+    if (read_header(src_, info_, first)) rows_.put_back(first);
     separation_ = *info_.separation_mm;
   }
 
-  const SourceInfo& info() const noexcept override { return info_; }
-
   bool next(LorBatch& out, std::size_t max_rows) override {
-    out.clear();
-    if (max_rows == 0) max_rows = 1;
-    out.reserve(max_rows);
-    std::string_view line;
-    while (out.size() < max_rows) {
-      if (pending_) {
-        line = pending_line_;
-        pending_ = false;
-      } else if (!src_.next_line(line)) {
-        break;
-      }
-      if (detail::is_blank(line)) continue;
-      if (!parse_row(line, out)) break;
-    }
-    if (out.empty() && !any_rows_)
+    const bool got = TextTableReader::next(out, max_rows);
+    if (!got && !any_rows_)
       throw InputError::in_file(info_.paths.front().string(),
                                 "the header is not followed by any LoR rows");
-    return !out.empty();
+    return got;
   }
 
-  ReadCounters counters() const override { return counters_; }
-
  private:
-  /// Parses one row into `out`; false if it was a truncated last row (dropped, counted).
-  bool parse_row(std::string_view line, LorBatch& out) {
+  bool parse_row(std::string_view line, LorBatch& out) override {
     std::string_view f[6];
     const std::size_t n = detail::split_fields(line, ' ', f, 6);
     const std::uint64_t no = src_.line_number();
     if (n != 5) {
       // A short final row is a recording cut short (one of the real samples ends so):
       // drop it and say so. Anywhere else a wrong field count is an error.
-      if (n < 5 && src_.rest_is_blank()) {
-        counters_["rows: truncated last row dropped"] += 1;
-        return false;
-      }
+      if (rows_.truncated_last_row(n, 5, counters_)) return false;
       throw InputError::at_line(src_.path(), no,
                                 fmt::format("expected 5 fields (t x1 y1 x2 y2), found {}", n));
     }
@@ -154,14 +134,8 @@ class BirminghamReader final : public LorReader {
     return true;
   }
 
-  TextSource src_;
-  SourceInfo info_;
   double separation_ = 0;
-  std::string_view pending_line_;
-  bool pending_ = false;
   bool any_rows_ = false;
-  ReadCounters counters_;
-  double last_time_ = -std::numeric_limits<double>::infinity();
 };
 
 }  // namespace
@@ -171,11 +145,7 @@ std::unique_ptr<LorReader> open_birmingham(const std::filesystem::path& path) {
 }
 
 SourceInfo probe_birmingham(const std::filesystem::path& path) {
-  TextSource src(path, 1 << 16);
-  SourceInfo info;
-  std::string_view first;
-  read_header(src, info, first);
-  return info;
+  return detail::probe_text_header(path, read_header);
 }
 
 }  // namespace peptflow::io

@@ -9,10 +9,14 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "peptflow/io/format.hpp"
+#include "peptflow/io/reader.hpp"
 
 namespace peptflow::io::detail {
 
@@ -82,5 +86,84 @@ bool parse_double(std::string_view field, double& value) noexcept;
 /// throws InputError at `line` otherwise. `last_time` is updated.
 void check_row(const std::string& path, std::uint64_t line, const double* values,
                const std::string_view* names, std::size_t count, double& last_time);
+
+/// The rows of a fixed-layout text table (Birmingham LoRs, track/ctrack locations, GATE
+/// coincidences) after its header: the first row, met while reading the header, handed
+/// back, then every non-blank line. The one row loop of those readers.
+class RowLines {
+ public:
+  explicit RowLines(TextSource& src) noexcept : src_(src) {}
+  /// `line` (valid until the source's next read) becomes the next row.
+  void put_back(std::string_view line) noexcept {
+    pending_ = line;
+    has_pending_ = true;
+  }
+  /// The next non-blank line; false at the end of the file.
+  bool next(std::string_view& line) {
+    if (has_pending_) {
+      has_pending_ = false;
+      line = pending_;
+      if (!is_blank(line)) return true;
+    }
+    while (src_.next_line(line))
+      if (!is_blank(line)) return true;
+    return false;
+  }
+  /// A row of `found` fields where `expected` are needed: true if it is a short last row
+  /// (a recording cut short), then counted as "rows: truncated last row dropped"; false
+  /// if it is an error the caller reports.
+  bool truncated_last_row(std::size_t found, std::size_t expected, ReadCounters& counters) {
+    if (found >= expected || !src_.rest_is_blank()) return false;
+    counters["rows: truncated last row dropped"] += 1;
+    return true;
+  }
+
+ private:
+  TextSource& src_;
+  std::string_view pending_;
+  bool has_pending_ = false;
+};
+
+/// The skeleton of a fixed-layout text reader: next() hands every row of `rows_` to
+/// parse_row() until `max_rows` are in the batch or parse_row() returns false (a truncated
+/// last row). The constructor of the derived class reads the header and put_back()s the
+/// first row.
+template <class Batch>
+class TextTableReader : public BatchReader<Batch> {
+ public:
+  const SourceInfo& info() const noexcept override { return info_; }
+  ReadCounters counters() const override { return counters_; }
+  bool next(Batch& out, std::size_t max_rows) override {
+    out.clear();
+    if (max_rows == 0) max_rows = 1;
+    out.reserve(max_rows);
+    std::string_view line;
+    while (out.size() < max_rows && rows_.next(line))
+      if (!parse_row(line, out)) break;
+    return !out.empty();
+  }
+
+ protected:
+  explicit TextTableReader(const std::filesystem::path& path) : src_(path), rows_(src_) {}
+  /// Parses one row into `out`; false if it was a truncated last row (dropped, counted).
+  virtual bool parse_row(std::string_view line, Batch& out) = 0;
+
+  TextSource src_;
+  RowLines rows_;
+  SourceInfo info_;
+  ReadCounters counters_;
+  double last_time_ = -std::numeric_limits<double>::infinity();
+};
+
+/// What a text reader's `read_header(TextSource&, SourceInfo&, std::string_view& first)`
+/// says of `path`, from its first 64 KiB block (probe_* of the text readers).
+template <class ReadHeader>
+SourceInfo probe_text_header(const std::filesystem::path& path, ReadHeader read_header) {
+  TextSource src(path, 1 << 16);
+  SourceInfo info;
+  std::string_view first;
+  read_header(src, info, first);
+  return info;
+}
 
 }  // namespace peptflow::io::detail

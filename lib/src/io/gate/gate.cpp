@@ -37,10 +37,10 @@ Columns columns_of(std::size_t n) {
   return {{6, half + 6}, {8, half + 8}};
 }
 
-class GateReader final : public LorReader {
+class GateReader final : public detail::TextTableReader<LorBatch> {
  public:
   GateReader(const std::filesystem::path& path, const GateAxes& axes)
-      : src_(path), axes_(axes), fields_(kMaxColumns + 1) {
+      : TextTableReader(path), axes_(axes), fields_(kMaxColumns + 1) {
     std::string_view line;
     while (src_.next_line(line) && detail::is_blank(line)) {
     }
@@ -60,41 +60,15 @@ class GateReader final : public LorReader {
     info_.columns.assign(LorBatch::column_names.begin(), LorBatch::column_names.end());
     info_.attributes["gate_columns"] = std::to_string(width_);
     info_.attributes["gate_axes"] = to_string(axes_);
-    pending_line_ = line;
-    pending_ = true;
+    rows_.put_back(line);
   }
-
-  const SourceInfo& info() const noexcept override { return info_; }
-
-  bool next(LorBatch& out, std::size_t max_rows) override {
-    out.clear();
-    if (max_rows == 0) max_rows = 1;
-    out.reserve(max_rows);
-    std::string_view line;
-    while (out.size() < max_rows) {
-      if (pending_) {
-        line = pending_line_;
-        pending_ = false;
-      } else if (!src_.next_line(line)) {
-        break;
-      }
-      if (detail::is_blank(line)) continue;
-      if (!parse_row(line, out)) break;
-    }
-    return !out.empty();
-  }
-
-  ReadCounters counters() const override { return counters_; }
 
  private:
-  bool parse_row(std::string_view line, LorBatch& out) {
+  bool parse_row(std::string_view line, LorBatch& out) override {
     const std::size_t n = detail::split_fields(line, ' ', fields_.data(), fields_.size());
     const std::uint64_t no = src_.line_number();
     if (n != width_) {
-      if (n < width_ && src_.rest_is_blank()) {
-        counters_["rows: truncated last row dropped"] += 1;
-        return false;
-      }
+      if (rows_.truncated_last_row(n, width_, counters_)) return false;
       throw InputError::at_line(src_.path(), no,
                                 fmt::format("{} columns, but the first row has {}", n, width_));
     }
@@ -121,16 +95,10 @@ class GateReader final : public LorReader {
     return true;
   }
 
-  TextSource src_;
   GateAxes axes_;
   std::vector<std::string_view> fields_;
   std::size_t width_ = 0;
   Columns cols_{};
-  SourceInfo info_;
-  std::string_view pending_line_;
-  bool pending_ = false;
-  ReadCounters counters_;
-  double last_time_ = -std::numeric_limits<double>::infinity();
 };
 
 }  // namespace

@@ -137,46 +137,21 @@ void read_header(TextSource& src, SourceInfo& info, std::string_view& first_row)
                             "no location rows (t x y z error c6 c7 n_used) after the header");
 }
 
-class TrackTextReader final : public LocationReader {
+class TrackTextReader final : public detail::TextTableReader<LocationBatch> {
  public:
-  explicit TrackTextReader(const std::filesystem::path& path) : src_(path) {
-    read_header(src_, info_, pending_line_);
-    pending_ = true;
+  explicit TrackTextReader(const std::filesystem::path& path) : TextTableReader(path) {
+    std::string_view first;
+    read_header(src_, info_, first);
+    rows_.put_back(first);
   }
-
-  const SourceInfo& info() const noexcept override { return info_; }
-
-  bool next(LocationBatch& out, std::size_t max_rows) override {
-    out.clear();
-    if (max_rows == 0) max_rows = 1;
-    out.reserve(max_rows);
-    std::string_view line;
-    while (out.size() < max_rows) {
-      if (pending_) {
-        line = pending_line_;
-        pending_ = false;
-      } else if (!src_.next_line(line)) {
-        break;
-      }
-      if (detail::is_blank(line)) continue;
-      if (!parse_row(line, out)) break;
-    }
-    return !out.empty();
-  }
-
-  ReadCounters counters() const override { return counters_; }
 
  private:
-  /// Parses one row into `out`; false if it was a truncated last row (dropped, counted).
-  bool parse_row(std::string_view line, LocationBatch& out) {
+  bool parse_row(std::string_view line, LocationBatch& out) override {
     std::string_view f[kFields];
     const std::size_t n = split_row(line, f);
     const std::uint64_t no = src_.line_number();
     if (n != kFields) {
-      if (n < kFields && src_.rest_is_blank()) {
-        counters_["rows: truncated last row dropped"] += 1;
-        return false;
-      }
+      if (rows_.truncated_last_row(n, kFields, counters_)) return false;
       throw InputError::at_line(
           src_.path(), no,
           fmt::format("expected 8 fields (t x y z error c6 c7 n_used), found {}{}", n,
@@ -196,13 +171,6 @@ class TrackTextReader final : public LocationReader {
     out.push_back({v[0], v[1], v[2], v[3], v[4], v[7]});
     return true;
   }
-
-  TextSource src_;
-  SourceInfo info_;
-  std::string_view pending_line_;
-  bool pending_ = false;
-  ReadCounters counters_;
-  double last_time_ = -std::numeric_limits<double>::infinity();
 };
 
 }  // namespace
@@ -212,11 +180,7 @@ std::unique_ptr<LocationReader> open_track_text(const std::filesystem::path& pat
 }
 
 SourceInfo probe_track_text(const std::filesystem::path& path) {
-  TextSource src(path, 1 << 16);
-  SourceInfo info;
-  std::string_view first;
-  read_header(src, info, first);
-  return info;
+  return detail::probe_text_header(path, read_header);
 }
 
 namespace detail {
