@@ -27,6 +27,7 @@
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/text.hpp"
 #include "peptflow/power/measured.hpp"
+#include "robustness/hostile_rows.hpp"
 #include "test_util.hpp"
 
 // ---- largest allocation --------------------------------------------------------------
@@ -91,14 +92,10 @@ struct Case {
   const char* expect;  ///< a part of the message (besides the file name)
 };
 
-const char* kBirminghamHeader = "Birmingham test\n\nSeparation=   600\n\n";
-std::string rows(int n, double t0 = 0.0) {
-  std::string s;
-  for (int i = 0; i < n; ++i) s += std::to_string(t0 + 0.1 * i) + "\t190.0\t168.7\t346.3\t142.8\n";
-  return s;
-}
-const char* kCsvHeader = "t,x1,y1,z1,x2,y2,z2\n";
-const char* kCsvRow = "0.5,1,2,0,4,5,600\n";
+using test::kBirminghamHeader;
+using test::kCsvHeader;
+using test::kCsvRow;
+std::string rows(int n, double t0 = 0.0) { return test::birmingham_rows(n, t0); }
 
 std::string le32(std::uint32_t v) {
   std::string s(4, '\0');
