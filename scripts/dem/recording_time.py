@@ -43,10 +43,45 @@ import validate  # noqa: E402
 ESTIMATORS = validate.ESTIMATORS
 
 
+def load_frames(path):
+    """tracers.mill as a list of (timestep, bounds lines, columns line, {id: row line})."""
+    frames = []
+    with open(path) as f:
+        while True:
+            line = f.readline()
+            if not line:
+                return frames
+            step = int(f.readline())
+            f.readline()
+            n = int(f.readline())
+            bounds = [f.readline() for _ in range(4)]
+            cols = f.readline()
+            rows = {}
+            for _ in range(n):
+                r = f.readline()
+                rows[int(r.split(None, 1)[0])] = r
+            frames.append((step, bounds, cols, rows))
+
+
+def write_window_dump(frames, path, ids, step0, step1):
+    """The frames with step0 <= step <= step1, only the beads `ids`: one small dump per run,
+    so that each `peptflow power` reads kilobytes, not the whole tracers.mill."""
+    out = []
+    for step, bounds, cols, rows in frames:
+        if step0 <= step <= step1:
+            sel = [rows[i] for i in ids if i in rows]
+            out.append("ITEM: TIMESTEP\n%d\nITEM: NUMBER OF ATOMS\n%d\n" % (step, len(sel)))
+            out += bounds
+            out.append(cols)
+            out += sel
+    with open(path, "w") as f:
+        f.write("".join(out))
+
+
 def window_ini(case_dir, meta, mass, diam, classes, t0, t1, vpept, title):
     text = validate.experiment_ini(meta, mass, diam, classes, t0, title)
     # The windows' files live in CASE_DIR/recording: name the case's files absolutely.
-    for name in ("tracers.mill", "torque.csv"):
+    for name in ("torque.csv",):
         text = re.sub(r"(?m)^(data|torque_log) = %s" % re.escape(name),
                       lambda m: "%s = %s" % (m.group(1), os.path.join(case_dir, name)), text)
     text = re.sub(r"(?m)^end = .*$", "end = %.6f" % t1, text)
@@ -81,6 +116,8 @@ def run_windows(args, case_dir, meta, mass, diam, tracers, names):
     results = []
     modes = [False] if args.no_vpept else [False, True]
     ntr = max(min(args.tracers_per_class, len(v)) for v in tracers.values())
+    frames = load_frames(os.path.join(case_dir, "tracers.mill"))
+    origin, dt = meta["rotation_start_step"], meta["dt"]
     for g, T in [(g, T) for g in args.groups for T in args.revs]:
         # A window ends a few torque blocks after T revolutions so that its torque log holds T
         # whole revolutions (the log's samples sit at the centres of 1 ms blocks).
@@ -91,10 +128,13 @@ def run_windows(args, case_dir, meta, mass, diam, tracers, names):
             t1 = t0 + T * period + pad
             for j in range(ntr // g):
                 # Run j: tracers j*g .. j*g+g-1 of each class that has them all.
-                cfg = [dict(name=names[k], type=k, data="tracers.mill",
+                win = os.path.join(work, "window.mill")
+                cfg = [dict(name=names[k], type=k, data=win,
                             tracer_ids=tracers[k][j * g:(j + 1) * g])
                        for k in sorted(tracers)
                        if (j + 1) * g <= min(len(tracers[k]), args.tracers_per_class)]
+                write_window_dump(frames, win, [i for c in cfg for i in c["tracer_ids"]],
+                                  origin + int((t0 - 0.01) / dt), origin + int((t1 + 0.01) / dt))
                 for vp in modes:
                     if vp and g not in args.vpept_groups:
                         continue
