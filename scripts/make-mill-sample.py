@@ -7,7 +7,8 @@ counter-clockwise about +Z, X > 0 where the charge rises, Y up; mm, ms):
     camera's z axis, the centre is at (300, 250, 356) mm in the camera frame and the
     rotation is 'cw' about that axis, so every part of the camera->mill transformation
     (centre, tilt, sense of rotation) is exercised;
-  - two size classes (3 mm: 12 kg, 6 mm: 15 kg), three tracers each, 30 s (27.5 revolutions);
+  - two size classes (3 mm: 12 kg, 6 mm: 15 kg), three tracers each, 30 s (27.5 revolutions,
+    of which the 27 whole ones, 0-29.4545 s, are analysed);
   - each tracer loops: it rides with the shell in rigid rotation (omega = Omega) on a layer
     of radius r (drawn per loop; the 6 mm beads sit further out) from the toe angle
     (about -120 deg) to the shoulder angle (about 40 deg), then cascades back to the toe
@@ -18,7 +19,9 @@ counter-clockwise about +Z, X > 0 where the charge rises, Y up; mm, ms):
   - the torque log (100 Hz) is T = P / Omega + T_empty + an 8-lifter ripple + noise,
     with P the lever-arm power of the noiseless trajectories,
     P = Omega g sum_k M_k <X>_k (<X>_k: mean over the class's tracers of their time-average
-    X), integrated on a 0.1 ms grid. truth.json records P and its parts.
+    X), integrated on a 0.1 ms grid over the whole recording. truth.json records P and its
+    parts over the analysed whole revolutions (and, when the recording is not whole
+    revolutions, span_s and the recording's torque_log_power_W).
 Run: python3 scripts/make-mill-sample.py data-samples/mill (the scene itself: scripts/mill_scene.py)
 Options change the scene for campaigns (data-samples/campaign/ is made with them): --rpm, --seconds,
 --shoulder-deg (the mean shoulder angle), --seed, and --experiment, which also writes the

@@ -133,37 +133,48 @@ class Path:
         return (p0[0] + u * (p1[0] - p0[0]), p0[1] + u * (p1[1] - p0[1])), v
 
 
+def whole_revolutions(scene):
+    """The recording's whole revolutions from t = 0 and the time they end (ms): the span
+    peptflow power analyses (PEPT data and torque log alike)."""
+    revolutions = math.floor(scene.t_end_ms * scene.rpm / 60000.0 + 1e-9)
+    return revolutions, revolutions * 60000.0 / scene.rpm
+
+
 def _time_averages(path, scene):
     """Exact time-averages of X (mm) and of max(Vy, 0) (mm/ms = m/s) of the noiseless path
-    on a fine grid (trapezoid, 0.1 ms)."""
+    on a fine grid (trapezoid, 0.1 ms): over the whole recording (what the torque log is made
+    from) and over its whole revolutions (the analysed span)."""
     fine = Path.__new__(Path)
     fine.segments, fine.k = path.segments, 0
     n = int(scene.t_end_ms / 0.1)
+    n_span = min(n, int(round(whole_revolutions(scene)[1] / 0.1)))
     acc = 0.0
     acc_vy = 0.0
+    span = (0.0, 0.0)
     p_prev, v_prev = fine.at(0.0)
     for i in range(1, n + 1):
         p_cur, v_cur = fine.at(i * 0.1)
         acc += 0.5 * (p_prev[0] + p_cur[0]) * 0.1
         acc_vy += 0.5 * (max(v_prev[1], 0.0) + max(v_cur[1], 0.0)) * 0.1
         p_prev, v_prev = p_cur, v_cur
-    return acc / scene.t_end_ms, acc_vy / scene.t_end_ms
+        if i == n_span:
+            span = (acc, acc_vy)
+    span_ms = n_span * 0.1
+    return (acc / scene.t_end_ms, acc_vy / scene.t_end_ms, span[0] / span_ms,
+            span[1] / span_ms)
 
 
 def _write_class(scene, rng, name, radii, ntracers):
     """class_NAME.csv of one size class; returns the tracers' time-averages of X and of
-    the rising speed."""
+    the rising speed (_time_averages)."""
     rows = []
-    x_means = []
-    vy_means = []
+    means = []  # per tracer: X and rising speed over the recording, then over the span
     for tracer in range(ntracers):
         path = Path(rng, radii, scene)
         z0 = rng.uniform(-40.0, 40.0)
         tz = rng.uniform(6000.0, 9000.0)
         phz = rng.uniform(0.0, 2 * math.pi)
-        x_mean, vy_mean = _time_averages(path, scene)
-        x_means.append(x_mean)
-        vy_means.append(vy_mean)
+        means.append(_time_averages(path, scene))
         path.k = 0
         t = 0.0
         while t <= scene.t_end_ms:
@@ -181,7 +192,7 @@ def _write_class(scene, rng, name, radii, ntracers):
         for t, pc, err, tracer, vc in rows:
             f.write(f"{t:.3f},{pc[0]:.2f},{pc[1]:.2f},{pc[2]:.2f},{err:.2f},100,{tracer},"
                     f"{vc[0]:.4f},{vc[1]:.4f},{vc[2]:.4f}\n")
-    return x_means, vy_means
+    return means
 
 
 def generate(scene):
@@ -190,21 +201,36 @@ def generate(scene):
     os.makedirs(scene.out, exist_ok=True)
     omega = scene.omega
     truth = {"seed": scene.seed, "omega_rad_s": omega, "g": G, "classes": {}}
-    p_total = 0.0
+    p_total = 0.0  # the whole recording's: the torque log is made from it
+    p_span_total = 0.0
     pe_total = 0.0
+    revolutions, span_ms = whole_revolutions(scene)
+    partial = span_ms < scene.t_end_ms - 1e-6  # the recording is not whole revolutions
     for name, bead, mass, radii, ntracers in scene.classes:
-        x_means, vy_means = _write_class(scene, rng, name, radii, ntracers)
-        x_cm = sum(x_means) / len(x_means)  # mm
+        means = _write_class(scene, rng, name, radii, ntracers)
+        x_rec = sum(m[0] for m in means) / len(means)  # mm
+        p_rec = omega * G * mass * x_rec * 1e-3
+        p_total += p_rec
+        # The truth is that of the analysed whole revolutions.
+        k = 2 if partial else 0
+        x_cm = sum(m[k] for m in means) / len(means)
         p = omega * G * mass * x_cm * 1e-3
         truth["classes"][name] = {"mass_kg": mass, "x_cm_mm": x_cm, "lever_arm_power_W": p}
         if scene.energy_truth:
-            pe = G * mass * sum(vy_means) / len(vy_means)
+            pe = G * mass * sum(m[k + 1] for m in means) / len(means)
             truth["classes"][name]["rising_potential_energy_rate_W"] = pe
             pe_total += pe
-        p_total += p
-    truth["lever_arm_power_W"] = p_total
+        if partial:
+            truth["classes"][name]["recording_lever_arm_power_W"] = p_rec
+        p_span_total += p
+    if partial:
+        truth["span_s"] = [0.0, span_ms / 1000.0]
+        truth["revolutions"] = revolutions
+        truth["torque_log_power_W"] = p_total
+    truth["lever_arm_power_W"] = p_span_total
     if scene.energy_truth:
-        truth["shell_power_W"] = p_total  # the angular-momentum balance of the noiseless paths
+        # The angular-momentum balance of the noiseless paths.
+        truth["shell_power_W"] = p_span_total
         truth["rising_potential_energy_rate_W"] = pe_total
     truth["empty_torque_Nm"] = T_EMPTY
     # Torque log: 100 Hz over the same span.

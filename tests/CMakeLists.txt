@@ -45,6 +45,7 @@ include(io/adac/tests.cmake)
 include(io/track_text/tests.cmake)
 include(io/gate/tests.cmake)
 include(io/ecat/tests.cmake)
+include(io/modular/tests.cmake)
 include(io/hdf5/tests.cmake)
 include(io/liggghts/tests.cmake)
 include(reconstruct/tests.cmake)
@@ -62,6 +63,7 @@ include(package/CMakeLists.txt)
 peptflow_add_test(test_report
   report/report_test.cpp
   report/vtk_test.cpp
+  report/cells_test.cpp
   report/headline_test.cpp
 )
 peptflow_add_test(test_config config/config_test.cpp)

@@ -87,7 +87,7 @@ TEST_CASE("the bundled sample experiment parses", "[config]") {
   CHECK(cfg.grid.ntheta == 36);
   CHECK(cfg.blocks.count == 10);
   CHECK(cfg.headline_cell_set == peptflow::power::CellSet::en_masse);
-  CHECK(*cfg.t_end_s == 30.0);
+  CHECK(*cfg.t_end_s == 29.454545454545);  // 27 whole revolutions at 55 rpm
 }
 
 TEST_CASE("repeated class sections and a comma list of recordings", "[config]") {
@@ -145,6 +145,22 @@ TEST_CASE("errors name the file, the line and the key", "[config]") {
              Contains("/cfg/exp.ini") && Contains("mill.up"));
   // A line that is not key = value.
   CHECK_THAT(error_of(with("speed = 55", "speed 55")), Contains("/cfg/exp.ini:7:"));
+}
+
+TEST_CASE("[track] velocity window: points or ms, not both", "[config]") {
+  using Catch::Contains;
+  // Neither: the chain's default of 1/20 revolution (pipeline/classes.hpp).
+  const auto none = parse_experiment(kMinimal, "/cfg/exp.ini");
+  CHECK(!none.track.velocity_window);
+  CHECK(!none.track.velocity_window_ms);
+  const auto ms = parse_experiment(kMinimal + "[track]\nvelocity_window_ms = 40\n", "/cfg/exp.ini");
+  CHECK(*ms.track.velocity_window_ms == 40.0);
+  CHECK_THAT(error_of(kMinimal + "[track]\nvelocity_window = 7\nvelocity_window_ms = 40\n"),
+             Contains("/cfg/exp.ini:21:") && Contains("not both"));
+  CHECK_THAT(error_of(kMinimal + "[track]\nvelocity_window = 8\n"),
+             Contains("'track.velocity_window'") && Contains("odd"));
+  CHECK_THAT(error_of(kMinimal + "[track]\nvelocity_window_ms = 20000\n"),
+             Contains("'track.velocity_window_ms'") && Contains("10 s"));
 }
 
 TEST_CASE("comments after values and blank lines are ignored", "[config]") {

@@ -3,7 +3,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "peptflow/core/error.hpp"
 
@@ -76,6 +81,10 @@ std::vector<op::Entry<O>> sampling_entries() {
       execution_only(op::count<O>(
           "threads", "", "worker threads (0: all cores)",
           [](auto& o) -> auto& { return o.threads; }, op::between(0, 4096))),
+      execution_only(op::real<O>(
+          "max_work_hours", "h",
+          "refuse a run estimated (from the input's size) to take longer; 0: no limit",
+          [](auto& o) -> auto& { return o.max_work_hours; }, op::at_least(0))),
       execution_only(
           op::with_flag(op::count<O>(
                             "chunk_rows", "LoRs", "LoRs read per chunk",
@@ -131,7 +140,7 @@ std::vector<op::Entry<O>> multi_entries() {
           "tracers", "",
           "multi: at most this many locations per sample, the densest "
           "(0: as found)",
-          [](auto& o) -> auto& { return o.multi.tracers; }),
+          [](auto& o) -> auto& { return o.multi.tracers; }, op::between(0, 1000)),
       op::count<O>(
           "max_sample_lors", "LoRs", "multi: most lines a time window uses",
           [](auto& o) -> auto& { return o.multi.max_sample_lors; }, op::between(2, 4096)),
@@ -217,7 +226,94 @@ op::Table<O> make_table() {
   return op::Table<O>(std::move(all));
 }
 
+// Which methods use an option (bits; the groups of make_table).
+constexpr unsigned kBirmingham = 1, kRobust = 2, kMulti = 4, kAll = 7;
+
+unsigned method_bit(ReconstructMethod m) {
+  switch (m) {
+    case ReconstructMethod::birmingham:
+      return kBirmingham;
+    case ReconstructMethod::robust:
+      return kRobust;
+    case ReconstructMethod::multi:
+      return kMulti;
+  }
+  return kAll;
+}
+
+unsigned users_of(const std::string& name) {
+  static const std::map<std::string, unsigned> users = [] {
+    std::map<std::string, unsigned> u;
+    for (const auto& e : sampling_entries()) u[e.name] = kAll;
+    for (const auto& e : birmingham_entries()) u[e.name] = kBirmingham | kRobust;
+    for (const char* n : {"tukey_c", "robust_sigma_mm", "robust_iterations", "robust_tolerance_mm"})
+      u[n] = kRobust;
+    u["min_lor_length_mm"] = kAll;
+    for (const auto& e : multi_entries()) u[e.name] = kMulti;
+    return u;
+  }();
+  const auto it = users.find(name);
+  return it == users.end() ? kAll : it->second;
+}
+
+std::string method_names(unsigned bits) {
+  std::string s;
+  for (auto m :
+       {ReconstructMethod::birmingham, ReconstructMethod::robust, ReconstructMethod::multi})
+    if (bits & method_bit(m)) s += (s.empty() ? "" : " and ") + std::string(to_string(m));
+  return s;
+}
+
 }  // namespace
+
+double estimated_hours(const ReconstructOptions& o, double lors) {
+  const double per_lor =
+      o.time_window_ms > 0
+          ? o.time_window_ms / std::max(o.time_window_ms - o.time_overlap_ms, 1e-300)
+          : static_cast<double>(o.sample_size) /
+                static_cast<double>(std::max<std::size_t>(o.sample_size - o.overlap, 1));
+  const double rate = o.method == ReconstructMethod::multi    ? 2e6
+                      : o.method == ReconstructMethod::robust ? 5e6
+                                                              : 1e7;
+  const double threads =
+      o.threads > 0 ? static_cast<double>(o.threads)
+                    : static_cast<double>(std::max(1u, std::thread::hardware_concurrency()));
+  return lors * per_lor / (rate * threads) / 3600.0;
+}
+
+void check_work(const ReconstructOptions& o, double lors, std::string_view what) {
+  if (!(o.max_work_hours > 0)) return;
+  const double hours = estimated_hours(o, lors);
+  if (hours <= o.max_work_hours) return;
+  throw OptionError("max_work_hours",
+                    fmt::format("about {:.3g} LoRs ({}) with these options is about {:.3g} hours "
+                                "of work, more than the {:g} h allowed: use a smaller overlap or "
+                                "a part of the recording, or set max_work_hours to 0 (no limit) "
+                                "to run it anyway",
+                                lors, what, hours, o.max_work_hours));
+}
+
+std::vector<IgnoredOption> ignored_options(const ReconstructOptions& o) {
+  const ReconstructOptions defaults;
+  std::vector<IgnoredOption> out;
+  for (const auto& e : reconstruct_option_table().entries()) {
+    if (e.get(o) == e.get(defaults)) continue;
+    const unsigned users = users_of(e.name);
+    if (!(users & method_bit(o.method))) {
+      out.push_back({e.name, fmt::format("is used by method {} only: method {} ignores it",
+                                         method_names(users), to_string(o.method))});
+    } else if (o.time_window_ms > 0 && (e.name == "sample_size" || e.name == "overlap")) {
+      out.push_back({e.name,
+                     "counts LoRs per sample, but the samples are time windows (a time "
+                     "window is set): it is ignored"});
+    } else if (o.time_window_ms == 0 && e.name == "time_overlap_ms") {
+      out.push_back({e.name,
+                     "overlaps time windows, but no time window is set (the samples are "
+                     "LoR counts): it is ignored"});
+    }
+  }
+  return out;
+}
 
 std::string_view to_string(ReconstructMethod m) noexcept {
   switch (m) {
