@@ -5,6 +5,7 @@
 #include "fuzz_util.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/liggghts.hpp"
+#include "peptflow/power/shell_power.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static peptflow::fuzz::ScratchFile file("torque.txt");
@@ -14,7 +15,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const peptflow::io::TorqueSeries t = peptflow::io::read_torque_log(path, options);
     if (!t.time_s.empty())
-      (void)peptflow::io::shell_power(t, 1.0, t.time_s.front() - 1.0, t.time_s.back(), 0.1);
+      (void)peptflow::power::shell_power(t, 1.0, t.time_s.front() - 1.0, t.time_s.back(), 0.1);
   } catch (const peptflow::Error&) {
   }
   return 0;

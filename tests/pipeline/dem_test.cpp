@@ -15,6 +15,7 @@
 #include "peptflow/io/liggghts.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/pipeline/experiment.hpp"
+#include "peptflow/power/shell_power.hpp"
 #include "test_util.hpp"
 
 namespace fs = std::filesystem;
@@ -147,7 +148,7 @@ TEST_CASE("DEM classes: lever-arm power of the tiny mill equals the shell power 
   to.dt_s = kDt;
   to.step_origin = kOrigin;
   const io::TorqueSeries torque = io::read_torque_log(tiny() / "torque.txt", to);
-  const io::ShellPower shell = io::shell_power(torque, kOmega, 0.5, 1.2, 0.1);
+  const power::ShellPower shell = power::shell_power(torque, kOmega, 0.5, 1.2, 0.1);
   REQUIRE(shell.blocks == 7);
   REQUIRE(shell.power_W > 3.0 * shell.stderr_W);
 

@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <fstream>
 #include <numbers>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/io/liggghts.hpp"
 #include "text_source.hpp"
 
 namespace peptflow::io {
@@ -111,6 +113,29 @@ TimeSeries read_torque_log(const std::filesystem::path& path) {
 
 TimeSeries read_speed_log(const std::filesystem::path& path) {
   return read_log(path, {"speed_rpm", "rpm", "speed"}, "speed_rpm", true);
+}
+
+bool is_liggghts_log(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char c = 0;
+  while (in.get(c))
+    if (c != ' ' && c != '\t' && c != '\r' && c != '\n') return c == '#';
+  return false;
+}
+
+TimeSeries read_drive_torque_log(const std::filesystem::path& path,
+                                 const TorqueReadOptions& liggghts) {
+  if (!is_liggghts_log(path)) return read_torque_log(path);
+  if (!(liggghts.dt_s > 0.0))
+    throw OptionError("dt_s",
+                      path.string() + " is a LIGGGHTS fix ave/time log: give its time step (s)");
+  const TorqueSeries dem = read_torque_log(path, liggghts);
+  TimeSeries ts;
+  ts.source = path.string();
+  ts.t_s = dem.time_s;
+  ts.value.reserve(dem.torque_Nm.size());
+  for (double v : dem.torque_Nm) ts.value.push_back(-v);
+  return ts;
 }
 
 }  // namespace peptflow::io

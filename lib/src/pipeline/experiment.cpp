@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 
 #include "peptflow/core/cancel.hpp"
 #include "peptflow/core/error.hpp"
@@ -35,41 +34,26 @@ TimeSeries crop(const TimeSeries& ts, std::optional<double> begin_s, std::option
   return out;
 }
 
-/// Whether `path` is a LIGGGHTS fix ave/time log (a '#' comment first, as scripts/dem
-/// writes torque.txt) rather than a CSV with a header row.
-bool is_liggghts_torque_log(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  char c = 0;
-  while (in.get(c))
-    if (c != ' ' && c != '\t' && c != '\r' && c != '\n') return c == '#';
-  return false;
-}
-
-/// The loaded-mill torque log: CSV (time_s, torque_Nm), or a LIGGGHTS fix ave/time log whose
-/// column is the charge's torque on the shell; the drive supplies minus that (P = -T omega).
-TimeSeries read_loaded_torque(const config::MeasurementConfig& mc) {
-  if (!is_liggghts_torque_log(mc.torque_log)) return power::read_torque_log(mc.torque_log);
-  if (!(mc.dem_dt_s > 0.0))
-    throw OptionError(
-        "measurement.dem_dt_s",
-        mc.torque_log.string() + " is a LIGGGHTS fix ave/time log: give its time step (s)");
+/// A torque log of the experiment (CSV, or a LIGGGHTS fix ave/time log with the
+/// [measurement] dem_* keys): io's one torque reader, its option errors under the keys.
+TimeSeries read_torque(const std::filesystem::path& log, const config::MeasurementConfig& mc) {
   io::TorqueReadOptions o;
   o.dt_s = mc.dem_dt_s;
   o.step_origin = mc.dem_step_origin;
   o.column = mc.torque_column;
-  const io::TorqueSeries dem = io::read_torque_log(mc.torque_log, o);
-  TimeSeries ts;
-  ts.source = mc.torque_log.string();
-  ts.t_s = dem.time_s;
-  ts.value.reserve(dem.torque_Nm.size());
-  for (double v : dem.torque_Nm) ts.value.push_back(-v);
-  return ts;
+  try {
+    return io::read_drive_torque_log(log, o);
+  } catch (const OptionError& e) {
+    if (e.option() == "dt_s") throw OptionError("measurement.dem_dt_s", e.reason());
+    if (e.option() == "column") throw OptionError("measurement.torque_column", e.reason());
+    throw;
+  }
 }
 
 /// The measured net power; it fixes the mean speed (res.speed_rpm, res.omega_rad_s).
 void measure(const config::ExperimentConfig& config, ExperimentResult& res) {
   const auto& mc = config.measurement;
-  const TimeSeries torque = crop(read_loaded_torque(mc), config.t_begin_s, config.t_end_s);
+  const TimeSeries torque = crop(read_torque(mc.torque_log, mc), config.t_begin_s, config.t_end_s);
   Signal speed;
   double speed_guess_rpm = 0.0;
   if (config.speed_rpm) {
@@ -86,7 +70,7 @@ void measure(const config::ExperimentConfig& config, ExperimentResult& res) {
     res.empty_torque_nm = *mc.empty_torque_nm;
     res.empty_torque_stderr_nm = mc.empty_torque_stderr_nm;
   } else {
-    const TimeSeries empty = power::read_torque_log(mc.empty_torque_log);
+    const TimeSeries empty = read_torque(mc.empty_torque_log, mc);
     MeasuredOptions eo;
     eo.revolutions_per_block = mc.revolutions_per_block;
     const MeasuredPower e =

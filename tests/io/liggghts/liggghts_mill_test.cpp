@@ -19,6 +19,7 @@
 #include <string>
 
 #include "peptflow/io/liggghts.hpp"
+#include "peptflow/power/shell_power.hpp"
 #include "test_util.hpp"
 
 using namespace peptflow;
@@ -115,7 +116,7 @@ TEST_CASE("liggghts: tiny mill end to end through the readers") {
   to.step_origin = start;
   const TorqueSeries torque = read_torque_log(dir / "torque.txt", to);
   REQUIRE(torque.time_s.back() == Approx(rotate_s));
-  const ShellPower p = shell_power(torque, omega, 0.5, rotate_s, 0.1);
+  const power::ShellPower p = power::shell_power(torque, omega, 0.5, rotate_s, 0.1);
   INFO("mean torque " << p.mean_torque_Nm << " N m, power " << p.power_W << " +- " << p.stderr_W
                       << " W");
   CHECK(p.mean_torque_Nm < 0.0);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/power/shell_power.hpp"
 #include "test_util.hpp"
 
 using namespace peptflow;
@@ -285,7 +286,7 @@ TEST_CASE("torque log: column by name, SI time, shell power with block standard 
   CHECK(s.time_s[7] == Approx(0.040));
   CHECK(s.torque_Nm[5] == Approx(-4.0));
   const double omega = 5.0;
-  const ShellPower p = shell_power(s, omega, 0.0, 0.040, 0.010);
+  const power::ShellPower p = power::shell_power(s, omega, 0.0, 0.040, 0.010);
   CHECK(p.rows == 8);
   CHECK(p.blocks == 4);
   CHECK(p.mean_torque_Nm == Approx(-2.0));
@@ -293,12 +294,12 @@ TEST_CASE("torque log: column by name, SI time, shell power with block standard 
   // SE = omega * sd(-2, -1, -3, -2) / sqrt(4) = 5 * sqrt(2/3) / 2.
   CHECK(p.stderr_W == Approx(5.0 * std::sqrt(2.0 / 3.0) / 2.0));
   // A window of the last 20 ms only: rows 5..8, mean -2.5.
-  const ShellPower q = shell_power(s, omega, 0.020, 0.040, 0.010);
+  const power::ShellPower q = power::shell_power(s, omega, 0.020, 0.040, 0.010);
   CHECK(q.rows == 4);
   CHECK(q.power_W == Approx(12.5));
-  CHECK_THROWS_AS(shell_power(s, omega, 0.04, 0.02, 0.01), OptionError);
-  CHECK_THROWS_AS(shell_power(s, omega, 0.0, 0.04, 0.0), OptionError);
-  CHECK_THROWS_AS(shell_power(s, omega, 1.0, 2.0, 0.1), Error);
+  CHECK_THROWS_AS(power::shell_power(s, omega, 0.04, 0.02, 0.01), OptionError);
+  CHECK_THROWS_AS(power::shell_power(s, omega, 0.0, 0.04, 0.0), OptionError);
+  CHECK_THROWS_AS(power::shell_power(s, omega, 1.0, 2.0, 0.1), Error);
 
   // Another column by name; an unknown column and bad rows are errors naming the line.
   o.column = "f_shell[3]";
@@ -361,6 +362,6 @@ TEST_CASE("dump custom: the stored tiny-mill sample (data-samples/dem/tiny)") {
   to.step_origin = 15000;
   const TorqueSeries s = read_torque_log(dir / "torque.txt", to);
   REQUIRE(s.time_s.size() == 240);  // every 250 steps (5 ms) for 1.2 s
-  const ShellPower p = shell_power(s, 10.113084004649936, 0.5, 1.2, 0.1);
+  const power::ShellPower p = power::shell_power(s, 10.113084004649936, 0.5, 1.2, 0.1);
   CHECK(p.power_W > 0.0);
 }

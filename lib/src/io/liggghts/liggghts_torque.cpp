@@ -1,4 +1,4 @@
-// Torque log of LIGGGHTS `fix ave/time` (scalar mode) and the shell power from it.
+// Torque log of LIGGGHTS `fix ave/time` (scalar mode).
 #include <fmt/format.h>
 
 #include <array>
@@ -84,53 +84,6 @@ TorqueSeries read_torque_log(const std::filesystem::path& path, const TorqueRead
   }
   if (out.time_s.empty()) throw InputError::in_file(src.path(), "holds no data rows");
   return out;
-}
-
-ShellPower shell_power(const TorqueSeries& torque, double omega_rad_s, double t_begin_s,
-                       double t_end_s, double block_s) {
-  if (!std::isfinite(omega_rad_s)) throw OptionError("omega_rad_s", "must be finite");
-  if (!(t_end_s > t_begin_s))
-    throw OptionError("t_end_s", fmt::format("window ({}, {}] s is empty", t_begin_s, t_end_s));
-  if (!(block_s > 0.0) || !std::isfinite(block_s))
-    throw OptionError("block_s", fmt::format("must be > 0 s, got {}", block_s));
-  ShellPower r;
-  double sum = 0.0;
-  // Block b covers (t_begin + b * block, t_begin + (b + 1) * block]; only complete blocks count.
-  const auto nblocks =
-      static_cast<std::size_t>(std::floor((t_end_s - t_begin_s) / block_s * (1 + 1e-12)));
-  std::vector<double> bsum(nblocks, 0.0);
-  std::vector<std::size_t> bcount(nblocks, 0);
-  for (std::size_t i = 0; i < torque.time_s.size(); ++i) {
-    const double t = torque.time_s[i];
-    if (!(t > t_begin_s && t <= t_end_s)) continue;
-    sum += torque.torque_Nm[i];
-    ++r.rows;
-    const double u = (t - t_begin_s) / block_s;
-    auto b = static_cast<std::size_t>(std::ceil(u - 1e-9));
-    if (b > 0) --b;
-    if (b < nblocks) {
-      bsum[b] += torque.torque_Nm[i];
-      ++bcount[b];
-    }
-  }
-  if (r.rows == 0)
-    throw Error(fmt::format("shell_power: no torque row in ({}, {}] s", t_begin_s, t_end_s));
-  r.mean_torque_Nm = sum / static_cast<double>(r.rows);
-  r.power_W = -r.mean_torque_Nm * omega_rad_s;
-  std::vector<double> means;
-  for (std::size_t b = 0; b < nblocks; ++b)
-    if (bcount[b] > 0) means.push_back(bsum[b] / static_cast<double>(bcount[b]));
-  r.blocks = means.size();
-  if (r.blocks >= 2) {
-    double m = 0.0;
-    for (double x : means) m += x;
-    m /= static_cast<double>(means.size());
-    double ss = 0.0;
-    for (double x : means) ss += (x - m) * (x - m);
-    const double sd = std::sqrt(ss / static_cast<double>(means.size() - 1));
-    r.stderr_W = std::abs(omega_rad_s) * sd / std::sqrt(static_cast<double>(means.size()));
-  }
-  return r;
 }
 
 }  // namespace peptflow::io
