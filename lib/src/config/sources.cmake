@@ -1,3 +1,4 @@
 list(APPEND PEPTFLOW_MILL_SOURCES
   src/config/experiment.cpp
+  src/config/ini.cpp
 )
