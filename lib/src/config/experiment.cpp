@@ -323,16 +323,26 @@ void read_track(const Section& /*s*/, SectionReader& r, Context& x) {
   auto& t = cfg.track;
   r.key<Count<0>>("tracers").key<Positive>("max_error_mm").key<Positive>("max_gap_ms");
   r.key<Positive>("max_speed").key<Count<3>>("velocity_window");
+  r.key<Positive>("velocity_window_ms");
   r.parse();
-  r.with<Count<0>>("tracers",
-                   [&](const Count<0>& v) { t.expected_tracers = static_cast<int>(v.v); });
+  r.with<Count<0>>("tracers", [&](const Count<0>& v) {
+    if (v.v > 1000)  // track::LinkOptions::kMaxExpectedTracers (config does not use track)
+      throw BadValue{"more than 1000 tracers: more than PEPT resolves (a typo?)"};
+    t.expected_tracers = static_cast<int>(v.v);
+  });
   r.with<Positive>("max_error_mm", [&](const Positive& v) { t.max_error_mm = v.v; });
   r.with<Positive>("max_gap_ms", [&](const Positive& v) { t.max_gap_ms = v.v; });
   r.with<Positive>("max_speed", [&](const Positive& v) { t.max_speed_m_s = v.v; });
   r.with<Count<3>>("velocity_window", [&](const Count<3>& v) {
     if (v.v > 1001)
       throw BadValue{"more than 1001 points: a fit that wide flattens the velocities"};
+    if (v.v % 2 == 0) throw BadValue{"must be odd (a window centred on each location)"};
     t.velocity_window = static_cast<int>(v.v);
+  });
+  r.with<Positive>("velocity_window_ms", [&](const Positive& v) {
+    if (t.velocity_window) throw BadValue{"give velocity_window or velocity_window_ms, not both"};
+    if (v.v > 10000.0) throw BadValue{"more than 10 s: a fit that long flattens the velocities"};
+    t.velocity_window_ms = v.v;
   });
 }
 
