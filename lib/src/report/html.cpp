@@ -199,24 +199,11 @@ ReportFigure read_svg_figure(const std::filesystem::path& path, const std::strin
   return ReportFigure{title, text.substr(start, end + 6 - start)};
 }
 
-std::string render_report(const pipeline::ExperimentResult& r,
-                          const std::vector<ReportFigure>& extra) {
-  const auto& cfg = r.config;
-  std::string h;
-  h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
-  h += "<title>peptflow mill power report</title>\n<style>\n"
-       "body{font-family:sans-serif;margin:24px;color:#222;max-width:1200px}\n"
-       "table{border-collapse:collapse;margin:8px 0 16px}\n"
-       "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}\n"
-       "th{background:#eee}td.l,th.l{text-align:left}\n"
-       ".maps{display:flex;flex-wrap:wrap;gap:8px}\n.yes{color:#080}.no{color:#b00}\n"
-       "</style>\n</head>\n<body>\n";
-  h += fmt::format(
-      "<h1>Mill power report</h1>\n<p>Configuration <code>{}</code>; peptflow {}.</p>\n",
-      xml_escape(cfg.source.string()), xml_escape(std::string(version())));
-  h += headline_html(r);  // the recommended estimator, the seed's sums, classical models
+namespace {
 
-  // Power comparison.
+/// The measured power and every estimator against it, as a table.
+std::string power_table_html(const pipeline::ExperimentResult& r) {
+  std::string h;
   h += "<h2>Measured and estimated power</h2>\n";
   h += fmt::format(
       "<p>Measured net power P = 2&pi;N(T &minus; T<sub>empty</sub>)/60 = <b>{} &plusmn; {} W</b> "
@@ -247,58 +234,65 @@ std::string render_report(const pipeline::ExperimentResult& r,
                      ok ? "yes" : "no", ok ? "yes" : "no");
   }
   h += "</table>\n";
-  {
-    std::vector<Series> s;
-    Series est;
-    est.label = "estimators (\u00b12\u03c3)";
-    est.style = Series::Style::markers;
-    double k = 1.0;
-    for (Estimator e : kEstimators) {
-      if (computed(r, e)) {
-        est.x.push_back(k);
-        est.y.push_back(r.power[e].value_w);
-        est.yerr.push_back(2 * r.power[e].stderr_w);
-        est.point_labels.emplace_back(power::to_string(e));
-      }
-      k += 1.0;
-    }
-    Series meas;
-    meas.label = "measured (\u00b12\u03c3)";
-    meas.style = Series::Style::markers;
-    meas.colour = "#000000";
-    meas.x = {0.0};
-    meas.y = {r.measured.net_power_w};
-    meas.yerr = {2 * r.measured.stderr_w};
-    meas.point_labels = {"measured"};
-    Series line;
-    line.label = "measured";
-    line.style = Series::Style::line;
-    line.colour = "#000000";
-    line.dashed = true;
-    line.x = {-0.5, 5.5};
-    line.y = {r.measured.net_power_w, r.measured.net_power_w};
-    s = {line, meas, est};
-    PlotOptions po;
-    po.title = "Measured against estimated power";
-    po.x_label = "estimator (0: measured)";
-    po.y_label = "power (W)";
-    po.width = 760;
-    po.x_min = -0.5;
-    po.x_max = 5.8;
-    // Head room above the points for the legend.
-    double lo = r.measured.net_power_w - 2 * r.measured.stderr_w;
-    double hi = r.measured.net_power_w + 2 * r.measured.stderr_w;
-    for (std::size_t i = 0; i < est.y.size(); ++i) {
-      lo = std::min(lo, est.y[i] - est.yerr[i]);
-      hi = std::max(hi, est.y[i] + est.yerr[i]);
-    }
-    const double span = std::max(hi - lo, 1e-3 * std::max(1.0, std::abs(hi)));
-    po.y_min = lo - 0.1 * span;
-    po.y_max = hi + 0.45 * span;
-    h += xy_plot_svg(s, po);
-  }
+  return h;
+}
 
-  // Regime.
+/// The same as a plot: estimators with 2-sigma bars, the measured power as a line.
+std::string power_plot_svg(const pipeline::ExperimentResult& r) {
+  std::vector<Series> s;
+  Series est;
+  est.label = "estimators (\u00b12\u03c3)";
+  est.style = Series::Style::markers;
+  double k = 1.0;
+  for (Estimator e : kEstimators) {
+    if (computed(r, e)) {
+      est.x.push_back(k);
+      est.y.push_back(r.power[e].value_w);
+      est.yerr.push_back(2 * r.power[e].stderr_w);
+      est.point_labels.emplace_back(power::to_string(e));
+    }
+    k += 1.0;
+  }
+  Series meas;
+  meas.label = "measured (\u00b12\u03c3)";
+  meas.style = Series::Style::markers;
+  meas.colour = "#000000";
+  meas.x = {0.0};
+  meas.y = {r.measured.net_power_w};
+  meas.yerr = {2 * r.measured.stderr_w};
+  meas.point_labels = {"measured"};
+  Series line;
+  line.label = "measured";
+  line.style = Series::Style::line;
+  line.colour = "#000000";
+  line.dashed = true;
+  line.x = {-0.5, 5.5};
+  line.y = {r.measured.net_power_w, r.measured.net_power_w};
+  s = {line, meas, est};
+  PlotOptions po;
+  po.title = "Measured against estimated power";
+  po.x_label = "estimator (0: measured)";
+  po.y_label = "power (W)";
+  po.width = 760;
+  po.x_min = -0.5;
+  po.x_max = 5.8;
+  // Head room above the points for the legend.
+  double lo = r.measured.net_power_w - 2 * r.measured.stderr_w;
+  double hi = r.measured.net_power_w + 2 * r.measured.stderr_w;
+  for (std::size_t i = 0; i < est.y.size(); ++i) {
+    lo = std::min(lo, est.y[i] - est.yerr[i]);
+    hi = std::max(hi, est.y[i] + est.yerr[i]);
+  }
+  const double span = std::max(hi - lo, 1e-3 * std::max(1.0, std::abs(hi)));
+  po.y_min = lo - 0.1 * span;
+  po.y_max = hi + 0.45 * span;
+  return xy_plot_svg(s, po);
+}
+
+/// The operating regime: speed, critical speed, Froude number, filling, what the fields show.
+std::string regime_html(const pipeline::ExperimentResult& r) {
+  const auto& cfg = r.config;
+  std::string h;
   const auto& g = r.regime;
   h += "<h2>Operating regime</h2>\n<table>\n";
   h += fmt::format("<tr><td class=\"l\">mill speed</td><td>{:.2f} rpm ({:.3f} rad/s)</td></tr>\n",
@@ -337,8 +331,12 @@ std::string render_report(const pipeline::ExperimentResult& r,
         r.charge_descriptors->shoulder_theta * 180 / kPi,
         r.charge_descriptors->toe_theta * 180 / kPi);
   h += "</table>\n";
+  return h;
+}
 
-  // Classes.
+/// The size classes: data, rows, tracers, observed time; the run's notes.
+std::string classes_html(const pipeline::ExperimentResult& r) {
+  std::string h;
   h += "<h2>Size classes</h2>\n<table>\n<tr><th class=\"l\">class</th><th>bead (mm)</th><th>mass "
        "(kg)</th>"
        "<th class=\"l\">data</th><th>rows read</th><th>rows binned</th><th>tracers</th>"
@@ -357,6 +355,13 @@ std::string render_report(const pipeline::ExperimentResult& r,
     for (const auto& n : r.notes) h += "<li>" + xml_escape(n) + "</li>\n";
     h += "</ul>\n";
   }
+  return h;
+}
+
+/// What the data were, and the reconstruction's speed-against-error figures.
+std::string reconstruction_html(const pipeline::ExperimentResult& r,
+                                const std::vector<ReportFigure>& extra) {
+  std::string h;
   h += "<h2>Reconstruction</h2>\n<p>This experiment's data were given as ";
   {
     std::string kinds;
@@ -374,13 +379,46 @@ std::string render_report(const pipeline::ExperimentResult& r,
          "(<code>peptflow bench</code>):</p>\n";
   for (const auto& fig : extra)
     h += "<h3>" + xml_escape(fig.title) + "</h3>\n<div>" + fig.svg + "</div>\n";
+  return h;
+}
 
-  // Maps.
+/// The maps of the whole charge and of every class.
+std::string fields_html(const pipeline::ExperimentResult& r) {
+  const auto& cfg = r.config;
+  std::string h;
   h += "<h2>Fields</h2>\n<p>Mill frame: the shell turns counter-clockwise (from +X towards +Y); "
        "X positive where the charge rises; Y up; mm.</p>\n";
   h += maps_for("whole charge", r.charge, r.charge_mass_kg, cfg.power.g, r.charge_descriptors);
   for (const auto& c : r.classes)
     h += maps_for("class " + c.name, c.binned.total, c.mass_kg, cfg.power.g, c.descriptors);
+  return h;
+}
+
+}  // namespace
+
+std::string render_report(const pipeline::ExperimentResult& r,
+                          const std::vector<ReportFigure>& extra) {
+  const auto& cfg = r.config;
+  std::string h;
+  h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
+  h += "<title>peptflow mill power report</title>\n<style>\n"
+       "body{font-family:sans-serif;margin:24px;color:#222;max-width:1200px}\n"
+       "table{border-collapse:collapse;margin:8px 0 16px}\n"
+       "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}\n"
+       "th{background:#eee}td.l,th.l{text-align:left}\n"
+       ".maps{display:flex;flex-wrap:wrap;gap:8px}\n.yes{color:#080}.no{color:#b00}\n"
+       "</style>\n</head>\n<body>\n";
+  h += fmt::format(
+      "<h1>Mill power report</h1>\n<p>Configuration <code>{}</code>; peptflow {}.</p>\n",
+      xml_escape(cfg.source.string()), xml_escape(std::string(version())));
+  h += headline_html(r);  // the recommended estimator, the seed's sums, classical models
+
+  h += power_table_html(r);
+  h += power_plot_svg(r);
+  h += regime_html(r);
+  h += classes_html(r);
+  h += reconstruction_html(r, extra);
+  h += fields_html(r);
   h += "</body>\n</html>\n";
   return h;
 }
