@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "peptflow/io/liggghts.hpp"
+#include "peptflow/power/shell_power.hpp"
 #include "test_util.hpp"
 
 using namespace peptflow;
@@ -57,7 +58,7 @@ std::vector<double> log_column(const std::filesystem::path& path, TorqueReadOpti
 // on that class's beads (fix wall/gran store_force), step by step.
 void check_class_torques(const std::filesystem::path& dir, const TorqueReadOptions& to,
                          const TorqueSeries& total, double omega, double rotate_s,
-                         const ShellPower& p) {
+                         const power::ShellPower& p) {
   const std::vector<double> t1 = log_column(dir / "torque_types.txt", to, "f_shell1[5]");
   const std::vector<double> t2 = log_column(dir / "torque_types.txt", to, "f_shell2[5]");
   REQUIRE(t1.size() == total.torque_Nm.size());
@@ -72,7 +73,7 @@ void check_class_torques(const std::filesystem::path& dir, const TorqueReadOptio
   rms = std::sqrt(rms / static_cast<double>(t1.size()));
   // Both files print 6 significant digits: rows agree to rounding (1e-5 of the rms).
   CHECK(worst < 1e-4 * rms);
-  const ShellPower ps = shell_power(sum, omega, 0.5, rotate_s, 0.1);
+  const power::ShellPower ps = power::shell_power(sum, omega, 0.5, rotate_s, 0.1);
   INFO("class torques sum to " << ps.mean_torque_Nm << " N m, total " << p.mean_torque_Nm);
   CHECK(ps.mean_torque_Nm == Approx(p.mean_torque_Nm).epsilon(0.01));
   for (const char* k : {"1", "2"}) {
@@ -172,7 +173,7 @@ TEST_CASE("liggghts: tiny mill end to end through the readers") {
   to.column = "v_Ty";  // the sum of the class meshes' T_y
   const TorqueSeries torque = read_torque_log(dir / "torque.txt", to);
   REQUIRE(torque.time_s.back() == Approx(rotate_s));
-  const ShellPower p = shell_power(torque, omega, 0.5, rotate_s, 0.1);
+  const power::ShellPower p = power::shell_power(torque, omega, 0.5, rotate_s, 0.1);
   INFO("mean torque " << p.mean_torque_Nm << " N m, power " << p.power_W << " +- " << p.stderr_W
                       << " W");
   CHECK(p.mean_torque_Nm < 0.0);
