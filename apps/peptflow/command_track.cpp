@@ -11,6 +11,33 @@
 #include "peptflow/track/track.hpp"
 
 namespace peptflow::cli {
+namespace {
+
+/// The flag of a TrackOptions field that validate() refuses: errors name what the user typed.
+std::string track_flag(const std::string& field) {
+  static const std::pair<const char*, const char*> flags[] = {
+      {"max_error_mm", "--max-error"},
+      {"min_n_used", "--min-n-used"},
+      {"t_min_ms", "--t-min"},
+      {"t_max_ms", "--t-max"},
+      {"max_gap_ms", "--max-gap-ms"},
+      {"max_speed_mm_per_ms", "--max-speed"},
+      {"max_jump_mm", "--max-jump"},
+      {"frame_ms", "--frame-ms"},
+      {"crossing_mm", "--crossing-mm"},
+      {"expected_tracers", "--tracers"},
+      {"relink_max_gap_ms", "--relink-gap-ms"},
+      {"min_segment_points", "--min-points"},
+      {"prediction", "--prediction"},
+      {"window", "--window"},
+      {"window_ms", "--window-ms"},
+      {"degree", "--degree"}};
+  for (const auto& [name, flag] : flags)
+    if (field == name) return flag;
+  return field;
+}
+
+}  // namespace
 
 int run_track(const std::vector<std::string>& args) {
   track::TrackOptions o;
@@ -66,10 +93,15 @@ int run_track(const std::vector<std::string>& args) {
       visible, hidden, pos, args);
   o.link.max_gap_ms = max_gap;
   o.velocity.max_gap_ms = max_gap;
-  o.link.prediction = track::prediction_model_from_string(prediction);
   o.velocity.weight_by_error = weight;
   o.compute_velocity = !no_velocity;
-  o.validate();  // before reading anything
+  try {
+    o.link.prediction = track::prediction_model_from_string(prediction);
+    o.validate();  // before reading anything
+  } catch (const OptionError& e) {
+    throw UsageError{"track: option '" + track_flag(e.option()) + "': " + e.reason() +
+                     " (see 'peptflow track --help')"};
+  }
 
   io::ReadOptions ropts;
   ropts.format = io::format_from_string(format);

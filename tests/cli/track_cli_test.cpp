@@ -3,6 +3,8 @@
 
 #include <catch2/catch.hpp>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include "cli/cli_test.hpp"
 #include "peptflow/io/reader.hpp"
@@ -47,12 +49,26 @@ TEST_CASE("cli track: two tracers to a CSV with tracer and velocity columns", "[
                                              (dir / "in.csv").string(), (dir / "bad.csv").string()),
                                  dir);
   CHECK(bad.exit_code == 2);  // an option error is a usage error
-  CHECK(bad.err.find("'degree'") != std::string::npos);
+  CHECK(bad.err.find("'--degree'") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "bad.csv"));
   const auto even =
       test::run_cli(fmt::format("track '{}' -o '{}' --window 10", (dir / "in.csv").string(),
                                 (dir / "bad.csv").string()),
                     dir);
   CHECK(even.exit_code == 2);
-  CHECK(even.err.find("'window'") != std::string::npos);
+  CHECK(even.err.find("'--window'") != std::string::npos);
+  // The flag the user typed, never the library's field name (expected_tracers, ...).
+  for (const auto& [flag, value] :
+       std::vector<std::pair<std::string, std::string>>{{"--tracers", "5000"},
+                                                        {"--max-speed", "0"},
+                                                        {"--relink-gap-ms", "-3"},
+                                                        {"--prediction", "psychic"}}) {
+    const auto r = test::run_cli(fmt::format("track '{}' -o '{}' {} {}", (dir / "in.csv").string(),
+                                             (dir / "bad.csv").string(), flag, value),
+                                 dir);
+    INFO(flag << ": " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("option '" + flag + "'") != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(dir / "bad.csv"));
+  }
 }
