@@ -24,10 +24,10 @@
 #include <ctime>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "list.hpp"
 #include "peptflow/core/batch.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/reconstruct/reconstruct.hpp"
@@ -37,14 +37,6 @@
 namespace {
 
 using namespace peptflow;
-
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 double thread_cpu_seconds() {
   timespec ts{};
@@ -191,8 +183,8 @@ int main(int argc, char** argv) try {
       "max d err |\n|------------|-------|---------|---------|---------|---------|---------|"
       "-----------|-----------|\n");
   const std::string tmp = "/tmp/peptflow-bench-kernel-" + std::to_string(::getpid());
-  for (const auto& m : split(methods)) {
-    for (const auto& cs : split(corrupt)) {
+  for (const auto& m : bench::split_list(methods)) {
+    for (const auto& cs : bench::split_list(corrupt)) {
       const double c = std::stod(cs);
       Result nw, old;
       for (int r = 0; r < rounds; ++r) {

@@ -26,10 +26,10 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "list.hpp"
 #include "peptflow/core/error.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
@@ -41,14 +41,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 /// The standard scene's LoRs (exactly 20 % corrupt: half scattered, half random).
 peptflow::LorBatch simulate(std::size_t lors) {
@@ -162,11 +154,11 @@ Settings parse(int argc, char** argv) {
     else if (a == "--baseline")
       s.baseline = value();
     else if (a == "--lors")
-      s.lors = split(value());
+      s.lors = peptflow::bench::split_list(value());
     else if (a == "--formats")
-      s.formats = split(value());
+      s.formats = peptflow::bench::split_list(value());
     else if (a == "--threads")
-      s.threads = split(value());
+      s.threads = peptflow::bench::split_list(value());
     else if (a == "--repeat")
       s.repeat = std::stoi(value());
     else if (a == "--dir")

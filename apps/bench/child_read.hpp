@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "list.hpp"
 #include "peptflow/io/reader.hpp"
 
 namespace peptflow::bench {
@@ -62,18 +63,6 @@ inline std::optional<ChildRead> read_in_child(const std::string& self,
   status = p ? pclose(p) : -1;
   if (!ok || status != 0) return std::nullopt;
   return r;
-}
-
-/// The items of a comma-separated list ("a,b,,c" -> a, b, c).
-inline std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  for (std::size_t start = 0; start <= s.size();) {
-    std::size_t end = s.find(',', start);
-    if (end == std::string::npos) end = s.size();
-    if (end > start) out.push_back(s.substr(start, end - start));
-    start = end + 1;
-  }
-  return out;
 }
 
 }  // namespace peptflow::bench
