@@ -2,7 +2,7 @@
 //
 //   peptflow_bench_multi [--seconds S] [--seed N]
 //
-// Simulates the standard scene of DESIGN.md ("Precision to expect": two parallel faces
+// Simulates the standard scene of docs/reconstruction.md (two parallel faces
 // 600 x 500 mm, 600 mm apart; a tracer on a 60 mm radius circle about the z axis through
 // (300, 250, 300) at 1 rev/s; 20,000 LoRs/s (Poisson); 20 % corrupt LoRs, half scattered,
 // half random; endpoint blur sigma = 4 mm on x and y, truncated to the faces), the same

@@ -1,7 +1,7 @@
 // peptflow_bench_python_overhead: the C++ side of scripts/bench-python.sh.
 //
-// Simulates the standard scene of DESIGN.md (one tracer on a 60 mm circle at 1 rev/s, the
-// default camera: blur sigma 4 mm, 20 % corrupt LoRs, seed S) and times the Birmingham
+// Simulates the standard scene of docs/reconstruction.md (one tracer on a 60 mm circle at 1 rev/s,
+// the default camera: blur sigma 4 mm, 20 % corrupt LoRs, seed S) and times the Birmingham
 // reconstruction of all N LoRs in memory (reconstruct::birmingham on a LorView, the call the
 // Python module makes), R times. Prints a table and one machine-readable line:
 //   seconds: t1 t2 ... tR

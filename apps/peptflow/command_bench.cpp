@@ -1,8 +1,8 @@
 // peptflow bench : speed against error of every reconstruction method on the standard
-// simulated scene (DESIGN.md, "Precision to expect"): faces 600 x 500 mm, 600 mm apart; a
-// tracer on a 60 mm circle at 1 rev/s in the mid-plane; 20,000 LoRs/s; 20 % corrupt LoRs
-// (half scattered, half random); Gaussian blur sigma = 4 mm. Prints a table and writes it
-// as CSV and as an SVG plot (throughput against RMS error).
+// simulated scene (the standard scene of docs/reconstruction.md): faces 600 x 500 mm, 600 mm apart;
+// a tracer on a 60 mm circle at 1 rev/s in the mid-plane; 20,000 LoRs/s; 20 % corrupt LoRs (half
+// scattered, half random); Gaussian blur sigma = 4 mm. Prints a table and writes it as CSV and as
+// an SVG plot (throughput against RMS error).
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <spawn.h>

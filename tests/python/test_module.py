@@ -9,7 +9,7 @@ import pytest
 import peptflow
 
 # The standard static scene: blur sigma 4 mm per endpoint coordinate, 200 LoRs per sample,
-# f_opt = 0.5 -> about 4 / sqrt(100) = 0.4 mm per axis and sample (DESIGN.md), worse along
+# f_opt = 0.5 -> about 4 / sqrt(100) = 0.4 mm per axis and sample (docs/reconstruction.md), worse along
 # the camera's z (normal to the faces). The mean of ~100 samples is then good to ~0.1 mm.
 STATIC = (300.0, 250.0, 300.0)
 

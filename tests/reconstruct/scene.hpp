@@ -84,7 +84,7 @@ inline Scene make_scene(const Camera& cam, const std::function<Point3(double)>& 
   return s;
 }
 
-/// The standard scene of DESIGN.md ("Precision to expect"): a tracer on a circle of
+/// The standard scene of docs/reconstruction.md: a tracer on a circle of
 /// 60 mm diameter (radius 30 mm) in the mid-plane z = 300 mm, 1 rev/s.
 inline Point3 standard_circle(double t_ms) {
   const double w = 2.0 * std::numbers::pi / 1000.0;  // rad/ms

@@ -68,7 +68,7 @@ std::string_view to_string(Refine r) noexcept;
 Refine refine_from_string(std::string_view name, std::string_view option = "--refine");
 
 /// Options of the multi-tracer reconstruction. Defaults suit the standard scene of
-/// DESIGN.md (blur sigma 4 mm, 600 mm separation) and its two-tracer variant.
+/// docs/reconstruction.md (blur sigma 4 mm, 600 mm separation) and its two-tracer variant.
 struct MultiOptions {
   /// Expected largest number of tracers per sample: keep at most this many clusters (the
   /// ones with most cutpoints); 0 = as many as found.

@@ -41,7 +41,7 @@
 //   exactly these fractions wherever the tracers are; each LoR's tracer is drawn by
 //   activity share and its direction by rejection until both photons hit. Not physical
 //   (sensitivity does not vary), but it reproduces benchmark set-ups that fix the rate
-//   and the corrupt fraction (the standard scene of DESIGN.md).
+//   and the corrupt fraction (the standard scene of docs/reconstruction.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -60,7 +60,7 @@ const char* to_string(RateModel model) noexcept;
 RateModel rate_model_from_string(const char* name, const char* option = "rate_model");
 
 /// Geometry and response of the synthetic camera. Defaults: the standard scene of
-/// DESIGN.md (faces 600 x 500 mm, 600 mm apart, blur sigma = 4 mm, 20,000 LoRs/s, 20 %
+/// docs/reconstruction.md (faces 600 x 500 mm, 600 mm apart, blur sigma = 4 mm, 20,000 LoRs/s, 20 %
 /// corrupt LoRs: 10 % scattered, 10 % random).
 struct CameraOptions {
   /// Distance between the faces (mm): face 2 is the plane z = separation_mm.
