@@ -215,7 +215,9 @@ def test_reconstruct_releases_the_gil():
     """Python keeps running while a reconstruction runs in another thread."""
     import re
 
-    lors = peptflow.simulate(["static position=300,250,300"], max_lors=2_000_000, seed=9)
+    # 6e6 LoRs: about 0.25 s of robust reconstruction on one idle core (the 0.1 s floor
+    # below leaves room for a faster kernel).
+    lors = peptflow.simulate(["static position=300,250,300"], max_lors=6_000_000, seed=9)
     data = np.ascontiguousarray(lors.data)
     seconds, inside = gil_free_samples(lambda: peptflow.reconstruct(data, method="robust",
                                                                     threads=1))
