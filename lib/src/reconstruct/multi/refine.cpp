@@ -1,0 +1,203 @@
+// Locations of one multi-tracer sample: each cluster's lines vote, their least-squares
+// point is sigma-clipped (or the cluster's cutpoints are averaged), neighbours merge.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "reconstruct/multi/stages.hpp"
+
+namespace peptflow::reconstruct::multi_detail {
+namespace {
+
+// Sigma clipping never drops what lies within 1e-6 mm (squared here): far below any
+// detector's resolution, far above rounding; without it, exact data would be clipped on
+// rounding noise.
+constexpr double kClipFloor2 = 1e-12;
+
+template <class T>
+void grow(std::vector<T>& v, std::size_t n) {
+  if (v.size() < n) v.resize(n);
+}
+
+/// Least-squares point of lines `idx` (centred frame): minimises the sum of squared
+/// perpendicular distances. False when the lines are (nearly) parallel.
+bool fit_point(const Workspace& ws, const std::vector<std::uint32_t>& idx, Eigen::Vector3d& c) {
+  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (std::uint32_t k : idx) {
+    const Eigen::Vector3d u(ws.ux[k], ws.uy[k], ws.uz[k]);
+    const Eigen::Vector3d p(ws.px[k], ws.py[k], ws.pz[k]);
+    const Eigen::Matrix3d m = Eigen::Matrix3d::Identity() - u * u.transpose();
+    a += m;
+    b += m * p;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(a);
+  const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+  if (!(ev(0) > 1e-6 * ev(2))) return false;
+  c = es.eigenvectors() * ((es.eigenvectors().transpose() * b).cwiseQuotient(ev));
+  return c.allFinite();
+}
+
+inline double line_distance2(const Workspace& ws, std::uint32_t k, const Eigen::Vector3d& c) {
+  const double wx = c.x() - ws.px[k], wy = c.y() - ws.py[k], wz = c.z() - ws.pz[k];
+  const double d = wx * ws.ux[k] + wy * ws.uy[k] + wz * ws.uz[k];
+  return std::max(0.0, wx * wx + wy * wy + wz * wz - d * d);
+}
+
+/// Refine::lors for candidate r. False if the fit fails.
+bool refine_lors(Workspace& ws, std::size_t m, std::size_t r, const MultiOptions& o,
+                 const Eigen::Vector3d& ref, Found& f) {
+  const std::uint32_t* v = &ws.votes[r * m];
+  std::uint32_t most = 0;
+  for (std::size_t i = 0; i < m; ++i) most = std::max(most, v[i]);
+  const auto need = std::max<std::uint32_t>(
+      2, static_cast<std::uint32_t>(std::ceil(o.vote_fraction * static_cast<double>(most))));
+  ws.selected.clear();
+  for (std::size_t i = 0; i < m; ++i)
+    if (v[i] >= need) ws.selected.push_back(static_cast<std::uint32_t>(i));
+  if (ws.selected.size() < o.min_used) return false;
+  Eigen::Vector3d c;
+  if (!fit_point(ws, ws.selected, c)) return false;
+  double sum2 = 0;
+  for (std::size_t it = 0;; ++it) {
+    sum2 = 0;
+    for (std::uint32_t k : ws.selected) sum2 += line_distance2(ws, k, c);
+    if (it == o.clip_iterations) break;
+    const double rms2 = sum2 / static_cast<double>(ws.selected.size());
+    const double lim2 = std::max(o.clip_factor * o.clip_factor * rms2, kClipFloor2);
+    ws.kept.clear();
+    for (std::uint32_t k : ws.selected)
+      if (line_distance2(ws, k, c) <= lim2) ws.kept.push_back(k);
+    if (ws.kept.size() == ws.selected.size() || ws.kept.size() < o.min_used) break;
+    Eigen::Vector3d c2;
+    if (!fit_point(ws, ws.kept, c2)) break;
+    ws.selected.swap(ws.kept);
+    c = c2;
+  }
+  double tsum = 0;
+  for (std::uint32_t k : ws.selected) tsum += ws.t[k];
+  const double n = static_cast<double>(ws.selected.size());
+  f.t = tsum / n;
+  f.x = c.x() + ref.x();
+  f.y = c.y() + ref.y();
+  f.z = c.z() + ref.z();
+  f.error = std::sqrt(sum2 / n);
+  f.n_used = ws.selected.size();
+  return std::isfinite(f.t) && std::isfinite(f.error);
+}
+
+/// Refine::cutpoints for candidate r (cutpoints with ccluster == r).
+bool refine_cutpoints(Workspace& ws, std::size_t ncut, std::size_t r, const MultiOptions& o,
+                      const Eigen::Vector3d& ref, Found& f) {
+  ws.selected.clear();
+  for (std::size_t k = 0; k < ncut; ++k)
+    if (ws.ccluster[k] == static_cast<std::int16_t>(r))
+      ws.selected.push_back(static_cast<std::uint32_t>(k));
+  if (ws.selected.size() < o.min_used) return false;
+  auto mean = [&](const std::vector<std::uint32_t>& idx) {
+    Eigen::Vector3d s = Eigen::Vector3d::Zero();
+    for (std::uint32_t k : idx) s += Eigen::Vector3d(ws.cx[k], ws.cy[k], ws.cz[k]);
+    return Eigen::Vector3d(s / static_cast<double>(idx.size()));
+  };
+  auto d2 = [&](std::uint32_t k, const Eigen::Vector3d& c) {
+    return (Eigen::Vector3d(ws.cx[k], ws.cy[k], ws.cz[k]) - c).squaredNorm();
+  };
+  Eigen::Vector3d c = mean(ws.selected);
+  double sum2 = 0;
+  for (std::size_t it = 0;; ++it) {
+    sum2 = 0;
+    for (std::uint32_t k : ws.selected) sum2 += d2(k, c);
+    if (it == o.clip_iterations) break;
+    const double lim2 =
+        std::max(o.clip_factor * o.clip_factor * sum2 / static_cast<double>(ws.selected.size()),
+                 kClipFloor2);
+    ws.kept.clear();
+    for (std::uint32_t k : ws.selected)
+      if (d2(k, c) <= lim2) ws.kept.push_back(k);
+    if (ws.kept.size() == ws.selected.size() || ws.kept.size() < o.min_used) break;
+    ws.selected.swap(ws.kept);
+    c = mean(ws.selected);
+  }
+  double tsum = 0;
+  for (std::uint32_t k : ws.selected) tsum += 0.5 * (ws.t[ws.ci[k]] + ws.t[ws.cj[k]]);
+  const double n = static_cast<double>(ws.selected.size());
+  f.t = tsum / n;
+  f.x = c.x() + ref.x();
+  f.y = c.y() + ref.y();
+  f.z = c.z() + ref.z();
+  f.error = std::sqrt(sum2 / n);
+  f.n_used = ws.selected.size();
+  return c.allFinite() && std::isfinite(f.t);
+}
+
+/// The lines behind each candidate's cutpoints: ws.votes (Refine::lors, nc x m counts)
+/// or each cutpoint's candidate rank ws.ccluster (Refine::cutpoints).
+void cast_votes(Workspace& ws, std::size_t m, std::size_t ncut, std::size_t nc,
+                const MultiOptions& o) {
+  if (o.refine == Refine::lors) {
+    ws.votes.assign(nc * m, 0);
+    for (std::size_t k = 0; k < ncut; ++k) {
+      const std::int32_t r = ws.cell_component[ws.ccell[k]];
+      if (r < 0) continue;
+      std::uint32_t* v = ws.votes.data() + static_cast<std::size_t>(r) * m;
+      ++v[ws.ci[k]];
+      ++v[ws.cj[k]];
+    }
+  } else {
+    grow(ws.ccluster, ncut);
+    for (std::size_t k = 0; k < ncut; ++k)
+      ws.ccluster[k] = static_cast<std::int16_t>(ws.cell_component[ws.ccell[k]]);
+  }
+}
+
+/// True when f is a tracer already found: within merge_distance_mm of a kept location, or
+/// (Refine::lors) fitted mostly with lines a kept location used.
+bool is_duplicate(const Workspace& ws, const Found& f, const MultiOptions& o) {
+  const double merge2 = o.merge_distance_mm * o.merge_distance_mm;
+  for (const Found& g : ws.found) {
+    const double dx = f.x - g.x, dy = f.y - g.y, dz = f.z - g.z;
+    if (dx * dx + dy * dy + dz * dz < merge2) return true;
+  }
+  if (o.refine != Refine::lors) return false;
+  // A fragment of a tracer's cloud is fitted with that tracer's lines.
+  std::size_t shared = 0;
+  for (std::uint32_t k : ws.selected) shared += ws.line_owner[k] >= 0;
+  return static_cast<double>(shared) >
+         o.merge_shared_fraction * static_cast<double>(ws.selected.size());
+}
+
+}  // namespace
+
+void locate_clusters(Workspace& ws, const Lines& lines, std::size_t ncut, std::size_t nc,
+                     const MultiOptions& o, MultiSummary& summary) {
+  const std::size_t m = lines.m;
+  cast_votes(ws, m, ncut, nc, o);
+  ws.found.clear();
+  ws.line_owner.assign(m, -1);
+  for (std::size_t r = 0; r < nc; ++r) {
+    Found f{};
+    const bool ok = o.refine == Refine::lors ? refine_lors(ws, m, r, o, lines.ref, f)
+                                             : refine_cutpoints(ws, ncut, r, o, lines.ref, f);
+    if (!ok) {
+      ++summary.clusters_failed;
+      continue;
+    }
+    f.cutpoints = ws.component_size[ws.candidates[r]];
+    if (is_duplicate(ws, f, o)) {
+      ++summary.clusters_merged;
+      continue;
+    }
+    if (o.tracers > 0 && ws.found.size() >= o.tracers) {
+      ++summary.clusters_dropped;
+      continue;
+    }
+    f.cluster = ws.found.size();
+    if (o.refine == Refine::lors)
+      for (std::uint32_t k : ws.selected)
+        if (ws.line_owner[k] < 0) ws.line_owner[k] = static_cast<std::int32_t>(f.cluster);
+    ws.found.push_back(f);
+  }
+}
+
+}  // namespace peptflow::reconstruct::multi_detail
