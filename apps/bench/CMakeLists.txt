@@ -26,3 +26,13 @@ if(PEPTFLOW_BENCH_BASELINE_LIB)
   target_link_libraries(peptflow_bench_kernel_baseline PRIVATE ${PEPTFLOW_BENCH_BASELINE_LIB}
                         Eigen3::Eigen fmt::fmt hdf5::hdf5 Boost::program_options Threads::Threads)
 endif()
+# Tracking speed (filter, link, velocities) in memory and as `peptflow track` processes; the
+# baseline build links an older libpeptflow.a (PEPTFLOW_BENCH_BASELINE_LIB) to compare outputs.
+add_executable(peptflow_bench_track bench_track.cpp)
+target_link_libraries(peptflow_bench_track PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)
+if(PEPTFLOW_BENCH_BASELINE_LIB)
+  add_executable(peptflow_bench_track_baseline bench_track.cpp)
+  target_include_directories(peptflow_bench_track_baseline PRIVATE ${PROJECT_SOURCE_DIR}/lib/include)
+  target_link_libraries(peptflow_bench_track_baseline PRIVATE ${PEPTFLOW_BENCH_BASELINE_LIB}
+                        Eigen3::Eigen fmt::fmt hdf5::hdf5 Boost::program_options Threads::Threads)
+endif()

@@ -14,16 +14,10 @@
 //   peptflow_bench_process --cli build/apps/peptflow/peptflow [--baseline OLD_PEPTFLOW]
 //       [--lors 100000,5000000] [--formats h5,csv] [--threads 1,0] [--repeat 3]
 //       [--dir /tmp/peptflow-bench] [--method birmingham]
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -34,13 +28,11 @@
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/sim/simulator.hpp"
-
-extern char** environ;
+#include "spawn.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 /// The standard scene's LoRs (exactly 20 % corrupt: half scattered, half random).
 peptflow::LorBatch simulate(std::size_t lors) {
@@ -90,42 +82,6 @@ fs::path input_file(const fs::path& dir, std::size_t lors, const std::string& fo
     w->commit();
   }
   return path;
-}
-
-struct Timing {
-  double wall = 0, cpu = 0;  // seconds
-};
-
-/// Runs `argv` with stdout and stderr to /dev/null; wall time and the child's CPU time.
-Timing run(const std::vector<std::string>& argv) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-  const auto start = Clock::now();
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw peptflow::Error(fmt::format("cannot run {}", argv[0]));
-  int status = 0;
-  rusage usage{};
-  if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw peptflow::Error(fmt::format("{} failed", fmt::join(argv, " ")));
-  Timing t;
-  t.wall = std::chrono::duration<double>(Clock::now() - start).count();
-  const auto s = [](const timeval& tv) {
-    return static_cast<double>(tv.tv_sec) + 1e-6 * static_cast<double>(tv.tv_usec);
-  };
-  t.cpu = s(usage.ru_utime) + s(usage.ru_stime);
-  return t;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 bool same_locations(const fs::path& a, const fs::path& b) {
@@ -209,22 +165,24 @@ int main(int argc, char** argv) try {
           outs.push_back(s.dir / fmt::format("out-{}.h5", binaries[b].first));
         for (int k = 0; k < s.repeat; ++k)
           for (std::size_t b = 0; b < binaries.size(); ++b) {
-            const Timing t = run({binaries[b].second, "reconstruct", in.string(), "-o",
-                                  outs[b].string(), "--method", s.method, "--threads", threads});
+            const peptflow::bench::Timing t = peptflow::bench::run_child(
+                {binaries[b].second, "reconstruct", in.string(), "-o", outs[b].string(), "--method",
+                 s.method, "--threads", threads});
             wall[b].push_back(t.wall);
             cpu[b].push_back(t.cpu);
           }
         const std::string same =
             binaries.size() > 1 ? (same_locations(outs[0], outs[1]) ? "yes" : "NO") : "-";
         for (std::size_t b = 0; b < binaries.size(); ++b)
-          print_row(format, n, threads, binaries[b].first, median(wall[b]), median(cpu[b]),
-                    b + 1 == binaries.size() ? same : "");
+          print_row(format, n, threads, binaries[b].first, peptflow::bench::median(wall[b]),
+                    peptflow::bench::median(cpu[b]), b + 1 == binaries.size() ? same : "");
         if (binaries.size() > 1)
           fmt::print(
               "| {:<4} | {:>9} | {:>7} | {:<8} | {:>8.2f}x | {:>8.2f}x |           |       "
               "     |       |\n",
-              format, n, threads, "old/new", median(wall[0]) / median(wall[1]),
-              median(cpu[0]) / median(cpu[1]));
+              format, n, threads, "old/new",
+              peptflow::bench::median(wall[0]) / peptflow::bench::median(wall[1]),
+              peptflow::bench::median(cpu[0]) / peptflow::bench::median(cpu[1]));
         std::fflush(stdout);
       }
     }
