@@ -6,6 +6,13 @@
 
 #include "reconstruct/multi/stages.hpp"
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define PEPTFLOW_MULTI_DISPATCH 1
+#include <immintrin.h>
+#else
+#define PEPTFLOW_MULTI_DISPATCH 0
+#endif
+
 namespace peptflow::reconstruct::multi_detail {
 namespace {
 
@@ -14,86 +21,191 @@ void grow(std::vector<T>& v, std::size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
-// Single-precision lanes for the pair kernel (GCC/Clang vector extensions: 4 floats, one
-// SSE register, which every x86-64 has; other targets get their native equivalent).
-constexpr std::size_t kLanes = 4;
-typedef float VecF __attribute__((vector_size(16)));
-typedef std::int32_t VecI __attribute__((vector_size(16)));
+// Single-precision lanes for the pair kernel (GCC vector extensions): 4 floats (one SSE
+// register, which every x86-64 has) in the baseline build; 16 (one AVX-512 register) in
+// the x86-64-v4 clone picked at run time. Each lane computes the same IEEE operations in
+// the same order (the file is compiled with -ffp-contract=off: no FMA), and lanes are
+// compacted in ascending order, so both give bit-identical cutpoints.
 
-inline VecF load(const float* p) noexcept {
-  VecF v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
+// Spare elements after the lines and the cutpoints: the kernels read and write whole
+// vectors of up to 16 lanes.
+constexpr std::size_t kPad = 16;
+
+// The 16-lane helpers are only ever inlined into the AVX-512 clone (always_inline,
+// internal linkage), so the ABI of 64-byte vector arguments that GCC warns about never
+// applies.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+template <std::size_t W>
+struct Lanes {
+  typedef float F __attribute__((vector_size(4 * W)));
+  typedef std::int32_t I __attribute__((vector_size(4 * W)));
+  [[gnu::always_inline]] static F load(const float* p) noexcept {
+    F v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  }
+  [[gnu::always_inline]] static F splat(float x) noexcept { return F{} + x; }
+  [[gnu::always_inline]] static I iota() noexcept {
+    std::int32_t a[W];
+    for (std::size_t l = 0; l < W; ++l) a[l] = static_cast<std::int32_t>(l);
+    I v;
+    std::memcpy(&v, a, sizeof v);
+    return v;
+  }
+};
+
+/// Line i against lines j .. j + W - 1 (w = p_i - p_j, n = u_i x u_j): everything the
+/// gates and the midpoint need, without comparisons (each ISA compares its own way).
+template <std::size_t W>
+struct PairLanes {
+  using L = Lanes<W>;
+  using F = typename L::F;
+  F md2, s2min, lox, loy, loz, hix, hiy, hiz;
+  F pxi, pyi, pzi, uxi, uyi, uzi;
+
+  struct Terms {
+    F uxj, uyj, uzj, wx, wy, wz;
+    F s2;  ///< |n|^2 = sin^2 of the angle
+    F wn;  ///< w.n: the distance between the lines is |w.n| / |n|
+  };
+
+  [[gnu::always_inline]] Terms terms(const Workspace& ws, std::size_t j) const noexcept {
+    Terms r;
+    r.uxj = L::load(ws.fux.data() + j), r.uyj = L::load(ws.fuy.data() + j);
+    r.uzj = L::load(ws.fuz.data() + j);
+    r.wx = pxi - L::load(ws.fpx.data() + j), r.wy = pyi - L::load(ws.fpy.data() + j);
+    r.wz = pzi - L::load(ws.fpz.data() + j);
+    const F nx = uyi * r.uzj - uzi * r.uyj;
+    const F ny = uzi * r.uxj - uxi * r.uzj;
+    const F nz = uxi * r.uyj - uyi * r.uxj;
+    r.s2 = nx * nx + ny * ny + nz * nz;
+    r.wn = r.wx * nx + r.wy * ny + r.wz * nz;
+    return r;
+  }
+
+  /// Midpoint of the closest points p_i + s u_i and p_j + t u_j; `s2` is Terms::s2 where
+  /// the pair passed the gates and 1 elsewhere (no division by zero).
+  [[gnu::always_inline]] void midpoint(const Terms& r, F s2, F& x, F& y, F& z) const noexcept {
+    const F half = L::splat(0.5f);
+    const F b = uxi * r.uxj + uyi * r.uyj + uzi * r.uzj;
+    const F d = uxi * r.wx + uyi * r.wy + uzi * r.wz;
+    const F e = r.uxj * r.wx + r.uyj * r.wy + r.uzj * r.wz;
+    const F s = (b * e - d) / s2, t = (e - b * d) / s2;
+    x = half * (s * uxi + t * r.uxj) - half * r.wx + pxi;
+    y = half * (s * uyi + t * r.uyj) - half * r.wy + pyi;
+    z = half * (s * uzi + t * r.uzj) - half * r.wz + pzi;
+  }
+};
+
+struct PairGates {
+  std::size_t m, partners;
+  float md2, s2min;
+  const float* fov_lo;
+  const float* fov_hi;
+};
+
+/// Lanes for line i (its point and direction splatted) and the gates.
+template <std::size_t W>
+[[gnu::always_inline]] inline PairLanes<W> lanes_for(const Workspace& ws, const PairGates& g,
+                                                     std::size_t i) noexcept {
+  using L = Lanes<W>;
+  return PairLanes<W>{L::splat(g.md2),       L::splat(g.s2min),     L::splat(g.fov_lo[0]),
+                      L::splat(g.fov_lo[1]), L::splat(g.fov_lo[2]), L::splat(g.fov_hi[0]),
+                      L::splat(g.fov_hi[1]), L::splat(g.fov_hi[2]), L::splat(ws.fpx[i]),
+                      L::splat(ws.fpy[i]),   L::splat(ws.fpz[i]),   L::splat(ws.fux[i]),
+                      L::splat(ws.fuy[i]),   L::splat(ws.fuz[i])};
 }
-inline VecF splat(float x) noexcept { return VecF{x, x, x, x}; }
 
 /// All pairs i < j of the m lines: the cutpoints that pass the gates go to ws.cx.. and
-/// ws.ci/cj; returns their number. The gate needs no division or sqrt:
-/// distance^2 = (w.n)^2 / |n|^2 <= max_distance^2, |n|^2 = sin^2(angle) >= s2min. Lanes
-/// are computed unconditionally and compacted without branches (most pairs of a tracer
-/// pass, so a branch per pair would mispredict often).
+/// ws.ci/cj, in the order of (i, j); returns their number. Lanes are computed
+/// unconditionally and compacted without branches (most pairs of a tracer pass, so a
+/// branch per pair would mispredict often).
 ///
 /// partners == 0: all pairs (the triangle j > i). partners = K > 0: line i pairs with
 /// lines i + 1, ..., i + K modulo m (the arrays hold the lines twice, so j runs
 /// contiguously up to 2m); every unordered pair at most once since K <= (m - 1) / 2.
-std::size_t pair_kernel(Workspace& ws, std::size_t m, std::size_t partners, float md2, float s2min,
-                        const float* fov_lo, const float* fov_hi) noexcept {
-  const float* px = ws.fpx.data();
-  const float* py = ws.fpy.data();
-  const float* pz = ws.fpz.data();
-  const float* ux = ws.fux.data();
-  const float* uy = ws.fuy.data();
-  const float* uz = ws.fuz.data();
-  float* cx = ws.cx.data();
-  float* cy = ws.cy.data();
-  float* cz = ws.cz.data();
-  std::uint16_t* ci = ws.ci.data();
-  std::uint16_t* cj = ws.cj.data();
-  const VecF vmd2 = splat(md2), vs2min = splat(s2min), one = splat(1.0f), half = splat(0.5f);
-  const VecF lox = splat(fov_lo[0]), loy = splat(fov_lo[1]), loz = splat(fov_lo[2]);
-  const VecF hix = splat(fov_hi[0]), hiy = splat(fov_hi[1]), hiz = splat(fov_hi[2]);
-  const VecI lane{0, 1, 2, 3};
+std::size_t pair_kernel_baseline(Workspace& ws, const PairGates& g) noexcept {
+  constexpr std::size_t W = 4;
+  using I = Lanes<W>::I;
+  const std::size_t m = g.m;
+  const I lane = Lanes<W>::iota();
   std::size_t ncut = 0;
-  const std::size_t iend = partners ? m : (m > 0 ? m - 1 : 0);
+  const std::size_t iend = g.partners ? m : (m > 0 ? m - 1 : 0);
   for (std::size_t i = 0; i < iend; ++i) {
-    const std::size_t jend = partners ? i + partners + 1 : m;
-    const auto jend_i = static_cast<std::int32_t>(jend);
-    const VecF pxi = splat(px[i]), pyi = splat(py[i]), pzi = splat(pz[i]);
-    const VecF uxi = splat(ux[i]), uyi = splat(uy[i]), uzi = splat(uz[i]);
+    const std::size_t jend = g.partners ? i + g.partners + 1 : m;
+    const PairLanes<W> pl = lanes_for<W>(ws, g, i);
     const auto ii = static_cast<std::uint16_t>(i);
-    for (std::size_t j = i + 1; j < jend; j += kLanes) {
-      const VecF uxj = load(ux + j), uyj = load(uy + j), uzj = load(uz + j);
-      const VecF wx = pxi - load(px + j), wy = pyi - load(py + j), wz = pzi - load(pz + j);
-      const VecF nx = uyi * uzj - uzi * uyj;
-      const VecF ny = uzi * uxj - uxi * uzj;
-      const VecF nz = uxi * uyj - uyi * uxj;
-      const VecF s2 = nx * nx + ny * ny + nz * nz;
-      const VecF wn = wx * nx + wy * ny + wz * nz;
-      const VecI in_range = (lane + static_cast<std::int32_t>(j)) < jend_i;
-      const VecI ok = (wn * wn <= vmd2 * s2) & (s2 >= vs2min) & in_range;
-      const VecF safe_s2 = ok ? s2 : one;
-      const VecF b = uxi * uxj + uyi * uyj + uzi * uzj;
-      const VecF d = uxi * wx + uyi * wy + uzi * wz;
-      const VecF e = uxj * wx + uyj * wy + uzj * wz;
-      // Closest points p_i + s u_i and p_j + t u_j (w = p_i - p_j).
-      const VecF s = (b * e - d) / safe_s2, t = (e - b * d) / safe_s2;
-      const VecF x = half * (s * uxi + t * uxj) - half * wx + pxi;
-      const VecF y = half * (s * uyi + t * uyj) - half * wy + pyi;
-      const VecF z = half * (s * uzi + t * uzj) - half * wz + pzi;
-      const VecI keep =
-          ok & (x >= lox) & (x <= hix) & (y >= loy) & (y <= hiy) & (z >= loz) & (z <= hiz);
-      for (std::size_t l = 0; l < kLanes; ++l) {
-        cx[ncut] = x[l];
-        cy[ncut] = y[l];
-        cz[ncut] = z[l];
-        ci[ncut] = ii;
+    for (std::size_t j = i + 1; j < jend; j += W) {
+      Lanes<W>::F x, y, z;
+      const auto r = pl.terms(ws, j);
+      const I in_range = (lane + static_cast<std::int32_t>(j)) < static_cast<std::int32_t>(jend);
+      const I ok = (r.wn * r.wn <= pl.md2 * r.s2) & (r.s2 >= pl.s2min) & in_range;
+      pl.midpoint(r, ok ? r.s2 : Lanes<W>::splat(1.0f), x, y, z);
+      const I keep = ok & (x >= pl.lox) & (x <= pl.hix) & (y >= pl.loy) & (y <= pl.hiy) &
+                     (z >= pl.loz) & (z <= pl.hiz);
+      for (std::size_t l = 0; l < W; ++l) {
+        ws.cx[ncut] = x[l];
+        ws.cy[ncut] = y[l];
+        ws.cz[ncut] = z[l];
+        ws.ci[ncut] = ii;
         const std::size_t jl = j + l;
-        cj[ncut] = static_cast<std::uint16_t>(jl >= m ? jl - m : jl);
+        ws.cj[ncut] = static_cast<std::uint16_t>(jl >= m ? jl - m : jl);
         ncut += static_cast<std::size_t>(keep[l] & 1);
       }
     }
   }
   return ncut;
+}
+
+#if PEPTFLOW_MULTI_DISPATCH
+/// The same with 16 lanes, compacted by AVX-512 compress (into a register, then one
+/// unaligned store: the output arrays have kPad spare elements).
+__attribute__((target("arch=x86-64-v4"))) std::size_t pair_kernel_v4(Workspace& ws,
+                                                                     const PairGates& g) noexcept {
+  constexpr std::size_t W = 16;
+  const std::size_t m = g.m;
+  const __m512i lane = reinterpret_cast<__m512i>(Lanes<W>::iota());
+  const __m512i vm = _mm512_set1_epi32(static_cast<int>(m));
+  std::size_t ncut = 0;
+  const std::size_t iend = g.partners ? m : (m > 0 ? m - 1 : 0);
+  for (std::size_t i = 0; i < iend; ++i) {
+    const std::size_t jend = g.partners ? i + g.partners + 1 : m;
+    const PairLanes<W> pl = lanes_for<W>(ws, g, i);
+    const __m256i ii = _mm256_set1_epi16(static_cast<short>(i));
+    const __m512i vjend = _mm512_set1_epi32(static_cast<int>(jend));
+    for (std::size_t j = i + 1; j < jend; j += W) {
+      Lanes<W>::F x, y, z;
+      const auto r = pl.terms(ws, j);
+      const __m512i jl = _mm512_add_epi32(lane, _mm512_set1_epi32(static_cast<int>(j)));
+      const __mmask16 ok = _mm512_cmplt_epi32_mask(jl, vjend) &
+                           _mm512_cmp_ps_mask(r.wn * r.wn, pl.md2 * r.s2, _CMP_LE_OQ) &
+                           _mm512_cmp_ps_mask(r.s2, pl.s2min, _CMP_GE_OQ);
+      pl.midpoint(r, _mm512_mask_blend_ps(ok, _mm512_set1_ps(1.0f), r.s2), x, y, z);
+      const __mmask16 k =
+          ok & _mm512_cmp_ps_mask(x, pl.lox, _CMP_GE_OQ) &
+          _mm512_cmp_ps_mask(x, pl.hix, _CMP_LE_OQ) & _mm512_cmp_ps_mask(y, pl.loy, _CMP_GE_OQ) &
+          _mm512_cmp_ps_mask(y, pl.hiy, _CMP_LE_OQ) & _mm512_cmp_ps_mask(z, pl.loz, _CMP_GE_OQ) &
+          _mm512_cmp_ps_mask(z, pl.hiz, _CMP_LE_OQ);
+      _mm512_storeu_ps(ws.cx.data() + ncut, _mm512_maskz_compress_ps(k, x));
+      _mm512_storeu_ps(ws.cy.data() + ncut, _mm512_maskz_compress_ps(k, y));
+      _mm512_storeu_ps(ws.cz.data() + ncut, _mm512_maskz_compress_ps(k, z));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(ws.ci.data() + ncut), ii);
+      const __m512i jw = _mm512_mask_sub_epi32(jl, _mm512_cmpge_epi32_mask(jl, vm), jl, vm);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(ws.cj.data() + ncut),
+                          _mm512_maskz_cvtepi32_epi16(0xFFFF, _mm512_maskz_compress_epi32(k, jw)));
+      ncut += static_cast<std::size_t>(__builtin_popcount(k));
+    }
+  }
+  return ncut;
+}
+#endif
+
+std::size_t pair_kernel(Workspace& ws, const PairGates& g) noexcept {
+#if PEPTFLOW_MULTI_DISPATCH
+  if (__builtin_cpu_supports("x86-64-v4")) return pair_kernel_v4(ws, g);
+#endif
+  return pair_kernel_baseline(ws, g);
 }
 
 }  // namespace
@@ -114,21 +226,21 @@ std::size_t make_cutpoints(Workspace& ws, const Lines& lines, const MultiOptions
   const std::size_t max_pairs = partners ? m * partners : (m > 1 ? m * (m - 1) / 2 : 0);
   summary.pairs += max_pairs;
   // The lines twice (cyclic partners), then lane padding: the kernel reads up to
-  // kLanes - 1 elements past its last partner.
+  // kPad - 1 elements past its last partner.
   for (auto* v : {&ws.fpx, &ws.fpy, &ws.fpz, &ws.fux, &ws.fuy, &ws.fuz}) {
-    grow(*v, 2 * m + kLanes);
+    grow(*v, 2 * m + kPad);
     const auto b = v->begin();
     const auto mm = static_cast<std::ptrdiff_t>(m);
     if (partners) std::copy(b, b + mm, b + mm);
-    std::fill(b + (partners ? 2 * mm : mm), b + (partners ? 2 * mm : mm) + kLanes, 0.0f);
+    std::fill(b + (partners ? 2 * mm : mm), b + (partners ? 2 * mm : mm) + kPad, 0.0f);
   }
-  for (auto* v : {&ws.cx, &ws.cy, &ws.cz}) grow(*v, max_pairs + kLanes);
-  grow(ws.ci, max_pairs + kLanes);
-  grow(ws.cj, max_pairs + kLanes);
+  for (auto* v : {&ws.cx, &ws.cy, &ws.cz}) grow(*v, max_pairs + kPad);
+  grow(ws.ci, max_pairs + kPad);
+  grow(ws.cj, max_pairs + kPad);
   const float md2 = static_cast<float>(o.max_distance_mm * o.max_distance_mm);
   const double sin_min = std::sin(o.min_angle_deg * std::numbers::pi / 180.0);
   const float s2min = static_cast<float>(std::max(sin_min * sin_min, 1e-10));
-  const std::size_t ncut = pair_kernel(ws, m, partners, md2, s2min, fov_lo, fov_hi);
+  const std::size_t ncut = pair_kernel(ws, PairGates{m, partners, md2, s2min, fov_lo, fov_hi});
   summary.cutpoints += ncut;
   return ncut;
 }
