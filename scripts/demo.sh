@@ -34,7 +34,7 @@ echo "== speed against error on the simulated standard scene"
 echo "== mill power of the synthetic experiment (two classes, torque transducer log)"
 "$peptflow" power "$root/data-samples/mill/experiment.ini" -o "$out/power-synthetic" --bench-svg "$out/bench.svg"
 echo "== mill power of the DEM-derived experiment: virtual PEPT of a LIGGGHTS mill against its shell torque"
-"$peptflow" power "$root/data-samples/dem/lab70/experiment.ini" -o "$out/power"
+"$peptflow" power "$root/data-samples/dem/small70/experiment.ini" -o "$out/power"
 echo "== a campaign: the synthetic mill at three speeds (Snakemake workflow, local cores)"
 (cd "$out" && snakemake -s "$root/scripts/workflow/Snakefile" --cores "$(nproc)" -q \
   --config campaign="$root/data-samples/campaign/campaign.ini" out="$out/campaign" peptflow="$peptflow")

@@ -31,7 +31,7 @@ run track-1p track "$out/loc-birmingham.csv" -o "$out/traj-1p.csv"
 run track-2p track "$out/loc-multi.csv" -o "$out/traj-2p.csv" --tracers 2 --frame-ms 1
 run sim simulate --duration-ms 500 -o "$out/sim.csv" --truth "$out/sim-truth.csv"
 run info-dem info "$s/dem/tiny/dump.mill" --dem-dt 2e-5
-for e in mill/experiment.ini dem/lab70/experiment.ini dem/lab70/all_particles.ini; do
+for e in mill/experiment.ini dem/small70/experiment.ini; do
   name=$(echo "$e" | tr '/.' '--')
   run "power-$name" power "$s/$e" -o "$out/power-$name" --no-bench
   run "bin-$name" bin "$s/$e" -o "$out/fields-$name.csv"

@@ -13,7 +13,7 @@ Per region: the locations, the mean exact speed, the mean virtual-PEPT velocity 
 direction over the mean exact speed (the speed ratio), and the mean tangential velocity of each
 (mm/ms = m/s, positive with the shell). Pure Python (no numpy); a few seconds per window.
 
-    python3 scripts/velocity-bias.py build/apps/peptflow/peptflow data-samples/dem/lab70/experiment.ini
+    python3 scripts/velocity-bias.py build/apps/peptflow/peptflow data-samples/dem/small70/experiment.ini
     python3 scripts/velocity-bias.py CLI INI --window 11     # the old default: 11 locations
 
 --window N / --window-ms W set [track] velocity_window(_ms); default: the chain's default

@@ -127,8 +127,8 @@ TEST_CASE("DEM vPEPT sample: velocity sums within 5 % of every bead's", "[dem][s
                              << " W; " << 100.0 * rel << " %");
     REQUIRE(est.determined);
     // The issue's target. What separates 90 beads from all 3,275 is their sampling of the
-    // charge's layers: the jackknife over the beads gives 1.8-3.9 % (rising and energy
-    // 1.8-1.9 %: 5 % is 2.6 standard errors; all and en_masse 3.6-3.9 %).
+    // charge's layers: the jackknife over the beads gives 1.8-4.0 % (rising and energy
+    // 1.8-1.9 %: 5 % is 2.6-2.7 standard errors; all and en_masse 3.6-4.0 %).
     CHECK(std::abs(rel) < 0.05);
     // ... and within the 95 % interval the chain states (t quantile of its dof).
     CHECK(std::abs(est.value_w - all.power_w) < power::interval95_w(est));
