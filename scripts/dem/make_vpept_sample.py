@@ -26,7 +26,7 @@ torque.txt, torque_types.txt, case.json) it writes into OUT_DIR:
                     all_beads       every estimator, total and per class, from every bead of
                                     the 10 ms dump with its own velocity (the all-bead truth)
                     same_beads      every estimator from the exact DEM paths and velocities
-                                    of the sample's beads (tracers.mill, virtual_pept = false)
+                                    of the sample's beads, from the raw dump (unrounded)
                   columns: source,estimator,class,power_W,stderr_W (stderr: the chain's).
 
 Only the Python standard library is used; the all-bead run reads the whole dump (about a
@@ -169,13 +169,15 @@ def main(argv):
         for t, (p, se) in sorted(dem_class_powers(case, meta, measured).items()):
             rows.append(("dem_shell", "measured", names[t], p, se))
         rows += estimator_rows(os.path.join(work, "all"), "all_beads")
-        exact_ini = os.path.join(args.out, "exact.ini.tmp")
+        # The sample's beads from the raw dump (unrounded): the test's exact paths from
+        # tracers.mill must give the same to the rounding.
+        exact_ini = os.path.join(work, "same.ini")
         with open(exact_ini, "w") as f:
-            f.write(text.replace("virtual_pept = true", "virtual_pept = false"))
-        try:
-            run_power(args.peptflow, exact_ini, os.path.join(work, "same"))
-        finally:
-            os.remove(exact_ini)
+            f.write(text.replace("virtual_pept = true", "virtual_pept = false")
+                    .replace("= tracers.mill", "= " + os.path.join(case, "dump.mill"))
+                    .replace("= torque.csv", "= " + os.path.abspath(
+                        os.path.join(args.out, "torque.csv"))))
+        run_power(args.peptflow, exact_ini, os.path.join(work, "same"))
         rows += estimator_rows(os.path.join(work, "same"), "same_beads")
     tmp = os.path.join(args.out, "truth.csv.tmp")
     with open(tmp, "w") as f:

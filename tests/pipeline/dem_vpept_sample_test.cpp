@@ -135,7 +135,7 @@ TEST_CASE("DEM vPEPT sample: velocity sums within 5 % of every bead's", "[dem][s
     // The velocity chain alone: against the exact paths of the same beads. At 150
     // locations/s the window of 1/20 revolution (45 ms, 18 degrees) holds 6-7 locations; the
     // quadratic fit's bias over such an arc is a fraction of a per cent, and the en-masse
-    // test (|omega - Omega| < 0.15 Omega) moves cells at its edge (measured 0.1-1.1 %).
+    // test (|omega - Omega| < 0.15 Omega) moves cells at its edge (measured 0.1-1.2 %).
     CHECK(est.value_w == Approx(exact.power[e].value_w).epsilon(0.02));
     for (const auto& c : v.power.classes) {
       const auto& ec = *std::find_if(exact.power.classes.begin(), exact.power.classes.end(),
