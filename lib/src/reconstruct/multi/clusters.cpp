@@ -15,11 +15,6 @@ void grow(std::vector<T>& v, std::size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
-/// Packs integer cell coordinates (each in [0, 2^21)) into one key.
-inline std::uint64_t cell_key(std::uint64_t ix, std::uint64_t iy, std::uint64_t iz) noexcept {
-  return (ix << 42) | (iy << 21) | iz;
-}
-
 inline std::size_t hash_slot(std::uint64_t key, unsigned bits) noexcept {
   return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> (64 - bits));
 }
@@ -44,22 +39,27 @@ class CellGrid {
     ws_.cell_count.clear();
   }
 
-  /// Id of the cell `key`, adding it when absent.
-  std::uint32_t insert(std::uint64_t key) {
-    const std::size_t mask = ws_.table.size() - 1;
-    std::size_t s = hash_slot(key, bits_);
-    for (;;) {
-      Slot& c = ws_.table[s];
-      if (c.stamp != ws_.stamp) {
-        const auto id = static_cast<std::uint32_t>(ws_.cell_key.size());
-        c = Slot{key, ws_.stamp, id};
-        ws_.cell_key.push_back(key);
-        ws_.cell_count.push_back(0);
-        if (2 * ws_.cell_key.size() > ws_.table.size()) grow();
-        return id;
+  /// The cells of keys[0, n): ids[k] = the id of keys[k]'s cell (added when absent), and
+  /// ws.cell_count counts the keys of each cell. The table and the cells are read through
+  /// locals (stores to ids and counts cannot alias them), refreshed when a cell is added.
+  void insert(const std::uint64_t* keys, std::size_t n, std::uint32_t* ids) {
+    const Slot* table = ws_.table.data();
+    std::size_t mask = ws_.table.size() - 1;
+    std::uint32_t* count = ws_.cell_count.data();
+    const std::uint32_t stamp = ws_.stamp;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint64_t key = keys[k];
+      std::size_t s = hash_slot(key, bits_);
+      while (table[s].stamp == stamp && table[s].key != key) s = (s + 1) & mask;
+      std::uint32_t id = table[s].id;
+      if (table[s].stamp != stamp) {
+        id = add(s, key);
+        table = ws_.table.data();
+        mask = ws_.table.size() - 1;
+        count = ws_.cell_count.data();
       }
-      if (c.key == key) return c.id;
-      s = (s + 1) & mask;
+      ids[k] = id;
+      ++count[id];
     }
   }
 
@@ -76,6 +76,16 @@ class CellGrid {
   }
 
  private:
+  /// Adds cell `key` in the free slot s; returns its id.
+  std::uint32_t add(std::size_t s, std::uint64_t key) {
+    const auto id = static_cast<std::uint32_t>(ws_.cell_key.size());
+    ws_.table[s] = Slot{key, ws_.stamp, id};
+    ws_.cell_key.push_back(key);
+    ws_.cell_count.push_back(0);
+    if (2 * ws_.cell_key.size() > ws_.table.size()) grow();
+    return id;
+  }
+
   void grow() {
     ws_.table.assign(2 * ws_.table.size(), Slot{});
     ++bits_;
@@ -101,22 +111,9 @@ inline void unpack(std::uint64_t key, std::uint64_t& ix, std::uint64_t& iy, std:
 
 /// Cutpoints per cell: ws.ccell (each cutpoint's cell), ws.cell_key, ws.cell_count.
 /// Returns the fullest cell's count.
-std::uint32_t bin_cells(Workspace& ws, CellGrid& grid, std::size_t ncut, const MultiOptions& o) {
+std::uint32_t bin_cells(Workspace& ws, CellGrid& grid, std::size_t ncut) {
   grow(ws.ccell, ncut);
-  // Cell indices by truncation of a positive offset coordinate (floor without libm);
-  // cutpoints beyond +-2^20 cells (only possible without a field of view) share the edge.
-  const double inv_h = 1.0 / o.cell_mm;
-  constexpr double kOffset = 1 << 20;
-  auto index = [&](float v) {
-    return static_cast<std::uint64_t>(
-        std::clamp(static_cast<double>(v) * inv_h + kOffset, 0.0, 2.0 * kOffset - 1));
-  };
-  for (std::size_t k = 0; k < ncut; ++k) {
-    const std::uint32_t id =
-        grid.insert(cell_key(index(ws.cx[k]), index(ws.cy[k]), index(ws.cz[k])));
-    ws.ccell[k] = id;
-    ++ws.cell_count[id];
-  }
+  grid.insert(ws.ckey.data(), ncut, ws.ccell.data());
   std::uint32_t fullest = 0;
   for (std::uint32_t c : ws.cell_count) fullest = std::max(fullest, c);
   return fullest;
@@ -282,7 +279,7 @@ std::size_t rank_candidates(Workspace& ws, const MultiOptions& o) {
 
 std::size_t find_clusters(Workspace& ws, std::size_t ncut, const MultiOptions& o) {
   CellGrid grid(ws);
-  const std::uint32_t fullest = bin_cells(ws, grid, ncut, o);
+  const std::uint32_t fullest = bin_cells(ws, grid, ncut);
   const auto dense = std::max<std::uint32_t>(
       static_cast<std::uint32_t>(o.min_cell_points),
       static_cast<std::uint32_t>(std::ceil(o.cell_fraction * static_cast<double>(fullest))));

@@ -35,6 +35,9 @@ constexpr std::size_t kPad = 16;
 // internal linkage), so the ABI of 64-byte vector arguments that GCC warns about never
 // applies.
 #pragma GCC diagnostic ignored "-Wpsabi"
+// GCC 12's AVX-512 intrinsics pass _mm*_undefined_*() as the unused merge source, which
+// -Wmaybe-uninitialized reports in the caller.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
 template <std::size_t W>
 struct Lanes {
@@ -159,6 +162,15 @@ std::size_t pair_kernel_baseline(Workspace& ws, const PairGates& g) noexcept {
 }
 
 #if PEPTFLOW_MULTI_DISPATCH
+/// Cell indices of 8 coordinates (cell_index, in double: the same IEEE operations).
+__attribute__((target("arch=x86-64-v4"))) inline __m512i cell_index8(__m256 v, __m512d inv_h) {
+  const __m512d u =
+      _mm512_add_pd(_mm512_mul_pd(_mm512_cvtps_pd(v), inv_h), _mm512_set1_pd(kCellOffset));
+  const __m512d c =
+      _mm512_min_pd(_mm512_max_pd(u, _mm512_setzero_pd()), _mm512_set1_pd(2.0 * kCellOffset - 1));
+  return _mm512_cvttpd_epu64(c);
+}
+
 /// The same with 16 lanes, compacted by AVX-512 compress (into a register, then one
 /// unaligned store: the output arrays have kPad spare elements).
 __attribute__((target("arch=x86-64-v4"))) std::size_t pair_kernel_v4(Workspace& ws,
@@ -201,6 +213,36 @@ __attribute__((target("arch=x86-64-v4"))) std::size_t pair_kernel_v4(Workspace& 
 }
 #endif
 
+/// Cell keys of the cutpoints (cell_key of cell_index of each coordinate): ws.ckey.
+void cell_keys_baseline(Workspace& ws, std::size_t ncut, double inv_h) noexcept {
+  for (std::size_t k = 0; k < ncut; ++k)
+    ws.ckey[k] = cell_key(cell_index(ws.cx[k], inv_h), cell_index(ws.cy[k], inv_h),
+                          cell_index(ws.cz[k], inv_h));
+}
+
+#if PEPTFLOW_MULTI_DISPATCH
+/// The same, 8 at a time (reads and writes up to 7 spare elements past ncut).
+__attribute__((target("arch=x86-64-v4"))) void cell_keys_v4(Workspace& ws, std::size_t ncut,
+                                                            double inv_h) noexcept {
+  const __m512d vh = _mm512_set1_pd(inv_h);
+  for (std::size_t k = 0; k < ncut; k += 8) {
+    const __m512i ix = cell_index8(_mm256_loadu_ps(ws.cx.data() + k), vh);
+    const __m512i iy = cell_index8(_mm256_loadu_ps(ws.cy.data() + k), vh);
+    const __m512i iz = cell_index8(_mm256_loadu_ps(ws.cz.data() + k), vh);
+    _mm512_storeu_si512(
+        ws.ckey.data() + k,
+        _mm512_or_si512(_mm512_or_si512(_mm512_slli_epi64(ix, 42), _mm512_slli_epi64(iy, 21)), iz));
+  }
+}
+#endif
+
+void cell_keys(Workspace& ws, std::size_t ncut, double inv_h) noexcept {
+#if PEPTFLOW_MULTI_DISPATCH
+  if (__builtin_cpu_supports("x86-64-v4")) return cell_keys_v4(ws, ncut, inv_h);
+#endif
+  cell_keys_baseline(ws, ncut, inv_h);
+}
+
 std::size_t pair_kernel(Workspace& ws, const PairGates& g) noexcept {
 #if PEPTFLOW_MULTI_DISPATCH
   if (__builtin_cpu_supports("x86-64-v4")) return pair_kernel_v4(ws, g);
@@ -235,12 +277,14 @@ std::size_t make_cutpoints(Workspace& ws, const Lines& lines, const MultiOptions
     std::fill(b + (partners ? 2 * mm : mm), b + (partners ? 2 * mm : mm) + kPad, 0.0f);
   }
   for (auto* v : {&ws.cx, &ws.cy, &ws.cz}) grow(*v, max_pairs + kPad);
+  grow(ws.ckey, max_pairs + kPad);
   grow(ws.ci, max_pairs + kPad);
   grow(ws.cj, max_pairs + kPad);
   const float md2 = static_cast<float>(o.max_distance_mm * o.max_distance_mm);
   const double sin_min = std::sin(o.min_angle_deg * std::numbers::pi / 180.0);
   const float s2min = static_cast<float>(std::max(sin_min * sin_min, 1e-10));
   const std::size_t ncut = pair_kernel(ws, PairGates{m, partners, md2, s2min, fov_lo, fov_hi});
+  cell_keys(ws, ncut, 1.0 / o.cell_mm);
   summary.cutpoints += ncut;
   return ncut;
 }

@@ -42,6 +42,7 @@ struct Workspace {
   // Cutpoints (centred), the lines that made them, their cell.
   std::vector<float> cx, cy, cz;
   std::vector<std::uint16_t> ci, cj;
+  std::vector<std::uint64_t> ckey;   ///< cell key of each cutpoint (stages.hpp: cell_key)
   std::vector<std::uint32_t> ccell;  ///< cell id of each cutpoint
   std::vector<std::int16_t> ccluster;
   // Cell hash (open addressing, generation stamps: no clearing per sample).

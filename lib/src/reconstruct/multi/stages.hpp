@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -21,8 +22,22 @@ struct Lines {
   double hi[3] = {0, 0, 0};
 };
 
-/// Cutpoints of the lines' pairs into ws.cx.., ws.ci/cj (pairs tested and cutpoints kept
-/// are counted in `summary`); returns their number.
+/// Packs integer cell coordinates (each in [0, 2^21)) into one key.
+inline std::uint64_t cell_key(std::uint64_t ix, std::uint64_t iy, std::uint64_t iz) noexcept {
+  return (ix << 42) | (iy << 21) | iz;
+}
+
+/// Cells are indexed by truncation of a positive offset coordinate (floor without libm);
+/// cutpoints beyond +-2^20 cells (only possible without a field of view) share the edge.
+constexpr double kCellOffset = 1 << 20;
+/// Cell index along one axis of the centred coordinate v (mm); inv_h = 1 / cell_mm.
+inline std::uint64_t cell_index(float v, double inv_h) noexcept {
+  return static_cast<std::uint64_t>(
+      std::clamp(static_cast<double>(v) * inv_h + kCellOffset, 0.0, 2.0 * kCellOffset - 1));
+}
+
+/// Cutpoints of the lines' pairs into ws.cx.., ws.ci/cj and their cells' keys ws.ckey
+/// (pairs tested and cutpoints kept are counted in `summary`); returns their number.
 std::size_t make_cutpoints(Workspace& ws, const Lines& lines, const MultiOptions& o,
                            MultiSummary& summary);
 
