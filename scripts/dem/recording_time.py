@@ -107,7 +107,7 @@ def read_estimators_csv(path):
 def run_windows(args, case_dir, meta, mass, diam, tracers, names):
     period = meta["period_s"]
     end = meta["rotate"]
-    work = os.path.join(case_dir, "recording")
+    work = os.path.abspath(args.work) if args.work else os.path.join(case_dir, "recording")
     os.makedirs(work, exist_ok=True)
     cache = os.path.join(work, "results.json")
     if os.path.exists(cache) and os.path.getsize(cache) > 2 and not args.rerun:
@@ -366,6 +366,8 @@ def main(argv):
                     help="the tracer groups also run through virtual PEPT")
     ap.add_argument("--no-vpept", action="store_true")
     ap.add_argument("--rerun", action="store_true")
+    ap.add_argument("--work", help="directory of the window runs and results.json "
+                    "(default CASE_DIR/recording)")
     args = ap.parse_args(argv)
     args.revs = [int(v) for v in args.revs.split(",")]
     args.groups = [int(v) for v in args.groups.split(",")]

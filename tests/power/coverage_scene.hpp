@@ -104,7 +104,9 @@ inline CoverageRun run_errors(const LocationBatch& b, const CoverageScene& sc,
   run.power = power::estimate_power(std::span(&cls, 1), po);
   run.blocks = bc.blocks.size();
   const std::vector<std::vector<grid::ClassGrid>> groups{power::tracer_group_grids(b, go)};
-  run.notes = power::apply_tracer_jackknife(run.power, groups, bc.total, po);
+  const grid::ClassGrid* total = &bc.total;
+  run.notes = power::apply_tracer_jackknife(run.power, groups,
+                                            std::span<const grid::ClassGrid* const>(&total, 1), po);
   grid::BlockOptions ten = req;
   ten.count = 10;
   ten.t_begin_ms = 0.0;

@@ -3,6 +3,7 @@
 // with known truth (tests/power/coverage_scene.hpp).
 #include "peptflow/power/uncertainty.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -43,6 +44,9 @@ TEST_CASE("uncertainty: Welch-Satterthwaite and the t agreement test", "[power][
   CHECK(in_agreement_t(10.0, 1.0, 2.0, 13.5, 1.0, 2.0));
   CHECK_FALSE(in_agreement_t(10.0, 1.0, 2.0, 14.5, 1.0, 2.0));
   CHECK_FALSE(in_agreement_t(10.0, 1.0, 0.0, 10.0, 1.0, 9.0));  // not determined: never agrees
+  // The half-width the report prints for the difference: t_{0.975,4} sqrt(2) = 3.926 W.
+  CHECK(agreement_interval95_w(1.0, 2.0, 1.0, 2.0) == Approx(2.776445 * std::sqrt(2.0)));
+  CHECK(std::isnan(agreement_interval95_w(1.0, 0.0, 1.0, 9.0)));
   Estimate e;
   e.stderr_w = 0.5;
   e.dof = 9;
@@ -61,6 +65,34 @@ TEST_CASE("uncertainty: the jackknife of a mean is sd / sqrt(n)", "[power][uncer
   double ss = 0.0;
   for (double v : x) ss += (v - mean) * (v - mean);
   CHECK(jackknife_stderr(loo) == Approx(std::sqrt(ss / 4.0 / 5.0)).epsilon(1e-12));
+}
+
+TEST_CASE("uncertainty: the jackknife over three tracers is sd / sqrt(3) of their lever arms",
+          "[power][uncertainty]") {
+  test::CoverageScene sc;
+  sc.duration_s = 60.0;
+  const LocationBatch b = test::coverage_paths(sc, 3, 11);
+  const test::CoverageRun run = test::run_errors(b, sc, 10);
+  const Estimate& p = run.power[Estimator::lever_arm];
+  REQUIRE(p.source == ErrorSource::tracers);
+  CHECK(p.dof == 2.0);
+  // Each tracer's own lever arm (equal weighting: the class value is their mean).
+  std::vector<double> per;
+  for (int k = 0; k < 3; ++k) {
+    LocationBatch one;
+    one.add_extra("tracer");
+    for (std::size_t i = 0; i < b.size(); ++i)
+      if (b.find_extra("tracer")->values[i] == k) one.append(b, i, 1);
+    per.push_back(test::run_errors(one, sc, 10).power[Estimator::lever_arm].value_w);
+  }
+  const double mean = (per[0] + per[1] + per[2]) / 3.0;
+  CHECK(p.value_w == Approx(mean).epsilon(1e-9));
+  double ss = 0.0;
+  for (double v : per) ss += (v - mean) * (v - mean);
+  CHECK(p.stderr_w == Approx(std::sqrt(ss / 2.0 / 3.0)).epsilon(1e-9));
+  // The class grids must match the classes.
+  PowerResult copy = run.power;
+  CHECK_THROWS_AS(apply_tracer_jackknife(copy, {}, {}, PowerOptions{}), OptionError);
 }
 
 TEST_CASE("uncertainty: the memory of a class from its layer changes", "[power][uncertainty]") {
@@ -106,14 +138,17 @@ TEST_CASE("uncertainty: the 95 % interval covers the truth on correlated paths",
   // Four families of paths with known truth (coverage_scene.hpp): layers that persist for
   // several circulations (Markov, "DEM-like") or drift as AR(1), seen through one long-run
   // tracer (time blocks as long as the memory decide) or three tracers (the jackknife, 2
-  // degrees of freedom). 120 runs each, 480 in all: the binomial sd of a 95 % coverage is
-  // 1.0 %, so 95 +- 3 % is a 3-sigma band.
+  // degrees of freedom). The stated interval is the one the report prints: t_{0.975,dof} se.
+  // 120 runs each, 480 in all: the binomial sd of a 95 % coverage is sqrt(0.95 0.05 / 480) =
+  // 1.0 %, so the band is 3 binomial sd (95 +- 3 %; wider only for fewer runs).
   int seeds = 120;
   if (const char* s = std::getenv("PEPTFLOW_COVERAGE_SEEDS")) seeds = std::atoi(s);
   const test::CoverageTable t = test::coverage_study(seeds);
   std::cout << t.text;
-  CHECK(t.covered95 > 0.92);
-  CHECK(t.covered95 < 0.98);
+  const double runs = 4.0 * seeds;
+  const double band = std::max(0.03, 3.0 * std::sqrt(0.95 * 0.05 / runs));
+  INFO("coverage of the stated 95 % interval " << t.covered95 << " over " << runs << " runs");
+  CHECK(std::abs(t.covered95 - 0.95) < band);
   // The naive errors this replaces (10 time blocks, 2 sigma) cover less on these paths.
   CHECK(t.naive < t.covered95 - 0.05);
 }

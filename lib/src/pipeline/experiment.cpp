@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "peptflow/core/cancel.hpp"
 #include "peptflow/core/error.hpp"
@@ -125,11 +126,10 @@ void estimate(const power::PowerOptions& po, ExperimentResult& res) {
   }
   res.charge = grid::charge_grid(grids, masses);
   res.power = power::estimate_power(sizes, po);
-  for (auto& note : power::apply_tracer_jackknife(res.power, tracer_groups, res.charge, po))
+  for (auto& note : power::apply_tracer_jackknife(res.power, tracer_groups, grids, po))
     res.notes.push_back(std::move(note));
   // t agreement with the measurement (power/uncertainty.hpp): B - 1 dof of its blocks.
-  const double measured_dof =
-      res.measured.blocks >= 2 ? static_cast<double>(res.measured.blocks - 1) : 1.0;
+  const double measured_dof = res.measured_dof();
   for (std::size_t k = 0; k < power::kEstimators.size(); ++k) {
     const power::Estimator e = power::kEstimators[k];
     if (!res.power.has_velocity && e != power::Estimator::lever_arm) continue;
@@ -189,6 +189,16 @@ void note_velocity_windows(ExperimentResult& res) {
 double ExperimentResult::combined_stderr_w(power::Estimator e) const {
   const power::Estimate& est = power[e];
   return std::sqrt(est.stderr_w * est.stderr_w + measured.stderr_w * measured.stderr_w);
+}
+
+double ExperimentResult::measured_dof() const {
+  return measured.blocks >= 2 ? static_cast<double>(measured.blocks - 1) : 1.0;
+}
+
+double ExperimentResult::agreement_interval95_w(power::Estimator e) const {
+  const power::Estimate& est = power[e];
+  if (!est.determined) return std::numeric_limits<double>::quiet_NaN();
+  return power::agreement_interval95_w(est.stderr_w, est.dof, measured.stderr_w, measured_dof());
 }
 
 ExperimentResult run_experiment(const config::ExperimentConfig& config, CancelFlag cancel) {

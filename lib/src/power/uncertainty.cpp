@@ -100,13 +100,19 @@ double satterthwaite_dof(std::span<const double> se, std::span<const double> dof
   return den > 0.0 ? num * num / den : kInf;
 }
 
-bool in_agreement_t(double p1, double se1, double dof1, double p2, double se2,
-                    double dof2) noexcept {
-  if (!(dof1 > 0.0) || !(dof2 > 0.0)) return false;
+double agreement_interval95_w(double se1, double dof1, double se2, double dof2) noexcept {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!(dof1 > 0.0) || !(dof2 > 0.0)) return nan;
   const double se[2] = {se1, se2}, dof[2] = {dof1, dof2};
   const double nu = satterthwaite_dof(se, dof);
-  if (!(nu > 0.0)) return false;
-  return std::abs(p1 - p2) < t_quantile(0.95, nu) * std::sqrt(se1 * se1 + se2 * se2);
+  if (!(nu > 0.0)) return nan;
+  return t_quantile(0.95, nu) * std::sqrt(se1 * se1 + se2 * se2);
+}
+
+bool in_agreement_t(double p1, double se1, double dof1, double p2, double se2,
+                    double dof2) noexcept {
+  const double u = agreement_interval95_w(se1, dof1, se2, dof2);
+  return !std::isnan(u) && std::abs(p1 - p2) < u;
 }
 
 namespace {
@@ -326,9 +332,16 @@ double jackknife_stderr(std::span<const double> v) noexcept {
 
 namespace {
 
-/// Estimator e on grid g with the whole charge's regions `masks` (all, rising, en masse).
-double value_of(Estimator e, const grid::ClassGrid& g, double mass,
-                const std::array<std::vector<char>, 3>& masks, const PowerOptions& po) {
+/// The regions (all, rising, en masse) of a charge grid.
+using Masks = std::array<std::vector<char>, 3>;
+Masks masks_of(const grid::ClassGrid& charge, const PowerOptions& po) {
+  return {cell_set(charge, CellSet::all, po), cell_set(charge, CellSet::rising, po),
+          cell_set(charge, CellSet::en_masse, po)};
+}
+
+/// Estimator e on grid g with the regions `masks` (all, rising, en masse).
+double value_of(Estimator e, const grid::ClassGrid& g, double mass, const Masks& masks,
+                const PowerOptions& po) {
   switch (e) {
     case Estimator::cellwise_all:
       return cellwise_power(g, mass, masks[0], po);
@@ -344,49 +357,63 @@ double value_of(Estimator e, const grid::ClassGrid& g, double mass,
   return 0.0;
 }
 
+/// Leave-one-group-out values of every estimator of class k: the class's grid without group j,
+/// the regions decided on the charge made with that grid (as the estimate itself decides them on
+/// its own data), so that the jackknife carries the scatter of the regions too.
+std::array<std::vector<double>, 5> leave_one_out(const PowerResult& power, std::size_t k,
+                                                 const std::vector<grid::ClassGrid>& groups,
+                                                 std::span<const grid::ClassGrid* const> totals,
+                                                 const PowerOptions& po) {
+  std::array<std::vector<double>, 5> v;
+  std::vector<double> masses;
+  for (const ClassPower& c : power.classes) masses.push_back(c.mass_kg);
+  const std::size_t n = groups.size();
+  for (std::size_t j = 0; j < n; ++j) {
+    // The sum of the other groups (each group's grid is its tracers' own average, so the sum
+    // re-weights them as the whole class does).
+    grid::ClassGrid g(groups[j].options());
+    for (std::size_t i = 0; i < n; ++i)
+      if (i != j) g.add(groups[i]);
+    Masks masks;
+    if (power.has_velocity) {
+      std::vector<const grid::ClassGrid*> with(totals.begin(), totals.end());
+      with[k] = &g;
+      masks = masks_of(grid::charge_grid(with, masses), po);
+    }
+    for (std::size_t e = 0; e < kEstimators.size(); ++e)
+      if (power.has_velocity || kEstimators[e] == Estimator::lever_arm)
+        v[e].push_back(value_of(kEstimators[e], g, power.classes[k].mass_kg, masks, po));
+  }
+  return v;
+}
+
 }  // namespace
 
 std::vector<std::string> apply_tracer_jackknife(
     PowerResult& power, const std::vector<std::vector<grid::ClassGrid>>& groups,
-    const grid::ClassGrid& charge, const PowerOptions& po) {
+    std::span<const grid::ClassGrid* const> class_totals, const PowerOptions& po) {
+  if (class_totals.size() != power.classes.size())
+    throw OptionError("class_totals", fmt::format("{} grids for {} classes", class_totals.size(),
+                                                  power.classes.size()));
   std::vector<std::string> notes;
-  std::array<std::vector<char>, 3> masks;
-  if (power.has_velocity) {
-    masks[0] = cell_set(charge, CellSet::all, po);
-    masks[1] = cell_set(charge, CellSet::rising, po);
-    masks[2] = cell_set(charge, CellSet::en_masse, po);
-  }
   for (std::size_t k = 0; k < power.classes.size(); ++k) {
     ClassPower& cp = power.classes[k];
     const std::size_t n = k < groups.size() ? groups[k].size() : 0;
     std::string raised;
     if (n >= 3) {
-      // Leave-one-group-out grids: the sum of the other groups (each group's grid is its
-      // tracers' own average, so the sum re-weights them as the whole class does).
-      std::vector<grid::ClassGrid> loo;
-      for (std::size_t j = 0; j < n; ++j) {
-        grid::ClassGrid g(groups[k][j].options());
-        for (std::size_t i = 0; i < n; ++i)
-          if (i != j) g.add(groups[k][i]);
-        loo.push_back(std::move(g));
-      }
+      const auto loo = leave_one_out(power, k, groups[k], class_totals, po);
       for (std::size_t e = 0; e < kEstimators.size(); ++e) {
-        const Estimator est = kEstimators[e];
-        if (!power.has_velocity && est != Estimator::lever_arm) continue;
-        std::vector<double> v;
-        for (const grid::ClassGrid& g : loo) v.push_back(value_of(est, g, cp.mass_kg, masks, po));
-        const double se = jackknife_stderr(v);
+        if (loo[e].empty()) continue;
+        const double se = jackknife_stderr(loo[e]);
         Estimate& ce = cp.estimates[e];
         // The tracers are independent repeats whatever the memory: with three or more their
         // scatter is the error (taking the larger of it and the blocks' would over-cover).
-        {
-          if (ce.determined && se > ce.stderr_w)
-            raised += (raised.empty() ? "" : ", ") + std::string(to_string(est));
-          ce.stderr_w = se;
-          ce.dof = static_cast<double>(n - 1);
-          ce.determined = true;
-          ce.source = ErrorSource::tracers;
-        }
+        if (ce.determined && se > ce.stderr_w)
+          raised += (raised.empty() ? "" : ", ") + std::string(to_string(kEstimators[e]));
+        ce.stderr_w = se;
+        ce.dof = static_cast<double>(n - 1);
+        ce.determined = true;
+        ce.source = ErrorSource::tracers;
       }
     }
     if (n >= 3)

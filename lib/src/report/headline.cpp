@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "peptflow/core/error.hpp"
@@ -20,10 +21,6 @@ std::size_t idx(Estimator e) { return static_cast<std::size_t>(e); }
 
 bool computed(const pipeline::ExperimentResult& r, Estimator e) {
   return r.power.has_velocity || e == Estimator::lever_arm;
-}
-
-double measured_dof(const pipeline::ExperimentResult& r) {
-  return r.measured.blocks >= 2 ? static_cast<double>(r.measured.blocks - 1) : 1.0;
 }
 
 std::string w3(double v) { return fmt::format("{:.3f}", v); }
@@ -113,7 +110,7 @@ bool agrees_t(const pipeline::ExperimentResult& r, Estimator e) {
   const power::Estimate& p = r.power[e];
   return computed(r, e) && p.determined &&
          power::in_agreement_t(p.value_w, p.stderr_w, p.dof, r.measured.net_power_w,
-                               r.measured.stderr_w, measured_dof(r));
+                               r.measured.stderr_w, r.measured_dof());
 }
 
 std::vector<std::string> headline_notes(const pipeline::ExperimentResult& r) {
@@ -178,7 +175,7 @@ std::string headline_html(const pipeline::ExperimentResult& r) {
       "error from {}) against the measured <b>{} &plusmn; {} W</b>: ratio {:.3f}, {}. {} In the "
       "DEM validation the lever arm is {:.3f} of the shell power at this speed.</p>\n",
       with_error(lev), dof_text(lev), power::to_string(lev.source), w3(r.measured.net_power_w),
-      w3(power::t_quantile(0.95, measured_dof(r)) * r.measured.stderr_w),
+      w3(power::t_quantile(0.95, r.measured_dof()) * r.measured.stderr_w),
       lev.value_w / r.measured.net_power_w,
       agrees_t(r, kRecommended) ? "in agreement" : "not in agreement",
       xml_escape(what_it_measures(kRecommended)),
@@ -246,7 +243,48 @@ std::string headline_html(const pipeline::ExperimentResult& r) {
   return h;
 }
 
+void error_model_json(JsonWriter& j, const pipeline::ExperimentResult& r) {
+  j.key("error_model").begin_object();
+  j.key("interval")
+      .value(
+          "interval95_W = t_{0.975,dof} * stderr_W (Student t with the estimate's degrees of "
+          "freedom); every +- of report.html is this 95 % interval, 2 sigma only for many dof");
+  j.key("sources").value(
+      "blocks: sd(block values)/sqrt(B), B - 1 dof, blocks >= 4 class memories long; tracers: "
+      "jackknife over the physical tracers (>= 3), n - 1 dof; none: not determined (null)");
+  j.key("totals").value("classes in quadrature, dof by Welch-Satterthwaite");
+  j.key("agreement")
+      .value(
+          "|P - P_measured| < t_{0.975,nu} sqrt(se^2 + se_measured^2), nu by "
+          "Welch-Satterthwaite");
+  j.key("blocks").value(static_cast<std::uint64_t>(r.power.blocks));
+  j.key("memory_blocks").value(power::kMemoryBlocks);
+  j.key("measured_dof").value(r.measured_dof());
+  j.key("classes").begin_object();
+  for (std::size_t k = 0; k < r.classes.size() && k < r.power.classes.size(); ++k) {
+    const auto& c = r.classes[k];
+    const power::Estimate& lev = r.power.classes[k][kRecommended];
+    j.key(c.name).begin_object();
+    if (c.memory_ms)
+      j.key("memory_s").value(1e-3 * *c.memory_ms);
+    else
+      j.key("memory_s").null();
+    j.key("block_s").value(1e-3 * c.binned.block_ms);
+    j.key("error_source").value(power::to_string(lev.source));
+    if (lev.determined && !std::isinf(lev.dof))
+      j.key("dof").value(lev.dof);
+    else
+      j.key("dof").null();
+    const bool jack = lev.source == power::ErrorSource::tracers;
+    j.key("jackknife_groups").value(jack ? static_cast<std::uint64_t>(lev.dof + 1.5) : 0);
+    j.end_object();
+  }
+  j.end_object();
+  j.end_object();
+}
+
 void headline_json(JsonWriter& j, const pipeline::ExperimentResult& r) {
+  error_model_json(j, r);
   j.key("recommended").value(power::to_string(kRecommended));
   j.key("headline").begin_object();
   for (Estimator e : kEstimators) {

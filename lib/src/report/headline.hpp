@@ -44,7 +44,11 @@ bool agrees_t(const pipeline::ExperimentResult& r, power::Estimator e);
 /// The HTML section that opens the report.
 std::string headline_html(const pipeline::ExperimentResult& r);
 
-/// Adds "recommended", "headline" (per-estimator dof, 95 % interval, error source, t
+/// Adds "error_model" to an open JSON object: what the intervals are (t_{0.975,dof} se), where
+/// the errors come from, the blocks, each class's memory, block length, error source and dof.
+void error_model_json(JsonWriter& j, const pipeline::ExperimentResult& r);
+
+/// Adds "error_model", "recommended", "headline" (per-estimator dof, 95 % interval, error source, t
 /// agreement, DEM ratio), "classical" and "headline_notes" to an open JSON object.
 void headline_json(JsonWriter& j, const pipeline::ExperimentResult& r);
 

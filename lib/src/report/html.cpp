@@ -173,6 +173,10 @@ std::string maps_for(const std::string& title, const grid::ClassGrid& g, double 
 }
 
 std::string fmt_w(double v) { return fmt::format("{:.3f}", v); }
+/// The 95 % half-width t_{0.975, dof} se of an estimate, or "n.d." (not determined).
+std::string u95(const power::Estimate& e) {
+  return e.determined ? fmt_w(power::interval95_w(e)) : "n.d.";
+}
 
 std::string join_regimes(const power::OperatingRegime& r) {
   std::string s;
@@ -208,14 +212,18 @@ std::string power_table_html(const pipeline::ExperimentResult& r) {
   h += fmt::format(
       "<p>Measured net power P = 2&pi;N(T &minus; T<sub>empty</sub>)/60 = <b>{} &plusmn; {} W</b> "
       "over {} whole revolutions ({:.2f}&ndash;{:.2f} s) at a mean {:.2f} rpm; T<sub>empty</sub> = "
-      "{:.4f} N&middot;m. Agreement: |P &minus; P<sub>measured</sub>| &lt; 2 &times; combined "
-      "standard error.</p>\n",
-      fmt_w(r.measured.net_power_w), fmt_w(r.measured.stderr_w), r.measured.revolutions,
-      r.measured.t_begin_s, r.measured.t_end_s, r.measured.mean_speed_rpm, r.empty_torque_nm);
+      "{:.4f} N&middot;m. Every &plusmn; on this page is a 95 % interval, t<sub>0.975,&nu;</sub> "
+      "times the standard error with its &nu; degrees of freedom (2&sigma; only for many). "
+      "Agreement: |P &minus; P<sub>measured</sub>| &lt; t<sub>0.975,&nu;</sub> &times; the "
+      "combined standard error, &nu; by Welch&ndash;Satterthwaite.</p>\n",
+      fmt_w(r.measured.net_power_w),
+      fmt_w(power::t_quantile(0.95, r.measured_dof()) * r.measured.stderr_w),
+      r.measured.revolutions, r.measured.t_begin_s, r.measured.t_end_s, r.measured.mean_speed_rpm,
+      r.empty_torque_nm);
   h += "<table>\n<tr><th class=\"l\">estimator</th><th>power (W)</th><th>std. error (W)</th>";
-  for (const auto& c : r.classes) h += fmt::format("<th>{} (W)</th>", xml_escape(c.name));
-  h +=
-      "<th>P &minus; P<sub>meas</sub> (W)</th><th>2&sigma; combined (W)</th><th>agrees</th></tr>\n";
+  for (const auto& c : r.classes) h += fmt::format("<th>{} (W, 95 %)</th>", xml_escape(c.name));
+  h += "<th>P &minus; P<sub>meas</sub> (W)</th><th>95 % of the difference (t, W)</th>"
+       "<th>agrees</th></tr>\n";
   for (Estimator e : kEstimators) {
     if (!computed(r, e)) {
       h += fmt::format(
@@ -227,39 +235,42 @@ std::string power_table_html(const pipeline::ExperimentResult& r) {
     h += fmt::format("<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td>", power::to_string(e),
                      fmt_w(t.value_w), fmt_w(t.stderr_w));
     for (const auto& c : r.power.classes)
-      h += fmt::format("<td>{} &plusmn; {}</td>", fmt_w(c[e].value_w), fmt_w(c[e].stderr_w));
+      h += fmt::format("<td>{} &plusmn; {}</td>", fmt_w(c[e].value_w), u95(c[e]));
     const bool ok = r.agrees[idx(e)];
+    const double u = r.agreement_interval95_w(e);
     h += fmt::format("<td>{}</td><td>{}</td><td class=\"{}\">{}</td></tr>\n",
-                     fmt_w(t.value_w - r.measured.net_power_w), fmt_w(2 * r.combined_stderr_w(e)),
-                     ok ? "yes" : "no", ok ? "yes" : "no");
+                     fmt_w(t.value_w - r.measured.net_power_w),
+                     std::isnan(u) ? "&ndash;" : fmt_w(u), ok ? "yes" : "no", ok ? "yes" : "no");
   }
   h += "</table>\n";
   return h;
 }
 
-/// The same as a plot: estimators with 2-sigma bars, the measured power as a line.
+/// The same as a plot: estimators with their 95 % intervals, the measured power as a line.
 std::string power_plot_svg(const pipeline::ExperimentResult& r) {
   std::vector<Series> s;
   Series est;
-  est.label = "estimators (\u00b12\u03c3)";
+  est.label = "estimators (95 % t interval)";
   est.style = Series::Style::markers;
   double k = 1.0;
   for (Estimator e : kEstimators) {
     if (computed(r, e)) {
       est.x.push_back(k);
       est.y.push_back(r.power[e].value_w);
-      est.yerr.push_back(2 * r.power[e].stderr_w);
+      const double u = power::interval95_w(r.power[e]);
+      est.yerr.push_back(std::isnan(u) ? 0.0 : u);
       est.point_labels.emplace_back(power::to_string(e));
     }
     k += 1.0;
   }
   Series meas;
-  meas.label = "measured (\u00b12\u03c3)";
+  meas.label = "measured (95 % t interval)";
   meas.style = Series::Style::markers;
   meas.colour = "#000000";
   meas.x = {0.0};
   meas.y = {r.measured.net_power_w};
-  meas.yerr = {2 * r.measured.stderr_w};
+  const double um = power::t_quantile(0.95, r.measured_dof()) * r.measured.stderr_w;
+  meas.yerr = {um};
   meas.point_labels = {"measured"};
   Series line;
   line.label = "measured";
@@ -277,8 +288,8 @@ std::string power_plot_svg(const pipeline::ExperimentResult& r) {
   po.x_min = -0.5;
   po.x_max = 5.8;
   // Head room above the points for the legend.
-  double lo = r.measured.net_power_w - 2 * r.measured.stderr_w;
-  double hi = r.measured.net_power_w + 2 * r.measured.stderr_w;
+  double lo = r.measured.net_power_w - um;
+  double hi = r.measured.net_power_w + um;
   for (std::size_t i = 0; i < est.y.size(); ++i) {
     lo = std::min(lo, est.y[i] - est.yerr[i]);
     hi = std::max(hi, est.y[i] + est.yerr[i]);

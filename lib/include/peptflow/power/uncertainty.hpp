@@ -50,8 +50,13 @@ double interval95_w(const Estimate& e);
 /// se[k] and degrees of freedom dof[k] (infinity where a term's error is exact).
 double satterthwaite_dof(std::span<const double> se, std::span<const double> dof) noexcept;
 
-/// |p1 - p2| < t_{0.975, nu} sqrt(se1^2 + se2^2), nu by Welch-Satterthwaite. False if either
-/// error is not determined (dof <= 0).
+/// Half-width of the 95 % interval of a difference of two independent estimates:
+/// t_{0.975, nu} sqrt(se1^2 + se2^2), nu by Welch-Satterthwaite. NaN if either error is not
+/// determined (dof <= 0).
+double agreement_interval95_w(double se1_w, double dof1, double se2_w, double dof2) noexcept;
+
+/// |p1 - p2| < agreement_interval95_w(se1, dof1, se2, dof2). False if either error is not
+/// determined (dof <= 0).
 bool in_agreement_t(double p1_w, double se1_w, double dof1, double p2_w, double se2_w,
                     double dof2) noexcept;
 
@@ -106,15 +111,18 @@ void merge_blocks(grid::BinnedClass& c, std::size_t count);
 std::vector<grid::ClassGrid> tracer_group_grids(const LocationBatch& mill_frame,
                                                 const grid::GridOptions& options);
 
-/// Delete-one-group jackknife of every estimator of each class over its tracer groups (the
-/// regions fixed by the whole charge `charge`); where a class has 3 or more groups the
-/// jackknife replaces its block errors (source, dof with it), and the totals are recombined
-/// (quadrature, Welch-Satterthwaite). `groups[k]` belongs to power.classes[k] (empty:
-/// no jackknife). Returns notes for the report (which errors the tracers decided, which are
-/// not determined).
+/// Delete-one-group jackknife of every estimator of each class over its tracer groups: the
+/// estimator on the class's grid without group j, its regions decided on the charge made from
+/// `class_totals` (the whole-time-line grid of each class, power.classes' order) with class k's
+/// grid replaced by that one, as the estimate itself decides them on its own data. Where a class
+/// has 3 or more groups the jackknife replaces its block errors (source, n - 1 dof), and the
+/// totals are recombined (quadrature, Welch-Satterthwaite). `groups[k]` belongs to
+/// power.classes[k] (empty: no jackknife). Returns notes for the report (which errors the
+/// tracers decided, which are not determined). Throws OptionError if class_totals does not
+/// match power.classes.
 std::vector<std::string> apply_tracer_jackknife(
     PowerResult& power, const std::vector<std::vector<grid::ClassGrid>>& groups,
-    const grid::ClassGrid& charge, const PowerOptions& options);
+    std::span<const grid::ClassGrid* const> class_totals, const PowerOptions& options);
 
 /// Jackknife standard error of leave-one-out values: sqrt((n - 1)/n sum (v_j - mean)^2).
 double jackknife_stderr(std::span<const double> leave_one_out) noexcept;
