@@ -26,3 +26,6 @@ if(PEPTFLOW_BENCH_BASELINE_LIB)
   target_link_libraries(peptflow_bench_kernel_baseline PRIVATE ${PEPTFLOW_BENCH_BASELINE_LIB}
                         Eigen3::Eigen fmt::fmt hdf5::hdf5 Boost::program_options Threads::Threads)
 endif()
+# Simulator speed on 1 and 2 threads (wall and CPU, one run), faces and ring cameras.
+add_executable(peptflow_bench_sim bench_sim.cpp)
+target_link_libraries(peptflow_bench_sim PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)

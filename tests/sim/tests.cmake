@@ -1,1 +1,1 @@
-peptflow_add_test(test_sim sim/sim_test.cpp)
+peptflow_add_test(test_sim sim/sim_test.cpp sim/ring_test.cpp)

@@ -7,7 +7,9 @@
 #include <numbers>
 #include <string>
 
+#include "generator.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/io/ecat_options.hpp"
 
 namespace peptflow::sim {
 
@@ -43,6 +45,33 @@ const char* to_string(RateModel model) noexcept {
   return model == RateModel::constant ? "constant" : "geometric";
 }
 
+const char* to_string(CameraGeometry geometry) noexcept {
+  return geometry == CameraGeometry::ring ? "ring" : "faces";
+}
+
+CameraGeometry camera_geometry_from_string(const char* name, const char* option) {
+  const std::string n = name;
+  if (n == "faces") return CameraGeometry::faces;
+  if (n == "ring") return CameraGeometry::ring;
+  throw OptionError(option, fmt::format("unknown camera geometry '{}' (faces, ring)", n));
+}
+
+double hrpp_ring_radius_mm() noexcept {
+  const io::EcatOptions e;
+  return e.ring_radius_mm + e.depth_of_interaction_mm;
+}
+
+double hrpp_ring_length_mm() noexcept {
+  const io::EcatOptions e;
+  return e.ring_spacing_mm * e.rings;
+}
+
+double hrpp_ring_fov_radius_mm() noexcept {
+  // Detectors tang - N/2 apart (mod N) span the chord at R |sin(pi tang / N)| from the axis.
+  const io::EcatOptions e;
+  return hrpp_ring_radius_mm() * std::sin(std::numbers::pi * (e.bins / 2) / e.detectors_per_ring);
+}
+
 RateModel rate_model_from_string(const char* name, const char* option) {
   const std::string n = name;
   if (n == "geometric") return RateModel::geometric;
@@ -51,16 +80,31 @@ RateModel rate_model_from_string(const char* name, const char* option) {
 }
 
 void CameraOptions::validate() const {
-  require_positive(separation_mm, "separation_mm");
-  require_positive(face_width_mm, "face_width_mm");
-  require_positive(face_height_mm, "face_height_mm");
+  if (geometry != CameraGeometry::faces && geometry != CameraGeometry::ring)
+    throw OptionError("geometry", "unknown camera geometry");
   require_finite(blur_fwhm_mm, "blur_fwhm_mm");
   if (blur_fwhm_mm < 0.0)
     throw OptionError("blur_fwhm_mm", fmt::format("must be >= 0, not {}", blur_fwhm_mm));
-  if (blur_fwhm_mm >= std::min(face_width_mm, face_height_mm))
-    throw OptionError("blur_fwhm_mm",
-                      fmt::format("{} mm is not smaller than the faces ({} x {} mm)", blur_fwhm_mm,
-                                  face_width_mm, face_height_mm));
+  if (geometry == CameraGeometry::ring) {
+    require_positive(ring_radius_mm, "ring_radius_mm");
+    require_positive(ring_length_mm, "ring_length_mm");
+    require_positive(ring_fov_radius_mm, "ring_fov_radius_mm");
+    if (ring_fov_radius_mm > ring_radius_mm)
+      throw OptionError("ring_fov_radius_mm", fmt::format("{} mm exceeds the ring's radius ({} mm)",
+                                                          ring_fov_radius_mm, ring_radius_mm));
+    if (blur_fwhm_mm >= ring_length_mm)
+      throw OptionError("blur_fwhm_mm", fmt::format("{} mm is not smaller than the ring's length "
+                                                    "({} mm)",
+                                                    blur_fwhm_mm, ring_length_mm));
+  } else {
+    require_positive(separation_mm, "separation_mm");
+    require_positive(face_width_mm, "face_width_mm");
+    require_positive(face_height_mm, "face_height_mm");
+    if (blur_fwhm_mm >= std::min(face_width_mm, face_height_mm))
+      throw OptionError("blur_fwhm_mm", fmt::format("{} mm is not smaller than the faces ({} x {} "
+                                                    "mm)",
+                                                    blur_fwhm_mm, face_width_mm, face_height_mm));
+  }
   require_positive(lor_rate_per_s, "lor_rate_per_s");
   if (rate_model != RateModel::geometric && rate_model != RateModel::constant)
     throw OptionError("rate_model", "unknown rate model");
@@ -80,12 +124,24 @@ void CameraOptions::validate() const {
 }
 
 bool CameraOptions::in_field_of_view(const Eigen::Vector3d& p) const noexcept {
+  if (geometry == CameraGeometry::ring)
+    return p.x() * p.x() + p.y() * p.y() < ring_radius_mm * ring_radius_mm &&
+           std::abs(p.z()) < 0.5 * ring_length_mm;
   // Open box: on its boundary the acceptance is 0 (only lines parallel to that side).
   return p.x() > 0.0 && p.x() < face_width_mm && p.y() > 0.0 && p.y() < face_height_mm &&
          p.z() > 0.0 && p.z() < separation_mm;
 }
 
+std::string CameraOptions::field_of_view_text() const {
+  if (geometry == CameraGeometry::ring)
+    return fmt::format("x^2 + y^2 < {}^2, |z| < {} mm (ring)", ring_radius_mm,
+                       0.5 * ring_length_mm);
+  return fmt::format("(0, {}) x (0, {}) x (0, {}) mm", face_width_mm, face_height_mm,
+                     separation_mm);
+}
+
 double CameraOptions::acceptance(const Eigen::Vector3d& p) const noexcept {
+  if (geometry == CameraGeometry::ring) return detail::ring_acceptance(*this, p);
   const double z = p.z(), s = separation_mm;
   if (!(z > 0.0 && z < s)) return 0.0;
   // A line through p hits face 1 at (x1, y1) iff it hits the plane of face 2 at

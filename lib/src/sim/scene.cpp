@@ -49,6 +49,30 @@ double parse_number(std::string_view text, std::string_view option, std::string_
 
 }  // namespace
 
+namespace {
+
+/// The ring's field of view holds the whole circle: its axial extent exactly, its
+/// largest distance from the axis on 4096 points (a circle inside the ring has them < 0.7 mm
+/// apart, so the maximum is missed by < 2e-4 mm).
+bool circle_in_ring(const Circle& c, const CameraOptions& camera) {
+  Eigen::Vector3d e1, e2;
+  circle_basis(c, e1, e2);
+  const double half_z =
+      c.radius_mm *
+      std::sqrt(std::max(0.0, 1.0 - c.axis.normalized().z() * c.axis.normalized().z()));
+  if (!(std::abs(c.centre.z()) + half_z < 0.5 * camera.ring_length_mm)) return false;
+  constexpr int kPoints = 4096;
+  for (int i = 0; i < kPoints; ++i) {
+    const double a = 2.0 * std::numbers::pi * i / kPoints;
+    const Eigen::Vector3d p = c.centre + c.radius_mm * (std::cos(a) * e1 + std::sin(a) * e2);
+    if (!(p.x() * p.x() + p.y() * p.y() < camera.ring_radius_mm * camera.ring_radius_mm))
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 Eigen::Vector3d parse_vector3(std::string_view text, std::string_view option) {
   Eigen::Vector3d v;
   std::size_t start = 0;
@@ -108,11 +132,9 @@ void Scene::validate(const CameraOptions& camera) const {
       throw OptionError(name + " activity", fmt::format("must be > 0, not {}", tr.activity));
     if (const auto* s = std::get_if<StaticPoint>(&tr.motion)) {
       if (!finite3(s->position) || !camera.in_field_of_view(s->position))
-        throw OptionError(
-            name + " position",
-            fmt::format("{} is outside the field of view (0, {}) x (0, {}) x (0, {}) mm",
-                        fmt3(s->position), camera.face_width_mm, camera.face_height_mm,
-                        camera.separation_mm));
+        throw OptionError(name + " position",
+                          fmt::format("{} is outside the field of view {}", fmt3(s->position),
+                                      camera.field_of_view_text()));
     } else if (const auto* c = std::get_if<Circle>(&tr.motion)) {
       if (!finite3(c->centre)) throw OptionError(name + " centre", "must be finite");
       if (!std::isfinite(c->radius_mm) || !(c->radius_mm > 0.0))
@@ -126,13 +148,16 @@ void Scene::validate(const CameraOptions& camera) const {
       const Eigen::Vector3d half =
           c->radius_mm * (Eigen::Vector3d::Ones() - n.cwiseAbs2()).cwiseMax(0.0).cwiseSqrt();
       const Eigen::Vector3d lo = c->centre - half, hi = c->centre + half;
-      if (!(lo.x() > 0.0 && lo.y() > 0.0 && lo.z() > 0.0 && hi.x() < camera.face_width_mm &&
-            hi.y() < camera.face_height_mm && hi.z() < camera.separation_mm))
+      const bool inside = camera.geometry == CameraGeometry::ring
+                              ? circle_in_ring(*c, camera)
+                              : lo.x() > 0.0 && lo.y() > 0.0 && lo.z() > 0.0 &&
+                                    hi.x() < camera.face_width_mm &&
+                                    hi.y() < camera.face_height_mm && hi.z() < camera.separation_mm;
+      if (!inside)
         throw OptionError(name + " radius",
                           fmt::format("the circle (centre {}, radius {} mm) leaves the field of "
-                                      "view (0, {}) x (0, {}) x (0, {}) mm",
-                                      fmt3(c->centre), c->radius_mm, camera.face_width_mm,
-                                      camera.face_height_mm, camera.separation_mm));
+                                      "view {}",
+                                      fmt3(c->centre), c->radius_mm, camera.field_of_view_text()));
     } else {
       const auto& t = std::get<Trajectory>(tr.motion);
       if (t.times_ms.empty()) throw OptionError(name + " trajectory", "has no points");
