@@ -126,7 +126,10 @@ def run_windows(args, case_dir, meta, mass, diam, tracers, names):
         for w in range(nwin):
             t0 = args.discard + w * T * period
             t1 = t0 + T * period + pad
-            for j in range(ntr // g):
+            runs = ntr // g
+            if g == 1 and args.single_tracers:
+                runs = min(ntr, args.single_tracers)
+            for j in range(runs):
                 # Run j: tracers j*g .. j*g+g-1 of each class that has them all.
                 win = os.path.join(work, "window.mill")
                 cfg = [dict(name=names[k], type=k, data=win,
@@ -366,6 +369,8 @@ def main(argv):
                     help="the tracer groups also run through virtual PEPT")
     ap.add_argument("--no-vpept", action="store_true")
     ap.add_argument("--rerun", action="store_true")
+    ap.add_argument("--single-tracers", type=int, default=0,
+                    help="one-tracer runs only for the first N candidates (default: all)")
     ap.add_argument("--work", help="directory of the window runs and results.json "
                     "(default CASE_DIR/recording)")
     args = ap.parse_args(argv)

@@ -2,6 +2,8 @@
 // their DEM ratios, then the classical models; its notes say what limits the numbers.
 #include "report/headline.hpp"
 
+#include <fmt/format.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
@@ -70,6 +72,18 @@ TEST_CASE("report: the lever arm leads, the cell-wise sums follow with their DEM
   CHECK(power::interval95_w(lev) ==
         Approx(power::t_quantile(0.95, lev.dof) * lev.stderr_w).epsilon(1e-12));
   CHECK(report::agrees_t(r, Estimator::lever_arm));
+  // Every +- of the report is that interval, never 2 sigma; summary.json names the error model.
+  CHECK(h.find("2&sigma; combined") == std::string::npos);
+  CHECK(h.find(fmt::format("{:.3f}", power::interval95_w(lev))) != std::string::npos);
+  CHECK(j.find("\"error_model\"") != std::string::npos);
+  CHECK(j.find("\"memory_blocks\": 4") != std::string::npos);
+  CHECK(j.find(fmt::format("\"error_source\": \"{}\"", power::to_string(lev.source))) !=
+        std::string::npos);
+  // The agreement column is the t test's half-width.
+  const double u = r.agreement_interval95_w(Estimator::lever_arm);
+  CHECK(u == Approx(power::agreement_interval95_w(lev.stderr_w, lev.dof, r.measured.stderr_w,
+                                                  r.measured_dof())));
+  CHECK(h.find(fmt::format("<td>{:.3f}</td>", u)) != std::string::npos);
 }
 
 TEST_CASE("report: notes on one tracer, an unsteady charge and too few blocks",
