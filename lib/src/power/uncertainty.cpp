@@ -15,6 +15,9 @@ namespace peptflow::power {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Below this many tracers the jackknife's 95 % interval covers about 90 % on DEM beads
+/// (docs/power.md, "Coverage on DEM beads": 90.2 % from 3, 92.4 % from 10).
+constexpr std::size_t kFewTracers = 10;
 
 /// Continued fraction of the regularized incomplete beta function (modified Lentz).
 double beta_cf(double a, double b, double x) {
@@ -418,11 +421,14 @@ std::vector<std::string> apply_tracer_jackknife(
     }
     if (n >= 3)
       notes.push_back(fmt::format(
-          "class '{}': standard errors from the jackknife over {} {} ({} degrees of freedom){}",
+          "class '{}': standard errors from the jackknife over {} {} ({} degrees of freedom){}{}",
           cp.name, n, n < kJackknifeGroups ? "physical tracers" : "groups of its tracers", n - 1,
           raised.empty() ? ""
                          : "; larger than the time blocks' for " + raised +
-                               " (a tracer keeps to its layer for longer than a block)"));
+                               " (a tracer keeps to its layer for longer than a block)",
+          n < kFewTracers ? "; from so few tracers the 95 % interval covers about 90 % on DEM "
+                            "charges, whose tracer-to-tracer spread is skewed (docs/power.md)"
+                          : ""));
     if (!cp[Estimator::lever_arm].determined)
       notes.push_back(fmt::format(
           "class '{}': standard errors not determined: fewer than 2 time blocks as long as the "
