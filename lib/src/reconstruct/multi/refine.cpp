@@ -137,31 +137,26 @@ void cast_votes(Workspace& ws, std::size_t m, std::size_t ncut, std::size_t nc,
                 const MultiOptions& o) {
   if (o.refine == Refine::lors) {
     // Row nc takes the votes of cutpoints outside every candidate (a branch on that would
-    // mispredict often). Cutpoints come in runs of one line i (the pair order): its votes
-    // are counted in a register and added once a run, not incremented in memory one after
-    // another (a chain of dependent read-modify-writes).
-    ws.votes.assign((nc + 1) * m, 0);
+    // mispredict often). Neighbouring cutpoints share their line i (the pair order) and
+    // often their cell: counted into kCopies histograms in turn, so that increments of one
+    // count do not wait on each other (a chain of dependent read-modify-writes), summed.
+    constexpr std::size_t kCopies = 4;
+    const std::size_t rows = (nc + 1) * m;
+    ws.votes.assign(kCopies * rows, 0);
     std::uint32_t* votes = ws.votes.data();
     const std::int32_t* rank = ws.cell_component.data();
     const std::uint32_t* cell = ws.ccell.data();
     const std::uint16_t* ci = ws.ci.data();
     const std::uint16_t* cj = ws.cj.data();
-    std::size_t run_at = 0;  // votes index of the run's line i
-    std::uint32_t run = 0;
     for (std::size_t k = 0; k < ncut; ++k) {
       const std::int32_t r = rank[cell[k]];
       const std::size_t row = r < 0 ? nc : static_cast<std::size_t>(r);
-      std::uint32_t* v = votes + row * m;
-      const std::size_t at = row * m + ci[k];
-      if (at != run_at) {
-        votes[run_at] += run;
-        run_at = at;
-        run = 0;
-      }
-      ++run;
+      std::uint32_t* v = votes + (k % kCopies) * rows + row * m;
+      ++v[ci[k]];
       ++v[cj[k]];
     }
-    if (run > 0) votes[run_at] += run;
+    for (std::size_t c = 1; c < kCopies; ++c)
+      for (std::size_t e = 0; e < nc * m; ++e) votes[e] += votes[c * rows + e];
   } else {
     grow(ws.ccluster, ncut);
     for (std::size_t k = 0; k < ncut; ++k)
