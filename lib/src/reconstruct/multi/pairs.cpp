@@ -236,16 +236,19 @@ __attribute__((target("arch=x86-64-v4"))) void cell_keys_v4(Workspace& ws, std::
 }
 #endif
 
-void cell_keys(Workspace& ws, std::size_t ncut, double inv_h) noexcept {
+void cell_keys(Workspace& ws, std::size_t ncut, double inv_h, Kernels kernels) noexcept {
+  static_cast<void>(kernels);  // unused without dispatch
 #if PEPTFLOW_MULTI_DISPATCH
-  if (__builtin_cpu_supports("x86-64-v4")) return cell_keys_v4(ws, ncut, inv_h);
+  if (kernels == Kernels::best && __builtin_cpu_supports("x86-64-v4"))
+    return cell_keys_v4(ws, ncut, inv_h);
 #endif
   cell_keys_baseline(ws, ncut, inv_h);
 }
 
-std::size_t pair_kernel(Workspace& ws, const PairGates& g) noexcept {
+std::size_t pair_kernel(Workspace& ws, const PairGates& g, Kernels kernels) noexcept {
+  static_cast<void>(kernels);  // unused without dispatch
 #if PEPTFLOW_MULTI_DISPATCH
-  if (__builtin_cpu_supports("x86-64-v4")) return pair_kernel_v4(ws, g);
+  if (kernels == Kernels::best && __builtin_cpu_supports("x86-64-v4")) return pair_kernel_v4(ws, g);
 #endif
   return pair_kernel_baseline(ws, g);
 }
@@ -253,7 +256,7 @@ std::size_t pair_kernel(Workspace& ws, const PairGates& g) noexcept {
 }  // namespace
 
 std::size_t make_cutpoints(Workspace& ws, const Lines& lines, const MultiOptions& o,
-                           MultiSummary& summary) {
+                           MultiSummary& summary, Kernels kernels) {
   const std::size_t m = lines.m;
   float fov_lo[3], fov_hi[3];
   for (int c = 0; c < 3; ++c) {
@@ -283,8 +286,9 @@ std::size_t make_cutpoints(Workspace& ws, const Lines& lines, const MultiOptions
   const float md2 = static_cast<float>(o.max_distance_mm * o.max_distance_mm);
   const double sin_min = std::sin(o.min_angle_deg * std::numbers::pi / 180.0);
   const float s2min = static_cast<float>(std::max(sin_min * sin_min, 1e-10));
-  const std::size_t ncut = pair_kernel(ws, PairGates{m, partners, md2, s2min, fov_lo, fov_hi});
-  cell_keys(ws, ncut, 1.0 / o.cell_mm);
+  const std::size_t ncut =
+      pair_kernel(ws, PairGates{m, partners, md2, s2min, fov_lo, fov_hi}, kernels);
+  cell_keys(ws, ncut, 1.0 / o.cell_mm, kernels);
   summary.cutpoints += ncut;
   return ncut;
 }

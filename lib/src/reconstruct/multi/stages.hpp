@@ -36,10 +36,15 @@ inline std::uint64_t cell_index(float v, double inv_h) noexcept {
       std::clamp(static_cast<double>(v) * inv_h + kCellOffset, 0.0, 2.0 * kCellOffset - 1));
 }
 
+/// Which clone of the vectorised kernels runs: the best the processor supports, or the
+/// portable 4-lane baseline (tests compare the two: they must agree bit for bit).
+enum class Kernels { best, baseline };
+
 /// Cutpoints of the lines' pairs into ws.cx.., ws.ci/cj and their cells' keys ws.ckey
 /// (pairs tested and cutpoints kept are counted in `summary`); returns their number.
+/// Reads the lines' float copies ws.fpx.. (m of them; the arrays are grown and padded).
 std::size_t make_cutpoints(Workspace& ws, const Lines& lines, const MultiOptions& o,
-                           MultiSummary& summary);
+                           MultiSummary& summary, Kernels kernels = Kernels::best);
 
 /// Bins the `ncut` cutpoints into cells, finds the clusters of dense cells, splits them at
 /// the density levels and ranks the candidates (most cutpoints first, at most 64):
