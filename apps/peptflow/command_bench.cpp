@@ -84,15 +84,27 @@ struct Method {
   std::function<LocationBatch(const LorBatch&, std::size_t sample_size, std::size_t threads)> run;
 };
 
-sim::Scene standard_scene() {
-  sim::Circle circle;  // centre (300, 250, 300), 60 mm, 1 rev/s, in the plane z = 300
+/// The standard camera, or the HR++ ring with the same blur, rate and fractions.
+sim::CameraOptions bench_camera(sim::CameraGeometry geometry) {
+  sim::CameraOptions c;
+  c.geometry = geometry;
+  return c;
+}
+
+/// A tracer on a 60 mm circle at 1 rev/s about the centre of the field of view, in the plane
+/// normal to z: for the faces (300, 250, 300), for the ring the origin.
+sim::Scene standard_scene(const sim::CameraOptions& camera) {
+  sim::Circle circle;
+  circle.centre = camera.centre();
   sim::Scene scene;
   scene.tracers.push_back(sim::Tracer{circle, 1.0});
   return scene;
 }
 
-LorBatch simulate(const sim::Scene& scene, double corrupt, std::size_t lors, std::uint64_t seed) {
+LorBatch simulate(const sim::Scene& scene, const sim::CameraOptions& camera, double corrupt,
+                  std::size_t lors, std::uint64_t seed) {
   sim::SimulationOptions o;
+  o.camera = camera;
   o.camera.rate_model = sim::RateModel::constant;  // exactly 20,000 LoRs/s and the fractions asked
   o.camera.scatter_fraction = corrupt / 2;
   o.camera.random_fraction = corrupt / 2;
@@ -230,7 +242,7 @@ std::string to_csv(const std::vector<Row>& rows, std::size_t cores) {
 
 /// Speed (one thread) against 3-D RMS error on the standard scene, one series per method
 /// and fopt, points along the sample size; the oracle as a dashed line.
-std::string to_svg(const std::vector<Row>& rows, double standard_corrupt) {
+std::string to_svg(const std::vector<Row>& rows, double standard_corrupt, const char* scene_name) {
   std::vector<report::Series> series;
   std::vector<std::string> keys;
   for (const auto& r : rows) {
@@ -261,7 +273,7 @@ std::string to_svg(const std::vector<Row>& rows, double standard_corrupt) {
                                       .colour = "#999999",
                                       .dashed = true});
   report::PlotOptions o;
-  o.title = fmt::format("Speed against error, standard scene ({:.0f}% corrupt LoRs)",
+  o.title = fmt::format("Speed against error, {} ({:.0f}% corrupt LoRs)", scene_name,
                         100 * standard_corrupt);
   o.x_label = "million LoRs/s, one thread (CPU time)";
   o.y_label = "3-D RMS error against truth (mm)";
@@ -306,11 +318,16 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
                       }});
   }
 
-  const sim::Scene scene = standard_scene();
+  const sim::CameraOptions camera =
+      bench_camera(sim::camera_geometry_from_string(b.camera.c_str(), "--camera"));
+  const sim::Scene scene = standard_scene(camera);
   if (print) {
     fmt::print(
-        "peptflow bench: standard scene, {} LoRs per scene, best of {} runs, {} threads for the "
+        "peptflow bench: {}, {} LoRs per scene, best of {} runs, {} threads for the "
         "multi-thread column\n",
+        camera.geometry == sim::CameraGeometry::ring
+            ? "ring camera (ECAT HR++: radius 419 mm, length 232.8 mm), circle about its centre"
+            : "standard scene",
         b.lors, b.repeat, cores);
     fmt::print(
         "LoRs/s in millions (one thread per CPU-second, one thread and {} threads wall clock, "
@@ -333,7 +350,7 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
   if (b.whole_process) tmp.emplace();
   for (std::size_t ci = 0; ci < corrupt_list.size(); ++ci) {
     const double c = corrupt_list[ci];
-    const LorBatch data = simulate(scene, c, b.lors, b.seed + ci);
+    const LorBatch data = simulate(scene, camera, c, b.lors, b.seed + ci);
     const fs::path input = tmp ? write_input(data, tmp->path, ci) : fs::path();
     for (std::size_t n : n_list) {
       if (ci > 0 && n != 200) continue;
@@ -374,7 +391,10 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
       }
     }
   }
-  return BenchResult{to_csv(rows, cores), to_svg(rows, corrupt_list.front())};
+  return BenchResult{
+      to_csv(rows, cores),
+      to_svg(rows, corrupt_list.front(),
+             camera.geometry == sim::CameraGeometry::ring ? "HR++ ring" : "standard scene")};
 }
 
 int run_bench(const std::vector<std::string>& args) {
@@ -399,6 +419,8 @@ int run_bench(const std::vector<std::string>& args) {
                                                 "simulation seed")("csv", po::value(&csv),
                                                                    "also write the table as CSV")(
       "svg", po::value(&svg), "also write speed against error as an SVG plot")(
+      "camera", po::value(&b.camera)->default_value(b.camera),
+      "faces (the standard scene) or ring (the ECAT HR++ ring of PEPT Cape Town)")(
       "no-process", po::bool_switch(&no_process),
       "leave out the whole-process column (a `peptflow reconstruct` child per row)");
   parse_command_line(

@@ -1,5 +1,5 @@
-// peptflow simulate : synthetic LoRs of tracer scenes seen by a two-face camera, plus the
-// ground truth (library module peptflow::sim).
+// peptflow simulate : synthetic LoRs of tracer scenes seen by a two-face or ring camera, plus
+// the ground truth (library module peptflow::sim).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -24,6 +24,10 @@ namespace {
 /// Library option names -> the flags that set them, so errors name what the user typed.
 const std::map<std::string, std::string>& flag_names() {
   static const std::map<std::string, std::string> names{
+      {"geometry", "--camera"},
+      {"ring_radius_mm", "--ring-radius"},
+      {"ring_length_mm", "--ring-length"},
+      {"ring_fov_radius_mm", "--ring-fov-radius"},
       {"separation_mm", "--separation"},
       {"face_width_mm", "--width"},
       {"face_height_mm", "--height"},
@@ -63,13 +67,17 @@ const std::map<std::string, std::string>& flag_names() {
 
 std::string describe(const sim::SimulationOptions& o, const sim::Scene& scene) {
   const auto& c = o.camera;
-  std::string text = fmt::format(
-      "separation_mm={} face_width_mm={} face_height_mm={} blur_fwhm_mm={} lor_rate_per_s={} "
-      "rate_model={} scatter_fraction={} random_fraction={} scatter_max_angle_deg={} "
-      "positron_range_mm={} seed={}",
-      c.separation_mm, c.face_width_mm, c.face_height_mm, c.blur_fwhm_mm, c.lor_rate_per_s,
-      sim::to_string(c.rate_model), c.scatter_fraction, c.random_fraction, c.scatter_max_angle_deg,
-      c.positron_range_mm, o.seed);
+  std::string text =
+      c.geometry == sim::CameraGeometry::ring
+          ? fmt::format("geometry=ring ring_radius_mm={} ring_length_mm={} ring_fov_radius_mm={} ",
+                        c.ring_radius_mm, c.ring_length_mm, c.ring_fov_radius_mm)
+          : fmt::format("separation_mm={} face_width_mm={} face_height_mm={} ", c.separation_mm,
+                        c.face_width_mm, c.face_height_mm);
+  text += fmt::format(
+      "blur_fwhm_mm={} lor_rate_per_s={} rate_model={} scatter_fraction={} random_fraction={} "
+      "scatter_max_angle_deg={} positron_range_mm={} seed={}",
+      c.blur_fwhm_mm, c.lor_rate_per_s, sim::to_string(c.rate_model), c.scatter_fraction,
+      c.random_fraction, c.scatter_max_angle_deg, c.positron_range_mm, o.seed);
   if (o.duration_ms) text += fmt::format(" duration_ms={}", *o.duration_ms);
   if (o.max_lors) text += fmt::format(" max_lors={}", *o.max_lors);
   for (std::size_t k = 0; k < scene.tracers.size(); ++k) {
@@ -98,7 +106,7 @@ int run_simulate(const std::vector<std::string>& args) {
   sim::CameraOptions& cam = options.camera;
   std::string scene_kind = "circle", position, centre, axis = "0,0,1", trajectory, output, truth;
   std::vector<std::string> tracer_specs;
-  std::string rate_model = "geometric";
+  std::string rate_model = "geometric", geometry = "faces";
   double radius = 60.0, rev_per_s = 1.0, phase_deg = 0.0, truth_interval = 1.0;
   double blur_sigma = 0.0;
   std::uint64_t lors = 0;
@@ -123,8 +131,18 @@ int run_simulate(const std::vector<std::string>& args) {
       ("tracer", po::value(&tracer_specs)->composing(),
        "a tracer, e.g. \"circle centre=300,250,300 radius=60 rpm=42 activity=2\", "
        "\"static position=300,250,300\", \"trajectory file=F tracer=2\"; repeat for several");
-  po::options_description camera_opts("camera (faces at z = 0 and z = separation, [0,width] x [0,height])");
+  po::options_description camera_opts(
+      "camera (faces: at z = 0 and z = separation, [0,width] x [0,height]; ring: the cylinder "
+      "x^2 + y^2 = radius^2, |z| <= length / 2, the ECAT HR++ frame)");
   camera_opts.add_options()
+      ("camera", po::value(&geometry)->default_value(geometry),
+       "faces (two parallel faces, ADAC Forte) or ring (Siemens ECAT HR++ of PEPT Cape Town)")
+      ("ring-radius", po::value(&cam.ring_radius_mm)->default_value(defaults.ring_radius_mm),
+       "ring: radius of the detector cylinder (mm; HR++: 412 + 7 mm depth of interaction)")
+      ("ring-length", po::value(&cam.ring_length_mm)->default_value(defaults.ring_length_mm),
+       "ring: axial length (mm; HR++: 48 rings x 4.85 mm)")
+      ("ring-fov-radius", po::value(&cam.ring_fov_radius_mm)->default_value(defaults.ring_fov_radius_mm, "296.3"),
+       "ring: only LoRs passing within this distance of the axis are recorded (mm)")
       ("separation", po::value(&cam.separation_mm)->default_value(defaults.separation_mm), "face separation (mm)")
       ("width", po::value(&cam.face_width_mm)->default_value(defaults.face_width_mm), "face extent in x (mm)")
       ("height", po::value(&cam.face_height_mm)->default_value(defaults.face_height_mm), "face extent in y (mm)")
@@ -159,8 +177,9 @@ int run_simulate(const std::vector<std::string>& args) {
   // clang-format on
   const po::variables_map vm = parse_command_line(
       "simulate", "[options] [-o LORS] [--truth TRUTH]",
-      "Simulates the LoRs a two-face positron camera records from tracers (static, on a\n"
-      "circle, along a trajectory; several with --tracer), with Gaussian detector blur,\n"
+      "Simulates the LoRs a positron camera (two faces, or a ring with --camera ring)\n"
+      "records from tracers (static, on a circle, along a trajectory; several with\n"
+      "--tracer), with Gaussian detector blur,\n"
       "scattered and random LoRs and optional positron range, and writes them with an\n"
       "`origin` column (k: true LoR of tracer k, -k: scattered, 0: random) and the ground\n"
       "truth (t,x,y,z,error=0,n_used=0,tracer,vx,vy,vz). Same seed, same output.",
@@ -173,6 +192,15 @@ int run_simulate(const std::vector<std::string>& args) {
     cam.blur_fwhm_mm = blur_sigma / sim::kSigmaPerFwhm;
   }
   cam.rate_model = sim::rate_model_from_string(rate_model.c_str(), "--rate-model");
+  cam.geometry = sim::camera_geometry_from_string(geometry.c_str(), "--camera");
+  if (cam.geometry == sim::CameraGeometry::ring)
+    for (const char* flag : {"separation", "width", "height"})
+      if (!vm[flag].defaulted())
+        throw OptionError(std::string("--") + flag, "is a two-face option; not with --camera ring");
+  if (cam.geometry == sim::CameraGeometry::faces)
+    for (const char* flag : {"ring-radius", "ring-length", "ring-fov-radius"})
+      if (!vm[flag].defaulted())
+        throw OptionError(std::string("--") + flag, "is a ring option; give --camera ring");
   if (vm.count("duration-ms")) options.duration_ms = duration;
   if (vm.count("lors")) options.max_lors = lors;
   options.threads = static_cast<unsigned>(resolve_threads(threads));
@@ -237,7 +265,7 @@ int run_simulate(const std::vector<std::string>& args) {
   io::WriteOptions wopts;
   wopts.provenance.command = "peptflow simulate";
   wopts.provenance.options = describe(options, scene);
-  wopts.separation_mm = cam.separation_mm;
+  if (cam.geometry == sim::CameraGeometry::faces) wopts.separation_mm = cam.separation_mm;
   if (!output.empty()) io::output_format(output, wopts);  // bad extension: fail before work
   if (!truth.empty()) io::output_format(truth, wopts);
 

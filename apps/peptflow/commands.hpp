@@ -44,6 +44,9 @@ struct BenchSettings {
   /// Also time a whole `peptflow reconstruct` process per row (this executable on an HDF5
   /// file of the scene, one thread): the "process" column.
   bool whole_process = false;
+  /// The camera of the scene: "faces" (the standard scene) or "ring" (the ECAT HR++ of PEPT
+  /// Cape Town, the circle about its centre).
+  std::string camera = "faces";
 };
 /// The benchmark's table (CSV) and its speed-against-error figure (SVG).
 struct BenchResult {

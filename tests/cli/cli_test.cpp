@@ -1,6 +1,7 @@
 #include "cli/cli_test.hpp"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "peptflow/core/version.hpp"
 #include "peptflow/io/adac.hpp"
@@ -153,4 +154,33 @@ TEST_CASE("peptflow reads a multi-part ADAC recording as one, and reports a trun
   CHECK_THAT(r.err,
              Catch::Contains("run.da02: byte ") && Catch::Contains(std::to_string(size - 4)));
   CHECK_FALSE(std::filesystem::exists(dir / "cut.csv"));
+}
+
+TEST_CASE("peptflow simulate --camera ring: LoRs on the HR++ cylinder; two-face flags refused",
+          "[cli][sim]") {
+  const auto dir = test::fresh_dir("cli_simulate_ring");
+  const std::string out = (dir / "ring.csv").string();
+  auto r = test::run_cli(
+      "simulate --camera ring --scene static --position 30,-20,10 --lors 3000 "
+      "--threads 2 -o '" +
+          out + "'",
+      dir);
+  REQUIRE(r.exit_code == 0);
+  const LorBatch lors = io::read_all_lors({out});
+  REQUIRE(lors.size() == 3000);
+  for (std::size_t i = 0; i < lors.size(); ++i)
+    for (int e : {LorBatch::x1, LorBatch::x2}) {
+      // CSV keeps 6+ significant digits: on the 419 mm cylinder within 1e-3 mm.
+      REQUIRE(std::hypot(lors(i, e), lors(i, e + 1)) == Approx(419.0).margin(1e-3));
+      REQUIRE(std::abs(lors(i, e + 2)) <= 116.4 + 1e-3);
+    }
+  r = test::run_cli("simulate --camera ring --separation 500 --lors 10", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("option '--separation'") && Catch::Contains("two-face"));
+  r = test::run_cli("simulate --ring-radius 300 --lors 10", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("option '--ring-radius'"));
+  r = test::run_cli("simulate --camera cube --lors 10", dir);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("option '--camera'") && Catch::Contains("faces, ring"));
 }

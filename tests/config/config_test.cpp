@@ -233,6 +233,17 @@ TEST_CASE("DEM keys of a class and the [virtual_pept] camera", "[config]") {
   // The camera's own check (fractions summing above 1), named with the key and its line.
   CHECK_THAT(error_of(kMinimal + "[virtual_pept]\nscatter_fraction = 0.6\nrandom_fraction = 0.6\n"),
              Contains("/cfg/exp.ini:20:") && Contains("'virtual_pept.scatter_fraction'"));
+  // The ring camera of a Cape Town experiment: HR++ defaults, keys of sim::CameraOptions.
+  const auto ring = parse_experiment(
+      kMinimal + "[virtual_pept]\ngeometry = ring\nring_fov_radius_mm = 250\n", "/cfg/exp.ini");
+  CHECK(ring.virtual_pept.camera.geometry == peptflow::sim::CameraGeometry::ring);
+  CHECK(ring.virtual_pept.camera.ring_radius_mm == 419.0);
+  CHECK(ring.virtual_pept.camera.ring_fov_radius_mm == 250.0);
+  CHECK_THAT(error_of(kMinimal + "[virtual_pept]\ngeometry = cylinder\n"),
+             Contains("/cfg/exp.ini:20:") && Contains("'virtual_pept.geometry'") &&
+                 Contains("faces or ring"));
+  CHECK_THAT(error_of(kMinimal + "[virtual_pept]\ngeometry = ring\nring_fov_radius_mm = 500\n"),
+             Contains("'virtual_pept.ring_fov_radius_mm'") && Contains("exceeds"));
   CHECK_THAT(error_of(kMinimal + "[virtual_pept]\nlor_rate = 5\n"),
              Contains("/cfg/exp.ini:20:") && Contains("unknown key 'virtual_pept.lor_rate'") &&
                  Contains("lor_rate_per_s"));

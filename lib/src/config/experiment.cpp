@@ -365,8 +365,19 @@ void read_virtual_pept(const Section& s, SectionReader& r, Context& x) {
       .key<NonNegative>("blur_fwhm_mm")
       .key<Positive>("lor_rate_per_s");
   r.key<Fraction>("scatter_fraction").key<Fraction>("random_fraction");
-  r.key<NonNegative>("positron_range_mm").key<Index>("seed");
+  r.key<NonNegative>("positron_range_mm").key<Index>("seed").key<Text>("geometry");
+  r.key<Positive>("ring_radius_mm")
+      .key<Positive>("ring_length_mm")
+      .key<Positive>("ring_fov_radius_mm");
   r.parse();
+  r.with<Text>("geometry", [&](const Text& v) {
+    if (v.v != "faces" && v.v != "ring")
+      throw BadValue{"expected faces or ring, got '" + v.v + "'"};
+    cam.geometry = sim::camera_geometry_from_string(v.v.c_str());
+  });
+  r.with<Positive>("ring_radius_mm", [&](const Positive& v) { cam.ring_radius_mm = v.v; });
+  r.with<Positive>("ring_length_mm", [&](const Positive& v) { cam.ring_length_mm = v.v; });
+  r.with<Positive>("ring_fov_radius_mm", [&](const Positive& v) { cam.ring_fov_radius_mm = v.v; });
   r.with<Vec3>("offset_mm", [&](const Vec3& v) { vp.offset_mm = v.v; });
   r.with<Positive>("separation_mm", [&](const Positive& v) { cam.separation_mm = v.v; });
   r.with<Positive>("face_width_mm", [&](const Positive& v) { cam.face_width_mm = v.v; });

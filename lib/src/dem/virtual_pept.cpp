@@ -15,7 +15,8 @@ class SimulatedLors final : public io::LorReader {
       : sim_(std::move(scene), options), t0_ms_(t0_ms) {
     info_.format = io::Format::automatic;
     info_.kind = io::DataKind::lors;
-    info_.separation_mm = options.camera.separation_mm;
+    if (options.camera.geometry == sim::CameraGeometry::faces)
+      info_.separation_mm = options.camera.separation_mm;
     info_.columns = {"t", "x1", "y1", "z1", "x2", "y2", "z2", sim::kOriginColumn};
   }
   const io::SourceInfo& info() const noexcept override { return info_; }
