@@ -6,11 +6,14 @@
 // turn, --rounds times (interleaved, so every count sees the same machine load). Per run:
 // wall time, the CPU time of the whole process and of the calling thread (the hand-out),
 // and a hash of every byte handed out, which must be the same for every thread count.
-// The table gives the best wall time of the rounds and the CPU times of that run.
+// The table gives the best wall time of the rounds and the CPU times of that run. On a
+// shared machine the wall time says little; "idle bound" is the speed-up the run's CPU
+// times allow on idle cores: CPU(first row) / max(CPU / cores used, calling thread's CPU).
 //
 //   peptflow_bench_sim [--lors 4000000] [--threads 1,2] [--rounds 3] [--cameras faces,ring]
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -18,6 +21,7 @@
 #include <cstring>
 #include <ctime>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "list.hpp"
@@ -77,6 +81,13 @@ Run run(sim::CameraGeometry geometry, std::uint64_t lors, unsigned threads) {
   return r;
 }
 
+/// The speed-up over `first` that `r` would reach on min(threads, cores) idle cores: its
+/// CPU time spread evenly, but never below the calling thread's own (serial) share.
+double idle_bound(const Run& first, const Run& r, unsigned threads) {
+  const double cores = std::min<double>(threads, std::max(1u, std::thread::hardware_concurrency()));
+  return first.cpu / std::max(r.cpu / cores, r.main_cpu);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -113,8 +124,8 @@ int main(int argc, char** argv) {
              rounds);
   fmt::print(
       "| camera | threads | wall s | CPU s | main-thread CPU s | M LoRs/s wall | M LoRs/CPU-s | "
-      "wall speed-up | CPU / CPU(1st) | same rows |\n");
-  fmt::print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+      "wall speed-up | CPU / CPU(1st) | idle bound | same rows |\n");
+  fmt::print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
   int status = 0;
   for (const auto& name : peptflow::bench::split_list(cameras)) {
     const auto geometry = sim::camera_geometry_from_string(name.c_str(), "--cameras");
@@ -129,10 +140,11 @@ int main(int argc, char** argv) {
       const bool same = r.hash == best[0].hash && r.lors == best[0].lors;
       if (!same) status = 1;
       fmt::print(
-          "| {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {:.2f}x | {:.2f} | {} |\n",
+          "| {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {:.2f}x | {:.2f} | {:.2f}x | "
+          "{} |\n",
           name, threads[j], r.wall, r.cpu, r.main_cpu, static_cast<double>(r.lors) / r.wall / 1e6,
           static_cast<double>(r.lors) / r.cpu / 1e6, best[0].wall / r.wall, r.cpu / best[0].cpu,
-          same ? "yes" : "NO");
+          idle_bound(best[0], r, threads[j]), same ? "yes" : "NO");
       std::fflush(stdout);
     }
   }
