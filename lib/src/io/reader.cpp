@@ -2,7 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cstdint>
+
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/huge_pages.hpp"
 #include "peptflow/io/adac.hpp"
 #include "peptflow/io/ecat.hpp"
 #include "peptflow/io/gate.hpp"
@@ -225,6 +229,12 @@ namespace {
 template <class Batch, class Reader>
 Batch read_all(Reader& reader) {
   Batch all, chunk;
+  // Room for the declared rows (a hint, capped: a corrupt header must not reserve
+  // terabytes; untouched capacity costs address space only) instead of regrowing, which
+  // copies the rows and touches fresh memory at each doubling.
+  if (const auto n = reader.info().declared_rows)
+    peptflow::detail::reserve_with_huge_pages(
+        all.storage(), std::min<std::uint64_t>(*n, 1u << 24) * Batch::kCoreColumns);
   while (reader.next(chunk, 1 << 16)) all.append(chunk);
   return all;
 }

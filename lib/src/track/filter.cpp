@@ -48,10 +48,16 @@ std::string FilterSummary::brief() const {
 FilterResult filter_locations(const LocationBatch& in, const FilterOptions& options) {
   options.validate();
   FilterResult result;
-  FilterSummary& s = result.summary;
+  const std::vector<std::size_t> keep = detail::filter_rows(in, options, result.summary);
+  result.locations = detail::take_rows(in, keep);
+  return result;
+}
+
+std::vector<std::size_t> detail::filter_rows(const LocationBatch& in, const FilterOptions& options,
+                                             FilterSummary& s) {
   s.input_rows = in.size();
   std::vector<std::size_t> keep;
-  keep.reserve(in.size());
+  peptflow::detail::reserve_with_huge_pages(keep, in.size());
   for (std::size_t i = 0; i < in.size(); ++i) {
     const auto r = in.row(i);
     bool finite = true;
@@ -76,9 +82,8 @@ FilterResult filter_locations(const LocationBatch& in, const FilterOptions& opti
         ++s.dropped_fov;
     }
   }
-  result.locations = detail::take_rows(in, keep);
   s.kept_rows = keep.size();
-  return result;
+  return keep;
 }
 
 }  // namespace peptflow::track

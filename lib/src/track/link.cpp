@@ -109,7 +109,7 @@ struct Stage1Track {
 class Linker {
  public:
   Linker(const LocationBatch& in, const LinkOptions& o)
-      : in_(in), o_(o), frame_of_row_(in.size(), 0) {}
+      : in_(in), o_(o), frame_of_row_(detail::row_vector<std::uint64_t>(in.size(), 0)) {}
 
   /// Rows set aside as clutter of an established track (after run()).
   const std::vector<std::size_t>& clutter() const { return clutter_; }
@@ -174,12 +174,14 @@ class Linker {
   /// Assigns the frame's rows `frame` (in/out: assigned ones are set to kNone) to the
   /// tracks `cands` (indices into tracks_), jointly optimal.
   void assign(const std::vector<std::size_t>& cands, std::vector<std::size_t>& frame) {
-    std::vector<std::size_t> pts;
+    std::vector<std::size_t>& pts = pts_;  // scratch reused across frames
+    pts.clear();
     for (std::size_t q : frame)
       if (q != kNone) pts.push_back(q);
     if (cands.empty() || pts.empty()) return;
     const int rows = static_cast<int>(cands.size()), cols = static_cast<int>(pts.size());
-    std::vector<double> c(static_cast<std::size_t>(rows) * cols);
+    std::vector<double>& c = cost_;
+    c.assign(static_cast<std::size_t>(rows) * cols, 0.0);
     double worst = 0.0;
     for (int i = 0; i < rows; ++i)
       for (int j = 0; j < cols; ++j) {
@@ -208,11 +210,14 @@ class Linker {
   std::vector<Stage1Track> run(const std::vector<std::size_t>& order, LinkSummary& s) {
     std::vector<std::size_t> active;  // indices into tracks_, in creation order
     const std::size_t confirmed = static_cast<std::size_t>(o_.min_segment_points);
+    // Per-frame scratch, reused (one allocation each for the whole run, not per frame).
+    std::vector<std::size_t> frame, strong, weak;
+    std::vector<Vec3> pred;
     std::size_t i = 0;
     while (i < order.size()) {
       const double t0 = in_(order[i], LocationBatch::t);
       std::size_t j = i;
-      std::vector<std::size_t> frame;
+      frame.clear();
       while (j < order.size() && in_(order[j], LocationBatch::t) - t0 <= o_.frame_ms)
         frame.push_back(order[j++]);
       for (std::size_t q : frame) frame_of_row_[q] = s.frames;
@@ -231,7 +236,7 @@ class Linker {
       // later where the assignment is clear), and they resume with a new piece after.
       if (o_.crossing_mm > 0.0 && active.size() >= 2) {
         const std::size_t na = active.size();
-        std::vector<Vec3> pred(na);
+        pred.resize(na);
         for (std::size_t a = 0; a < na; ++a) pred[a] = predict(tracks_[active[a]], t0);
         for (std::size_t a = 0; a < na; ++a) {
           Track& tr = tracks_[active[a]];
@@ -256,7 +261,8 @@ class Linker {
       }
       // Confirmed tracks first, then tentative ones: a spurious point's young track must
       // not take a location that an established tracer explains.
-      std::vector<std::size_t> strong, weak;
+      strong.clear();
+      weak.clear();
       for (std::size_t a : active) (tracks_[a].rows() >= confirmed ? strong : weak).push_back(a);
       assign(strong, frame);
       // Clutter: a location left over within max_jump_mm of an established track's
@@ -302,6 +308,8 @@ class Linker {
   std::vector<Track> tracks_;
   std::vector<std::size_t> clutter_;
   std::vector<std::uint64_t> frame_of_row_;
+  std::vector<std::size_t> pts_;  // assign()'s scratch
+  std::vector<double> cost_;
 };
 
 }  // namespace
@@ -435,17 +443,17 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
     first_t.emplace_back(t, k);
   }
   std::sort(first_t.begin(), first_t.end());
-  std::vector<double> label(in.size(), 0.0);
+  std::vector<double> label = detail::row_vector(in.size(), 0.0);
   for (std::size_t r = 0; r < first_t.size(); ++r)
     for (std::size_t g : ids[first_t[r].second])
       for (std::size_t row : segs[g]) label[row] = static_cast<double>(r + 1);
   for (std::size_t r = 0; r < first_t.size(); ++r)
     for (std::size_t row : extra_rows[first_t[r].second]) label[row] = static_cast<double>(r + 1);
   std::vector<std::size_t> keep;
-  keep.reserve(in.size());
+  peptflow::detail::reserve_with_huge_pages(keep, in.size());
   for (std::size_t row : order)
     if (label[row] > 0.0) keep.push_back(row);
-  result.locations = detail::take_rows(in, keep);
+  result.locations = detail::take_rows(in, keep, {"tracer"});
   auto& col = result.locations.extras()[result.locations.add_extra("tracer")].values;
   for (std::size_t k = 0; k < keep.size(); ++k) col[k] = label[keep[k]];
   s.assigned_rows = keep.size();

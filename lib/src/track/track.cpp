@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include "track/rows.hpp"
+
 namespace peptflow::track {
 
 void TrackOptions::validate() const {
@@ -21,11 +23,15 @@ std::string TrackResult::report() const {
 TrackResult track(const LocationBatch& locations, const TrackOptions& options) {
   options.validate();
   TrackResult r;
-  FilterResult f = filter_locations(locations, options.filter);
-  r.filter = f.summary;
-  LinkResult l = link_trajectories(f.locations, options.link);
+  // What filter_locations returns, without the copy when it keeps every row (the usual
+  // case): each copy of a large batch is fresh memory, faulted in and zeroed.
+  const std::vector<std::size_t> keep = detail::filter_rows(locations, options.filter, r.filter);
+  LocationBatch filtered;
+  if (keep.size() != locations.size()) filtered = detail::take_rows(locations, keep);
+  LinkResult l =
+      link_trajectories(keep.size() == locations.size() ? locations : filtered, options.link);
   r.link = l.summary;
-  f.locations = LocationBatch{};
+  filtered = LocationBatch{};
   if (options.compute_velocity) {
     VelocityResult v = compute_velocities(l.locations, options.velocity);
     r.velocity = v.summary;

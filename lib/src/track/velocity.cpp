@@ -79,6 +79,20 @@ struct Piece {
   std::vector<double> t, x, y, z, w;
 };
 
+/// True if A's reciprocal condition number (1-norm) is certainly far above the 1e-12 that
+/// fit_velocity refuses, proven from the factorisation alone; false: ask LDLT::rcond().
+/// For an SPD matrix, LDLT's largest-diagonal pivoting keeps |L_ij| <= 1, so for 4 x 4
+/// ||L^-1||_1 <= 2^3 and ||A^-1||_1 <= 64 / min D. rcond() estimates ||A^-1||_1 from below,
+/// so its value is at least the true rcond >= min D / (64 ||A||_1): where that bound is
+/// >= 1e-9 (1000 times the threshold, for rounding) rcond() >= 1e-12 too and the decision is
+/// the same without the estimate, which costs about a third of a fit.
+bool surely_conditioned(const Mat4& a, const Eigen::LDLT<Mat4>& ldlt) {
+  const double d_min = ldlt.vectorD().minCoeff();
+  if (!(d_min > 0.0)) return false;
+  const double l1 = a.cwiseAbs().colwise().sum().maxCoeff();
+  return d_min >= 64e-9 * l1;
+}
+
 /// Velocity (mm/ms) at point i of `p` from the window [lo, hi); false if singular.
 bool fit_velocity(const Piece& p, std::size_t i, std::size_t lo, std::size_t hi, int degree,
                   Eigen::Vector3d& vel) {
@@ -110,7 +124,8 @@ bool fit_velocity(const Piece& p, std::size_t i, std::size_t lo, std::size_t hi,
   for (int r = 0; r < m; ++r)
     for (int c = 0; c < m; ++c) a(r, c) = pw[r + c];
   Eigen::LDLT<Mat4> ldlt(a);
-  if (ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-12) return false;
+  if (ldlt.info() != Eigen::Success) return false;
+  if (!surely_conditioned(a, ldlt) && ldlt.rcond() < 1e-12) return false;
   const Mat43 coef = ldlt.solve(b);
   vel = coef.row(1).transpose() * inv;
   return vel.allFinite();
@@ -136,8 +151,8 @@ VelocityResult compute_velocities(const LocationBatch& in, const VelocityOptions
   std::map<double, std::vector<std::size_t>> groups;
   for (std::size_t r : order) groups[tracer ? tracer->values[r] : 1.0].push_back(r);
 
-  std::vector<Eigen::Vector3d> vel(in.size(), Eigen::Vector3d::Zero());
-  std::vector<char> has(in.size(), 0);
+  std::vector<Eigen::Vector3d> vel = detail::row_vector(in.size(), Eigen::Vector3d::Zero().eval());
+  std::vector<char> has = detail::row_vector<char>(in.size(), 0);
   const std::size_t need = static_cast<std::size_t>(options.degree) + 2;
   for (const auto& [id, rows] : groups) {
     std::size_t p0 = 0;
@@ -207,9 +222,10 @@ VelocityResult compute_velocities(const LocationBatch& in, const VelocityOptions
     }
   }
   std::vector<std::size_t> keep;
+  peptflow::detail::reserve_with_huge_pages(keep, in.size());
   for (std::size_t i = 0; i < in.size(); ++i)
     if (has[i]) keep.push_back(i);
-  result.locations = detail::take_rows(in, keep);
+  result.locations = detail::take_rows(in, keep, {"vx", "vy", "vz"});
   LocationBatch& out = result.locations;
   const std::size_t cx = out.add_extra("vx"), cy = out.add_extra("vy"), cz = out.add_extra("vz");
   for (std::size_t k = 0; k < keep.size(); ++k) {
