@@ -259,6 +259,29 @@ TEST_CASE("hdf5: default layout, big writes and deflate round-trip", "[hdf5]") {
   const LorBatch lors = random_lors(200000, 5, false);
   write_file(dir / "plain.h5", lors);  // 65536-row chunks; whole chunks written directly
   require_identical(lors, read_lors(dir / "plain.h5", 50000));
+  // The chunk shape and the file size: a table of at least one chunk has 65536-row chunks
+  // (3.5 MiB for 7 columns), a small one a single chunk of exactly its rows, so that 500
+  // rows take 28 kB and not a whole zero-filled 3.5 MiB chunk.
+  const auto chunk_rows = [](const fs::path& path) {
+    hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t ds = H5Dopen2(file, "lors", H5P_DEFAULT);
+    hid_t plist = H5Dget_create_plist(ds);
+    hsize_t chunk[2] = {0, 0};
+    H5Pget_chunk(plist, 2, chunk);
+    H5Pclose(plist);
+    H5Dclose(ds);
+    H5Fclose(file);
+    return chunk[0];
+  };
+  REQUIRE(chunk_rows(dir / "plain.h5") == 65536);
+  const LorBatch few = random_lors(500, 6, false);
+  write_file(dir / "few.h5", few);
+  REQUIRE(chunk_rows(dir / "few.h5") == 500);
+  REQUIRE(fs::file_size(dir / "few.h5") < 40000);
+  require_identical(few, read_lors(dir / "few.h5", 64));
+  write_file(dir / "none.h5", LorBatch{});
+  REQUIRE(chunk_rows(dir / "none.h5") == 1);
+  REQUIRE(read_lors(dir / "none.h5", 64).empty());
   Hdf5WriteOptions deflate;
   deflate.deflate_level = 4;
   deflate.chunk_rows = 4096;
@@ -326,7 +349,7 @@ TEST_CASE("hdf5: provenance, separation and custom attributes round-trip", "[hdf
   hid_t plist = H5Dget_create_plist(ds);
   hsize_t chunk[2];
   REQUIRE(H5Pget_chunk(plist, 2, chunk) == 2);
-  REQUIRE(chunk[0] == 65536);
+  REQUIRE(chunk[0] == 10);  // a table smaller than one 65536-row chunk: one chunk of its rows
   REQUIRE(chunk[1] == 7);
   H5Pclose(plist);
   hid_t space = H5Dget_space(ds);

@@ -63,7 +63,7 @@ class Hdf5Writer final : public BatchWriter<Batch> {
 
   void write(const Batch& batch) override {
     require_usable("write to");
-    if (!dataset_) start(batch.extra_names());
+    if (!started_) start(batch.extra_names());
     // Writer extra e comes from batch extra source[e]: batches may order them differently.
     std::vector<const ExtraColumn*> source(extras_.size(), nullptr);
     bool same = batch.extras().size() == extras_.size();
@@ -96,7 +96,10 @@ class Hdf5Writer final : public BatchWriter<Batch> {
   void commit() override {
     require_usable("commit");
     try {
-      if (!dataset_) start({});
+      if (!started_) start({});
+      // A table smaller than one chunk is one chunk of exactly its rows: HDF5 would fill
+      // and write a whole chunk_rows chunk for it (3 MiB for a few hundred locations).
+      if (!dataset_) create_dataset(std::max<std::size_t>(1, buffered_));
       if (buffered_ > 0) {
         flush(buffer_.data(), buffered_);
         buffered_ = 0;
@@ -124,7 +127,8 @@ class Hdf5Writer final : public BatchWriter<Batch> {
     throw IoError("write", target_, fmt::format("{}: {}", what, hdf5::error_text()));
   }
 
-  /// Fixes the extra columns and creates the dataset with its `columns` and `units`.
+  /// Fixes the extra columns; the dataset is created by the first flush (or commit), when
+  /// it is known whether the table fills a chunk.
   void start(const std::vector<std::string>& extras) {
     const std::vector<std::string_view> core = hdf5::core_columns(kind_);
     for (std::size_t e = 0; e < extras.size(); ++e) {
@@ -137,16 +141,24 @@ class Hdf5Writer final : public BatchWriter<Batch> {
         throw OptionError("extra columns", fmt::format("'{}' is a core column", name));
     }
     width_ = N + extras.size();
-    const std::size_t chunk_bytes = layout_.chunk_rows * width_ * sizeof(double);
-    if (chunk_bytes >= (std::size_t{1} << 32))
+    if (layout_.chunk_rows * width_ * sizeof(double) >= (std::size_t{1} << 32))
       throw OptionError("chunk_rows", fmt::format("{} rows of {} columns exceed HDF5's 4 GiB "
                                                   "chunk limit",
                                                   layout_.chunk_rows, width_));
+    extras_ = extras;
+    column_names_.assign(core.begin(), core.end());
+    column_names_.insert(column_names_.end(), extras.begin(), extras.end());
+    buffer_.clear();  // grows with the rows buffered: a small output never touches a whole chunk
+    started_ = true;
+  }
 
+  /// Creates the dataset (chunks of `chunk_rows` rows) with its `columns` and `units`.
+  void create_dataset(std::size_t chunk_rows) {
+    const std::size_t chunk_bytes = chunk_rows * width_ * sizeof(double);
     const std::string name(hdf5::dataset_name(kind_));
     const hsize_t dims[2] = {0, width_};
     const hsize_t max_dims[2] = {H5S_UNLIMITED, width_};
-    const hsize_t chunk[2] = {layout_.chunk_rows, width_};
+    const hsize_t chunk[2] = {chunk_rows, width_};
     Dataspace space(H5Screate_simple(2, dims, max_dims));
     PropertyList dcpl(H5Pcreate(H5P_DATASET_CREATE));
     if (!space || !dcpl || H5Pset_chunk(dcpl.get(), 2, chunk) < 0) failed("dataset layout");
@@ -170,20 +182,13 @@ class Hdf5Writer final : public BatchWriter<Batch> {
                                   H5P_DEFAULT, dcpl.get(), dapl.get()));
     if (!dataset_) failed(fmt::format("cannot create /{}", name));
 
-    std::vector<std::string> columns(core.begin(), core.end());
     std::vector<std::string> units;
     for (std::string_view u : hdf5::core_units(kind_)) units.emplace_back(u);
-    for (const auto& e : extras) {
-      columns.push_back(e);
-      units.emplace_back(extra_column_unit(e));
-    }
+    for (const auto& e : extras_) units.emplace_back(extra_column_unit(e));
     hdf5::write_text_attribute(dataset_.get(), "columns",
-                               fmt::format("{}", fmt::join(columns, ",")), target_);
+                               fmt::format("{}", fmt::join(column_names_, ",")), target_);
     hdf5::write_text_attribute(dataset_.get(), "units", fmt::format("{}", fmt::join(units, ",")),
                                target_);
-    extras_ = extras;
-    column_names_ = std::move(columns);
-    buffer_.clear();  // grows with the rows buffered: a small output never touches a whole chunk
   }
 
   /// A peptflow file holds what its reader accepts: finite values, non-decreasing times.
@@ -247,6 +252,7 @@ class Hdf5Writer final : public BatchWriter<Batch> {
 
   /// Extends the dataset by `count` rows and writes them from row-major `rows`.
   void flush(const double* rows, std::size_t count) {
+    if (!dataset_) create_dataset(layout_.chunk_rows);
     const hsize_t dims[2] = {rows_ + count, width_};
     if (H5Dset_extent(dataset_.get(), dims) < 0) failed("cannot extend the dataset");
     Dataspace file_space(H5Dget_space(dataset_.get()));
@@ -275,6 +281,7 @@ class Hdf5Writer final : public BatchWriter<Batch> {
   std::size_t buffered_ = 0;
   std::uint64_t rows_ = 0;  // rows in the dataset
   double last_time_ = -std::numeric_limits<double>::infinity();
+  bool started_ = false;  // extra columns fixed (start())
   bool broken_ = false;
   bool committed_ = false;
 };
