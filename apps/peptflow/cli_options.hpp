@@ -45,14 +45,19 @@ void print_note(const std::string& line) noexcept;
 std::string table_help(const std::string& help, const std::string& unit);
 
 /// Adds one flag per entry of `table` to `desc`: `--name-with-dashes` (or the entry's older
-/// flag), taking the value as text, showing the value in `defaults` as its default.
+/// flag), taking the value as text, showing the value in `defaults` as its default; a
+/// switch entry's flag takes no value and means "true".
 template <class T>
 void add_table_flags(po::options_description& desc, const options::Table<T>& table,
                      const T& defaults) {
-  for (const auto& e : table.entries())
-    desc.add_options()(e.flag().substr(2).c_str(),
-                       po::value<std::string>()->default_value(e.get(defaults)),
-                       table_help(e.help, e.unit).c_str());
+  for (const auto& e : table.entries()) {
+    auto* value = po::value<std::string>();
+    if (e.cli_switch)
+      value->zero_tokens()->implicit_value("true");
+    else
+      value->default_value(e.get(defaults));
+    desc.add_options()(e.flag().substr(2).c_str(), value, table_help(e.help, e.unit).c_str());
+  }
 }
 
 /// Usage error (exit code 2) of command `name` for an OptionError about a table entry,

@@ -282,7 +282,7 @@ TEST_CASE("hostile CLI: '-1' for a count is refused naming the flag, ignored opt
   r = run_cli("bin " + q(cfg) + " -o " + q(dir / "f.csv"), dir);
   CHECK(r.exit_code != 0);
   CHECK_THAT(r.err, Catch::Contains("key 'track.tracers'"));
-  CHECK_THAT(r.err, Catch::Contains("more than 1000 tracers"));
+  CHECK_THAT(r.err, Catch::Contains("more tracers than PEPT resolves"));
   r = run_cli("reconstruct " + q(kBed) + " --method multi --tracers 5000 -o " + q(dir / "e.csv"),
               dir);
   CHECK(r.exit_code == 2);

@@ -151,16 +151,50 @@ TEST_CASE("[track] velocity window: points or ms, not both", "[config]") {
   using Catch::Contains;
   // Neither: the chain's default of 1/20 revolution (pipeline/classes.hpp).
   const auto none = parse_experiment(kMinimal, "/cfg/exp.ini");
-  CHECK(!none.track.velocity_window);
-  CHECK(!none.track.velocity_window_ms);
+  CHECK(!none.track.velocity_window_given);
   const auto ms = parse_experiment(kMinimal + "[track]\nvelocity_window_ms = 40\n", "/cfg/exp.ini");
-  CHECK(*ms.track.velocity_window_ms == 40.0);
+  CHECK(ms.track.velocity_window_given);
+  CHECK(ms.track.options.velocity.window_ms == 40.0);
+  // The keys are track's option table: its names and the older spellings.
+  const auto named = parse_experiment(
+      kMinimal + "[track]\ntracers = 2\nmax_speed = 3\nwindow = 7\nframe_ms = 1.5\n",
+      "/cfg/exp.ini");
+  CHECK(named.track.options.link.expected_tracers == 2);
+  CHECK(named.track.options.link.max_speed_mm_per_ms == 3.0);
+  CHECK(named.track.options.velocity.window == 7);
+  CHECK(named.track.options.link.frame_ms == 1.5);
+  CHECK(named.track.velocity_window_given);
   CHECK_THAT(error_of(kMinimal + "[track]\nvelocity_window = 7\nvelocity_window_ms = 40\n"),
              Contains("/cfg/exp.ini:21:") && Contains("not both"));
   CHECK_THAT(error_of(kMinimal + "[track]\nvelocity_window = 8\n"),
              Contains("'track.velocity_window'") && Contains("odd"));
   CHECK_THAT(error_of(kMinimal + "[track]\nvelocity_window_ms = 20000\n"),
              Contains("'track.velocity_window_ms'") && Contains("10 s"));
+}
+
+TEST_CASE("[grid] and [blocks] are read through the grid's option tables", "[config]") {
+  using Catch::Contains;
+  const auto cfg =
+      parse_experiment(kMinimal +
+                           "[grid]\nkind = cartesian\nnx = 12\nny = 8\nweighting = by_time\n"
+                           "[blocks]\nblock_s = 0.5\n",
+                       "/cfg/exp.ini");
+  CHECK(cfg.grid.kind == peptflow::grid::GridKind::cartesian);
+  CHECK(cfg.grid.nx == 12);
+  CHECK(cfg.grid.ny == 8);
+  CHECK(cfg.grid.weighting == peptflow::grid::TracerWeighting::by_time);
+  CHECK(cfg.blocks.block_ms == 500.0);  // seconds in the file, ms in BlockOptions
+  // Each value is checked at its line by the table's check, naming the key.
+  CHECK_THAT(error_of(kMinimal + "[grid]\nnr = 4\nntheta = 2\n"),
+             Contains("/cfg/exp.ini:21:") && Contains("'grid.ntheta'") && Contains("[4, 100000]"));
+  CHECK_THAT(error_of(kMinimal + "[grid]\nthreads = 5000\n"),
+             Contains("/cfg/exp.ini:20:") && Contains("'grid.threads'"));
+  CHECK_THAT(error_of(kMinimal + "[blocks]\ncount = 0\n"),
+             Contains("/cfg/exp.ini:20:") && Contains("'blocks.count'") && Contains(">= 1"));
+  CHECK_THAT(error_of(kMinimal + "[blocks]\nblock_s = -1\n"),
+             Contains("/cfg/exp.ini:20:") && Contains("'blocks.block_s'") && Contains("> 0"));
+  CHECK_THAT(error_of(kMinimal + "[grid]\nrings = 4\n"),
+             Contains("/cfg/exp.ini:20:") && Contains("unknown key 'grid.rings'"));
 }
 
 TEST_CASE("comments after values and blank lines are ignored", "[config]") {

@@ -16,6 +16,7 @@
 #include "peptflow/io/reader.hpp"
 #include "peptflow/pipeline/experiment.hpp"
 #include "peptflow/power/shell_power.hpp"
+#include "pipeline/dem_slice.hpp"
 #include "test_util.hpp"
 
 namespace fs = std::filesystem;
@@ -250,33 +251,6 @@ TEST_CASE("DEM keys need a dump; a dump without a time step names the key", "[de
                     Catch::Contains("nodt.ini:11:") && Catch::Contains("class.dem_dt_s"));
 }
 
-namespace {
-
-/// Writes a dump of two particles every `every_ms` for `duration_ms`: id 7 on a circle of
-/// `radius` mm about the point (cx, 6, 0) mm turning +omega about +y (like the shell of the
-/// DEM frame), id 8 at rest. SI units, like LIGGGHTS.
-void write_circle_dump(const fs::path& path, double cx_mm, double radius_mm, double omega,
-                       double every_ms, double duration_ms) {
-  std::ofstream out(path);
-  const auto steps = static_cast<long>(std::llround(duration_ms / every_ms));
-  for (long k = 0; k <= steps; ++k) {
-    const double t = 1e-3 * every_ms * static_cast<double>(k);
-    const double a = omega * t;
-    // Rotation about +y: d(x, z)/dt = omega (z, -x) about the centre.
-    const double x = 1e-3 * (cx_mm + radius_mm * std::sin(a)), z = 1e-3 * radius_mm * std::cos(a);
-    const double vx = 1e-3 * radius_mm * omega * std::cos(a),
-                 vz = -1e-3 * radius_mm * omega * std::sin(a);
-    out << "ITEM: TIMESTEP\n"
-        << 1000 + 50 * k << "\nITEM: NUMBER OF ATOMS\n2\n"
-        << "ITEM: BOX BOUNDS ff pp ff\n-0.06 0.06\n0 0.012\n-0.06 0.06\n"
-        << "ITEM: ATOMS id type radius x y z vx vy vz\n"
-        << fmt::format("7 1 0.002 {:.9g} 0.006 {:.9g} {:.9g} 0 {:.9g}\n", x, z, vx, vz)
-        << "8 1 0.002 0.01 0.006 -0.03 0 0 0\n";
-  }
-}
-
-}  // namespace
-
 TEST_CASE("virtual PEPT of a DEM tracer: locations on its path, lever arm of the particle",
           "[dem]") {
   // Particle 7 circles at 1 rev/s, radius 20 mm, about a point 15 mm on the rising side
@@ -284,35 +258,13 @@ TEST_CASE("virtual PEPT of a DEM tracer: locations on its path, lever arm of the
   // exactly, so the lever-arm power is Omega M g X = 2 pi (1/s) * 0.01 kg * 9.81 * 0.015 m.
   const fs::path dir = test::fresh_dir("dem_virtual");
   const double omega = 2.0 * kPi;  // 1 rev/s; dt 1e-5 s, one dump per 50 steps = 0.5 ms
-  write_circle_dump(dir / "circle.dump", -15.0, 20.0, omega, 0.5, 4000.0);
+  test::write_slice_dump(dir / "circle.dump", -15.0, 20.0, omega, 0.5, 4000.0);
   const double mass = 0.01, g = 9.81;
   const double exact = omega * mass * g * 0.015;
   // A torque log of exactly that power (for the measurement part of the chain).
-  {
-    std::ofstream t(dir / "torque.csv");
-    // Sampled every 10 ms: a log needs at least 2 samples per revolution.
-    t << "time_s,torque_Nm\n";
-    for (int k = 0; k <= 400; ++k) t << 0.01 * k << "," << exact / omega << "\n";
-  }
-  const std::string base = fmt::format(R"([mill]
-centre = 0,6,0
-axis = 0,1,0
-up = 0,0,1
-diameter = 100
-length = 12
-speed = 60
-rotation = ccw
-[charge]
-bulk_density = 1500
-[class]
-name = tracer
-diameter = 4
-mass = {mass}
-data = circle.dump
-tracer_ids = 7
-dem_dt_s = 1e-5
-dem_step_origin = 1000
-[measurement]
+  test::write_constant_torque(dir / "torque.csv", exact / omega);
+  const std::string base =
+      test::slice_ini_head(mass, "circle.dump") + fmt::format(R"([measurement]
 torque_log = torque.csv
 empty_torque = 0
 revolutions_per_block = 1
@@ -323,7 +275,7 @@ g = {g}
 [reconstruct]
 sample_size = 200
 )",
-                                       fmt::arg("mass", mass), fmt::arg("g", g));
+                                                              fmt::arg("g", g));
   test::write_file(dir / "dem.ini", base);
   const std::string vp = base;
   test::write_file(dir / "vp.ini",

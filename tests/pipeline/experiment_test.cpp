@@ -230,7 +230,7 @@ TEST_CASE("LoR recordings are reconstructed and tracked: same lever arm", "[expe
   cfg.classes[0].data = {lors_path};
   cfg.t_end_s = 10.0;
   cfg.reconstruct.sample_size = 100;
-  cfg.track.expected_tracers = 1;
+  cfg.track.options.link.expected_tracers = 1;
   cfg.blocks.count = 5;
   const auto r = pipeline::run_experiment(cfg);
   REQUIRE(r.classes[0].source == pipeline::DataSource::lors);

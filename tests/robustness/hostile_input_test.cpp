@@ -422,7 +422,7 @@ const std::vector<Case>& cases() {
        "km from the camera's origin"},
       {"G11", "a velocity window of 10^5 points (every velocity flattened)", Reader::config_text,
        "g11.ini", [] { return std::string(kConfig) + "[track]\nvelocity_window = 100001\n"; },
-       "more than 1001 points"},
+       "points is more than 1001"},
       {"G12", "a binary file given as the configuration", Reader::config_file, "g12.ini",
        [] { return std::string("[mill]\0\x01\x02", 9); }, "NUL byte"},
       {"G13", "cells x blocks beyond memory (each alone allowed)", Reader::config_text, "g13.ini",

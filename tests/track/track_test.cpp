@@ -196,3 +196,45 @@ TEST_CASE("track: empty and tiny inputs give empty results, never NaN", "[track]
   REQUIRE(l.locations.size() == 3);
   for (double id : l.locations.find_extra("tracer")->values) CHECK(id == 1.0);
 }
+
+TEST_CASE("track options table: flags, keys, checks and provenance", "[track][options]") {
+  const auto& table = track::track_option_table();
+  track::TrackOptions o;
+  // The flags the CLI has always had, and the older [track] keys as aliases.
+  CHECK(table.find("max_error_mm")->flag() == "--max-error");
+  CHECK(table.find("expected_tracers")->flag() == "--tracers");
+  CHECK(table.find("tracers")->name == "expected_tracers");
+  CHECK(table.find("max_speed")->name == "max_speed_mm_per_ms");
+  CHECK(table.find("velocity_window")->name == "window");
+  CHECK(table.find("velocity_window_ms")->name == "window_ms");
+  // max_gap_ms is linking's and the velocity fits' gap at once.
+  table.set(o, "max_gap_ms", "80");
+  CHECK(o.link.max_gap_ms == 80.0);
+  CHECK(o.velocity.max_gap_ms == 80.0);
+  table.set(o, "tracers", "3");
+  CHECK(o.link.expected_tracers == 3);
+  table.set(o, "weight_by_error", "true");
+  CHECK(o.velocity.weight_by_error);
+  CHECK(table.find("weight_by_error")->cli_switch);
+  // Checks name the option: the table's at parse time, the stage's in validate().
+  auto reason = [&](const char* key, const char* value) {
+    track::TrackOptions t;
+    try {
+      table.set(t, key, value);
+      t.validate();
+    } catch (const OptionError& e) {
+      return e.option() + ": " + e.reason();
+    }
+    return std::string("accepted");
+  };
+  CHECK(reason("tracers", "-1") == "expected_tracers: expected a whole number >= 0, got '-1'");
+  CHECK(reason("max_speed", "0") == "max_speed_mm_per_ms: must be > 0, got '0'");
+  CHECK(reason("window", "10") == "window: must be odd and >= 3, got 10");
+  CHECK(reason("tracers", "5000").find("more tracers than PEPT resolves") != std::string::npos);
+  CHECK(reason("degree", "3") == "accepted");
+  // Provenance: every entry, in table order, with the values set.
+  const std::string p = o.to_string();
+  CHECK(p.rfind("max_error_mm=inf min_n_used=0 t_min_ms=-inf t_max_ms=inf max_gap_ms=80 ", 0) == 0);
+  CHECK(p.find(" expected_tracers=3 ") != std::string::npos);
+  CHECK(p.find(" weight_by_error=true") != std::string::npos);
+}

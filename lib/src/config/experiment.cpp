@@ -258,30 +258,13 @@ void read_measurement(const Section& s, SectionReader& r, Context& x) {
                               "'measurement.empty_torque_log'");
 }
 
-void read_grid(const Section& /*s*/, SectionReader& r, Context& x) {
-  ExperimentConfig& cfg = x.cfg;
-  auto& g = cfg.grid;
-  r.key<Text>("kind").key<Count<1>>("nr").key<Count<4>>("ntheta").key<Count<1>>("nx");
-  r.key<Count<1>>("ny").key<Positive>("max_gap_ms").key<Text>("weighting").key<Count<0>>("threads");
-  r.parse();
-  r.with<Text>("kind",
-               [&](const Text& v) { g.kind = grid::grid_kind_from_string(v.v, "grid.kind"); });
-  r.with<Count<1>>("nr", [&](const Count<1>& v) { g.nr = v.v; });
-  r.with<Count<4>>("ntheta", [&](const Count<4>& v) { g.ntheta = v.v; });
-  r.with<Count<1>>("nx", [&](const Count<1>& v) { g.nx = v.v; });
-  r.with<Count<1>>("ny", [&](const Count<1>& v) { g.ny = v.v; });
-  r.with<Positive>("max_gap_ms", [&](const Positive& v) { g.max_gap_ms = v.v; });
-  r.with<Text>("weighting", [&](const Text& v) {
-    g.weighting = grid::tracer_weighting_from_string(v.v, "grid.weighting");
-  });
-  r.with<Count<0>>("threads", [&](const Count<0>& v) { g.threads = v.v; });
+void read_grid(const Section& s, SectionReader& /*r*/, Context& x) {
+  // Not validated here: the mill's radius and length are filled in by check_experiment.
+  apply_table(s, x.file, grid::grid_option_table(), x.cfg.grid, false);
 }
 
-void read_blocks(const Section& /*s*/, SectionReader& r, Context& x) {
-  ExperimentConfig& cfg = x.cfg;
-  r.key<Count<1>>("count").key<Positive>("block_s").parse();
-  r.with<Count<1>>("count", [&](const Count<1>& v) { cfg.blocks.count = v.v; });
-  r.with<Positive>("block_s", [&](const Positive& v) { cfg.blocks.block_ms = 1000.0 * v.v; });
+void read_blocks(const Section& s, SectionReader& /*r*/, Context& x) {
+  apply_table(s, x.file, grid::block_option_table(), x.cfg.blocks, false);
 }
 
 void read_power(const Section& /*s*/, SectionReader& r, Context& x) {
@@ -318,32 +301,21 @@ void read_reconstruct(const Section& s, SectionReader& /*r*/, Context& x) {
   apply_table(s, file, reconstruct::reconstruct_option_table(), cfg.reconstruct);
 }
 
-void read_track(const Section& /*s*/, SectionReader& r, Context& x) {
-  ExperimentConfig& cfg = x.cfg;
-  auto& t = cfg.track;
-  r.key<Count<0>>("tracers").key<Positive>("max_error_mm").key<Positive>("max_gap_ms");
-  r.key<Positive>("max_speed").key<Count<3>>("velocity_window");
-  r.key<Positive>("velocity_window_ms");
-  r.parse();
-  r.with<Count<0>>("tracers", [&](const Count<0>& v) {
-    if (v.v > 1000)  // track::LinkOptions::kMaxExpectedTracers (config does not use track)
-      throw BadValue{"more than 1000 tracers: more than PEPT resolves (a typo?)"};
-    t.expected_tracers = static_cast<int>(v.v);
-  });
-  r.with<Positive>("max_error_mm", [&](const Positive& v) { t.max_error_mm = v.v; });
-  r.with<Positive>("max_gap_ms", [&](const Positive& v) { t.max_gap_ms = v.v; });
-  r.with<Positive>("max_speed", [&](const Positive& v) { t.max_speed_m_s = v.v; });
-  r.with<Count<3>>("velocity_window", [&](const Count<3>& v) {
-    if (v.v > 1001)
-      throw BadValue{"more than 1001 points: a fit that wide flattens the velocities"};
-    if (v.v % 2 == 0) throw BadValue{"must be odd (a window centred on each location)"};
-    t.velocity_window = static_cast<int>(v.v);
-  });
-  r.with<Positive>("velocity_window_ms", [&](const Positive& v) {
-    if (t.velocity_window) throw BadValue{"give velocity_window or velocity_window_ms, not both"};
-    if (v.v > 10000.0) throw BadValue{"more than 10 s: a fit that long flattens the velocities"};
-    t.velocity_window_ms = v.v;
-  });
+void read_track(const Section& s, SectionReader& /*r*/, Context& x) {
+  const auto& table = track::track_option_table();
+  apply_table(s, x.file, table, x.cfg.track.options);
+  const Entry* points = nullptr;
+  const Entry* ms = nullptr;
+  for (const Entry& e : s.entries) {
+    const std::string& name = table.find(e.key)->name;
+    if (name == "window") points = &e;
+    if (name == "window_ms") ms = &e;
+  }
+  if (points && ms)
+    throw InputError::at_line(x.file, std::max(points->line, ms->line),
+                              "key 'track." + (points->line > ms->line ? points : ms)->key +
+                                  "': give " + points->key + " or " + ms->key + ", not both");
+  x.cfg.track.velocity_window_given = points || ms;
 }
 
 void read_time(const Section& /*s*/, SectionReader& r, Context& x) {

@@ -283,10 +283,12 @@ class SectionReader {
 };
 
 /// A section whose keys are the entries of an options table: each value is set through
-/// the table (strict syntax, the entry's check), then the options are validated; every
-/// error is an InputError at the key's line naming 'section.key'.
+/// the table (strict syntax, the entry's check), then (if `validate`) the options are
+/// validated; every error is an InputError at the key's line naming 'section.key' as the
+/// file spells it.
 template <class T>
-void apply_table(const Section& s, const std::string& file, const options::Table<T>& table, T& o) {
+void apply_table(const Section& s, const std::string& file, const options::Table<T>& table, T& o,
+                 bool validate = true) {
   std::set<std::string> seen;
   auto fail = [&](std::size_t line, const std::string& key, const std::string& what) {
     throw InputError::at_line(file, line, "key '" + s.name + "." + key + "': " + what);
@@ -310,13 +312,18 @@ void apply_table(const Section& s, const std::string& file, const options::Table
       fail(e.line, e.key, x.reason());
     }
   }
+  if (!validate) return;
   try {
     o.validate();
   } catch (const OptionError& x) {
     std::size_t line = s.line;
+    std::string key = x.option();
     for (const Entry& e : s.entries)
-      if (const auto* entry = table.find(e.key); entry && entry->name == x.option()) line = e.line;
-    fail(line, x.option(), x.reason());
+      if (const auto* entry = table.find(e.key); entry && entry->name == x.option()) {
+        line = e.line;
+        key = e.key;
+      }
+    fail(line, key, x.reason());
   }
 }
 

@@ -44,17 +44,8 @@ LocationBatch reconstruct_lors(const std::filesystem::path& path,
 /// (widened to kMinVelocityPoints where the location rate is too low), else 11 points.
 LocationBatch track_locations(const LocationBatch& locations, const config::TrackConfig& tc,
                               ClassTracking& tracking) {
-  track::TrackOptions to;
-  if (tc.max_error_mm) to.filter.max_error_mm = *tc.max_error_mm;
-  to.link.max_gap_ms = tc.max_gap_ms;
-  to.link.max_speed_mm_per_ms = tc.max_speed_m_s;
-  to.link.expected_tracers = tc.expected_tracers;
-  to.velocity.max_gap_ms = tc.max_gap_ms;
-  if (tc.velocity_window) {
-    to.velocity.window = *tc.velocity_window;
-  } else if (tc.velocity_window_ms) {
-    to.velocity.window_ms = *tc.velocity_window_ms;
-  } else if (tracking.mill_speed_rpm > 0.0) {
+  track::TrackOptions to = tc.options;
+  if (!tc.velocity_window_given && tracking.mill_speed_rpm > 0.0) {
     to.velocity.window_ms = config::kVelocityWindowRevolutions * 60000.0 / tracking.mill_speed_rpm;
     to.velocity.min_points = config::kMinVelocityPoints;
   }
@@ -126,7 +117,7 @@ LocationBatch dem_trajectories(const config::ExperimentConfig& config,
       vp.offset_mm ? *vp.offset_mm : Eigen::Vector3d(vp.camera.centre() - config.mill.centre);
   vo.seed = vp.seed;
   config::TrackConfig tc = config.track;
-  tc.expected_tracers = 1;  // one tracer per run
+  tc.options.link.expected_tracers = 1;  // one tracer per run
   dem::VirtualPeptStages stages;
   stages.reconstruct = [&](io::LorReader& lors) {
     return reconstruct_lors(lors, config.reconstruct, read, cancel);
@@ -204,7 +195,7 @@ LocationBatch class_trajectories(const config::ExperimentConfig& config,
     LocationBatch traj;
     // The tracker's ids are fragments of the file's tracer(s) unless it merged them into
     // the known count ([track] tracers); ids that came with trajectories are the data's own.
-    bool ids_physical = config.track.expected_tracers > 0;
+    bool ids_physical = config.track.options.link.expected_tracers > 0;
     if (info.kind == io::DataKind::lors) {
       const LocationBatch locs = reconstruct_lors(path, config.reconstruct, read, cancel);
       if (locs.empty()) throw InputError::in_file(path.string(), "reconstruction gave no location");

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 namespace peptflow::report {
 
@@ -140,8 +141,17 @@ std::vector<double> nice_ticks(double lo, double hi, int target) {
   return ticks;
 }
 
-std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o) {
-  const double left = 72, right = 20, top = o.title.empty() ? 20 : 40, bottom = 52;
+namespace {
+
+/// The plot's axes: the data's range (error bars included), the options' fixed ends, a
+/// little headroom so that no point sits on the frame. `has_data` is false for no point.
+struct PlotAxes {
+  Axis x, y;
+  bool has_data = false;
+};
+
+PlotAxes plot_axes(const std::vector<Series>& series, const PlotOptions& o, double left,
+                   double right, double top, double bottom) {
   const double w = o.width, h = o.height;
   double xlo = std::numeric_limits<double>::infinity(), xhi = -xlo, ylo = xlo, yhi = -xlo;
   for (const auto& s : series)
@@ -163,7 +173,6 @@ std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o)
   if (o.y_max) yhi = *o.y_max;
   widen(xlo, xhi, o.log_x);
   widen(ylo, yhi, o.log_y);
-  // A little headroom, so that no point sits on the frame.
   auto pad = [](double& lo, double& hi, bool log, bool fixed_lo, bool fixed_hi) {
     if (log) {
       const double f = std::pow(hi / lo, 0.06);
@@ -177,22 +186,18 @@ std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o)
   };
   pad(xlo, xhi, o.log_x, o.x_min.has_value(), o.x_max.has_value());
   pad(ylo, yhi, o.log_y, o.y_min.has_value(), o.y_max.has_value());
-  const Axis ax{xlo, xhi, o.log_x, left, w - right};
-  const Axis ay{ylo, yhi, o.log_y, h - bottom, top};
+  return {Axis{xlo, xhi, o.log_x, left, w - right}, Axis{ylo, yhi, o.log_y, h - bottom, top},
+          has_data};
+}
 
-  std::string svg = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} "
-      "{1}\" "
-      "font-family=\"sans-serif\" font-size=\"12\" class=\"peptflow-plot\">\n"
-      "<rect x=\"0\" y=\"0\" width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
-      o.width, o.height);
-  if (!o.title.empty())
-    svg += fmt::format(
-        "<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\" "
-        "font-weight=\"bold\">{}</text>\n",
-        w / 2, xml_escape(o.title));
-  const auto xt = o.log_x ? log_ticks(xlo, xhi) : nice_ticks(xlo, xhi, 6);
-  const auto yt = o.log_y ? log_ticks(ylo, yhi) : nice_ticks(ylo, yhi, 6);
+/// The grid lines with their tick labels, the frame and the axis labels.
+std::string plot_frame_svg(const PlotAxes& axes, const PlotOptions& o, double left, double right,
+                           double top, double bottom) {
+  const double w = o.width, h = o.height;
+  const Axis &ax = axes.x, &ay = axes.y;
+  std::string svg;
+  const auto xt = o.log_x ? log_ticks(ax.lo, ax.hi) : nice_ticks(ax.lo, ax.hi, 6);
+  const auto yt = o.log_y ? log_ticks(ay.lo, ay.hi) : nice_ticks(ay.lo, ay.hi, 6);
   for (double t : xt) {
     const double px = ax.map(t);
     svg += fmt::format(
@@ -215,11 +220,69 @@ std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o)
   svg += fmt::format(
       "<text transform=\"translate(16,{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
       (top + h - bottom) / 2, xml_escape(o.y_label));
-  if (!has_data)
+  if (!axes.has_data)
     svg += fmt::format(
         "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\" fill=\"#888888\">no data</text>\n",
         (left + w - right) / 2, (top + h - bottom) / 2);
+  return svg;
+}
 
+/// One series, clipped to the plot: its line, error bars, markers and point labels.
+std::string series_svg(const Series& s, const std::string& colour, const PlotAxes& axes,
+                       const PlotOptions& o) {
+  const Axis &ax = axes.x, &ay = axes.y;
+  std::string svg =
+      fmt::format("<g class=\"series\" clip-path=\"url(#clip{}x{})\">\n", o.width, o.height);
+  std::string path;
+  for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+    if (!ax.usable(s.x[i]) || !ay.usable(s.y[i])) {
+      if (!path.empty() && path.back() != 'M') path += " ";
+      continue;
+    }
+    const double px = ax.map(s.x[i]), py = ay.map(s.y[i]);
+    path +=
+        fmt::format("{}{:.2f},{:.2f} ",
+                    path.empty() || path.back() == ' ' ? (path.empty() ? "M" : "L") : "L", px, py);
+    if (i < s.yerr.size() && std::isfinite(s.yerr[i]) && s.yerr[i] > 0) {
+      const double e = std::abs(s.yerr[i]);
+      const double lo = o.log_y && s.y[i] - e <= 0 ? ay.lo : s.y[i] - e;
+      const double p0 = ay.map(lo), p1 = ay.map(s.y[i] + e);
+      svg += fmt::format(
+          "<path d=\"M{0:.2f},{1:.2f}V{2:.2f}M{3:.2f},{1:.2f}h8M{3:.2f},{2:.2f}h8\" "
+          "stroke=\"{4}\" fill=\"none\"/>\n",
+          px, p0, p1, px - 4, colour);
+    }
+    if (s.style != Series::Style::line)
+      svg += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"3\" fill=\"{}\"/>\n", px, py,
+                         colour);
+    if (i < s.point_labels.size() && !s.point_labels[i].empty())
+      svg += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"10\" fill=\"{}\">{}</text>\n",
+                         px + 5, py - 5, colour, xml_escape(s.point_labels[i]));
+  }
+  if (s.style != Series::Style::markers && !path.empty())
+    svg += fmt::format("<path d=\"{}\" stroke=\"{}\" stroke-width=\"1.6\" fill=\"none\"{}/>\n",
+                       path, colour, s.dashed ? " stroke-dasharray=\"6,4\"" : "");
+  return svg + "</g>\n";
+}
+
+}  // namespace
+
+std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o) {
+  const double left = 72, right = 20, top = o.title.empty() ? 20 : 40, bottom = 52;
+  const double w = o.width, h = o.height;
+  const PlotAxes axes = plot_axes(series, o, left, right, top, bottom);
+  std::string svg = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} "
+      "{1}\" "
+      "font-family=\"sans-serif\" font-size=\"12\" class=\"peptflow-plot\">\n"
+      "<rect x=\"0\" y=\"0\" width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
+      o.width, o.height);
+  if (!o.title.empty())
+    svg += fmt::format(
+        "<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\" "
+        "font-weight=\"bold\">{}</text>\n",
+        w / 2, xml_escape(o.title));
+  svg += plot_frame_svg(axes, o, left, right, top, bottom);
   svg += fmt::format(
       "<clipPath id=\"clip{0}x{1}\"><rect x=\"{2}\" y=\"{3}\" width=\"{4}\" "
       "height=\"{5}\"/></clipPath>\n",
@@ -229,38 +292,7 @@ std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o)
   for (const auto& s : series) {
     const std::string colour = s.colour.empty() ? kPalette[k % kPalette.size()] : s.colour;
     ++k;
-    svg += fmt::format("<g class=\"series\" clip-path=\"url(#clip{}x{})\">\n", o.width, o.height);
-    std::string path;
-    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-      if (!ax.usable(s.x[i]) || !ay.usable(s.y[i])) {
-        if (!path.empty() && path.back() != 'M') path += " ";
-        continue;
-      }
-      const double px = ax.map(s.x[i]), py = ay.map(s.y[i]);
-      path += fmt::format("{}{:.2f},{:.2f} ",
-                          path.empty() || path.back() == ' ' ? (path.empty() ? "M" : "L") : "L", px,
-                          py);
-      if (i < s.yerr.size() && std::isfinite(s.yerr[i]) && s.yerr[i] > 0) {
-        const double e = std::abs(s.yerr[i]);
-        const double lo = o.log_y && s.y[i] - e <= 0 ? ylo : s.y[i] - e;
-        const double p0 = ay.map(lo), p1 = ay.map(s.y[i] + e);
-        svg += fmt::format(
-            "<path d=\"M{0:.2f},{1:.2f}V{2:.2f}M{3:.2f},{1:.2f}h8M{3:.2f},{2:.2f}h8\" "
-            "stroke=\"{4}\" fill=\"none\"/>\n",
-            px, p0, p1, px - 4, colour);
-      }
-      if (s.style != Series::Style::line)
-        svg += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"3\" fill=\"{}\"/>\n", px, py,
-                           colour);
-      if (i < s.point_labels.size() && !s.point_labels[i].empty())
-        svg +=
-            fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"10\" fill=\"{}\">{}</text>\n",
-                        px + 5, py - 5, colour, xml_escape(s.point_labels[i]));
-    }
-    if (s.style != Series::Style::markers && !path.empty())
-      svg += fmt::format("<path d=\"{}\" stroke=\"{}\" stroke-width=\"1.6\" fill=\"none\"{}/>\n",
-                         path, colour, s.dashed ? " stroke-dasharray=\"6,4\"" : "");
-    svg += "</g>\n";
+    svg += series_svg(s, colour, axes, o);
     if (!s.label.empty()) {
       svg += fmt::format(
           "<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2}\" y2=\"{1:.1f}\" stroke=\"{3}\" "
@@ -275,17 +307,25 @@ std::string xy_plot_svg(const std::vector<Series>& series, const PlotOptions& o)
   return svg;
 }
 
-std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlays,
-                         const MapOptions& o) {
-  const double left = 60, top = o.title.empty() ? 16 : 36, size = o.size, bar = 90;
-  const double w = left + size + bar, h = top + size + 46;
+namespace {
+
+/// The square plot of a cell map, equal scales in x and y: data units to pixels.
+struct MapFrame {
+  double left = 0, top = 0, size = 0;
+  double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
+  double span = 1;   ///< data units across the plot
+  double scale = 1;  ///< pixels per unit
+  double px(double x) const { return left + (x - xmin) / span * size; }
+  double py(double y) const { return top + (ymax - y) / span * size; }
+};
+
+MapFrame map_frame(const CellMap& map, const MapOptions& o, double left, double top) {
   const std::size_t n1 = map.edges1.size() > 1 ? map.edges1.size() - 1 : 0;
   const std::size_t n2 = map.edges2.size() > 1 ? map.edges2.size() - 1 : 0;
-  const bool polar = map.kind == CellMap::Kind::polar;
-
-  // Extent of the square plot, equal scales in x and y.
-  double xmin, xmax, ymin, ymax;
-  if (polar) {
+  MapFrame f;
+  f.left = left, f.top = top, f.size = o.size;
+  double &xmin = f.xmin, &xmax = f.xmax, &ymin = f.ymin, &ymax = f.ymax;
+  if (map.kind == CellMap::Kind::polar) {
     const double r = std::max(n1 ? map.edges1.back() : 1.0, o.circle_radius.value_or(0.0));
     xmin = ymin = -r, xmax = ymax = r;
   } else {
@@ -299,12 +339,14 @@ std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlay
     const double cx = (xmin + xmax) / 2, cy = (ymin + ymax) / 2;
     xmin = cx - span / 2, xmax = cx + span / 2, ymin = cy - span / 2, ymax = cy + span / 2;
   }
-  const double span = xmax - xmin > 0 ? xmax - xmin : 1;
-  auto px = [&](double x) { return left + (x - xmin) / span * size; };
-  auto py = [&](double y) { return top + (ymax - y) / span * size; };
-  const double scale = size / span;  // pixels per unit
+  f.span = xmax - xmin > 0 ? xmax - xmin : 1;
+  f.scale = f.size / f.span;
+  return f;
+}
 
-  // Value range.
+/// The colour scale's [lo, hi]: the finite values shown, symmetric when diverging, then the
+/// options' fixed ends.
+std::pair<double, double> value_range(const CellMap& map, const MapOptions& o) {
   double vlo = std::numeric_limits<double>::infinity(), vhi = -vlo;
   for (std::size_t c = 0; c < map.values.size(); ++c)
     if ((map.has_value.empty() || map.has_value[c]) && std::isfinite(map.values[c]))
@@ -317,78 +359,115 @@ std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlay
   if (o.v_min) vlo = *o.v_min;
   if (o.v_max) vhi = *o.v_max;
   if (!(vlo < vhi)) vhi = vlo + 1;
+  return {vlo, vhi};
+}
 
-  std::string svg = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} "
-      "{1}\" "
-      "font-family=\"sans-serif\" font-size=\"12\" class=\"peptflow-map\">\n"
-      "<rect x=\"0\" y=\"0\" width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
-      w, h);
-  if (!o.title.empty())
-    svg += fmt::format(
-        "<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\" "
-        "font-weight=\"bold\">{}</text>\n",
-        left + size / 2, xml_escape(o.title));
-  svg += "<g class=\"cells\" stroke=\"none\">\n";
+/// An annular sector [r0, r1] x [t0, t1]; theta increases counter-clockwise on screen (y is
+/// flipped), which is SVG's negative sweep direction. Sectors of a full turn are drawn in
+/// two halves.
+std::string sector_svg(const MapFrame& f, double r0, double r1, double t0, double t1,
+                       const std::string& fill) {
+  std::string svg;
+  const double scale = f.scale;
+  const int pieces = t1 - t0 > std::numbers::pi * 1.999 ? 2 : 1;
+  for (int p = 0; p < pieces; ++p) {
+    const double a0 = t0 + (t1 - t0) * p / pieces, a1 = t0 + (t1 - t0) * (p + 1) / pieces;
+    const int large = a1 - a0 > std::numbers::pi ? 1 : 0;
+    std::string d = fmt::format(
+        "M{:.2f},{:.2f}L{:.2f},{:.2f}A{:.2f},{:.2f} 0 {} 0 {:.2f},{:.2f}", f.px(r0 * std::cos(a0)),
+        f.py(r0 * std::sin(a0)), f.px(r1 * std::cos(a0)), f.py(r1 * std::sin(a0)), r1 * scale,
+        r1 * scale, large, f.px(r1 * std::cos(a1)), f.py(r1 * std::sin(a1)));
+    if (r0 > 0)
+      d += fmt::format("L{:.2f},{:.2f}A{:.2f},{:.2f} 0 {} 1 {:.2f},{:.2f}", f.px(r0 * std::cos(a1)),
+                       f.py(r0 * std::sin(a1)), r0 * scale, r0 * scale, large,
+                       f.px(r0 * std::cos(a0)), f.py(r0 * std::sin(a0)));
+    svg += fmt::format("<path d=\"{}Z\" fill=\"{}\" stroke=\"{}\" stroke-width=\"0.3\"/>\n", d,
+                       fill, fill);
+  }
+  return svg;
+}
+
+/// Every cell with a finite value, coloured on [vlo, vhi].
+std::string cells_svg(const CellMap& map, const MapFrame& f, double vlo, double vhi,
+                      bool diverging) {
+  const std::size_t n1 = map.edges1.size() > 1 ? map.edges1.size() - 1 : 0;
+  const std::size_t n2 = map.edges2.size() > 1 ? map.edges2.size() - 1 : 0;
+  std::string svg = "<g class=\"cells\" stroke=\"none\">\n";
   for (std::size_t i = 0; i < n1; ++i)
     for (std::size_t j = 0; j < n2; ++j) {
       const std::size_t c = i * n2 + j;
       if (c >= map.values.size() || (!map.has_value.empty() && !map.has_value[c]) ||
           !std::isfinite(map.values[c]))
         continue;
-      const std::string fill = colour_at((map.values[c] - vlo) / (vhi - vlo), o.diverging);
-      if (!polar) {
-        svg += fmt::format(
-            "<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\"/>\n",
-            px(map.edges1[i]), py(map.edges2[j + 1]), (map.edges1[i + 1] - map.edges1[i]) * scale,
-            (map.edges2[j + 1] - map.edges2[j]) * scale, fill);
+      const std::string fill = colour_at((map.values[c] - vlo) / (vhi - vlo), diverging);
+      if (map.kind == CellMap::Kind::polar) {
+        svg +=
+            sector_svg(f, map.edges1[i], map.edges1[i + 1], map.edges2[j], map.edges2[j + 1], fill);
         continue;
       }
-      const double r0 = map.edges1[i], r1 = map.edges1[i + 1];
-      const double t0 = map.edges2[j], t1 = map.edges2[j + 1];
-      // An annular sector; theta increases counter-clockwise on screen (y is flipped), which
-      // is SVG's negative sweep direction. Sectors of a full turn are drawn in two halves.
-      const int pieces = t1 - t0 > std::numbers::pi * 1.999 ? 2 : 1;
-      for (int p = 0; p < pieces; ++p) {
-        const double a0 = t0 + (t1 - t0) * p / pieces, a1 = t0 + (t1 - t0) * (p + 1) / pieces;
-        const int large = a1 - a0 > std::numbers::pi ? 1 : 0;
-        std::string d =
-            fmt::format("M{:.2f},{:.2f}L{:.2f},{:.2f}A{:.2f},{:.2f} 0 {} 0 {:.2f},{:.2f}",
-                        px(r0 * std::cos(a0)), py(r0 * std::sin(a0)), px(r1 * std::cos(a0)),
-                        py(r1 * std::sin(a0)), r1 * scale, r1 * scale, large, px(r1 * std::cos(a1)),
-                        py(r1 * std::sin(a1)));
-        if (r0 > 0)
-          d += fmt::format("L{:.2f},{:.2f}A{:.2f},{:.2f} 0 {} 1 {:.2f},{:.2f}",
-                           px(r0 * std::cos(a1)), py(r0 * std::sin(a1)), r0 * scale, r0 * scale,
-                           large, px(r0 * std::cos(a0)), py(r0 * std::sin(a0)));
-        svg += fmt::format("<path d=\"{}Z\" fill=\"{}\" stroke=\"{}\" stroke-width=\"0.3\"/>\n", d,
-                           fill, fill);
-      }
+      svg += fmt::format(
+          "<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"{}\"/>\n",
+          f.px(map.edges1[i]), f.py(map.edges2[j + 1]),
+          (map.edges1[i + 1] - map.edges1[i]) * f.scale,
+          (map.edges2[j + 1] - map.edges2[j]) * f.scale, fill);
     }
-  svg += "</g>\n";
+  return svg + "</g>\n";
+}
+
+/// The mill circle, the frame, its ticks and the axis labels.
+std::string map_axes_svg(const MapFrame& f, const MapOptions& o) {
+  std::string svg;
+  const double left = f.left, top = f.top, size = f.size;
   if (o.circle_radius)
     svg += fmt::format(
         "<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"none\" stroke=\"#000000\" "
         "stroke-width=\"1.5\"/>\n",
-        px(0), py(0), *o.circle_radius * scale);
-  // Axes ticks.
+        f.px(0), f.py(0), *o.circle_radius * f.scale);
   svg += fmt::format(
       "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#999999\"/>\n",
       left, top, size, size);
-  for (double t : nice_ticks(xmin, xmax, 5))
-    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n", px(t),
-                       top + size + 16, fmt_tick(t));
-  for (double t : nice_ticks(ymin, ymax, 5))
+  for (double t : nice_ticks(f.xmin, f.xmax, 5))
+    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
+                       f.px(t), top + size + 16, fmt_tick(t));
+  for (double t : nice_ticks(f.ymin, f.ymax, 5))
     svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"end\">{}</text>\n", left - 6,
-                       py(t) + 4, fmt_tick(t));
+                       f.py(t) + 4, fmt_tick(t));
   svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", left + size / 2,
                      top + size + 36, xml_escape(o.x_label));
   svg += fmt::format(
       "<text transform=\"translate(16,{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
       top + size / 2, xml_escape(o.y_label));
+  return svg;
+}
 
-  // Overlays.
-  double legend_y = top + 14;
+/// Arrows from (x, y) along (u, v) * arrow_scale.
+std::string arrows_svg(const Overlay& ov, const MapFrame& f) {
+  std::string svg;
+  const std::size_t n = std::min(ov.x.size(), ov.y.size());
+  for (std::size_t i = 0; i < n && i < ov.u.size() && i < ov.v.size(); ++i) {
+    if (!std::isfinite(ov.x[i]) || !std::isfinite(ov.y[i]) || !std::isfinite(ov.u[i]) ||
+        !std::isfinite(ov.v[i]))
+      continue;
+    const double x0 = f.px(ov.x[i]), y0 = f.py(ov.y[i]);
+    const double dx = ov.u[i] * ov.arrow_scale * f.scale, dy = -ov.v[i] * ov.arrow_scale * f.scale;
+    const double len = std::hypot(dx, dy);
+    if (len < 0.5) continue;
+    const double ux = dx / len, uy = dy / len, head = std::min(4.0, len * 0.4);
+    svg += fmt::format(
+        "<path d=\"M{:.2f},{:.2f}L{:.2f},{:.2f}M{:.2f},{:.2f}L{:.2f},{:.2f}L{:.2f},{:.2f}\" "
+        "stroke=\"{}\" "
+        "fill=\"none\" stroke-width=\"1\"/>\n",
+        x0, y0, x0 + dx, y0 + dy, x0 + dx - head * (ux - uy * 0.5),
+        y0 + dy - head * (uy + ux * 0.5), x0 + dx, y0 + dy, x0 + dx - head * (ux + uy * 0.5),
+        y0 + dy - head * (uy - ux * 0.5), ov.colour);
+  }
+  return svg;
+}
+
+/// The overlays (lines, points, arrows), each with its legend entry.
+std::string overlays_svg(const std::vector<Overlay>& overlays, const MapFrame& f) {
+  std::string svg;
+  double legend_y = f.top + 14;
   for (const auto& ov : overlays) {
     svg += "<g class=\"overlay\">\n";
     const std::size_t n = std::min(ov.x.size(), ov.y.size());
@@ -396,7 +475,7 @@ std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlay
       std::string d;
       for (std::size_t i = 0; i < n; ++i) {
         if (!std::isfinite(ov.x[i]) || !std::isfinite(ov.y[i])) continue;
-        d += fmt::format("{}{:.2f},{:.2f}", d.empty() ? "M" : "L", px(ov.x[i]), py(ov.y[i]));
+        d += fmt::format("{}{:.2f},{:.2f}", d.empty() ? "M" : "L", f.px(ov.x[i]), f.py(ov.y[i]));
       }
       if (!d.empty())
         svg += fmt::format("<path d=\"{}{}\" stroke=\"{}\" stroke-width=\"2\" fill=\"none\"/>\n", d,
@@ -406,44 +485,34 @@ std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlay
         if (std::isfinite(ov.x[i]) && std::isfinite(ov.y[i]))
           svg += fmt::format(
               "<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"5\" fill=\"{}\" stroke=\"#ffffff\"/>\n",
-              px(ov.x[i]), py(ov.y[i]), ov.colour);
+              f.px(ov.x[i]), f.py(ov.y[i]), ov.colour);
     } else {
-      for (std::size_t i = 0; i < n && i < ov.u.size() && i < ov.v.size(); ++i) {
-        if (!std::isfinite(ov.x[i]) || !std::isfinite(ov.y[i]) || !std::isfinite(ov.u[i]) ||
-            !std::isfinite(ov.v[i]))
-          continue;
-        const double x0 = px(ov.x[i]), y0 = py(ov.y[i]);
-        const double dx = ov.u[i] * ov.arrow_scale * scale, dy = -ov.v[i] * ov.arrow_scale * scale;
-        const double len = std::hypot(dx, dy);
-        if (len < 0.5) continue;
-        const double ux = dx / len, uy = dy / len, head = std::min(4.0, len * 0.4);
-        svg += fmt::format(
-            "<path d=\"M{:.2f},{:.2f}L{:.2f},{:.2f}M{:.2f},{:.2f}L{:.2f},{:.2f}L{:.2f},{:.2f}\" "
-            "stroke=\"{}\" "
-            "fill=\"none\" stroke-width=\"1\"/>\n",
-            x0, y0, x0 + dx, y0 + dy, x0 + dx - head * (ux - uy * 0.5),
-            y0 + dy - head * (uy + ux * 0.5), x0 + dx, y0 + dy, x0 + dx - head * (ux + uy * 0.5),
-            y0 + dy - head * (uy - ux * 0.5), ov.colour);
-      }
+      svg += arrows_svg(ov, f);
     }
     if (!ov.label.empty()) {
       svg += fmt::format(
           "<rect x=\"{}\" y=\"{:.1f}\" width=\"10\" height=\"10\" fill=\"{}\"/>"
           "<text x=\"{}\" y=\"{:.1f}\">{}</text>\n",
-          left + 8, legend_y - 9, ov.colour, left + 22, legend_y, xml_escape(ov.label));
+          f.left + 8, legend_y - 9, ov.colour, f.left + 22, legend_y, xml_escape(ov.label));
       legend_y += 15;
     }
     svg += "</g>\n";
   }
+  return svg;
+}
 
-  // Colour bar.
-  const double bx = left + size + 18, bw = 16;
+/// The colour bar right of the plot, its ticks and the value label (at x = w - 6).
+std::string colour_bar_svg(const MapFrame& f, double vlo, double vhi, const MapOptions& o,
+                           double w) {
+  std::string svg;
+  const double top = f.top, size = f.size;
+  const double bx = f.left + size + 18, bw = 16;
   const int steps = 64;
   for (int s = 0; s < steps; ++s) {
-    const double f = (s + 0.5) / steps;
+    const double t = (s + 0.5) / steps;
     svg += fmt::format("<rect x=\"{}\" y=\"{:.2f}\" width=\"{}\" height=\"{:.2f}\" fill=\"{}\"/>\n",
                        bx, top + size * (1 - (s + 1.0) / steps), bw, size / steps + 0.5,
-                       colour_at(f, o.diverging));
+                       colour_at(t, o.diverging));
   }
   svg += fmt::format(
       "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#000000\"/>\n", bx,
@@ -455,6 +524,32 @@ std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlay
   svg += fmt::format(
       "<text transform=\"translate({},{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n", w - 6,
       top + size / 2, xml_escape(o.value_label));
+  return svg;
+}
+
+}  // namespace
+
+std::string cell_map_svg(const CellMap& map, const std::vector<Overlay>& overlays,
+                         const MapOptions& o) {
+  const double left = 60, top = o.title.empty() ? 16 : 36, size = o.size, bar = 90;
+  const double w = left + size + bar, h = top + size + 46;
+  const MapFrame f = map_frame(map, o, left, top);
+  const auto [vlo, vhi] = value_range(map, o);
+  std::string svg = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} "
+      "{1}\" "
+      "font-family=\"sans-serif\" font-size=\"12\" class=\"peptflow-map\">\n"
+      "<rect x=\"0\" y=\"0\" width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
+      w, h);
+  if (!o.title.empty())
+    svg += fmt::format(
+        "<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\" "
+        "font-weight=\"bold\">{}</text>\n",
+        left + size / 2, xml_escape(o.title));
+  svg += cells_svg(map, f, vlo, vhi, o.diverging);
+  svg += map_axes_svg(f, o);
+  svg += overlays_svg(overlays, f);
+  svg += colour_bar_svg(f, vlo, vhi, o, w);
   svg += "</svg>\n";
   return svg;
 }

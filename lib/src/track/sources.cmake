@@ -6,5 +6,6 @@ list(APPEND PEPTFLOW_TRACK_SOURCES
   src/track/velocity.cpp
   src/track/circle.cpp
   src/track/track.cpp
+  src/track/options.cpp
   src/track/periodic.cpp
 )

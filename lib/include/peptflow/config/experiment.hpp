@@ -32,6 +32,7 @@
 #include "peptflow/power/estimators.hpp"
 #include "peptflow/reconstruct/options.hpp"
 #include "peptflow/sim/camera.hpp"
+#include "peptflow/track/track.hpp"
 
 namespace peptflow::config {
 
@@ -100,18 +101,16 @@ struct MeasurementConfig {
 /// reconstruct_option_table() (method, sample_size, overlap, fopt, threads, ...).
 using ReconstructConfig = reconstruct::ReconstructOptions;
 
-/// How locations become trajectories ([track]); used for data without vx, vy, vz.
+/// How locations become trajectories ([track]); used for data without vx, vy, vz: every key
+/// of track::track_option_table() (tracers, max_error_mm, max_gap_ms, max_speed, window or
+/// velocity_window, window_ms or velocity_window_ms, frame_ms, ...).
 struct TrackConfig {
-  int expected_tracers = 0;            ///< tracers in the recording (0: as found)
-  std::optional<double> max_error_mm;  ///< drop locations with a larger error (mm); unset: keep all
-  double max_gap_ms = 50.0;            ///< longer gaps split a trajectory (ms)
-  double max_speed_m_s = 5.0;          ///< link gate (m/s = mm/ms)
-  /// The sliding polynomial fit's window: velocity_window points, or velocity_window_ms.
-  /// Neither given: 1/20 of a mill revolution in time, and where the location rate cannot
-  /// fill that with kMinVelocityPoints locations, the kMinVelocityPoints nearest (a note
-  /// says so; pipeline/classes.hpp).
-  std::optional<int> velocity_window;
-  std::optional<double> velocity_window_ms;
+  track::TrackOptions options;
+  /// [track] gives the velocity fit's window (points) or window_ms. Neither: 1/20 of a mill
+  /// revolution in time, and where the location rate cannot fill that with
+  /// kMinVelocityPoints locations, the kMinVelocityPoints nearest (a note says so;
+  /// pipeline/classes.hpp).
+  bool velocity_window_given = false;
 };
 /// The default velocity window as a fraction of a mill revolution.
 inline constexpr double kVelocityWindowRevolutions = 1.0 / 20.0;

@@ -84,6 +84,9 @@ struct Entry {
   /// same for every value, so the provenance string leaves it out (outputs stay
   /// byte-identical for every setting).
   bool execution_only = false;
+  /// Type::boolean: the CLI flag takes no value and sets true (`--weight-by-error`); keys and
+  /// keywords still take true/false.
+  bool cli_switch = false;
 
   /// "--name-with-dashes".
   std::string flag() const {
@@ -246,6 +249,13 @@ Entry<T> text(std::string name, std::string unit, std::string help, Get get, Set
 template <class T>
 Entry<T> with_flag(Entry<T> e, std::string flag) {
   e.cli = std::move(flag);
+  return e;
+}
+
+/// Returns the boolean entry `e` as a CLI switch (a flag without a value that sets true).
+template <class T>
+Entry<T> as_switch(Entry<T> e) {
+  e.cli_switch = true;
   return e;
 }
 

@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "peptflow/core/batch.hpp"
+#include "peptflow/core/options.hpp"
 #include "peptflow/grid/mill_frame.hpp"
 
 namespace peptflow::grid {
@@ -108,6 +109,14 @@ struct BlockOptions {
   /// Throws OptionError naming "blocks.count", "blocks.block_ms" or "blocks.t_end_ms".
   void validate() const;
 };
+
+/// The table of GridOptions (core/options.hpp): the keys of an experiment file's [grid]
+/// section. radius_mm and length_mm come from [mill] and are not in it; its checks are the
+/// per-value ones (validate() checks the whole, with the mill's size).
+const options::Table<GridOptions>& grid_option_table();
+/// The table of BlockOptions: the keys of [blocks], count and block_s (the block length in
+/// seconds, stored as block_ms); t_begin_ms and t_end_ms come from [time].
+const options::Table<BlockOptions>& block_option_table();
 
 /// Sums accumulated in one cell. `w` is time in seconds (by_time) or tracer-normalised
 /// units (equal); every other member is sum(w * value) or sum(w * value^2).
