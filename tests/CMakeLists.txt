@@ -40,6 +40,7 @@ peptflow_add_test(test_io
   io/dispatch_test.cpp
   io/prefetch_test.cpp
   io/text_source_test.cpp
+  io/tof_test.cpp
 )
 include(io/adac/tests.cmake)
 include(io/track_text/tests.cmake)

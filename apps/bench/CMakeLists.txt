@@ -26,3 +26,6 @@ if(PEPTFLOW_BENCH_BASELINE_LIB)
   target_link_libraries(peptflow_bench_kernel_baseline PRIVATE ${PEPTFLOW_BENCH_BASELINE_LIB}
                         Eigen3::Eigen fmt::fmt hdf5::hdf5 Boost::program_options Threads::Threads)
 endif()
+# Time of flight: reconstruction error against the coincidence timing resolution.
+add_executable(peptflow_bench_tof bench_tof.cpp)
+target_link_libraries(peptflow_bench_tof PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)

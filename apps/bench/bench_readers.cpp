@@ -1,13 +1,16 @@
 // peptflow_bench_readers - read throughput and peak memory of the camera readers added for
 // the Cape Town and GATE users: ECAT HR++ list mode, GATE coincidences, track/ctrack `.a`,
-// and the Birmingham modular camera.
+// and the Birmingham modular camera; the ADAC Forte list mode and time-of-flight LoRs.
 //
-//   peptflow_bench_readers [--events N] [--dir DIR] [--formats ecat,gate,track,modular]
-//                          [--chunk ROWS]
+//   peptflow_bench_readers [--events N] [--dir DIR]
+//                          [--formats ecat,gate,track,modular,adac,tof,tof_h5] [--chunk ROWS]
 //
 // Writes an N-event file of each format into DIR (default: a scratch folder under /tmp,
 // removed afterwards) in chunks (ECAT with io::encode_ecat, GATE and track text with the
-// C formats those programs use, modular with io::encode_modular), then reads each to the end in a
+// C formats those programs use, modular with io::encode_modular, ADAC with io::encode_adac,
+// time-of-flight LoRs as pept writes them: numpy's savetxt, "%.18e", under a
+// "# t1 x1 y1 z1 x2 y2 z2 t2" header; tof_h5: the same LoRs through the HDF5 writer, with the
+// column tof_dt), then reads each to the end in a
 // fresh child process (so the child's peak RSS is the reader's alone) and prints a table: format,
 // file size, rows, wall and CPU seconds, million events per CPU-second, peak RSS.
 #include <fmt/format.h>
@@ -23,9 +26,12 @@
 #include <thread>
 
 #include "child_read.hpp"
+#include "peptflow/core/tof.hpp"
+#include "peptflow/io/adac.hpp"
 #include "peptflow/io/ecat.hpp"
 #include "peptflow/io/modular.hpp"
 #include "peptflow/io/reader.hpp"
+#include "peptflow/io/writer.hpp"
 
 namespace fs = std::filesystem;
 using namespace peptflow;
@@ -114,6 +120,85 @@ void write_modular(const fs::path& path, std::size_t n) {
   std::fclose(f);
 }
 
+/// N ADAC Forte LoRs, 100 per ms, uniform over the heads (600 mm apart), encoded 10^5 at a
+/// time (1000 ms each) and joined into one file: every chunk after the first drops its
+/// 1008-byte header and starts with its own buffer at its CPU time, with the time tag that
+/// continues the previous chunk's (10 ticks of 1 us after its last word).
+void write_adac(const fs::path& path, std::size_t n) {
+  constexpr std::size_t kLors = 100000;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> xy(1.0, 600.0);
+  std::FILE* f = std::fopen(path.string().c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot write " + path.string());
+  io::AdacEncodeOptions o;
+  o.separation_mm = 600;
+  o.ticks_per_ms = 1000;
+  LorBatch b;
+  for (std::size_t done = 0, k = 0; done < n; ++k) {
+    b.clear();
+    const std::size_t m = std::min(kLors, n - done);
+    for (std::size_t i = 0; i < m; ++i)
+      b.push_back({0.01 * static_cast<double>(i), xy(rng), xy(rng), 0.0, xy(rng), xy(rng), 600.0});
+    o.start_cpu_ms = static_cast<std::uint32_t>(1000 * k);
+    o.first_tag = static_cast<std::uint32_t>((k * kLors * 10) % 256);
+    const std::vector<std::uint8_t> bytes = io::encode_adac(b, o);
+    const std::size_t skip = k == 0 ? 0 : 1008;
+    std::fwrite(bytes.data() + skip, 1, bytes.size() - skip, f);
+    done += m;
+  }
+  std::fclose(f);
+}
+
+/// One chunk of time-of-flight LoRs: 100 per ms, uniform on two faces 600 mm apart, the
+/// annihilation uniform along the line (t2 - t1 within +-2 ns).
+void fill_tof(LorBatch& b, std::size_t first, std::size_t m, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> xy(0.0, 600.0), u(0.0, 1.0);
+  b.clear();
+  b.add_extra(std::string(kTofColumn));
+  for (std::size_t i = 0; i < m; ++i) {
+    const double t = 0.01 * static_cast<double>(first + i);
+    b.push_back({t, xy(rng), xy(rng), 0.0, xy(rng), xy(rng), 600.0});
+    b.extras()[0].values.back() = (600.0 * (1.0 - 2.0 * u(rng))) / kLightMmPerMs;
+  }
+}
+
+/// N time-of-flight LoRs in pept's layout (LineData.to_csv: numpy savetxt, "%.18e").
+void write_tof(const fs::path& path, std::size_t n) {
+  std::mt19937_64 rng(6);
+  std::FILE* f = std::fopen(path.string().c_str(), "w");
+  if (!f) throw std::runtime_error("cannot write " + path.string());
+  std::fputs("# t1 x1 y1 z1 x2 y2 z2 t2\n", f);
+  LorBatch b;
+  std::string buf;
+  for (std::size_t done = 0; done < n;) {
+    const std::size_t m = std::min(kChunk, n - done);
+    fill_tof(b, done, m, rng);
+    buf.clear();
+    for (std::size_t i = 0; i < m; ++i)
+      fmt::format_to(std::back_inserter(buf),
+                     "{:.18e} {:.18e} {:.18e} {:.18e} {:.18e} {:.18e} {:.18e} {:.18e}\n", b(i, 0),
+                     b(i, 1), b(i, 2), b(i, 3), b(i, 4), b(i, 5), b(i, 6),
+                     b(i, 0) + b.extras()[0].values[i]);
+    std::fwrite(buf.data(), 1, buf.size(), f);
+    done += m;
+  }
+  std::fclose(f);
+}
+
+/// The same LoRs through the HDF5 writer (t, x1..z2, tof_dt).
+void write_tof_h5(const fs::path& path, std::size_t n) {
+  std::mt19937_64 rng(6);
+  auto w = io::create_lor_writer(path);
+  LorBatch b;
+  for (std::size_t done = 0; done < n;) {
+    const std::size_t m = std::min(kChunk, n - done);
+    fill_tof(b, done, m, rng);
+    w->write(b);
+    done += m;
+  }
+  w->commit();
+}
+
 /// How every child opens its file (the modular camera needs its tick and geometry).
 io::ReadOptions read_options() {
   io::ReadOptions o;
@@ -126,7 +211,7 @@ io::ReadOptions read_options() {
 
 int main(int argc, char** argv) {
   std::size_t events = 10'000'000, chunk = 1 << 16;
-  std::string dir_arg, formats = "ecat,gate,track,modular";
+  std::string dir_arg, formats = "ecat,gate,track,modular,adac,tof,tof_h5";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* name) {
@@ -151,7 +236,7 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: peptflow_bench_readers [--events N] [--dir DIR] "
-                   "[--formats ecat,gate,track,modular] [--chunk ROWS]\n");
+                   "[--formats ecat,gate,track,modular,adac,tof,tof_h5] [--chunk ROWS]\n");
       return 2;
     }
   }
@@ -174,6 +259,12 @@ int main(int argc, char** argv) {
       write_track(path = dir / "bench.a", events);
     } else if (format == "modular") {
       write_modular(path = dir / "bench_modular.dat", events);
+    } else if (format == "adac") {
+      write_adac(path = dir / "bench.da01", events);
+    } else if (format == "tof") {
+      write_tof(path = dir / "bench_tof.txt", events);
+    } else if (format == "tof_h5") {
+      write_tof_h5(path = dir / "bench_tof.h5", events);
     } else {
       fmt::print(stderr, "unknown format {}\n", format);
       return 2;

@@ -33,7 +33,10 @@ std::string flag_of(const std::string& option) {
                                                         {"max_distance_mm", "--max-distance"},
                                                         {"cell_mm", "--cell"}};
   const auto it = flags.find(option);
-  return it == flags.end() ? option : it->second;
+  if (it != flags.end()) return it->second;
+  // Any other option of the table (e.g. tof_fwhm_ps, refused against the data): its flag.
+  const auto* entry = reconstruct::reconstruct_option_table().find(option);
+  return entry ? entry->flag() : option;
 }
 
 /// Runs `f`, naming the flag of an option it refuses (some are checked against the data).

@@ -16,6 +16,7 @@
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/sim/simulator.hpp"
+#include "peptflow/sim/tof.hpp"
 
 namespace peptflow::cli {
 
@@ -95,6 +96,8 @@ std::string describe(const sim::SimulationOptions& o, const sim::Scene& scene) {
 int run_simulate(const std::vector<std::string>& args) {
   const sim::CameraOptions defaults;
   sim::SimulationOptions options;
+  sim::TofOptions tof;
+  tof.fwhm_ps = 0.0;  // 0: no time of flight (the flag's default)
   sim::CameraOptions& cam = options.camera;
   std::string scene_kind = "circle", position, centre, axis = "0,0,1", trajectory, output, truth;
   std::vector<std::string> tracer_specs;
@@ -143,7 +146,10 @@ int run_simulate(const std::vector<std::string>& args) {
       ("scatter-max-angle", po::value(&cam.scatter_max_angle_deg)->default_value(defaults.scatter_max_angle_deg),
        "largest Compton angle the energy window accepts (degrees)")
       ("positron-range", po::value(&cam.positron_range_mm)->default_value(0.0),
-       "mean 3-D positron range (mm); 0 = off");
+       "mean 3-D positron range (mm); 0 = off")
+      ("tof-fwhm-ps", po::value(&tof.fwhm_ps)->default_value(0.0),
+       "time of flight: coincidence timing resolution (FWHM, ps) of the column tof_dt = t2 - t1 "
+       "written with the LoRs; 0 = none");
   visible.add_options()
       ("output,o", po::value(&output), "LoR file: .csv or .h5 (without: generate, count and time only)")
       ("truth", po::value(&truth), "ground-truth location file: .csv or .h5")
@@ -227,6 +233,14 @@ int run_simulate(const std::vector<std::string>& args) {
   }
 
   std::optional<sim::Simulator> simulator;
+  tof.seed = options.seed;  // same seed, same output, timing noise included
+  if (tof.fwhm_ps != 0.0) {
+    try {
+      tof.validate();
+    } catch (const OptionError& e) {
+      throw OptionError("--tof-fwhm-ps", e.reason());
+    }
+  }
   try {
     simulator.emplace(scene, options);
     if (!truth.empty()) sim::TruthOptions{truth_interval, 0.0}.validate();
@@ -237,6 +251,7 @@ int run_simulate(const std::vector<std::string>& args) {
   io::WriteOptions wopts;
   wopts.provenance.command = "peptflow simulate";
   wopts.provenance.options = describe(options, scene);
+  if (tof.fwhm_ps > 0.0) wopts.provenance.options += fmt::format(" tof_fwhm_ps={}", tof.fwhm_ps);
   wopts.separation_mm = cam.separation_mm;
   if (!output.empty()) io::output_format(output, wopts);  // bad extension: fail before work
   if (!truth.empty()) io::output_format(truth, wopts);
@@ -246,8 +261,11 @@ int run_simulate(const std::vector<std::string>& args) {
   const auto start = std::chrono::steady_clock::now();
   LorBatch batch;
   double last_t = 0.0;
+  std::uint64_t rows_made = 0;
   while (simulator->next(batch, chunk)) {
     check_interrupted();
+    if (tof.fwhm_ps > 0.0) sim::add_time_of_flight(batch, simulator->scene(), tof, rows_made);
+    rows_made += batch.size();
     last_t = batch(batch.size() - 1, LorBatch::t);
     if (writer) writer->write(batch);
   }

@@ -5,7 +5,7 @@ function(peptflow_add_cli_test name)
   add_dependencies(${name} peptflow_cli)
 endfunction()
 
-peptflow_add_cli_test(test_cli cli/cli_test.cpp cli/options_cli_test.cpp)
+peptflow_add_cli_test(test_cli cli/cli_test.cpp cli/options_cli_test.cpp cli/tof_cli_test.cpp)
 # Tracking from the command line (synthetic scenes of tests/track/scenes.hpp).
 peptflow_add_cli_test(test_track_cli cli/track_cli_test.cpp)
 # Runs `peptflow power` and renders its report in headless Chromium.

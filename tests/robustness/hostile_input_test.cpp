@@ -355,6 +355,18 @@ const std::vector<Case>& cases() {
       {"P4", "a modular file read without the tick length", Reader::lors, "p4.dat",
        [] { return std::string(1000, '\0') + le32(0xFACEFACEu) + le32(0) + le32(0); },
        "option 'modular.tick_ms': is required"},
+      // --- time-of-flight LoRs (pept's t1 ... t2 columns)
+      {"F1", "a time of flight t2 - t1 beyond a double", Reader::lors, "f1.csv",
+       [] { return std::string("t1,x1,y1,z1,x2,y2,z2,t2\n-1e308,1,2,0,3,4,600,1e308\n"); },
+       "f1.csv:2: t2 - t1 (time of flight) is not a finite number of ms"},
+      {"F2", "t1 and t2 and a tof_dt column as well", Reader::lors, "f2.csv",
+       [] { return std::string("t1,x1,y1,z1,x2,y2,z2,t2,tof_dt\n0,1,2,0,3,4,600,0,0\n"); },
+       "f2.csv:1: columns t1 and t2 (time of flight) and a column 'tof_dt' too"},
+      {"F3", "time-of-flight t1 running backwards", Reader::lors, "f3.csv",
+       [] {
+         return std::string("t1,x1,y1,z1,x2,y2,z2,t2\n5,1,2,0,3,4,600,5\n1,1,2,0,3,4,600,1\n");
+       },
+       "f3.csv:3: time runs backwards: 1 ms after 5 ms"},
       // --- LIGGGHTS dump
       {"D1", "NUMBER OF ATOMS promising 10^15 atoms", Reader::dump, "d1.dump",
        [] {

@@ -15,6 +15,7 @@
 
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/tof.hpp"
 #include "peptflow/io/text.hpp"
 #include "text_source.hpp"
 
@@ -33,6 +34,10 @@ struct CsvLayout {
   std::vector<std::string> names;  // as in the file
   DataKind kind = DataKind::lors;
   std::uint64_t header_line = 0;
+  /// Time-of-flight LoRs (pept's t1 ... t2): the file columns of t1 (named "t" here) and
+  /// of t2 (named tof_dt here: the reader stores t2 - t1 there), else npos.
+  std::size_t t_column = std::string::npos;
+  std::size_t tof_column = std::string::npos;
 };
 
 std::string_view trim_name(std::string_view s) {
@@ -46,6 +51,26 @@ bool has(const std::vector<std::string>& names, std::string_view n) {
   for (const auto& s : names)
     if (s == n) return true;
   return false;
+}
+
+/// pept's time-of-flight LoRs name the two ends' times t1 and t2 and have no `t`: t1
+/// becomes `t` and t2 the column tof_dt, which the reader fills with t2 - t1.
+void mark_time_of_flight(const TextSource& src, CsvLayout& layout) {
+  if (has(layout.names, "t") || !has(layout.names, "t1") || !has(layout.names, "t2")) return;
+  if (has(layout.names, std::string(kTofColumn)))
+    throw InputError::at_line(src.path(), layout.header_line,
+                              fmt::format("columns t1 and t2 (time of flight) and a column '{}' "
+                                          "too: which time difference is meant?",
+                                          kTofColumn));
+  for (std::size_t k = 0; k < layout.names.size(); ++k) {
+    if (layout.names[k] == "t1") {
+      layout.names[k] = "t";
+      layout.t_column = k;
+    } else if (layout.names[k] == "t2") {
+      layout.names[k] = std::string(kTofColumn);
+      layout.tof_column = k;
+    }
+  }
 }
 
 /// Reads up to and including the header row.
@@ -81,6 +106,7 @@ CsvLayout read_layout(TextSource& src) {
                                 fmt::format("column '{}' appears twice", excerpt(name)));
     layout.names.push_back(std::move(name));
   }
+  mark_time_of_flight(src, layout);
   auto all = [&](auto const& list) {
     for (auto n2 : list)
       if (!has(layout.names, n2)) return false;
@@ -250,6 +276,7 @@ class CsvReader final : public BatchReader<Batch> {
           if (!ok || !std::isfinite(v[j])) detail::bad_number(src_.path(), no, names_[j], f[j], ok);
         }
       }
+      if (layout_.tof_column != std::string::npos) time_of_flight(no, v);
       if (direct_) {  // the file's columns are the core columns, in order
         check_time(no, v[0], out, v);
         out.storage().insert(out.storage().end(), v.data(), v.data() + N);
@@ -268,6 +295,15 @@ class CsvReader final : public BatchReader<Batch> {
   }
 
  private:
+  /// pept's t2 (in the tof_dt slot) becomes t2 - t1.
+  void time_of_flight(std::uint64_t no, std::array<double, kMaxColumns>& v) const {
+    double& dt = v[layout_.tof_column];
+    dt -= v[layout_.t_column];
+    if (!std::isfinite(dt))
+      throw InputError::at_line(src_.path(), no,
+                                "t2 - t1 (time of flight) is not a finite number of ms");
+  }
+
   void check_time(std::uint64_t no, double t, const Batch&,
                   const std::array<double, kMaxColumns>& v) {
     double* last = &last_time_;

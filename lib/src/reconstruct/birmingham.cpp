@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/tof.hpp"
 #include "reconstruct/engine.hpp"
 
 namespace peptflow::reconstruct {
@@ -87,6 +88,9 @@ void BirminghamOptions::validate() const {
   if (robust_iterations < 1) throw OptionError("robust_iterations", "must be at least 1");
   if (!(robust_tolerance_mm > 0.0)) throw OptionError("robust_tolerance_mm", "must be > 0");
   if (chunk_rows < 1) throw OptionError("chunk_rows", "must be at least 1");
+  // 10^6 ps (1 us) would place a LoR to 64 m: no camera is that slow and still a ToF camera.
+  if (!(tof_fwhm_ps >= 0.0 && tof_fwhm_ps <= 1e6))
+    throw OptionError("tof_fwhm_ps", "must be in [0, 10^6] ps (0: ignore time of flight)");
   if (threads > 4096) throw OptionError("threads", "must be at most 4096");
 }
 
@@ -101,6 +105,7 @@ std::string BirminghamOptions::to_string() const {
   if (method == Method::robust)
     s += fmt::format(" tukey_c={} robust_sigma_mm={} robust_iterations={}", tukey_c,
                      robust_sigma_mm, robust_iterations);
+  if (tof_fwhm_ps > 0.0) s += fmt::format(" tof_fwhm_ps={}", tof_fwhm_ps);
   return s;
 }
 
@@ -119,6 +124,8 @@ std::string ReconstructSummary::brief() const {
   std::string s = fmt::format("{} LoRs -> {} samples -> {} locations ({} rejected{}{})", lors_read,
                               samples, locations, rejected_total(), rej.empty() ? "" : ": ", rej);
   if (zero_length_lors > 0) s += fmt::format(", {} zero-length LoRs dropped", zero_length_lors);
+  if (tof_outside_lors > 0)
+    s += fmt::format(", {} LoRs' time of flight outside the line (not used)", tof_outside_lors);
   if (seconds > 0.0)
     s += fmt::format(" in {:.3f} s ({:.3g} LoRs/s)", seconds,
                      static_cast<double>(lors_read) / seconds);
@@ -131,6 +138,7 @@ void ReconstructSummary::merge(const ReconstructSummary& o) noexcept {
   locations += o.locations;
   zero_length_lors += o.zero_length_lors;
   unsampled_lors += o.unsampled_lors;
+  tof_outside_lors += o.tof_outside_lors;
   for (std::size_t k = 0; k < kRejectReasonCount; ++k) rejected[k] += o.rejected[k];
   seconds += o.seconds;
 }
@@ -238,7 +246,8 @@ Runner::Runner(const BirminghamOptions& options)
 }
 
 void Runner::run(const double* rows, const std::vector<SampleRange>& ranges, LocationBatch& out,
-                 ReconstructSummary& summary) {
+                 ReconstructSummary& summary, const double* tof_dt) {
+  const bool tof = tof_dt != nullptr && o_.tof_fwhm_ps > 0.0;
   const std::size_t count = ranges.size();
   results_.resize(count);
   // Blocks of samples; each result goes to its own slot, so the order of completion does
@@ -247,8 +256,9 @@ void Runner::run(const double* rows, const std::vector<SampleRange>& ranges, Loc
   pool_.run(
       count,
       [&](std::size_t s, std::size_t w) {
-        results_[s] = locate_sample(rows + 7 * ranges[s].begin, ranges[s].end - ranges[s].begin, o_,
-                                    workspaces_[w]);
+        const std::size_t b = ranges[s].begin, n = ranges[s].end - b;
+        results_[s] = tof ? locate_sample_tof(rows + 7 * b, tof_dt + b, n, o_, workspaces_[w])
+                          : locate_sample(rows + 7 * b, n, o_, workspaces_[w]);
       },
       nullptr, kBlock);
   throw_if_cancelled(o_.cancel);  // samples stopped by the flag are not results
@@ -256,6 +266,7 @@ void Runner::run(const double* rows, const std::vector<SampleRange>& ranges, Loc
   for (const SampleResult& r : results_) {
     ++summary.samples;
     summary.zero_length_lors += r.zero_length;
+    summary.tof_outside_lors += r.tof_outside;
     if (r.valid) {
       out.push_back({r.t, r.x, r.y, r.z, r.error, static_cast<double>(r.n_used)});
       ++summary.locations;
@@ -269,7 +280,18 @@ void Runner::run(const double* rows, const std::vector<SampleRange>& ranges, Loc
 
 LocationBatch birmingham(LorView lors, const BirminghamOptions& options,
                          ReconstructSummary* summary) {
+  return birmingham(lors, std::span<const double>(), options, summary);
+}
+
+LocationBatch birmingham(LorView lors, std::span<const double> tof_dt,
+                         const BirminghamOptions& options, ReconstructSummary* summary) {
   options.validate();
+  if (options.tof_fwhm_ps > 0.0 && tof_dt.size() != lors.size())
+    throw OptionError(
+        "tof_fwhm_ps",
+        tof_dt.empty()
+            ? fmt::format("the LoRs carry no time of flight (no column {}): set 0", kTofColumn)
+            : fmt::format("{} time differences for {} LoRs", tof_dt.size(), lors.size()));
   const auto t_start = std::chrono::steady_clock::now();
   ReconstructSummary s;
   s.lors_read = lors.size();
@@ -281,7 +303,7 @@ LocationBatch birmingham(LorView lors, const BirminghamOptions& options,
     s.unsampled_lors = ranges.empty() ? lors.size() : lors.size() - ranges.back().end;
   LocationBatch out;
   detail::Runner runner(options);
-  runner.run(lors.data(), ranges, out, s);
+  runner.run(lors.data(), ranges, out, s, options.tof_fwhm_ps > 0.0 ? tof_dt.data() : nullptr);
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (summary) *summary = s;
   return out;

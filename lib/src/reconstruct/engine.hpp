@@ -60,9 +60,10 @@ class Runner {
   explicit Runner(const BirminghamOptions& options);
 
   /// Locates every sample of `ranges` over `rows` and appends valid results to `out`,
-  /// counting samples and rejections in `summary`.
+  /// counting samples and rejections in `summary`. `tof_dt` (one value a row of `rows`, or
+  /// null): time-of-flight LoRs, located by locate_sample_tof when options.tof_fwhm_ps > 0.
   void run(const double* rows, const std::vector<SampleRange>& ranges, LocationBatch& out,
-           ReconstructSummary& summary);
+           ReconstructSummary& summary, const double* tof_dt = nullptr);
 
  private:
   const BirminghamOptions& o_;

@@ -128,6 +128,11 @@ std::vector<op::Entry<O>> birmingham_entries() {
       op::real<O>(
           "robust_tolerance_mm", "mm", "robust: IRLS stops when the point moves less",
           [](auto& o) -> auto& { return o.birmingham.robust_tolerance_mm; }, op::positive()),
+      op::real<O>(
+          "tof_fwhm_ps", "ps",
+          "birmingham, robust: time of flight, the coincidence timing resolution (FWHM) of "
+          "LoRs with a tof_dt column (pept's t1 ... t2); 0: ignore time of flight",
+          [](auto& o) -> auto& { return o.birmingham.tof_fwhm_ps; }, op::between(0, 1e6)),
       op::boolean<O>(
           "prefetch", "read the next chunk while this one is reconstructed",
           [](auto& o) -> auto& { return o.birmingham.prefetch; }),

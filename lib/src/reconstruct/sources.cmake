@@ -5,6 +5,7 @@ list(APPEND PEPTFLOW_RECONSTRUCT_SOURCES
   src/reconstruct/options.cpp
   src/reconstruct/reconstruct.cpp
   src/reconstruct/stream.cpp
+  src/reconstruct/tof.cpp
 )
 # sqrt never sets errno for the kernel's (positive) arguments; without errno the compiler
 # can use vector square roots. Results are unchanged (sqrt is correctly rounded either way).

@@ -3,4 +3,5 @@ list(APPEND PEPTFLOW_SIM_SOURCES
   src/sim/evaluate.cpp
   src/sim/scene.cpp
   src/sim/simulator.cpp
+  src/sim/tof.cpp
 )

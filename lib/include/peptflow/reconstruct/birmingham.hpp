@@ -27,6 +27,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -107,6 +108,14 @@ struct BirminghamOptions {
   /// below any PEPT precision.
   double robust_tolerance_mm = 1e-4;
 
+  /// Time of flight: the camera's coincidence timing resolution, the FWHM (ps) of the
+  /// LoRs' time differences t2 - t1 (column tof_dt, core/tof.hpp), which places each LoR's
+  /// annihilation along it to sigma = c FWHM / (2 x 2.3548) (100 ps: 6.4 mm). 0 (default):
+  /// time of flight is ignored and the fit is exactly the classic one. > 0: the LoRs must
+  /// carry tof_dt, and every line also pulls the point towards its ToF point
+  /// (locate_sample_tof). Birmingham and robust only.
+  double tof_fwhm_ps = 0.0;
+
   /// Worker threads; 0 = all cores (std::thread::hardware_concurrency()).
   std::size_t threads = 0;
   /// Streaming: LoRs asked of the reader per call.
@@ -131,6 +140,9 @@ struct ReconstructSummary {
   std::uint64_t locations = 0;         ///< location rows written
   std::uint64_t zero_length_lors = 0;  ///< LoRs dropped for having no direction
   std::uint64_t unsampled_lors = 0;    ///< LoRs after the last complete sample
+  /// Time of flight: LoRs of samples whose time difference puts the annihilation more than
+  /// 6 sigma beyond an end of the line (used without their time).
+  std::uint64_t tof_outside_lors = 0;
   /// Rejected samples, indexed by RejectReason.
   std::array<std::uint64_t, kRejectReasonCount> rejected{};
   double seconds = 0.0;  ///< wall time
@@ -154,6 +166,7 @@ struct SampleResult {
   std::size_t n_used = 0;                             ///< lines in the final fit
   std::size_t zero_length = 0;                        ///< lines dropped as zero-length
   std::size_t iterations = 0;                         ///< solves performed
+  std::size_t tof_outside = 0;  ///< time of flight: lines used without their time
 };
 
 /// Scratch memory for locate_sample, reused across samples so that a sample allocates
@@ -167,6 +180,8 @@ class SampleWorkspace {
   // Structure-of-arrays scratch (internal; layout may change).
   std::vector<double> soa;
   std::size_t capacity = 0;
+  // Time-of-flight scratch (locate_sample_tof).
+  std::vector<double> tof_lines, tof_m, tof_dev, tof_scratch;
 };
 
 /// Locates the tracer from one sample: `count` LoRs stored row-major (t, x1, y1, z1, x2,
@@ -180,6 +195,14 @@ SampleResult locate_sample(const double* rows, std::size_t count, const Birmingh
 SampleResult locate_sample(const LorBatch& lors, std::size_t first, std::size_t count,
                            const BirminghamOptions& options);
 
+/// Locates the tracer from one sample of time-of-flight LoRs: `rows` as locate_sample and
+/// `tof_dt[i]` = t2 - t1 (ms) of row i. options.tof_fwhm_ps > 0 weighs each line's ToF
+/// point against its perpendicular blur (the model and the estimate of the blur:
+/// reconstruct/tof.cpp, docs/reconstruction.md); 0 gives the classic fit in a scalar
+/// implementation. Never throws for bad data.
+SampleResult locate_sample_tof(const double* rows, const double* tof_dt, std::size_t count,
+                               const BirminghamOptions& options, SampleWorkspace& workspace);
+
 /// Reconstructs all samples of in-memory LoRs (times non-decreasing for time windows).
 /// `lors` is a view: a LorBatch converts to it, and any row-major (n, 7) buffer (a numpy
 /// array, a C array) is read in place, without a copy. Returns one location per valid
@@ -187,5 +210,11 @@ SampleResult locate_sample(const LorBatch& lors, std::size_t first, std::size_t 
 /// options, InputError for decreasing or non-finite times when samples are time windows.
 LocationBatch birmingham(LorView lors, const BirminghamOptions& options = {},
                          ReconstructSummary* summary = nullptr);
+
+/// The same with time of flight: `tof_dt` holds t2 - t1 (ms) of every LoR of `lors` (the
+/// column tof_dt of a LorBatch). Throws OptionError (tof_dt) if the sizes differ. With
+/// options.tof_fwhm_ps == 0 the times are ignored: the result is birmingham(lors, options).
+LocationBatch birmingham(LorView lors, std::span<const double> tof_dt,
+                         const BirminghamOptions& options, ReconstructSummary* summary = nullptr);
 
 }  // namespace peptflow::reconstruct
