@@ -39,3 +39,6 @@ endif()
 # Simulator speed on 1 and 2 threads (wall and CPU, one run), faces and ring cameras.
 add_executable(peptflow_bench_sim bench_sim.cpp)
 target_link_libraries(peptflow_bench_sim PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)
+# Time of flight: reconstruction error against the coincidence timing resolution.
+add_executable(peptflow_bench_tof bench_tof.cpp)
+target_link_libraries(peptflow_bench_tof PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)

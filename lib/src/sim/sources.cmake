@@ -7,4 +7,5 @@ list(APPEND PEPTFLOW_SIM_SOURCES
   src/sim/scene.cpp
   src/sim/simulator.cpp
   src/sim/truth.cpp
+  src/sim/tof.cpp
 )
