@@ -120,8 +120,8 @@ TEST_CASE("Ring: acceptance, closed form on the axis and direct sampling elsewhe
     }
     const double expect = cam.acceptance(p);
     INFO("p = " << p.transpose() << ": sampled " << double(hits) / n << ", formula " << expect);
-    // Binomial sd (< 7e-4) plus the quadrature's allowance (1e-3, camera.hpp).
-    CHECK(std::abs(double(hits) / n - expect) < 5 * std::sqrt(expect * (1 - expect) / n) + 1e-3);
+    // Binomial sd (< 7e-4) plus the quadrature's allowance (1e-4, camera.hpp).
+    CHECK(std::abs(double(hits) / n - expect) < 5 * std::sqrt(expect * (1 - expect) / n) + 1e-4);
   }
 }
 

@@ -47,8 +47,8 @@ Model make_model(const CameraOptions& cam, const Scene& scene, double candidates
   // Faces: every line that hits both faces has tan(theta) <= face diagonal / separation
   // about the z axis: directions are drawn uniformly in that cone (exact rejection
   // sampling of the isotropic distribution restricted to the cone), which wastes fewer
-  // draws. Ring: directions are drawn on the whole sphere (cone_cos = -1 makes the
-  // fraction 1 - cone_cos of lines below 2, i.e. every directed line counted once).
+  // draws; a pair's line is in the cone with probability 1 - cone_cos. Ring: directions
+  // are drawn on the whole sphere, so every emission is a candidate (cone_cos unused).
   m.cone_cos = m.ring ? -1.0 : m.sep / std::hypot(m.sep, std::hypot(m.width, m.height));
   const double sampled_fraction = m.ring ? 1.0 : 1.0 - m.cone_cos;
 
@@ -58,7 +58,6 @@ Model make_model(const CameraOptions& cam, const Scene& scene, double candidates
   m.random_rate = cam.random_fraction * rate_per_ms;
   const double hit_rate = (1.0 - cam.random_fraction) * rate_per_ms;
   m.emission_rate = hit_rate / cam.acceptance(cam.centre());
-  // Faces: a back-to-back pair's line is in the cone with probability 1 - cone_cos.
   m.candidate_rate = m.emission_rate * sampled_fraction + m.random_rate;
   m.random_share = m.random_rate / m.candidate_rate;
   m.scatter_given_hit =
