@@ -161,12 +161,8 @@ void refuse_oversized_simulation(const sim::SimulationOptions& o) {
   throw OptionError(option, what);
 }
 
-}  // namespace
-
-PYBIND11_MODULE(_core, m) {
-  m.doc() = "peptflow C++ core (use the `peptflow` package)";
-  m.attr("__version__") = std::string(version());
-
+/// peptflow.Error and its subclasses, and the translator of the C++ errors.
+void bind_errors(py::module_& m) {
   // Exceptions: peptflow.Error and its subclasses, created here so the C++ translator can
   // raise them; bases make `except ValueError` / `except OSError` work too.
   static py::handle error = PyErr_NewException("peptflow.Error", PyExc_Exception, nullptr);
@@ -196,7 +192,10 @@ PYBIND11_MODULE(_core, m) {
       PyErr_SetString(error.ptr(), e.what());
     }
   });
+}
 
+/// formats, read_lors, read_locations, probe, write_lors, write_locations.
+void bind_io(py::module_& m) {
   m.def(
       "formats",
       [] {
@@ -272,7 +271,10 @@ PYBIND11_MODULE(_core, m) {
         w->commit();
       },
       py::arg("locations"), py::arg("extras"), py::arg("path"), py::arg("dialect") = "standard");
+}
 
+/// reconstruct, reconstruct_options, track.
+void bind_reconstruct_track(py::module_& m) {
   m.def(
       "reconstruct",
       [](const py::object& lors, const py::kwargs& kwargs) {
@@ -324,7 +326,10 @@ PYBIND11_MODULE(_core, m) {
       py::arg("max_gap_ms") = 50.0, py::arg("max_speed_m_s") = 5.0,
       py::arg("max_error_mm") = py::none(), py::arg("velocity_window") = 11,
       py::arg("compute_velocity") = true);
+}
 
+/// bin_config and power: an experiment file through the pipeline.
+void bind_experiment(py::module_& m) {
   m.def(
       "bin_config",
       [](const std::filesystem::path& config_path) {
@@ -374,7 +379,10 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("config"), py::arg("report_dir") = py::none(), py::arg("vtk_dir") = py::none(),
       "Runs the power chain; returns (summary.json, report.html) as text (parsed in Python).");
+}
 
+/// simulate and write_vtp.
+void bind_simulate_vtp(py::module_& m) {
   m.def(
       "simulate",
       [](const std::vector<std::string>& tracers, std::optional<double> duration_ms,
@@ -414,4 +422,16 @@ PYBIND11_MODULE(_core, m) {
         report::write_trajectories_vtp(b, path);
       },
       py::arg("locations"), py::arg("extras"), py::arg("path"));
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "peptflow C++ core (use the `peptflow` package)";
+  m.attr("__version__") = std::string(version());
+  bind_errors(m);
+  bind_io(m);
+  bind_reconstruct_track(m);
+  bind_experiment(m);
+  bind_simulate_vtp(m);
 }

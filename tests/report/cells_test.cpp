@@ -11,6 +11,7 @@
 #include "peptflow/grid/eulerian.hpp"
 #include "peptflow/power/estimators.hpp"
 #include "peptflow/report/vtk.hpp"
+#include "report/polar_grid.hpp"
 #include "test_util.hpp"
 
 using namespace peptflow;
@@ -20,12 +21,7 @@ namespace {
 /// A polar grid of 2 rings x 4 sectors with one occupied cell: ring 1, sector 1 (cell 5)
 /// holds half of the time at X = 60 mm, Y = 20 mm, omega = 1.5 rad/s.
 grid::ClassGrid one_cell_grid() {
-  grid::GridOptions o;
-  o.nr = 2;
-  o.ntheta = 4;
-  o.radius_mm = 100;
-  o.length_mm = 200;
-  grid::ClassGrid g(o);
+  grid::ClassGrid g(test::small_polar_grid());
   grid::CellSums& s = g.sums()[5];
   s.w = 2.0;
   s.x = 2.0 * 60.0;

@@ -7,6 +7,7 @@
 
 #include "peptflow/core/error.hpp"
 #include "peptflow/grid/eulerian.hpp"
+#include "report/polar_grid.hpp"
 
 using namespace peptflow;
 
@@ -68,11 +69,7 @@ TEST_CASE("trajectories: one polyline per tracer, in time order, with speed", "[
 }
 
 TEST_CASE("grids: one polygon per cell, fields per class, layouts must match", "[report][vtk]") {
-  grid::GridOptions o;
-  o.nr = 2;
-  o.ntheta = 4;
-  o.radius_mm = 100;
-  o.length_mm = 200;
+  const grid::GridOptions o = test::small_polar_grid();
   grid::ClassGrid g(o);
   const std::string doc = report::grids_vtu({{"a", &g, 0.0, 0.0, 9.81}}, {.arc_segments = 2});
   CHECK(doc.find("NumberOfCells=\"8\"") != std::string::npos);

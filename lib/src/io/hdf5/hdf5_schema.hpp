@@ -62,7 +62,14 @@ std::optional<std::vector<std::string>> read_attribute_text(hid_t object, const 
 /// elements joined with ','); attributes of other types are skipped.
 std::map<std::string, std::string> read_all_attributes(hid_t object, const std::string& path);
 
-// ---- tables ---------------------------------------------------------------------------
+/// Throws InputError "PATH: WHAT: <the HDF5 error stack's ends>".
+[[noreturn]] void read_failed(const std::string& path, const std::string& what);
+/// A list attribute: a scalar "a,b,c" or a 1-D array of strings {"a","b","c"}, trimmed.
+std::vector<std::string> as_list(const std::vector<std::string>& values);
+/// "integer", "floating-point", "string", ...: an HDF5 type class for messages.
+std::string_view class_name(H5T_class_t c);
+
+// ---- tables (hdf5_table.cpp) ------------------------------------------------------------
 
 /// An opened /lors or /locations dataset, validated, with its columns mapped.
 struct Table {
