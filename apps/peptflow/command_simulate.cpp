@@ -1,5 +1,5 @@
-// peptflow simulate : synthetic LoRs of tracer scenes seen by a two-face camera, plus the
-// ground truth (library module peptflow::sim).
+// peptflow simulate : synthetic LoRs of tracer scenes seen by a two-face or ring camera, plus
+// the ground truth (library module peptflow::sim).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -16,6 +16,7 @@
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/sim/simulator.hpp"
+#include "peptflow/sim/tof.hpp"
 
 namespace peptflow::cli {
 
@@ -24,6 +25,10 @@ namespace {
 /// Library option names -> the flags that set them, so errors name what the user typed.
 const std::map<std::string, std::string>& flag_names() {
   static const std::map<std::string, std::string> names{
+      {"geometry", "--camera"},
+      {"ring_radius_mm", "--ring-radius"},
+      {"ring_length_mm", "--ring-length"},
+      {"ring_fov_radius_mm", "--ring-fov-radius"},
       {"separation_mm", "--separation"},
       {"face_width_mm", "--width"},
       {"face_height_mm", "--height"},
@@ -63,13 +68,17 @@ const std::map<std::string, std::string>& flag_names() {
 
 std::string describe(const sim::SimulationOptions& o, const sim::Scene& scene) {
   const auto& c = o.camera;
-  std::string text = fmt::format(
-      "separation_mm={} face_width_mm={} face_height_mm={} blur_fwhm_mm={} lor_rate_per_s={} "
-      "rate_model={} scatter_fraction={} random_fraction={} scatter_max_angle_deg={} "
-      "positron_range_mm={} seed={}",
-      c.separation_mm, c.face_width_mm, c.face_height_mm, c.blur_fwhm_mm, c.lor_rate_per_s,
-      sim::to_string(c.rate_model), c.scatter_fraction, c.random_fraction, c.scatter_max_angle_deg,
-      c.positron_range_mm, o.seed);
+  std::string text =
+      c.geometry == sim::CameraGeometry::ring
+          ? fmt::format("geometry=ring ring_radius_mm={} ring_length_mm={} ring_fov_radius_mm={} ",
+                        c.ring_radius_mm, c.ring_length_mm, c.ring_fov_radius_mm)
+          : fmt::format("separation_mm={} face_width_mm={} face_height_mm={} ", c.separation_mm,
+                        c.face_width_mm, c.face_height_mm);
+  text += fmt::format(
+      "blur_fwhm_mm={} lor_rate_per_s={} rate_model={} scatter_fraction={} random_fraction={} "
+      "scatter_max_angle_deg={} positron_range_mm={} seed={}",
+      c.blur_fwhm_mm, c.lor_rate_per_s, sim::to_string(c.rate_model), c.scatter_fraction,
+      c.random_fraction, c.scatter_max_angle_deg, c.positron_range_mm, o.seed);
   if (o.duration_ms) text += fmt::format(" duration_ms={}", *o.duration_ms);
   if (o.max_lors) text += fmt::format(" max_lors={}", *o.max_lors);
   for (std::size_t k = 0; k < scene.tracers.size(); ++k) {
@@ -95,10 +104,12 @@ std::string describe(const sim::SimulationOptions& o, const sim::Scene& scene) {
 int run_simulate(const std::vector<std::string>& args) {
   const sim::CameraOptions defaults;
   sim::SimulationOptions options;
+  sim::TofOptions tof;
+  tof.fwhm_ps = 0.0;  // 0: no time of flight (the flag's default)
   sim::CameraOptions& cam = options.camera;
   std::string scene_kind = "circle", position, centre, axis = "0,0,1", trajectory, output, truth;
   std::vector<std::string> tracer_specs;
-  std::string rate_model = "geometric";
+  std::string rate_model = "geometric", geometry = "faces";
   double radius = 60.0, rev_per_s = 1.0, phase_deg = 0.0, truth_interval = 1.0;
   double blur_sigma = 0.0;
   std::uint64_t lors = 0;
@@ -123,8 +134,18 @@ int run_simulate(const std::vector<std::string>& args) {
       ("tracer", po::value(&tracer_specs)->composing(),
        "a tracer, e.g. \"circle centre=300,250,300 radius=60 rpm=42 activity=2\", "
        "\"static position=300,250,300\", \"trajectory file=F tracer=2\"; repeat for several");
-  po::options_description camera_opts("camera (faces at z = 0 and z = separation, [0,width] x [0,height])");
+  po::options_description camera_opts(
+      "camera (faces: at z = 0 and z = separation, [0,width] x [0,height]; ring: the cylinder "
+      "x^2 + y^2 = radius^2, |z| <= length / 2, the ECAT HR++ frame)");
   camera_opts.add_options()
+      ("camera", po::value(&geometry)->default_value(geometry),
+       "faces (two parallel faces, ADAC Forte) or ring (Siemens ECAT HR++ of PEPT Cape Town)")
+      ("ring-radius", po::value(&cam.ring_radius_mm)->default_value(defaults.ring_radius_mm),
+       "ring: radius of the detector cylinder (mm; HR++: 412 + 7 mm depth of interaction)")
+      ("ring-length", po::value(&cam.ring_length_mm)->default_value(defaults.ring_length_mm),
+       "ring: axial length (mm; HR++: 48 rings x 4.85 mm)")
+      ("ring-fov-radius", po::value(&cam.ring_fov_radius_mm)->default_value(defaults.ring_fov_radius_mm, "296.3"),
+       "ring: only LoRs passing within this distance of the axis are recorded (mm)")
       ("separation", po::value(&cam.separation_mm)->default_value(defaults.separation_mm), "face separation (mm)")
       ("width", po::value(&cam.face_width_mm)->default_value(defaults.face_width_mm), "face extent in x (mm)")
       ("height", po::value(&cam.face_height_mm)->default_value(defaults.face_height_mm), "face extent in y (mm)")
@@ -143,7 +164,10 @@ int run_simulate(const std::vector<std::string>& args) {
       ("scatter-max-angle", po::value(&cam.scatter_max_angle_deg)->default_value(defaults.scatter_max_angle_deg),
        "largest Compton angle the energy window accepts (degrees)")
       ("positron-range", po::value(&cam.positron_range_mm)->default_value(0.0),
-       "mean 3-D positron range (mm); 0 = off");
+       "mean 3-D positron range (mm); 0 = off")
+      ("tof-fwhm-ps", po::value(&tof.fwhm_ps)->default_value(0.0),
+       "time of flight: coincidence timing resolution (FWHM, ps) of the column tof_dt = t2 - t1 "
+       "written with the LoRs; 0 = none");
   visible.add_options()
       ("output,o", po::value(&output), "LoR file: .csv or .h5 (without: generate, count and time only)")
       ("truth", po::value(&truth), "ground-truth location file: .csv or .h5")
@@ -159,8 +183,9 @@ int run_simulate(const std::vector<std::string>& args) {
   // clang-format on
   const po::variables_map vm = parse_command_line(
       "simulate", "[options] [-o LORS] [--truth TRUTH]",
-      "Simulates the LoRs a two-face positron camera records from tracers (static, on a\n"
-      "circle, along a trajectory; several with --tracer), with Gaussian detector blur,\n"
+      "Simulates the LoRs a positron camera (two faces, or a ring with --camera ring)\n"
+      "records from tracers (static, on a circle, along a trajectory; several with\n"
+      "--tracer), with Gaussian detector blur,\n"
       "scattered and random LoRs and optional positron range, and writes them with an\n"
       "`origin` column (k: true LoR of tracer k, -k: scattered, 0: random) and the ground\n"
       "truth (t,x,y,z,error=0,n_used=0,tracer,vx,vy,vz). Same seed, same output.",
@@ -173,6 +198,15 @@ int run_simulate(const std::vector<std::string>& args) {
     cam.blur_fwhm_mm = blur_sigma / sim::kSigmaPerFwhm;
   }
   cam.rate_model = sim::rate_model_from_string(rate_model.c_str(), "--rate-model");
+  cam.geometry = sim::camera_geometry_from_string(geometry.c_str(), "--camera");
+  if (cam.geometry == sim::CameraGeometry::ring)
+    for (const char* flag : {"separation", "width", "height"})
+      if (!vm[flag].defaulted())
+        throw OptionError(std::string("--") + flag, "is a two-face option; not with --camera ring");
+  if (cam.geometry == sim::CameraGeometry::faces)
+    for (const char* flag : {"ring-radius", "ring-length", "ring-fov-radius"})
+      if (!vm[flag].defaulted())
+        throw OptionError(std::string("--") + flag, "is a ring option; give --camera ring");
   if (vm.count("duration-ms")) options.duration_ms = duration;
   if (vm.count("lors")) options.max_lors = lors;
   options.threads = static_cast<unsigned>(resolve_threads(threads));
@@ -227,6 +261,14 @@ int run_simulate(const std::vector<std::string>& args) {
   }
 
   std::optional<sim::Simulator> simulator;
+  tof.seed = options.seed;  // same seed, same output, timing noise included
+  if (tof.fwhm_ps != 0.0) {
+    try {
+      tof.validate();
+    } catch (const OptionError& e) {
+      throw OptionError("--tof-fwhm-ps", e.reason());
+    }
+  }
   try {
     simulator.emplace(scene, options);
     if (!truth.empty()) sim::TruthOptions{truth_interval, 0.0}.validate();
@@ -237,7 +279,8 @@ int run_simulate(const std::vector<std::string>& args) {
   io::WriteOptions wopts;
   wopts.provenance.command = "peptflow simulate";
   wopts.provenance.options = describe(options, scene);
-  wopts.separation_mm = cam.separation_mm;
+  if (tof.fwhm_ps > 0.0) wopts.provenance.options += fmt::format(" tof_fwhm_ps={}", tof.fwhm_ps);
+  if (cam.geometry == sim::CameraGeometry::faces) wopts.separation_mm = cam.separation_mm;
   if (!output.empty()) io::output_format(output, wopts);  // bad extension: fail before work
   if (!truth.empty()) io::output_format(truth, wopts);
 
@@ -246,8 +289,11 @@ int run_simulate(const std::vector<std::string>& args) {
   const auto start = std::chrono::steady_clock::now();
   LorBatch batch;
   double last_t = 0.0;
+  std::uint64_t rows_made = 0;
   while (simulator->next(batch, chunk)) {
     check_interrupted();
+    if (tof.fwhm_ps > 0.0) sim::add_time_of_flight(batch, simulator->scene(), tof, rows_made);
+    rows_made += batch.size();
     last_t = batch(batch.size() - 1, LorBatch::t);
     if (writer) writer->write(batch);
   }
