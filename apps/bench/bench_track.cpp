@@ -17,6 +17,7 @@
 //       [--cli build/apps/peptflow/peptflow [--baseline OLD]] [--dir /tmp/peptflow-bench-track]
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -142,8 +143,18 @@ void whole_process(const std::string& cli, const std::string& baseline, const fs
   fs::create_directories(dir);
   const fs::path in = dir / fmt::format("track-{}-{}.h5", tracers, n);
   if (!fs::exists(in)) {
+    // Files hold rows in time order (the jittered times of 3 tracers are not): sorted.
+    const LocationBatch all = scene(n, tracers);
+    std::vector<std::size_t> order(all.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return all(a, 0) < all(b, 0); });
+    LocationBatch sorted;
+    sorted.resize(all.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+      std::copy(all.row(order[i]).begin(), all.row(order[i]).end(), sorted.row(i).begin());
     auto w = peptflow::io::create_location_writer(in);
-    w->write(scene(n, tracers));
+    w->write(sorted);
     w->commit();
   }
   std::vector<std::pair<std::string, std::string>> bins{{"new", cli}};
