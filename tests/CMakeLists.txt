@@ -33,6 +33,7 @@ peptflow_add_test(test_core
   core/atomic_file_test.cpp
   core/options_test.cpp
   core/parallel_test.cpp
+  core/ordered_producer_test.cpp
 )
 peptflow_add_test(test_io
   io/birmingham_test.cpp

@@ -36,84 +36,20 @@ void generate_slice(Generator& g, const Model& model, std::uint64_t seed, std::u
   out.candidates = tried;
 }
 
-SliceProducer::SliceProducer(const Model& model, const std::vector<Motor>& motors,
-                             std::uint64_t seed, unsigned threads, std::uint64_t end_slice)
-    : model_(model),
-      motors_(motors),
-      seed_(seed),
-      end_(end_slice),
-      // A few slices a worker: enough to ride out scheduling jitter, few enough that a
-      // count limit wastes little work (the slices made beyond it).
-      window_(4 * static_cast<std::size_t>(std::max(1u, threads))),
-      slots_(window_),
-      slot_slice_(window_, 0),
-      slot_done_(window_, 0),
-      slot_error_(window_) {
-  threads_.reserve(threads);
-  try {
-    for (unsigned w = 0; w < threads; ++w) threads_.emplace_back([this, w] { work(w); });
-  } catch (...) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    work_.notify_all();
-    for (auto& t : threads_) t.join();
-    throw;
-  }
-}
-
-SliceProducer::~SliceProducer() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stop_ = true;
-  }
-  work_.notify_all();
-  for (auto& t : threads_) t.join();
-}
-
-void SliceProducer::work(std::size_t /*worker*/) {
-  Generator gen(model_, motors_);
-  for (;;) {
-    std::uint64_t s = 0;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      work_.wait(lock, [&] { return stop_ || (claim_ < end_ && claim_ < released_ + window_); });
-      if (stop_) return;
-      s = claim_++;
-    }
-    const std::size_t k = static_cast<std::size_t>(s % window_);
-    std::exception_ptr error;
-    try {
-      generate_slice(gen, model_, seed_, s, slots_[k]);
-    } catch (...) {
-      error = std::current_exception();  // std::bad_alloc: handed to the consumer
-    }
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      slot_slice_[k] = s;
-      slot_done_[k] = 1;
-      slot_error_[k] = error;
-    }
-    ready_.notify_one();  // the consumer is the only thread waiting on ready_
-  }
-}
-
-const SliceRows& SliceProducer::acquire(std::uint64_t s) {
-  const std::size_t k = static_cast<std::size_t>(s % window_);
-  std::unique_lock<std::mutex> lock(mutex_);
-  ready_.wait(lock, [&] { return slot_done_[k] && slot_slice_[k] == s; });
-  if (slot_error_[k]) std::rethrow_exception(slot_error_[k]);
-  return slots_[k];
-}
-
-void SliceProducer::release(std::uint64_t s) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    slot_done_[static_cast<std::size_t>(s % window_)] = 0;
-    released_ = s + 1;
-  }
-  work_.notify_one();
+std::unique_ptr<SliceProducer> make_slice_producer(const Model& model,
+                                                   const std::vector<Motor>& motors,
+                                                   std::uint64_t seed, unsigned threads,
+                                                   std::uint64_t end_slice) {
+  const std::size_t workers = std::max(1u, threads);
+  // A few slices a worker: enough to ride out scheduling jitter, few enough that a count
+  // limit wastes little work (the slices made beyond it).
+  return std::make_unique<SliceProducer>(
+      workers, 4 * workers, end_slice, [&model, motors, seed]() -> SliceProducer::Generate {
+        auto gen = std::make_shared<Generator>(model, motors);
+        return [gen, &model, seed](std::uint64_t s, SliceRows& out) {
+          generate_slice(*gen, model, seed, s, out);
+        };
+      });
 }
 
 }  // namespace peptflow::sim::detail

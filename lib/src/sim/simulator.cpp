@@ -124,8 +124,7 @@ struct Simulator::Impl {
     const double end = timed ? *options.duration_ms : 0.0;
     const std::uint64_t last = end_slice();
     if (!producer)
-      producer = std::make_unique<detail::SliceProducer>(model, motors, options.seed,
-                                                         options.threads, last);
+      producer = detail::make_slice_producer(model, motors, options.seed, options.threads, last);
     std::size_t made = 0;
     while (made < want) {
       if (current >= last) {

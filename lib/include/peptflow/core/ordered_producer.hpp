@@ -1,0 +1,154 @@
+// peptflow/core/ordered_producer.hpp - worker threads that make items ahead of one consumer.
+//
+// The streaming companion of ThreadPool (parallel.hpp): where ThreadPool::run processes a
+// whole index range and returns, an OrderedProducer<Slot> keeps `threads` workers making
+// items 0, 1, ... below `end` while a consumer takes them one by one, in index order.
+// Generation and consumption overlap; the simulator's threaded mode uses it.
+//
+// Guarantees:
+// - Ordered results: acquire(i) returns item i; the consumer sees items in index order
+//   whatever worker made them, so the output is the same for every thread count as long as
+//   an item depends only on its index.
+// - Bounded memory: at most `window` items are made ahead of the consumer (items acquired
+//   and not yet released count); the slots are reused, so their buffers are too.
+// - Errors: an exception thrown while making item i (any type, std::bad_alloc included) is
+//   caught on the worker and rethrown by acquire(i); so is one thrown by the per-worker
+//   setup (make_worker), at the next acquire. Nothing reaches std::terminate.
+// - Cancellation: the destructor stops the workers (each finishes the item it is making)
+//   and joins them; items made and not acquired are discarded.
+// - One consumer thread calls acquire/release, in order: acquire(i), release(i), acquire(i+1)...
+#pragma once
+
+#include <algorithm>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace peptflow {
+
+/// Items made ahead of an in-order consumer by worker threads; see the file comment.
+template <class Slot>
+class OrderedProducer {
+ public:
+  /// Makes item `index` into `slot` (a reused slot: clear what it holds first).
+  using Generate = std::function<void(std::uint64_t index, Slot& slot)>;
+  /// Called once on each worker thread, before its first item: the worker's own generator
+  /// (per-worker state lives in what it captures, so it needs no lock).
+  using MakeWorker = std::function<Generate()>;
+
+  /// Starts `threads` workers (at least 1) making items [0, end), at most `window` (at
+  /// least 1) ahead of the consumer.
+  OrderedProducer(std::size_t threads, std::size_t window, std::uint64_t end,
+                  MakeWorker make_worker)
+      : end_(end),
+        window_(std::max<std::size_t>(1, window)),
+        make_worker_(std::move(make_worker)),
+        slots_(window_),
+        slot_index_(window_, 0),
+        slot_done_(window_, 0),
+        slot_error_(window_) {
+    const std::size_t n = std::max<std::size_t>(1, threads);
+    threads_.reserve(n);
+    try {
+      for (std::size_t w = 0; w < n; ++w) threads_.emplace_back([this] { work(); });
+    } catch (...) {
+      stop();
+      throw;
+    }
+  }
+  ~OrderedProducer() { stop(); }
+  OrderedProducer(const OrderedProducer&) = delete;
+  OrderedProducer& operator=(const OrderedProducer&) = delete;
+
+  /// Item `index` (< end), the next one not yet released: waits for it and rethrows the
+  /// exception its worker met. Valid until release(index).
+  const Slot& acquire(std::uint64_t index) {
+    const std::size_t k = static_cast<std::size_t>(index % window_);
+    std::unique_lock<std::mutex> lock(mutex_);
+    ready_.wait(lock, [&] { return (slot_done_[k] && slot_index_[k] == index) || setup_error_; });
+    if (slot_done_[k] && slot_index_[k] == index) {
+      if (slot_error_[k]) std::rethrow_exception(slot_error_[k]);
+      return slots_[k];
+    }
+    std::rethrow_exception(setup_error_);
+  }
+
+  /// Item `index` has been used; its slot goes back to the workers.
+  void release(std::uint64_t index) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      slot_done_[static_cast<std::size_t>(index % window_)] = 0;
+      released_ = index + 1;
+    }
+    work_.notify_one();
+  }
+
+ private:
+  void stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    work_.notify_all();
+    for (auto& t : threads_) t.join();
+  }
+
+  void work() {
+    Generate generate;
+    try {
+      generate = make_worker_();
+    } catch (...) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!setup_error_) setup_error_ = std::current_exception();
+      }
+      ready_.notify_all();
+      return;
+    }
+    for (;;) {
+      std::uint64_t index = 0;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        work_.wait(lock, [&] { return stop_ || (claim_ < end_ && claim_ < released_ + window_); });
+        if (stop_) return;
+        index = claim_++;
+      }
+      const std::size_t k = static_cast<std::size_t>(index % window_);
+      std::exception_ptr error;
+      try {
+        generate(index, slots_[k]);
+      } catch (...) {
+        error = std::current_exception();  // std::bad_alloc too: handed to the consumer
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        slot_index_[k] = index;
+        slot_done_[k] = 1;
+        slot_error_[k] = error;
+      }
+      ready_.notify_all();  // only the consumer waits on ready_
+    }
+  }
+
+  std::uint64_t end_;
+  std::size_t window_;
+  MakeWorker make_worker_;
+  std::vector<Slot> slots_;
+  std::vector<std::uint64_t> slot_index_;  // the item a slot holds, once done
+  std::vector<char> slot_done_;
+  std::vector<std::exception_ptr> slot_error_;
+  std::exception_ptr setup_error_;
+  std::mutex mutex_;
+  std::condition_variable work_, ready_;
+  std::uint64_t claim_ = 0, released_ = 0;
+  bool stop_ = false;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace peptflow
