@@ -1,4 +1,5 @@
-// peptflow/core/parallel.hpp - the one parallel-execution helper every stage uses.
+// peptflow/core/parallel.hpp - the parallel-execution helper for index ranges (ThreadPool).
+// Its streaming companion, OrderedProducer (ordered_producer.hpp), feeds an in-order consumer.
 //
 // A ThreadPool is owned and sized by its caller (no global pool): a stage that runs many
 // parallel steps (a reconstruction over chunks, the simulator's rounds) keeps one pool and
