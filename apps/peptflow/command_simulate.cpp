@@ -6,7 +6,6 @@
 #include <chrono>
 #include <map>
 #include <numbers>
-#include <optional>
 
 #include "cli_options.hpp"
 #include "commands.hpp"
@@ -99,14 +98,11 @@ std::string describe(const sim::SimulationOptions& o, const sim::Scene& scene) {
   return text;
 }
 
-}  // namespace
-
-int run_simulate(const std::vector<std::string>& args) {
-  const sim::CameraOptions defaults;
+/// The flags of `peptflow simulate`, parsed (the library options filled where they map
+/// one to one; the rest is turned into them by apply_camera_flags and build_scene).
+struct SimulateFlags {
   sim::SimulationOptions options;
   sim::TofOptions tof;
-  tof.fwhm_ps = 0.0;  // 0: no time of flight (the flag's default)
-  sim::CameraOptions& cam = options.camera;
   std::string scene_kind = "circle", position, centre, axis = "0,0,1", trajectory, output, truth;
   std::vector<std::string> tracer_specs;
   std::string rate_model = "geometric", geometry = "faces";
@@ -116,29 +112,36 @@ int run_simulate(const std::vector<std::string>& args) {
   double duration = 0.0;
   std::size_t chunk = 1 << 16;
   unsigned threads = 0;  // all cores: the output is the same for every count
+  po::variables_map vm;
+};
 
+/// Parses the command line into `f` (which the option descriptions point into).
+void parse_simulate_flags(const std::vector<std::string>& args, SimulateFlags& f) {
+  const sim::CameraOptions defaults;
+  f.tof.fwhm_ps = 0.0;  // 0: no time of flight (the flag's default)
+  sim::CameraOptions& cam = f.options.camera;
   // clang-format off
   po::options_description visible("options");
   po::options_description scene_opts("scene (one tracer; or --tracer, repeatable)");
   scene_opts.add_options()
-      ("scene", po::value(&scene_kind)->default_value(scene_kind), "static, circle or trajectory")
-      ("position", po::value(&position), "static: X,Y,Z in mm (default: centre of the field of view)")
-      ("centre", po::value(&centre), "circle: centre X,Y,Z in mm (default: centre of the field of view)")
-      ("radius", po::value(&radius)->default_value(radius), "circle: radius (mm)")
-      ("rev-per-s", po::value(&rev_per_s)->default_value(rev_per_s), "circle: revolutions per second")
+      ("scene", po::value(&f.scene_kind)->default_value(f.scene_kind), "static, circle or trajectory")
+      ("position", po::value(&f.position), "static: X,Y,Z in mm (default: centre of the field of view)")
+      ("centre", po::value(&f.centre), "circle: centre X,Y,Z in mm (default: centre of the field of view)")
+      ("radius", po::value(&f.radius)->default_value(f.radius), "circle: radius (mm)")
+      ("rev-per-s", po::value(&f.rev_per_s)->default_value(f.rev_per_s), "circle: revolutions per second")
       ("rpm", po::value<double>(), "circle: revolutions per minute (instead of --rev-per-s)")
-      ("axis", po::value(&axis)->default_value(axis), "circle: axis X,Y,Z (counter-clockwise about it)")
-      ("phase-deg", po::value(&phase_deg)->default_value(phase_deg), "circle: angle at t = 0 (degrees)")
-      ("trajectory", po::value(&trajectory),
+      ("axis", po::value(&f.axis)->default_value(f.axis), "circle: axis X,Y,Z (counter-clockwise about it)")
+      ("phase-deg", po::value(&f.phase_deg)->default_value(f.phase_deg), "circle: angle at t = 0 (degrees)")
+      ("trajectory", po::value(&f.trajectory),
        "trajectory: location file (CSV/HDF5: t,x,y,z[,tracer]); one tracer per `tracer` value")
-      ("tracer", po::value(&tracer_specs)->composing(),
+      ("tracer", po::value(&f.tracer_specs)->composing(),
        "a tracer, e.g. \"circle centre=300,250,300 radius=60 rpm=42 activity=2\", "
        "\"static position=300,250,300\", \"trajectory file=F tracer=2\"; repeat for several");
   po::options_description camera_opts(
       "camera (faces: at z = 0 and z = separation, [0,width] x [0,height]; ring: the cylinder "
       "x^2 + y^2 = radius^2, |z| <= length / 2, the ECAT HR++ frame)");
   camera_opts.add_options()
-      ("camera", po::value(&geometry)->default_value(geometry),
+      ("camera", po::value(&f.geometry)->default_value(f.geometry),
        "faces (two parallel faces, ADAC Forte) or ring (Siemens ECAT HR++ of PEPT Cape Town)")
       ("ring-radius", po::value(&cam.ring_radius_mm)->default_value(defaults.ring_radius_mm),
        "ring: radius of the detector cylinder (mm; HR++: 412 + 7 mm depth of interaction)")
@@ -151,10 +154,10 @@ int run_simulate(const std::vector<std::string>& args) {
       ("height", po::value(&cam.face_height_mm)->default_value(defaults.face_height_mm), "face extent in y (mm)")
       ("blur-fwhm", po::value(&cam.blur_fwhm_mm)->default_value(defaults.blur_fwhm_mm, "9.419 (sigma 4)"),
        "endpoint blur FWHM on each face axis (mm)")
-      ("blur-sigma", po::value(&blur_sigma), "endpoint blur as sigma (mm), instead of --blur-fwhm")
+      ("blur-sigma", po::value(&f.blur_sigma), "endpoint blur as sigma (mm), instead of --blur-fwhm")
       ("rate", po::value(&cam.lor_rate_per_s)->default_value(defaults.lor_rate_per_s),
        "recorded LoRs/s with the tracers at the centre of the field of view")
-      ("rate-model", po::value(&rate_model)->default_value(rate_model),
+      ("rate-model", po::value(&f.rate_model)->default_value(f.rate_model),
        "geometric: the rate follows the acceptance at the tracers (--rate at the centre); "
        "constant: always --rate, with exactly the given fractions")
       ("scatter-fraction", po::value(&cam.scatter_fraction)->default_value(defaults.scatter_fraction, "0.1"),
@@ -165,23 +168,23 @@ int run_simulate(const std::vector<std::string>& args) {
        "largest Compton angle the energy window accepts (degrees)")
       ("positron-range", po::value(&cam.positron_range_mm)->default_value(0.0),
        "mean 3-D positron range (mm); 0 = off")
-      ("tof-fwhm-ps", po::value(&tof.fwhm_ps)->default_value(0.0),
+      ("tof-fwhm-ps", po::value(&f.tof.fwhm_ps)->default_value(0.0),
        "time of flight: coincidence timing resolution (FWHM, ps) of the column tof_dt = t2 - t1 "
        "written with the LoRs; 0 = none");
   visible.add_options()
-      ("output,o", po::value(&output), "LoR file: .csv or .h5 (without: generate, count and time only)")
-      ("truth", po::value(&truth), "ground-truth location file: .csv or .h5")
-      ("duration-ms", po::value(&duration), "simulated time (ms)")
-      ("lors", po::value(&lors), "number of LoRs")
-      ("seed", po::value(&options.seed)->default_value(options.seed), "random seed (same seed, same output)")
-      ("truth-interval-ms", po::value(&truth_interval)->default_value(truth_interval),
+      ("output,o", po::value(&f.output), "LoR file: .csv or .h5 (without: generate, count and time only)")
+      ("truth", po::value(&f.truth), "ground-truth location file: .csv or .h5")
+      ("duration-ms", po::value(&f.duration), "simulated time (ms)")
+      ("lors", po::value(&f.lors), "number of LoRs")
+      ("seed", po::value(&f.options.seed)->default_value(f.options.seed), "random seed (same seed, same output)")
+      ("truth-interval-ms", po::value(&f.truth_interval)->default_value(f.truth_interval),
        "interval of the ground-truth samples (ms)")
-      ("chunk", po::value(&chunk)->default_value(chunk), "LoRs per chunk while streaming")
-      ("threads", po::value(&threads)->default_value(threads),
+      ("chunk", po::value(&f.chunk)->default_value(f.chunk), "LoRs per chunk while streaming")
+      ("threads", po::value(&f.threads)->default_value(f.threads),
        "threads generating LoRs (0 = all cores; the output does not depend on it)");
   visible.add(scene_opts).add(camera_opts);
   // clang-format on
-  const po::variables_map vm = parse_command_line(
+  f.vm = parse_command_line(
       "simulate", "[options] [-o LORS] [--truth TRUTH]",
       "Simulates the LoRs a positron camera (two faces, or a ring with --camera ring)\n"
       "records from tracers (static, on a circle, along a trajectory; several with\n"
@@ -190,15 +193,21 @@ int run_simulate(const std::vector<std::string>& args) {
       "`origin` column (k: true LoR of tracer k, -k: scattered, 0: random) and the ground\n"
       "truth (t,x,y,z,error=0,n_used=0,tracer,vx,vy,vz). Same seed, same output.",
       visible, po::options_description(), po::positional_options_description(), args);
-  if (chunk == 0) throw UsageError{"simulate: option '--chunk' must be at least 1"};
+  if (f.chunk == 0) throw UsageError{"simulate: option '--chunk' must be at least 1"};
+}
 
+/// The camera flags that do not map one to one onto CameraOptions, and their conflicts.
+void apply_camera_flags(SimulateFlags& f) {
+  const po::variables_map& vm = f.vm;
+  sim::SimulationOptions& options = f.options;
+  sim::CameraOptions& cam = options.camera;
   if (vm.count("blur-sigma")) {
     if (!vm["blur-fwhm"].defaulted())
       throw OptionError("--blur-sigma", "give --blur-fwhm or --blur-sigma, not both");
-    cam.blur_fwhm_mm = blur_sigma / sim::kSigmaPerFwhm;
+    cam.blur_fwhm_mm = f.blur_sigma / sim::kSigmaPerFwhm;
   }
-  cam.rate_model = sim::rate_model_from_string(rate_model.c_str(), "--rate-model");
-  cam.geometry = sim::camera_geometry_from_string(geometry.c_str(), "--camera");
+  cam.rate_model = sim::rate_model_from_string(f.rate_model.c_str(), "--rate-model");
+  cam.geometry = sim::camera_geometry_from_string(f.geometry.c_str(), "--camera");
   if (cam.geometry == sim::CameraGeometry::ring)
     for (const char* flag : {"separation", "width", "height"})
       if (!vm[flag].defaulted())
@@ -207,43 +216,49 @@ int run_simulate(const std::vector<std::string>& args) {
     for (const char* flag : {"ring-radius", "ring-length", "ring-fov-radius"})
       if (!vm[flag].defaulted())
         throw OptionError(std::string("--") + flag, "is a ring option; give --camera ring");
-  if (vm.count("duration-ms")) options.duration_ms = duration;
-  if (vm.count("lors")) options.max_lors = lors;
-  options.threads = static_cast<unsigned>(resolve_threads(threads));
+  if (vm.count("duration-ms")) options.duration_ms = f.duration;
+  if (vm.count("lors")) options.max_lors = f.lors;
+  options.threads = static_cast<unsigned>(resolve_threads(f.threads));
+}
 
+/// The scene of --tracer or --scene and its flags; sets the duration of an unlimited run
+/// of trajectories to their end.
+sim::Scene build_scene(SimulateFlags& f) {
+  const po::variables_map& vm = f.vm;
+  sim::SimulationOptions& options = f.options;
+  const Eigen::Vector3d fov_centre = options.camera.centre();
   sim::Scene scene;
-  const Eigen::Vector3d fov_centre = cam.centre();
-  if (!tracer_specs.empty()) {
+  if (!f.tracer_specs.empty()) {
     if (!vm["scene"].defaulted())
       throw OptionError("--tracer", "give --scene or --tracer, not both");
-    for (const auto& spec : tracer_specs)
+    for (const auto& spec : f.tracer_specs)
       scene.tracers.push_back(sim::parse_tracer(spec, "--tracer"));
-  } else if (scene_kind == "static") {
+  } else if (f.scene_kind == "static") {
     sim::StaticPoint s;
-    s.position = position.empty() ? fov_centre : sim::parse_vector3(position, "--position");
+    s.position = f.position.empty() ? fov_centre : sim::parse_vector3(f.position, "--position");
     scene.tracers.push_back({s, 1.0});
-  } else if (scene_kind == "circle") {
+  } else if (f.scene_kind == "circle") {
     sim::Circle c;
-    c.centre = centre.empty() ? fov_centre : sim::parse_vector3(centre, "--centre");
-    c.radius_mm = radius;
-    c.rev_per_s = rev_per_s;
+    c.centre = f.centre.empty() ? fov_centre : sim::parse_vector3(f.centre, "--centre");
+    c.radius_mm = f.radius;
+    c.rev_per_s = f.rev_per_s;
     if (vm.count("rpm")) {
       if (!vm["rev-per-s"].defaulted())
         throw OptionError("--rpm", "give --rpm or --rev-per-s, not both");
       c.rev_per_s = vm["rpm"].as<double>() / 60.0;
     }
-    c.axis = sim::parse_vector3(axis, "--axis");
-    c.phase_rad = phase_deg * std::numbers::pi / 180.0;
+    c.axis = sim::parse_vector3(f.axis, "--axis");
+    c.phase_rad = f.phase_deg * std::numbers::pi / 180.0;
     scene.tracers.push_back({c, 1.0});
-  } else if (scene_kind == "trajectory") {
-    if (trajectory.empty())
+  } else if (f.scene_kind == "trajectory") {
+    if (f.trajectory.empty())
       throw OptionError("--trajectory", "the trajectory scene needs a location file");
-    const LocationBatch locations = io::read_all_locations({std::filesystem::path(trajectory)});
+    const LocationBatch locations = io::read_all_locations({std::filesystem::path(f.trajectory)});
     for (auto& t : sim::trajectories_from_locations(locations, "--trajectory"))
       scene.tracers.push_back({std::move(t), 1.0});
   } else {
     throw OptionError("--scene",
-                      fmt::format("unknown scene '{}' (static, circle, trajectory)", scene_kind));
+                      fmt::format("unknown scene '{}' (static, circle, trajectory)", f.scene_kind));
   }
   if (!options.duration_ms && !options.max_lors) {
     // A trajectory defines its own length; other scenes need a limit.
@@ -259,71 +274,107 @@ int run_simulate(const std::vector<std::string>& args) {
       throw OptionError("--duration-ms", "give --duration-ms or --lors (how much to simulate)");
     options.duration_ms = end;
   }
+  return scene;
+}
 
-  std::optional<sim::Simulator> simulator;
-  tof.seed = options.seed;  // same seed, same output, timing noise included
-  if (tof.fwhm_ps != 0.0) {
+/// The simulator of the scene and options, option errors named by their flags (the time of
+/// flight and truth options checked too, before any work).
+sim::Simulator make_simulator(SimulateFlags& f, const sim::Scene& scene) {
+  f.tof.seed = f.options.seed;  // same seed, same output, timing noise included
+  if (f.tof.fwhm_ps != 0.0) {
     try {
-      tof.validate();
+      f.tof.validate();
     } catch (const OptionError& e) {
       throw OptionError("--tof-fwhm-ps", e.reason());
     }
   }
   try {
-    simulator.emplace(scene, options);
-    if (!truth.empty()) sim::TruthOptions{truth_interval, 0.0}.validate();
+    sim::Simulator simulator(scene, f.options);
+    if (!f.truth.empty()) sim::TruthOptions{f.truth_interval, 0.0}.validate();
+    return simulator;
   } catch (const OptionError& e) {
-    rethrow_as_flag(e, tracer_specs.empty());
+    rethrow_as_flag(e, f.tracer_specs.empty());
   }
+}
 
+/// The writers' options: provenance, the face separation; bad output extensions fail here.
+io::WriteOptions write_options(const SimulateFlags& f, const sim::Scene& scene) {
+  const sim::CameraOptions& cam = f.options.camera;
   io::WriteOptions wopts;
   wopts.provenance.command = "peptflow simulate";
-  wopts.provenance.options = describe(options, scene);
-  if (tof.fwhm_ps > 0.0) wopts.provenance.options += fmt::format(" tof_fwhm_ps={}", tof.fwhm_ps);
+  wopts.provenance.options = describe(f.options, scene);
+  if (f.tof.fwhm_ps > 0.0)
+    wopts.provenance.options += fmt::format(" tof_fwhm_ps={}", f.tof.fwhm_ps);
   if (cam.geometry == sim::CameraGeometry::faces) wopts.separation_mm = cam.separation_mm;
-  if (!output.empty()) io::output_format(output, wopts);  // bad extension: fail before work
-  if (!truth.empty()) io::output_format(truth, wopts);
+  if (!f.output.empty()) io::output_format(f.output, wopts);  // bad extension: fail before work
+  if (!f.truth.empty()) io::output_format(f.truth, wopts);
+  return wopts;
+}
 
+/// What the LoR loop reports: the time of the last LoR and the wall time it took.
+struct LoopResult {
+  double last_t = 0.0;
+  double seconds = 0.0;
+};
+
+/// Streams the LoRs (time of flight added) into the LoR file, if any, and commits it.
+LoopResult run_lor_loop(const SimulateFlags& f, sim::Simulator& simulator,
+                        const io::WriteOptions& wopts) {
   std::unique_ptr<io::LorWriter> writer;
-  if (!output.empty()) writer = io::create_lor_writer(output, wopts);
+  if (!f.output.empty()) writer = io::create_lor_writer(f.output, wopts);
   const auto start = std::chrono::steady_clock::now();
   LorBatch batch;
-  double last_t = 0.0;
+  LoopResult result;
   std::uint64_t rows_made = 0;
-  while (simulator->next(batch, chunk)) {
+  while (simulator.next(batch, f.chunk)) {
     check_interrupted();
-    if (tof.fwhm_ps > 0.0) sim::add_time_of_flight(batch, simulator->scene(), tof, rows_made);
+    if (f.tof.fwhm_ps > 0.0) sim::add_time_of_flight(batch, simulator.scene(), f.tof, rows_made);
     rows_made += batch.size();
-    last_t = batch(batch.size() - 1, LorBatch::t);
+    result.last_t = batch(batch.size() - 1, LorBatch::t);
     if (writer) writer->write(batch);
   }
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   check_interrupted();
   if (writer) writer->commit();
+  return result;
+}
 
-  const sim::SimulationSummary& s = simulator->summary();
+/// Writes the ground truth up to the end of the run.
+void write_truth(const SimulateFlags& f, const sim::Scene& scene, const io::WriteOptions& wopts,
+                 double last_t) {
+  const double end = f.options.duration_ms ? *f.options.duration_ms : last_t;
+  sim::TruthStream stream(scene, sim::TruthOptions{f.truth_interval, end});
+  auto truth_writer = io::create_location_writer(f.truth, wopts);
+  LocationBatch rows;
+  std::uint64_t n = 0;
+  while (stream.next(rows, f.chunk)) {
+    check_interrupted();
+    truth_writer->write(rows);
+    n += rows.size();
+  }
+  truth_writer->commit();
+  fmt::print("wrote {} true locations to {}\n", n, f.truth);
+}
+
+}  // namespace
+
+int run_simulate(const std::vector<std::string>& args) {
+  SimulateFlags f;
+  parse_simulate_flags(args, f);
+  apply_camera_flags(f);
+  const sim::Scene scene = build_scene(f);
+  sim::Simulator simulator = make_simulator(f, scene);
+  const io::WriteOptions wopts = write_options(f, scene);
+  const LoopResult loop = run_lor_loop(f, simulator, wopts);
+
+  const sim::SimulationSummary& s = simulator.summary();
   fmt::print(
       "simulated {} LoRs ({} true, {} scattered, {} random) over {:.6g} ms in {:.3f} s "
       "({:.3g} LoRs/s)\n",
-      s.lors(), s.true_lors, s.scattered_lors, s.random_lors, s.time_ms, seconds,
-      seconds > 0 ? static_cast<double>(s.lors()) / seconds : 0.0);
-  if (writer) fmt::print("wrote {} LoRs to {}\n", s.lors(), output);
-
-  if (!truth.empty()) {
-    const double end = options.duration_ms ? *options.duration_ms : last_t;
-    sim::TruthStream stream(scene, sim::TruthOptions{truth_interval, end});
-    auto truth_writer = io::create_location_writer(truth, wopts);
-    LocationBatch rows;
-    std::uint64_t n = 0;
-    while (stream.next(rows, chunk)) {
-      check_interrupted();
-      truth_writer->write(rows);
-      n += rows.size();
-    }
-    truth_writer->commit();
-    fmt::print("wrote {} true locations to {}\n", n, truth);
-  }
+      s.lors(), s.true_lors, s.scattered_lors, s.random_lors, s.time_ms, loop.seconds,
+      loop.seconds > 0 ? static_cast<double>(s.lors()) / loop.seconds : 0.0);
+  if (!f.output.empty()) fmt::print("wrote {} LoRs to {}\n", s.lors(), f.output);
+  if (!f.truth.empty()) write_truth(f, scene, wopts, loop.last_t);
   return 0;
 }
 
