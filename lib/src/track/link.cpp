@@ -312,23 +312,20 @@ class Linker {
   std::vector<double> cost_;
 };
 
-}  // namespace
-
-LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options) {
-  options.validate();
-  LinkResult result;
-  LinkSummary& s = result.summary;
-  s.input_rows = in.size();
-  const std::vector<std::size_t> order = detail::time_order(in);
-
-  Linker linker(in, options);
-  std::vector<Stage1Track> all = linker.run(order, s);
-
-  // Noise: tracks too short to be a tracer. Their rows, and those taken inside crossings,
-  // may be filled in later.
+/// Stage 1's tracks cut into segments: pieces of tracks long enough to be a tracer, the
+/// next piece of each (-1: none), and the rows left over (noise tracks, crossings).
+struct Segments {
   std::vector<std::vector<std::size_t>> segs;
   std::vector<long> forced_next;  // a track's pieces are one tracer: linked in order
   std::vector<std::size_t> orphans;
+};
+
+/// Noise: tracks too short to be a tracer. Their rows, and those taken inside crossings,
+/// may be filled in later.
+Segments split_noise(std::vector<Stage1Track>& all, const LinkOptions& options, LinkSummary& s) {
+  Segments out;
+  auto& segs = out.segs;
+  auto& orphans = out.orphans;
   for (auto& tr : all) {
     if (tr.rows < static_cast<std::size_t>(options.min_segment_points)) {
       ++s.noise_segments;
@@ -341,101 +338,116 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
     s.dropped_noise_rows += tr.amb.size();
     for (std::size_t k = 0; k < tr.pieces.size(); ++k) {
       segs.push_back(std::move(tr.pieces[k]));
-      forced_next.push_back(k + 1 < tr.pieces.size() ? static_cast<long>(segs.size()) : -1);
+      out.forced_next.push_back(k + 1 < tr.pieces.size() ? static_cast<long>(segs.size()) : -1);
     }
   }
-  s.segments = segs.size();
-  all.clear();
-  s.clutter_rows = linker.clutter().size();
-  // Segments in order of their start time (pieces of one track were pushed in order).
+  return out;
+}
+
+/// Segments in order of their start time (pieces of one track were pushed in order).
+void sort_by_start(const LocationBatch& in, Segments& g) {
+  auto& segs = g.segs;
   const std::size_t ns = segs.size();
   std::vector<std::size_t> by_start(ns);
   for (std::size_t k = 0; k < ns; ++k) by_start[k] = k;
   std::stable_sort(by_start.begin(), by_start.end(), [&](std::size_t a, std::size_t b) {
     return in(segs[a].front(), LocationBatch::t) < in(segs[b].front(), LocationBatch::t);
   });
-  {
-    std::vector<std::size_t> rank(ns);
-    for (std::size_t k = 0; k < ns; ++k) rank[by_start[k]] = k;
-    std::vector<std::vector<std::size_t>> sorted(ns);
-    std::vector<long> fn(ns, -1);
-    for (std::size_t k = 0; k < ns; ++k) {
-      sorted[rank[k]] = std::move(segs[k]);
-      if (forced_next[k] >= 0)
-        fn[rank[k]] = static_cast<long>(rank[static_cast<std::size_t>(forced_next[k])]);
-    }
-    segs = std::move(sorted);
-    forced_next = std::move(fn);
+  std::vector<std::size_t> rank(ns);
+  for (std::size_t k = 0; k < ns; ++k) rank[by_start[k]] = k;
+  std::vector<std::vector<std::size_t>> sorted(ns);
+  std::vector<long> fn(ns, -1);
+  for (std::size_t k = 0; k < ns; ++k) {
+    sorted[rank[k]] = std::move(segs[k]);
+    if (g.forced_next[k] >= 0)
+      fn[rank[k]] = static_cast<long>(rank[static_cast<std::size_t>(g.forced_next[k])]);
   }
-  std::vector<SegEnds> ends(ns);
-  for (std::size_t k = 0; k < ns; ++k) ends[k] = detail::seg_ends(in, segs[k], options);
+  segs = std::move(sorted);
+  g.forced_next = std::move(fn);
+}
 
-  // Stage 2: gated re-linking into chains; stage 3: exactly expected_tracers ids.
-  std::vector<std::vector<std::size_t>> ids = detail::merge_into_ids(
-      detail::relink_chains(ends, forced_next, options, s), ends, options, s);
+/// Fills the orphans [first, last) of one frame (time tf) into the gaps of the ids
+/// (see fill_gaps).
+void fill_frame(const LocationBatch& in, const std::vector<std::vector<std::size_t>>& ids,
+                const std::vector<SegEnds>& ends, const std::vector<std::size_t>& orphans,
+                std::size_t i, std::size_t j, const LinkOptions& options, LinkSummary& s,
+                std::vector<std::vector<std::size_t>>& extra_rows) {
+  // Candidate ids: a gap of the id covers the frame's times.
+  std::vector<std::size_t> cand_ids;
+  std::vector<std::pair<std::size_t, std::size_t>> cand_gap;  // (piece before, after)
+  const double tf = in(orphans[i], LocationBatch::t);
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const auto& p = ids[k];
+    for (std::size_t g = 0; g + 1 < p.size(); ++g)
+      if (ends[p[g]].te < tf && ends[p[g + 1]].ts > tf) {
+        cand_ids.push_back(k);
+        cand_gap.emplace_back(p[g], p[g + 1]);
+        break;
+      }
+  }
+  if (cand_ids.empty()) return;
+  const int rows = static_cast<int>(cand_ids.size()), cols = static_cast<int>(j - i);
+  std::vector<double> c(static_cast<std::size_t>(rows) * cols);
+  const double lim = options.max_jump_mm * options.max_jump_mm;
+  for (int r = 0; r < rows; ++r)
+    for (int q = 0; q < cols; ++q) {
+      const std::size_t row = orphans[i + q];
+      const Vec3 x =
+          bridge(ends[cand_gap[r].first], ends[cand_gap[r].second], in(row, LocationBatch::t));
+      c[static_cast<std::size_t>(r) * cols + q] = (position(in, row) - x).squaredNorm();
+    }
+  // Where two bridges pass closer than crossing_mm, which tracer a location
+  // belongs to is noise: those locations stay unassigned (dropped, counted).
+  std::vector<char> clear(cand_ids.size(), 1);
+  if (options.crossing_mm > 0.0)
+    for (std::size_t r = 0; r < cand_ids.size(); ++r)
+      for (std::size_t r2 = 0; r2 < cand_ids.size(); ++r2) {
+        if (r2 == r) continue;
+        const Vec3 x1 = bridge(ends[cand_gap[r].first], ends[cand_gap[r].second], tf);
+        const Vec3 x2 = bridge(ends[cand_gap[r2].first], ends[cand_gap[r2].second], tf);
+        if ((x1 - x2).norm() < options.crossing_mm) clear[r] = 0;
+      }
+  const auto match = detail::assign_with_dummies(c, rows, cols, 0.0, 2.0 * lim + 1.0, lim);
+  for (int r = 0; r < rows; ++r)
+    if (match[r] >= 0 && clear[r]) {
+      extra_rows[cand_ids[r]].push_back(orphans[i + match[r]]);
+      ++s.filled_rows;
+    }
+}
 
-  // Fill: locations of noise segments that fall in a gap between two consecutive pieces
-  // of one id (typically the points of a crossing) join the id whose bridge (cubic
-  // Hermite from the piece end to the next piece start) passes within max_jump_mm; per
-  // frame jointly optimal, at most one per id.
+/// Fill: locations of noise segments that fall in a gap between two consecutive pieces
+/// of one id (typically the points of a crossing) join the id whose bridge (cubic
+/// Hermite from the piece end to the next piece start) passes within max_jump_mm; per
+/// frame jointly optimal, at most one per id. Returns each id's extra rows.
+std::vector<std::vector<std::size_t>> fill_gaps(const LocationBatch& in,
+                                                const std::vector<std::vector<std::size_t>>& ids,
+                                                const std::vector<SegEnds>& ends,
+                                                std::vector<std::size_t>& orphans,
+                                                const std::vector<std::uint64_t>& frame_of,
+                                                const LinkOptions& options, LinkSummary& s) {
   std::vector<std::vector<std::size_t>> extra_rows(ids.size());
-  if (!orphans.empty()) {
-    const auto& frame_of = linker.frame_of_row();
-    std::sort(orphans.begin(), orphans.end(), [&](std::size_t a, std::size_t b) {
-      return std::make_pair(frame_of[a], a) < std::make_pair(frame_of[b], b);
-    });
-    std::size_t i = 0;
-    while (i < orphans.size()) {
-      std::size_t j = i;
-      while (j < orphans.size() && frame_of[orphans[j]] == frame_of[orphans[i]]) ++j;
-      // Candidate ids: a gap of the id covers the frame's times.
-      std::vector<std::size_t> cand_ids;
-      std::vector<std::pair<std::size_t, std::size_t>> cand_gap;  // (piece before, after)
-      const double tf = in(orphans[i], LocationBatch::t);
-      for (std::size_t k = 0; k < ids.size(); ++k) {
-        const auto& p = ids[k];
-        for (std::size_t g = 0; g + 1 < p.size(); ++g)
-          if (ends[p[g]].te < tf && ends[p[g + 1]].ts > tf) {
-            cand_ids.push_back(k);
-            cand_gap.emplace_back(p[g], p[g + 1]);
-            break;
-          }
-      }
-      if (!cand_ids.empty()) {
-        const int rows = static_cast<int>(cand_ids.size()), cols = static_cast<int>(j - i);
-        std::vector<double> c(static_cast<std::size_t>(rows) * cols);
-        const double lim = options.max_jump_mm * options.max_jump_mm;
-        for (int r = 0; r < rows; ++r)
-          for (int q = 0; q < cols; ++q) {
-            const std::size_t row = orphans[i + q];
-            const Vec3 x = bridge(ends[cand_gap[r].first], ends[cand_gap[r].second],
-                                  in(row, LocationBatch::t));
-            c[static_cast<std::size_t>(r) * cols + q] = (position(in, row) - x).squaredNorm();
-          }
-        // Where two bridges pass closer than crossing_mm, which tracer a location
-        // belongs to is noise: those locations stay unassigned (dropped, counted).
-        std::vector<char> clear(cand_ids.size(), 1);
-        if (options.crossing_mm > 0.0)
-          for (std::size_t r = 0; r < cand_ids.size(); ++r)
-            for (std::size_t r2 = 0; r2 < cand_ids.size(); ++r2) {
-              if (r2 == r) continue;
-              const Vec3 x1 = bridge(ends[cand_gap[r].first], ends[cand_gap[r].second], tf);
-              const Vec3 x2 = bridge(ends[cand_gap[r2].first], ends[cand_gap[r2].second], tf);
-              if ((x1 - x2).norm() < options.crossing_mm) clear[r] = 0;
-            }
-        const auto match = detail::assign_with_dummies(c, rows, cols, 0.0, 2.0 * lim + 1.0, lim);
-        for (int r = 0; r < rows; ++r)
-          if (match[r] >= 0 && clear[r]) {
-            extra_rows[cand_ids[r]].push_back(orphans[i + match[r]]);
-            ++s.filled_rows;
-          }
-      }
-      i = j;
-    }
-    s.dropped_noise_rows -= s.filled_rows;
+  if (orphans.empty()) return extra_rows;
+  std::sort(orphans.begin(), orphans.end(), [&](std::size_t a, std::size_t b) {
+    return std::make_pair(frame_of[a], a) < std::make_pair(frame_of[b], b);
+  });
+  std::size_t i = 0;
+  while (i < orphans.size()) {
+    std::size_t j = i;
+    while (j < orphans.size() && frame_of[orphans[j]] == frame_of[orphans[i]]) ++j;
+    fill_frame(in, ids, ends, orphans, i, j, options, s, extra_rows);
+    i = j;
   }
+  s.dropped_noise_rows -= s.filled_rows;
+  return extra_rows;
+}
 
-  // Number the ids by first appearance in time; label rows; output in time order.
+/// Numbers the ids by first appearance in time, labels their rows and outputs the labelled
+/// rows in time order (`order`) with the `tracer` column.
+void label_rows(const LocationBatch& in, const std::vector<std::size_t>& order,
+                const std::vector<std::vector<std::size_t>>& segs,
+                const std::vector<std::vector<std::size_t>>& ids,
+                const std::vector<std::vector<std::size_t>>& extra_rows,
+                const std::vector<SegEnds>& ends, LinkResult& result) {
   std::vector<std::pair<double, std::size_t>> first_t;
   for (std::size_t k = 0; k < ids.size(); ++k) {
     double t = std::numeric_limits<double>::infinity();
@@ -456,7 +468,35 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
   result.locations = detail::take_rows(in, keep, {"tracer"});
   auto& col = result.locations.extras()[result.locations.add_extra("tracer")].values;
   for (std::size_t k = 0; k < keep.size(); ++k) col[k] = label[keep[k]];
-  s.assigned_rows = keep.size();
+  result.summary.assigned_rows = keep.size();
+}
+
+}  // namespace
+
+LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options) {
+  options.validate();
+  LinkResult result;
+  LinkSummary& s = result.summary;
+  s.input_rows = in.size();
+  const std::vector<std::size_t> order = detail::time_order(in);
+
+  Linker linker(in, options);
+  std::vector<Stage1Track> all = linker.run(order, s);
+  Segments g = split_noise(all, options, s);
+  s.segments = g.segs.size();
+  all.clear();
+  s.clutter_rows = linker.clutter().size();
+  sort_by_start(in, g);
+  const std::size_t ns = g.segs.size();
+  std::vector<SegEnds> ends(ns);
+  for (std::size_t k = 0; k < ns; ++k) ends[k] = detail::seg_ends(in, g.segs[k], options);
+
+  // Stage 2: gated re-linking into chains; stage 3: exactly expected_tracers ids.
+  std::vector<std::vector<std::size_t>> ids = detail::merge_into_ids(
+      detail::relink_chains(ends, g.forced_next, options, s), ends, options, s);
+  const std::vector<std::vector<std::size_t>> extra_rows =
+      fill_gaps(in, ids, ends, g.orphans, linker.frame_of_row(), options, s);
+  label_rows(in, order, g.segs, ids, extra_rows, ends, result);
   s.tracers = static_cast<int>(ids.size());
   return result;
 }
