@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "peptflow/core/error.hpp"
 #include "peptflow/io/reader.hpp"
 
 namespace peptflow::test {
@@ -52,5 +53,16 @@ class MemoryReader final : public io::BatchReader<Batch> {
   std::size_t pos_ = 0;
   io::SourceInfo info_;
 };
+
+/// The option an OptionError thrown by f() names, or "(no error)" when f() throws none.
+template <class F>
+std::string option_error_name(F&& f) {
+  try {
+    f();
+  } catch (const OptionError& e) {
+    return e.option();
+  }
+  return "(no error)";
+}
 
 }  // namespace peptflow::test

@@ -23,6 +23,7 @@
 using namespace peptflow;
 using namespace peptflow::sim;
 using Eigen::Vector3d;
+using peptflow::test::option_error_name;
 
 namespace {
 
@@ -52,16 +53,6 @@ double line_axis_distance(const LorBatch& b, std::size_t i) {
   const double ax = b(i, LorBatch::x1), ay = b(i, LorBatch::y1);
   const double bx = b(i, LorBatch::x2), by = b(i, LorBatch::y2);
   return std::abs(ax * by - ay * bx) / std::hypot(bx - ax, by - ay);
-}
-
-template <class F>
-std::string option_error_name(F&& f) {
-  try {
-    f();
-  } catch (const OptionError& e) {
-    return e.option();
-  }
-  return "(no error)";
 }
 
 }  // namespace

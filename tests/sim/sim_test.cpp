@@ -20,6 +20,7 @@
 using namespace peptflow;
 using namespace peptflow::sim;
 using Eigen::Vector3d;
+using peptflow::test::option_error_name;
 
 namespace {
 
@@ -52,16 +53,6 @@ void check_count(double n, double mean, double variance) {
 }
 
 Scene static_scene(const Vector3d& p) { return Scene{{Tracer{StaticPoint{p}, 1.0}}}; }
-
-template <class F>
-std::string option_error_name(F&& f) {
-  try {
-    f();
-  } catch (const OptionError& e) {
-    return e.option();
-  }
-  return "(no error)";
-}
 
 }  // namespace
 

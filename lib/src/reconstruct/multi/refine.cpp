@@ -45,6 +45,19 @@ inline double line_distance2(const Workspace& ws, std::uint32_t k, const Eigen::
   return std::max(0.0, wx * wx + wy * wy + wz * wz - d * d);
 }
 
+/// f from a selection of `count` items: their summed times and squared distances from the
+/// centre c (relative to ref).
+void set_found(Found& f, double tsum, double sum2, std::size_t count, const Eigen::Vector3d& c,
+               const Eigen::Vector3d& ref) {
+  const double n = static_cast<double>(count);
+  f.t = tsum / n;
+  f.x = c.x() + ref.x();
+  f.y = c.y() + ref.y();
+  f.z = c.z() + ref.z();
+  f.error = std::sqrt(sum2 / n);
+  f.n_used = count;
+}
+
 /// Refine::lors for candidate r. False if the fit fails.
 bool refine_lors(Workspace& ws, std::size_t m, std::size_t r, const MultiOptions& o,
                  const Eigen::Vector3d& ref, Found& f) {
@@ -77,13 +90,7 @@ bool refine_lors(Workspace& ws, std::size_t m, std::size_t r, const MultiOptions
   }
   double tsum = 0;
   for (std::uint32_t k : ws.selected) tsum += ws.t[k];
-  const double n = static_cast<double>(ws.selected.size());
-  f.t = tsum / n;
-  f.x = c.x() + ref.x();
-  f.y = c.y() + ref.y();
-  f.z = c.z() + ref.z();
-  f.error = std::sqrt(sum2 / n);
-  f.n_used = ws.selected.size();
+  set_found(f, tsum, sum2, ws.selected.size(), c, ref);
   return std::isfinite(f.t) && std::isfinite(f.error);
 }
 
@@ -121,13 +128,7 @@ bool refine_cutpoints(Workspace& ws, std::size_t ncut, std::size_t r, const Mult
   }
   double tsum = 0;
   for (std::uint32_t k : ws.selected) tsum += 0.5 * (ws.t[ws.ci[k]] + ws.t[ws.cj[k]]);
-  const double n = static_cast<double>(ws.selected.size());
-  f.t = tsum / n;
-  f.x = c.x() + ref.x();
-  f.y = c.y() + ref.y();
-  f.z = c.z() + ref.z();
-  f.error = std::sqrt(sum2 / n);
-  f.n_used = ws.selected.size();
+  set_found(f, tsum, sum2, ws.selected.size(), c, ref);
   return c.allFinite() && std::isfinite(f.t);
 }
 
