@@ -2,8 +2,6 @@
 // robust variant, or several tracers at once by cutpoint clustering).
 #include <fmt/format.h>
 
-#include <map>
-
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
@@ -18,23 +16,8 @@ namespace peptflow::cli {
 
 namespace {
 
-/// The CLI flag of a BirminghamOptions / MultiOptions field, for error messages.
+/// The CLI flag of a ReconstructOptions field, for error messages: the options table's flag.
 std::string flag_of(const std::string& option) {
-  static const std::map<std::string, std::string> flags{{"sample_size", "--sample-size"},
-                                                        {"overlap", "--overlap"},
-                                                        {"time_window_ms", "--time-window"},
-                                                        {"time_overlap_ms", "--time-overlap"},
-                                                        {"fopt", "--fopt"},
-                                                        {"threads", "--threads"},
-                                                        {"chunk_rows", "--chunk"},
-                                                        {"max_work_hours", "--max-work-hours"},
-                                                        {"robust_sigma_mm", "--robust-sigma"},
-                                                        {"tracers", "--tracers"},
-                                                        {"max_distance_mm", "--max-distance"},
-                                                        {"cell_mm", "--cell"}};
-  const auto it = flags.find(option);
-  if (it != flags.end()) return it->second;
-  // Any other option of the table (e.g. tof_fwhm_ps, refused against the data): its flag.
   const auto* entry = reconstruct::reconstruct_option_table().find(option);
   return entry ? entry->flag() : option;
 }
