@@ -201,6 +201,9 @@ std::vector<op::Entry<O>> multi_entries() {
           "multi_min_used", "", "multi: fewest lines (or cutpoints) in a location",
           [](auto& o) -> auto& { return o.multi.min_used; }, op::at_least(2)),
       op::real<O>(
+          "used_fraction", "", "multi: fewest lines of a location, fraction of the strongest",
+          [](auto& o) -> auto& { return o.multi.used_fraction; }, op::between(0, 1)),
+      op::real<O>(
           "merge_distance_mm", "mm", "multi: closer clusters are one tracer",
           [](auto& o) -> auto& { return o.multi.merge_distance_mm; }, op::at_least(0)),
       op::real<O>(

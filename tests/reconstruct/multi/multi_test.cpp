@@ -372,7 +372,7 @@ TEST_CASE("time windows: LoRs of each window, decreasing times rejected", "[mult
   const LocationBatch wide = multi_tracer(lors, o, &sw);
   CHECK(sw.samples == 10);
   CHECK(sw.samples_subsampled == 10);
-  CHECK(sw.pairs == 10 * 250 * 50);  // 250 lines, 50 partners each
+  CHECK(sw.pairs == 10 * 250 * 20);  // 250 lines, 20 partners each (the default)
   CHECK(stats_near(wide, truth).n == 10);
   o.time_window_ms = 10.0;
   o.max_sample_lors = 2000;
@@ -418,6 +418,7 @@ TEST_CASE("invalid options name the option", "[multi]") {
   fails_on("min_used", [](MultiOptions& o) { o.min_used = 1; });
   fails_on("merge_distance_mm", [](MultiOptions& o) { o.merge_distance_mm = -1; });
   fails_on("merge_shared_fraction", [](MultiOptions& o) { o.merge_shared_fraction = 1.5; });
+  fails_on("used_fraction", [](MultiOptions& o) { o.used_fraction = -0.5; });
   fails_on("chunk_rows", [](MultiOptions& o) { o.chunk_rows = 0; });
   MultiOptions ok;
   CHECK_NOTHROW(ok.validate());

@@ -17,7 +17,9 @@
 //     or the cluster's cutpoints are averaged with the same clipping (Refine::cutpoints);
 //  4. clusters whose locations lie within `merge_distance_mm`, or whose fit mostly reuses
 //     lines of a location already kept (`merge_shared_fraction`), are merged (a fragmented
-//     cloud of one tracer); at most `tracers` clusters (the ones with most cutpoints) stay.
+//     cloud of one tracer); locations fitted with fewer than `used_fraction` x the lines of
+//     the sample's strongest are dropped (Refine::lors); at most `tracers` clusters (the
+//     ones with most cutpoints) stay.
 //
 // Output: one LocationBatch row per cluster: t = mean time of the lines used (ms), x, y, z
 // (mm), error (mm), n_used, plus the extra column `cluster` (0, 1, ... within its sample, by
@@ -97,9 +99,10 @@ struct MultiOptions {
   /// K > 0 = each line i is paired with lines i + 1, ..., i + K (cyclically, in the
   /// sample's order), N K pairs, when K <= (N - 1) / 2 (else all pairs). Clusters and votes
   /// need only a fraction of all pairs, so this caps time and memory for large samples at
-  /// no loss of accuracy on the standard scene (bench_multi: K = 30 and all pairs give the
-  /// same error). Default 50: all pairs up to N = 101; for N = 200, half of them.
-  std::size_t max_partners = 50;
+  /// no loss of accuracy (bench_multi: K = 20 and all pairs give the same error on every
+  /// scene; at 60 % corrupt LoRs used_fraction keeps the extra locations of small clusters
+  /// out). Default 20: all pairs up to N = 41; for N = 200, a fifth of them.
+  std::size_t max_partners = 20;
   /// Largest distance (mm) between two lines whose midpoint becomes a cutpoint. Two lines
   /// through one point, each blurred by sigma per endpoint coordinate, miss each other by
   /// about N(0, 2 sigma / sqrt(2)) along their common normal; 2 sigma keeps most true
@@ -150,6 +153,13 @@ struct MultiOptions {
   std::size_t clip_iterations = 4;
   /// Fewest lines (Refine::lors, >= 2) or cutpoints (Refine::cutpoints) in a location.
   std::size_t min_used = 5;
+  /// Refine::lors: a location needs >= used_fraction x the lines of the sample's strongest
+  /// location (the most lines used); weaker ones are fragments of a tracer's cloud or
+  /// chance crossings of corrupt lines (5-10 lines against ~80 at 60 % corrupt LoRs), and
+  /// are dropped (counted). A tracer's lines grow as its activity, so 0.15 keeps tracers
+  /// down to ~1/5 of the strongest one's activity, as cluster_fraction does (cutpoints
+  /// grow as the square). In [0, 1]; 0 = off.
+  double used_fraction = 0.15;
   /// Clusters whose locations are closer than this (mm) are one tracer: the one with more
   /// cutpoints is kept. >= 0.
   double merge_distance_mm = 20.0;
@@ -189,7 +199,8 @@ struct MultiSummary {
   std::uint64_t clusters_merged = 0;          ///< clusters merged into a nearby one
   std::uint64_t clusters_dropped = 0;         ///< clusters beyond `tracers`
   std::uint64_t clusters_failed = 0;          ///< clusters whose fit failed (too few, parallel)
-  std::uint64_t locations = 0;                ///< rows written
+  std::uint64_t clusters_weak = 0;  ///< locations below used_fraction of the strongest, dropped
+  std::uint64_t locations = 0;      ///< rows written
   /// Samples by number of locations they gave: [0], [1], ..., [7] = 7 or more.
   std::array<std::uint64_t, 8> samples_by_locations{};
 

@@ -84,6 +84,8 @@ void MultiOptions::validate() const {
   if (min_used < 2) fail("min_used", fmt::format("must be >= 2 (got {})", min_used));
   if (!(std::isfinite(merge_distance_mm) && merge_distance_mm >= 0))
     fail("merge_distance_mm", fmt::format("must be >= 0 (got {})", merge_distance_mm));
+  if (!(used_fraction >= 0 && used_fraction <= 1))
+    fail("used_fraction", fmt::format("must be in [0, 1] (got {})", used_fraction));
   if (!(merge_shared_fraction >= 0 && merge_shared_fraction <= 1))
     fail("merge_shared_fraction", fmt::format("must be in [0, 1] (got {})", merge_shared_fraction));
   finite_pos("min_lor_length_mm", min_lor_length_mm);
@@ -104,10 +106,11 @@ std::string MultiOptions::to_string() const {
   s += fmt::format(
       "cell_mm={} min_cell_points={} cell_fraction={} split_levels={} min_cluster_cutpoints={} "
       "cluster_fraction={} refine={} vote_fraction={} clip_factor={} clip_iterations={} "
-      "min_used={} merge_distance_mm={} merge_shared_fraction={} min_lor_length_mm={}",
+      "min_used={} used_fraction={} merge_distance_mm={} merge_shared_fraction={} "
+      "min_lor_length_mm={}",
       cell_mm, min_cell_points, cell_fraction, fmt::join(split_levels, ","), min_cluster_cutpoints,
       cluster_fraction, reconstruct::to_string(refine), vote_fraction, clip_factor, clip_iterations,
-      min_used, merge_distance_mm, merge_shared_fraction, min_lor_length_mm);
+      min_used, used_fraction, merge_distance_mm, merge_shared_fraction, min_lor_length_mm);
   return s;
 }
 
@@ -124,6 +127,7 @@ MultiSummary& MultiSummary::operator+=(const MultiSummary& o) noexcept {
   clusters_merged += o.clusters_merged;
   clusters_dropped += o.clusters_dropped;
   clusters_failed += o.clusters_failed;
+  clusters_weak += o.clusters_weak;
   locations += o.locations;
   for (std::size_t k = 0; k < samples_by_locations.size(); ++k)
     samples_by_locations[k] += o.samples_by_locations[k];
@@ -134,10 +138,10 @@ std::string MultiSummary::brief() const {
   return fmt::format(
       "lors {}, samples {}, locations {}, samples without cluster {}, non-finite samples {}, "
       "subsampled windows {}, zero-length lors {}, cutpoints {} of {} pairs, clusters found {} "
-      "merged {} dropped {} failed {}",
+      "merged {} dropped {} failed {} weak {}",
       lors, samples, locations, samples_without_cluster, samples_non_finite, samples_subsampled,
       zero_length_lors, cutpoints, pairs, clusters_found, clusters_merged, clusters_dropped,
-      clusters_failed);
+      clusters_failed, clusters_weak);
 }
 
 namespace multi_detail {

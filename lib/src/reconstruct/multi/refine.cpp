@@ -181,6 +181,27 @@ bool is_duplicate(const Workspace& ws, const Found& f, const MultiOptions& o) {
          o.merge_shared_fraction * static_cast<double>(ws.selected.size());
 }
 
+/// Refine::lors: drops the locations fitted with fewer than used_fraction x the lines of
+/// the sample's strongest location (fragments of a tracer's cloud, chance crossings of
+/// corrupt lines), then keeps the first `tracers` (most cutpoints first); renumbers.
+void keep_strong(Workspace& ws, const MultiOptions& o, MultiSummary& summary) {
+  if (o.refine == Refine::lors && o.used_fraction > 0) {
+    std::size_t most = 0;
+    for (const Found& g : ws.found) most = std::max(most, g.n_used);
+    const double floor = o.used_fraction * static_cast<double>(most);
+    const auto weak = std::remove_if(ws.found.begin(), ws.found.end(), [&](const Found& g) {
+      return static_cast<double>(g.n_used) < floor;
+    });
+    summary.clusters_weak += static_cast<std::uint64_t>(ws.found.end() - weak);
+    ws.found.erase(weak, ws.found.end());
+  }
+  if (o.tracers > 0 && ws.found.size() > o.tracers) {
+    summary.clusters_dropped += ws.found.size() - o.tracers;
+    ws.found.resize(o.tracers);
+  }
+  for (std::size_t k = 0; k < ws.found.size(); ++k) ws.found[k].cluster = k;
+}
+
 }  // namespace
 
 void locate_clusters(Workspace& ws, const Lines& lines, std::size_t ncut, std::size_t nc,
@@ -202,16 +223,12 @@ void locate_clusters(Workspace& ws, const Lines& lines, std::size_t ncut, std::s
       ++summary.clusters_merged;
       continue;
     }
-    if (o.tracers > 0 && ws.found.size() >= o.tracers) {
-      ++summary.clusters_dropped;
-      continue;
-    }
-    f.cluster = ws.found.size();
     if (o.refine == Refine::lors)
       for (std::uint32_t k : ws.selected)
-        if (ws.line_owner[k] < 0) ws.line_owner[k] = static_cast<std::int32_t>(f.cluster);
+        if (ws.line_owner[k] < 0) ws.line_owner[k] = static_cast<std::int32_t>(ws.found.size());
     ws.found.push_back(f);
   }
+  keep_strong(ws, o, summary);
 }
 
 }  // namespace peptflow::reconstruct::multi_detail
