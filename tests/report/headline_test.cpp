@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <catch2/catch.hpp>
+#include <charconv>
 #include <cmath>
 #include <string>
 
@@ -79,6 +80,20 @@ TEST_CASE("report: the lever arm leads, the cell-wise sums follow with their DEM
   CHECK(j.find("\"memory_blocks\": 4") != std::string::npos);
   CHECK(j.find(fmt::format("\"error_source\": \"{}\"", power::to_string(lev.source))) !=
         std::string::npos);
+  // summary.json gives the 95 % half-width (and dof) of the measurement and of each class too,
+  // for the campaign report's bars.
+  auto num = [](double v) {
+    char b[32];
+    const auto e = std::to_chars(b, b + sizeof b, v);
+    return std::string(b, e.ptr);
+  };
+  const double um = power::t_quantile(0.95, r.measured_dof()) * r.measured.stderr_w;
+  CHECK(j.find("\"interval95_W\": " + num(um)) != std::string::npos);
+  for (const auto& c : r.power.classes) {
+    REQUIRE(c[Estimator::lever_arm].determined);
+    CHECK(j.find("\"interval95_W\": " + num(power::interval95_w(c[Estimator::lever_arm]))) !=
+          std::string::npos);
+  }
   // The agreement column is the t test's half-width.
   const double u = r.agreement_interval95_w(Estimator::lever_arm);
   CHECK(u == Approx(power::agreement_interval95_w(lev.stderr_w, lev.dof, r.measured.stderr_w,

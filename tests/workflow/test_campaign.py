@@ -111,6 +111,43 @@ def test_run_skip_existing_and_report(tmp_path):
     assert "<svg" in page and "speed55, speed70" in page
 
 
+def test_report_bars_are_95_percent_intervals(tmp_path):
+    """The report's bars and interval columns are each run's own 95 % half-widths from its
+    summary.json; a summary.json without them (an older peptflow) falls back to 2 se, and the
+    page names that run."""
+    path = write(tmp_path, GOOD + "[run]\nname = b\nexperiment = b.ini\nspeed_rpm = 50\n"
+                 "mixture = 3mm\n")
+    out = tmp_path / "out"
+
+    def summary(name, new_style):
+        cls = {"power_W": 1.0, "stderr_W": 0.1}
+        est = {"computed": True, "power_W": 2.0, "stderr_W": 0.2, "per_class": {"3mm": cls}}
+        doc = {"measured": {"net_power_W": 2.1, "stderr_W": 0.05},
+               "estimators": {"lever_arm": est}, "regime": {}}
+        if new_style:
+            cls.update(interval95_W=0.1 * 2.045, dof=29)  # t_{0.975,29} = 2.045
+            doc["measured"].update(interval95_W=0.05 * 2.093, dof=19)
+            doc["headline"] = {"lever_arm": {"interval95_W": 0.2 * 2.002, "dof": 58}}
+        os.makedirs(out / "runs" / name)
+        (out / "runs" / name / "summary.json").write_text(json.dumps(doc))
+
+    summary("a", True)
+    summary("b", False)
+    r = tool("report", path, str(out))
+    assert r.returncode == 0, r.stderr
+    rows = {row["run"]: row for row in csv.DictReader(open(out / "campaign.csv"))}
+    assert float(rows["a"]["lever_arm_interval95_W"]) == pytest.approx(0.4004)
+    assert float(rows["a"]["3mm_lever_arm_interval95_W"]) == pytest.approx(0.2045)
+    assert float(rows["a"]["measured_interval95_W"]) == pytest.approx(0.10465)
+    assert float(rows["b"]["lever_arm_interval95_W"]) == pytest.approx(0.4)
+    assert float(rows["b"]["measured_interval95_W"]) == pytest.approx(0.1)
+    page = open(out / "campaign.html").read()
+    assert "95 % intervals" in page and "the summary.json of b has no 95 % intervals" in page
+    doc = json.load(open(out / "campaign.json"))
+    assert doc["runs"][0]["estimators"]["lever_arm"] == {
+        "power_W": 2.0, "stderr_W": 0.2, "interval95_W": pytest.approx(0.4004)}
+
+
 def test_failed_run_is_an_error(tmp_path):
     exp = tmp_path / "bad.ini"
     exp.write_text("[mill]\ndiameter = -3\n")

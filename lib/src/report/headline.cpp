@@ -283,6 +283,19 @@ void error_model_json(JsonWriter& j, const pipeline::ExperimentResult& r) {
   j.end_object();
 }
 
+void interval_json(JsonWriter& j, const power::Estimate& e, bool computed) {
+  if (computed && e.determined) {
+    j.key("interval95_W").value(power::interval95_w(e));
+    if (std::isinf(e.dof))
+      j.key("dof").null();
+    else
+      j.key("dof").value(e.dof);
+  } else {
+    j.key("interval95_W").null();
+    j.key("dof").null();
+  }
+}
+
 void headline_json(JsonWriter& j, const pipeline::ExperimentResult& r) {
   error_model_json(j, r);
   j.key("recommended").value(power::to_string(kRecommended));
@@ -292,16 +305,7 @@ void headline_json(JsonWriter& j, const pipeline::ExperimentResult& r) {
     j.key(power::to_string(e)).begin_object();
     const bool ok = computed(r, e);
     j.key("error_determined").value(ok && p.determined);
-    if (ok && p.determined) {
-      j.key("interval95_W").value(power::interval95_w(p));
-      if (std::isinf(p.dof))
-        j.key("dof").null();
-      else
-        j.key("dof").value(p.dof);
-    } else {
-      j.key("interval95_W").null();
-      j.key("dof").null();
-    }
+    interval_json(j, p, ok);
     j.key("error_source").value(power::to_string(p.source));
     j.key("agrees_t").value(agrees_t(r, e));
     j.key("dem_ratio_to_shell_power").value(nearest_dem_ratio(e, r.regime.fraction_of_critical));

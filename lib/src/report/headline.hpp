@@ -44,6 +44,10 @@ bool agrees_t(const pipeline::ExperimentResult& r, power::Estimator e);
 /// The HTML section that opens the report.
 std::string headline_html(const pipeline::ExperimentResult& r);
 
+/// Adds "interval95_W" (t_{0.975,dof} se) and "dof" of `e` to an open JSON object: both null
+/// where the error is not determined (or `computed` is false), dof null when exact (infinite).
+void interval_json(JsonWriter& j, const power::Estimate& e, bool computed = true);
+
 /// Adds "error_model" to an open JSON object: what the intervals are (t_{0.975,dof} se), where
 /// the errors come from, the blocks, each class's memory, block length, error source and dof.
 void error_model_json(JsonWriter& j, const pipeline::ExperimentResult& r);

@@ -442,6 +442,8 @@ std::string summary_json(const pipeline::ExperimentResult& r) {
   j.key("measured").begin_object();
   j.key("net_power_W").value(r.measured.net_power_w);
   j.key("stderr_W").value(r.measured.stderr_w);
+  j.key("dof").value(r.measured_dof());
+  j.key("interval95_W").value(power::t_quantile(0.95, r.measured_dof()) * r.measured.stderr_w);
   j.key("mean_net_torque_Nm").value(r.measured.mean_net_torque_nm);
   j.key("empty_torque_Nm").value(r.empty_torque_nm);
   j.key("mean_speed_rpm").value(r.measured.mean_speed_rpm);
@@ -484,6 +486,7 @@ std::string summary_json(const pipeline::ExperimentResult& r) {
         j.key("power_W").null();
         j.key("stderr_W").null();
       }
+      interval_json(j, c[e], ok);
       j.end_object();
     }
     j.end_object();
