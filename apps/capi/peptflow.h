@@ -85,6 +85,14 @@ PF_API void pf_reconstruct_options_default(pf_reconstruct_options* options);
 PF_API pf_status pf_reconstruct(pf_context* context, const double* lors, size_t n,
                                 const pf_reconstruct_options* options, pf_locations** out);
 
+/** The same with time of flight (Birmingham and robust; multi ignores the times):
+ *  `tof_dt[i]` is t2 - t1 (ms) of LoR i (n values, read in place) and `tof_fwhm_ps` > 0 the
+ *  camera's coincidence timing resolution (FWHM, ps), as `peptflow reconstruct
+ *  --tof-fwhm-ps`; tof_fwhm_ps = 0 ignores tof_dt and gives pf_reconstruct's locations. */
+PF_API pf_status pf_reconstruct_tof(pf_context* context, const double* lors, const double* tof_dt,
+                                    size_t n, double tof_fwhm_ps,
+                                    const pf_reconstruct_options* options, pf_locations** out);
+
 /** Rows of the table. */
 PF_API size_t pf_locations_rows(const pf_locations* locations);
 /** Columns of the table: 6 (t, x, y, z, error, n_used) plus extras (multi: cluster). */

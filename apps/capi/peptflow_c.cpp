@@ -3,6 +3,7 @@
 #include <exception>
 #include <memory>
 #include <new>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -62,7 +63,8 @@ pf_status argument_error(pf_context* context, const char* what) {
 
 /// The library's options from the C struct, each field set through the reconstruction
 /// table under its own name (the table's check and message).
-peptflow::reconstruct::ReconstructOptions reconstruct_options(const pf_reconstruct_options& c) {
+peptflow::reconstruct::ReconstructOptions reconstruct_options(const pf_reconstruct_options& c,
+                                                              double tof_fwhm_ps) {
   using peptflow::reconstruct::ReconstructMethod;
   if (c.method != PF_METHOD_BIRMINGHAM && c.method != PF_METHOD_ROBUST &&
       c.method != PF_METHOD_MULTI)
@@ -80,6 +82,7 @@ peptflow::reconstruct::ReconstructOptions reconstruct_options(const pf_reconstru
   table.set(o, "fopt", peptflow::options::format_real(c.fopt));
   table.set(o, "tracers", std::to_string(c.tracers));
   table.set(o, "threads", std::to_string(c.threads));
+  table.set(o, "tof_fwhm_ps", peptflow::options::format_real(tof_fwhm_ps));
   o.validate();
   return o;
 }
@@ -114,16 +117,25 @@ void pf_reconstruct_options_default(pf_reconstruct_options* options) {
 
 pf_status pf_reconstruct(pf_context* context, const double* lors, size_t n,
                          const pf_reconstruct_options* options, pf_locations** out) {
+  return pf_reconstruct_tof(context, lors, nullptr, n, 0.0, options, out);
+}
+
+pf_status pf_reconstruct_tof(pf_context* context, const double* lors, const double* tof_dt,
+                             size_t n, double tof_fwhm_ps, const pf_reconstruct_options* options,
+                             pf_locations** out) {
   if (out) *out = nullptr;
   return guarded(context, [&]() -> pf_status {
     if (out == nullptr) return argument_error(context, "pf_reconstruct: out is NULL");
     if (lors == nullptr && n > 0) return argument_error(context, "pf_reconstruct: lors is NULL");
+    if (tof_fwhm_ps != 0.0 && tof_dt == nullptr && n > 0)
+      return argument_error(context, "pf_reconstruct_tof: tof_dt is NULL");
     pf_reconstruct_options o;
     pf_reconstruct_options_default(&o);
     if (options) o = *options;
     const peptflow::LorView view(lors, n);
+    const std::span<const double> times(tof_dt, tof_dt ? n : 0);
     peptflow::LocationBatch batch =
-        peptflow::reconstruct::reconstruct(view, reconstruct_options(o));
+        peptflow::reconstruct::reconstruct(view, times, reconstruct_options(o, tof_fwhm_ps));
     auto table = std::make_unique<pf_locations>();
     for (auto name : peptflow::LocationBatch::column_names) table->names.emplace_back(name);
     for (const auto& e : batch.extras()) table->names.push_back(e.name);

@@ -16,6 +16,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -34,6 +35,7 @@
 #include "peptflow/report/html.hpp"
 #include "peptflow/report/vtk.hpp"
 #include "peptflow/sim/simulator.hpp"
+#include "peptflow/sim/tof.hpp"
 #include "peptflow/track/track.hpp"
 
 namespace py = pybind11;
@@ -114,7 +116,7 @@ std::string option_text(const py::handle& v) {
 /// Options of type T from keyword arguments named as the entries of `table` (strict
 /// values, the entries' checks, then validate()); OptionError names the keyword.
 template <class T>
-T options_from_kwargs(const options::Table<T>& table, const py::kwargs& kwargs) {
+T options_from_kwargs(const options::Table<T>& table, const py::dict& kwargs) {
   T o;
   for (const auto& item : kwargs) {
     if (item.second.is_none()) continue;  // None: the default
@@ -280,7 +282,20 @@ void bind_reconstruct_track(py::module_& m) {
       [](const py::object& lors, const py::kwargs& kwargs) {
         auto rows = lor_rows(lors);
         const LorView view = python::lor_view(rows);
-        const auto o = options_from_kwargs(reconstruct::reconstruct_option_table(), kwargs);
+        // tof_dt: the LoRs' t2 - t1 (ms), one per row; every other keyword is an option.
+        py::dict opts;
+        py::object tof = py::none();
+        for (const auto& item : kwargs) {
+          if (item.first.cast<std::string>() == "tof_dt")
+            tof = py::reinterpret_borrow<py::object>(item.second);
+          else
+            opts[item.first] = item.second;
+        }
+        const auto o = options_from_kwargs(reconstruct::reconstruct_option_table(), opts);
+        py::array_t<double, py::array::c_style> tof_col;
+        if (!tof.is_none()) tof_col = python::checked_column(tof, view.size(), "tof_dt");
+        const std::span<const double> tof_dt(tof.is_none() ? nullptr : tof_col.data(),
+                                             tof.is_none() ? 0 : view.size());
         // Keywords the method ignores: a warning naming each (the CLI prints a note).
         for (const auto& ignored : reconstruct::ignored_options(o)) {
           const std::string text = "keyword '" + ignored.name + "' " + ignored.reason;
@@ -289,13 +304,14 @@ void bind_reconstruct_track(py::module_& m) {
         LocationBatch out;
         {
           py::gil_scoped_release nogil;
-          out = reconstruct::reconstruct(view, o);
+          out = reconstruct::reconstruct(view, tof_dt, o);
         }
         return to_python(std::move(out));
       },
       py::arg("lors"),
       "Tracer locations from an (n, 7) LoR array (read in place when C-contiguous float64); "
-      "keywords: the options of reconstruct_options().");
+      "keywords: the options of reconstruct_options() and tof_dt (t2 - t1 in ms per LoR, for "
+      "tof_fwhm_ps > 0).");
   m.def(
       "reconstruct_options", [] { return option_rows(reconstruct::reconstruct_option_table()); },
       "The reconstruction options: name, type, default, unit and help of each.");
@@ -387,12 +403,21 @@ void bind_simulate_vtp(py::module_& m) {
       "simulate",
       [](const std::vector<std::string>& tracers, std::optional<double> duration_ms,
          std::optional<std::uint64_t> max_lors, std::uint64_t seed, double lor_rate_per_s,
-         double blur_fwhm_mm, double scatter_fraction, double random_fraction, unsigned threads) {
+         double blur_fwhm_mm, double scatter_fraction, double random_fraction, unsigned threads,
+         const std::string& camera, double tof_fwhm_ps) {
         sim::Scene scene;
         for (const auto& spec : tracers)
           scene.tracers.push_back(sim::parse_tracer(spec, "tracers"));
         sim::SimulationOptions o;
         o.seed = seed, o.duration_ms = duration_ms, o.max_lors = max_lors, o.threads = threads;
+        o.camera.geometry = sim::camera_geometry_from_string(camera.c_str(), "camera");
+        sim::TofOptions tof;
+        tof.fwhm_ps = tof_fwhm_ps, tof.seed = seed;  // as `peptflow simulate --tof-fwhm-ps`
+        try {
+          if (tof_fwhm_ps != 0.0) tof.validate();
+        } catch (const OptionError& e) {
+          throw OptionError("tof_fwhm_ps", e.reason());
+        }
         o.camera.lor_rate_per_s = lor_rate_per_s;
         o.camera.blur_fwhm_mm = blur_fwhm_mm;
         o.camera.scatter_fraction = scatter_fraction;
@@ -405,14 +430,18 @@ void bind_simulate_vtp(py::module_& m) {
         {
           py::gil_scoped_release nogil;
           sim::Simulator s(scene, o);
-          while (s.next(chunk, 1 << 18)) all.append(chunk);
+          while (s.next(chunk, 1 << 18)) {
+            if (tof_fwhm_ps > 0.0) sim::add_time_of_flight(chunk, s.scene(), tof, all.size());
+            all.append(chunk);
+          }
         }
         return to_python(std::move(all));
       },
       py::arg("tracers"), py::arg("duration_ms") = py::none(), py::arg("max_lors") = py::none(),
       py::arg("seed") = 1, py::arg("lor_rate_per_s") = 20000.0,
       py::arg("blur_fwhm_mm") = sim::CameraOptions{}.blur_fwhm_mm,
-      py::arg("scatter_fraction") = 0.1, py::arg("random_fraction") = 0.1, py::arg("threads") = 1);
+      py::arg("scatter_fraction") = 0.1, py::arg("random_fraction") = 0.1, py::arg("threads") = 1,
+      py::arg("camera") = "faces", py::arg("tof_fwhm_ps") = 0.0);
 
   m.def(
       "write_vtp",

@@ -147,6 +147,11 @@ def test_nan_locations_are_refused_by_track_and_the_writers(locations, scratch):
     ({"duration_ms": 10, "threads": -1}, ValueError, "^threads: must be at least 1"),
     ({"duration_ms": 10, "seed": None}, TypeError, "^seed: expected an integer"),
     ({"duration_ms": 10, "tracers": [None]}, TypeError, "^tracers: expected tracer specs"),
+    ({"duration_ms": 10, "camera": "cube"}, peptflow.OptionError, "^option 'camera'"),
+    ({"duration_ms": 10, "camera": 3}, TypeError, "^camera: expected"),
+    ({"duration_ms": 10, "tof_fwhm_ps": -1}, peptflow.OptionError, "^option 'tof_fwhm_ps'"),
+    ({"duration_ms": 10, "tof_fwhm_ps": float("nan")}, ValueError, "^tof_fwhm_ps: must be a fin"),
+    ({"duration_ms": 10, "tof_fwhm_ps": "50"}, TypeError, "^tof_fwhm_ps: expected a number"),
 ])
 def test_bad_simulate_arguments_are_refused_naming_them(kwargs, error, text):
     with pytest.raises(error, match=text):

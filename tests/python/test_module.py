@@ -259,3 +259,34 @@ def test_reconstruct_keywords_are_the_option_table(static_lors, cli, scratch):
         with pytest.raises(peptflow.OptionError, match=message.replace("(", r"\(")
                            .replace(")", r"\)").replace("[", r"\[")):
             peptflow.reconstruct(static_lors, **kwargs)
+
+
+def test_time_of_flight_and_the_ring_camera_in_memory():
+    # A ToF camera of 50 ps FWHM places each line's point within c * 21 ps / 2 = 3.2 mm (sigma)
+    # along it: for the two-face camera that is mostly z, where the 4 mm blur gives ~0.64 mm a
+    # sample. The Table's own column tof_dt is used; 0.62 of the z error was seen (200 samples,
+    # ~5 % sampling error): it must be below 0.8. tof_fwhm_ps = 0 ignores the times.
+    lors = peptflow.simulate(["static position=300,250,300"], max_lors=40000, seed=5,
+                             scatter_fraction=0.0, random_fraction=0.0, tof_fwhm_ps=50)
+    assert lors.columns[-2:] == ["origin", "tof_dt"]
+    assert np.all(np.isfinite(lors["tof_dt"]))
+    plain = peptflow.reconstruct(lors.data)
+    timed = peptflow.reconstruct(lors, tof_fwhm_ps=50)
+    explicit = peptflow.reconstruct(lors.data, tof_dt=lors["tof_dt"], tof_fwhm_ps=50)
+    assert np.array_equal(timed.data, explicit.data)
+    assert np.array_equal(peptflow.reconstruct(lors, tof_fwhm_ps=0).data, plain.data)
+
+    def rms_z(t):
+        return math.sqrt(np.mean((t["z"] - 300.0) ** 2))
+
+    assert rms_z(timed) < 0.8 * rms_z(plain)
+    with pytest.raises(peptflow.OptionError, match="tof_fwhm_ps.*no time of flight"):
+        peptflow.reconstruct(lors.data, tof_fwhm_ps=50)
+    with pytest.raises(ValueError, match="tof_dt"):
+        peptflow.reconstruct(lors.data, tof_dt=lors["tof_dt"][:10], tof_fwhm_ps=50)
+    # The ECAT HR++ ring, centred on its axis: a static tracer at its centre is found within
+    # about 0.9 mm (3-D RMS of one 200-LoR sample, docs/simulator.md); 100 samples here.
+    ring = peptflow.simulate(["static position=0,0,0"], max_lors=20000, seed=5, camera="ring")
+    loc = peptflow.reconstruct(ring)
+    assert len(loc) == 100
+    assert math.sqrt(np.mean(np.sum(loc.data[:, 1:4] ** 2, axis=1))) < 1.2

@@ -200,16 +200,20 @@ def write_csv(table: Table, path: PathLike, dialect: str = "standard") -> None:
         _core.write_locations(table.data, table.extras, _os.fspath(path), dialect)
 
 
-def reconstruct(lors, method: str = "birmingham", **options) -> Table:
+def reconstruct(lors, method: str = "birmingham", tof_dt=None, **options) -> Table:
     """Tracer locations from LoRs (a Table or an (n, 7) array, read in place when it is
     C-contiguous float64). ``method``: "birmingham", "robust" or "multi" (several tracers;
     adds the column ``cluster``). Other keywords are the options of
     ``reconstruct_options()``, named as ``peptflow reconstruct``'s flags with underscores
     and as an experiment file's [reconstruct] keys: ``sample_size``, ``overlap``,
-    ``time_window_ms``, ``fopt``, ``threads``, ``tracers``, ... The GIL is released while
-    it runs."""
-    data, _ = _core_and_extras(lors, 7)
-    return _table(_core.reconstruct(data, method=method, **options), "locations")
+    ``time_window_ms``, ``fopt``, ``threads``, ``tracers``, ``tof_fwhm_ps``, ... Time of
+    flight (``tof_fwhm_ps`` > 0, Birmingham and robust): ``tof_dt`` is t2 - t1 (ms) of every
+    LoR, by default the column ``tof_dt`` of a Table (read_lors of pept's t1 ... t2 columns,
+    or simulate(tof_fwhm_ps=...)). The GIL is released while it runs."""
+    data, extras = _core_and_extras(lors, 7)
+    if tof_dt is None and extras:
+        tof_dt = extras.get("tof_dt")
+    return _table(_core.reconstruct(data, method=method, tof_dt=tof_dt, **options), "locations")
 
 
 def reconstruct_options() -> list:
@@ -259,11 +263,16 @@ def power(config: PathLike, report_dir: Optional[PathLike] = None,
 def simulate(tracers: Iterable[str] = ("circle",), duration_ms: Optional[float] = None,
              max_lors: Optional[int] = None, seed: int = 1, lor_rate_per_s: float = 20000.0,
              blur_fwhm_mm: Optional[float] = None, scatter_fraction: float = 0.1,
-             random_fraction: float = 0.1, threads: int = 1) -> Table:
-    """Synthetic LoRs of a scene seen by the standard two-face camera (extra column
-    ``origin``: k > 0 true LoR of tracer k, < 0 scattered, 0 random). Tracers as in
-    ``peptflow simulate --tracer``, e.g. "circle centre=300,250,300 radius=60 rev_per_s=1"
-    or "static position=300,250,300". Same seed, same rows."""
+             random_fraction: float = 0.1, threads: int = 1, camera: str = "faces",
+             tof_fwhm_ps: float = 0.0) -> Table:
+    """Synthetic LoRs of a scene seen by a camera (extra column ``origin``: k > 0 true LoR
+    of tracer k, < 0 scattered, 0 random). Tracers as in ``peptflow simulate --tracer``,
+    e.g. "circle centre=300,250,300 radius=60 rev_per_s=1" or "static
+    position=300,250,300". ``camera``: "faces" (the standard two-face camera, its frame's
+    field of view is [0, 600] x [0, 500] x [0, 600] mm) or "ring" (the Siemens ECAT HR++
+    ring, centred on its axis: e.g. "circle centre=0,0,0 radius=60"). ``tof_fwhm_ps`` > 0
+    adds the column ``tof_dt`` (t2 - t1, ms) of a time-of-flight camera of that timing
+    resolution, as ``peptflow simulate --tof-fwhm-ps``. Same seed, same rows."""
     if isinstance(tracers, str):
         tracers = [tracers]
     tracers = list(tracers)
@@ -280,7 +289,10 @@ def simulate(tracers: Iterable[str] = ("circle",), duration_ms: Optional[float] 
     scatter_fraction = _interop.real(scatter_fraction, "scatter_fraction")
     random_fraction = _interop.real(random_fraction, "random_fraction")
     threads = _interop.count(threads, "threads", 1)
-    kwargs = {}
+    if not isinstance(camera, str):
+        raise TypeError(f"camera: expected \"faces\" or \"ring\", got {camera!r}")
+    tof_fwhm_ps = _interop.real(tof_fwhm_ps, "tof_fwhm_ps")
+    kwargs = {"camera": camera, "tof_fwhm_ps": tof_fwhm_ps}
     if blur_fwhm_mm is not None:
         kwargs["blur_fwhm_mm"] = _interop.real(blur_fwhm_mm, "blur_fwhm_mm")
     return _table(_core.simulate(tracers, duration_ms, max_lors, seed, lor_rate_per_s,

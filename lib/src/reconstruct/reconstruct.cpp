@@ -56,13 +56,18 @@ ReconstructReport reconstruct(io::LorReader& source, io::LocationWriter& sink,
 
 LocationBatch reconstruct(LorView lors, const ReconstructOptions& options,
                           ReconstructReport* report) {
+  return reconstruct(lors, {}, options, report);
+}
+
+LocationBatch reconstruct(LorView lors, std::span<const double> tof_dt,
+                          const ReconstructOptions& options, ReconstructReport* report) {
   options.validate();
   check_work(options, static_cast<double>(lors.size()), "given");
   ReconstructReport r;
   r.method = options.method;
   LocationBatch out = options.method == ReconstructMethod::multi
                           ? multi_tracer(lors, options.multi_options(), &r.multi)
-                          : birmingham(lors, options.birmingham_options(), &r.single);
+                          : birmingham(lors, tof_dt, options.birmingham_options(), &r.single);
   if (report) *report = r;
   return out;
 }

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 
 #include "peptflow/core/batch.hpp"
@@ -51,5 +52,12 @@ ReconstructReport reconstruct(io::BatchReader<LorBatch>& source,
 /// place). Returns the locations in sample order; fills `report` if given.
 LocationBatch reconstruct(LorView lors, const ReconstructOptions& options,
                           ReconstructReport* report = nullptr);
+
+/// The same with time of flight: `tof_dt` holds t2 - t1 (ms) of every LoR (the column tof_dt
+/// of a LorBatch), used when options.tof_fwhm_ps > 0 (Birmingham and robust; multi ignores
+/// it, as ignored_options() says). Throws OptionError (tof_fwhm_ps) if tof_fwhm_ps > 0 and
+/// the sizes differ.
+LocationBatch reconstruct(LorView lors, std::span<const double> tof_dt,
+                          const ReconstructOptions& options, ReconstructReport* report = nullptr);
 
 }  // namespace peptflow::reconstruct
