@@ -46,35 +46,52 @@ PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double m
     finite = true;
     return 0;
   }
-  // 1. Transpose to columns (raw x1, y1, z1 -> ax, ay, az; x2, y2, z2 -> dx, dy, dz), padded
-  //    with unit lines (0,0,-0.5)-(0,0,0.5) that add nothing to the centroid sums.
+  // 1. Transpose to columns (raw x1, y1, z1 -> ax, ay, az; x2, y2, z2 -> dx, dy, dz) and
+  // 2. check finiteness and sum the centroid on the way. x - x is 0 for finite x and NaN for
+  //    NaN/Inf, so the sum of them is 0 only if every value is finite. Groups of kLanes rows
+  //    are transposed in registers; a group whose last row is the last of the sample would
+  //    read past it (8 doubles a row), so the last one to kLanes rows go through memory,
+  //    padded with unit lines (0,0,-0.5)-(0,0,0.5) that add nothing to the centroid sums.
+  //    Every lane sums the same rows in the same order either way.
   const std::size_t cpad = (count + kLanes - 1) / kLanes * kLanes;
-  for (std::size_t i = 0; i < count; ++i) {
-    const double* r = rows + 7 * i;
-    L.t[i] = r[0];
-    L.ax[i] = r[1];
-    L.ay[i] = r[2];
-    L.az[i] = r[3];
-    L.dx[i] = r[4];
-    L.dy[i] = r[5];
-    L.dz[i] = r[6];
-  }
-  for (std::size_t i = count; i < cpad; ++i) {
-    L.t[i] = L.ax[i] = L.ay[i] = L.dx[i] = L.dy[i] = 0.0;
-    L.az[i] = -0.5;
-    L.dz[i] = 0.5;
-  }
-  // 2. Finiteness and centroid. x - x is 0 for finite x and NaN for NaN/Inf, so the sum
-  //    of them is 0 only if every value is finite.
   Vec probe = {}, sx = {}, sy = {}, sz = {};
-  for (std::size_t i = 0; i < cpad; i += kLanes) {
-    const Vec t = load(L.t + i), x1 = load(L.ax + i), y1 = load(L.ay + i), z1 = load(L.az + i),
-              x2 = load(L.dx + i), y2 = load(L.dy + i), z2 = load(L.dz + i);
+  const auto add_group = [&](Vec t, Vec x1, Vec y1, Vec z1, Vec x2, Vec y2, Vec z2) {
     probe += (t - t) + (x1 - x1) + (y1 - y1) + (z1 - z1) + (x2 - x2) + (y2 - y2) + (z2 - z2);
     sx += x1 + x2;
     sy += y1 + y2;
     sz += z1 + z2;
+  };
+  std::size_t i = 0;
+  for (; i + kLanes < count; i += kLanes) {
+    Vec c[7];
+    transpose_rows(rows + 7 * i, c);
+    store(L.t + i, c[0]);
+    store(L.ax + i, c[1]);
+    store(L.ay + i, c[2]);
+    store(L.az + i, c[3]);
+    store(L.dx + i, c[4]);
+    store(L.dy + i, c[5]);
+    store(L.dz + i, c[6]);
+    add_group(c[0], c[1], c[2], c[3], c[4], c[5], c[6]);
   }
+  for (std::size_t j = i; j < count; ++j) {
+    const double* r = rows + 7 * j;
+    L.t[j] = r[0];
+    L.ax[j] = r[1];
+    L.ay[j] = r[2];
+    L.az[j] = r[3];
+    L.dx[j] = r[4];
+    L.dy[j] = r[5];
+    L.dz[j] = r[6];
+  }
+  for (std::size_t j = count; j < cpad; ++j) {
+    L.t[j] = L.ax[j] = L.ay[j] = L.dx[j] = L.dy[j] = 0.0;
+    L.az[j] = -0.5;
+    L.dz[j] = 0.5;
+  }
+  for (; i < cpad; i += kLanes)
+    add_group(load(L.t + i), load(L.ax + i), load(L.ay + i), load(L.az + i), load(L.dx + i),
+              load(L.dy + i), load(L.dz + i));
   finite = (hsum(probe) == 0.0);
   if (!finite) return 0;
   const double inv2n = 0.5 / static_cast<double>(count);
@@ -87,7 +104,7 @@ PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double m
   const Vec vcx = splat(cx), vcy = splat(cy), vcz = splat(cz), half = splat(0.5), one = splat(1.0),
             zero = {}, minl = splat(min_len2);
   Vec zeros = {};
-  for (std::size_t i = 0; i < cpad; i += kLanes) {
+  for (i = 0; i < cpad; i += kLanes) {
     const Vec x1 = load(L.ax + i), y1 = load(L.ay + i), z1 = load(L.az + i), x2 = load(L.dx + i),
               y2 = load(L.dy + i), z2 = load(L.dz + i);
     const Vec ux = x2 - x1, uy = y2 - y1, uz = z2 - z1;
@@ -120,10 +137,10 @@ PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double m
   double* arrays[] = {L.ax,  L.ay,  L.az,  L.dx,  L.dy,  L.dz, L.pxx,
                       L.pxy, L.pxz, L.pyy, L.pyz, L.pzz, L.t};
   std::size_t k = 0;
-  for (std::size_t i = 0; i < count; ++i) {
-    if (L.m[i] == 0.0) continue;
-    if (k != i)
-      for (double* a : arrays) a[k] = a[i];
+  for (std::size_t j = 0; j < count; ++j) {
+    if (L.m[j] == 0.0) continue;
+    if (k != j)
+      for (double* a : arrays) a[k] = a[j];
     L.m[k] = 1.0;
     ++k;
   }

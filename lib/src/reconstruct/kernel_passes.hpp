@@ -57,6 +57,35 @@ PEPTFLOW_HOT double hsum(Vec v) {  // fixed pairwise order: deterministic
   return q[0] + q[1];
 }
 
+/// Columns 0..6 of kLanes consecutive rows of 7 doubles (row-major, `rows`): c[k] lane r is
+/// rows[7 r + k]. Reads 8 doubles a row, so the double after the last row must exist. An
+/// 8x8 transpose in three stages of two-input shuffles (pairs, then quads, then halves).
+PEPTFLOW_HOT void transpose_rows(const double* rows, Vec c[7]) {
+  static_assert(kLanes == 8, "the transpose is written for 8 lanes");
+  Vec r[8];
+  for (std::size_t k = 0; k < 8; ++k) r[k] = load(rows + 7 * k);
+  Vec u[8];  // u[2m] = columns 0,2,4,6 of rows 2m, 2m+1 interleaved; u[2m+1] the odd ones
+  for (std::size_t m = 0; m < 4; ++m) {
+    u[2 * m] = __builtin_shufflevector(r[2 * m], r[2 * m + 1], 0, 8, 2, 10, 4, 12, 6, 14);
+    u[2 * m + 1] = __builtin_shufflevector(r[2 * m], r[2 * m + 1], 1, 9, 3, 11, 5, 13, 7, 15);
+  }
+  Vec v[8];  // v[4h + q]: rows 4h..4h+3 of columns {0,4}, {2,6}, {1,5}, {3,7} (q = 0..3)
+  for (std::size_t h = 0; h < 2; ++h) {
+    const Vec &e0 = u[4 * h], &o0 = u[4 * h + 1], &e1 = u[4 * h + 2], &o1 = u[4 * h + 3];
+    v[4 * h + 0] = __builtin_shufflevector(e0, e1, 0, 1, 8, 9, 4, 5, 12, 13);
+    v[4 * h + 1] = __builtin_shufflevector(e0, e1, 2, 3, 10, 11, 6, 7, 14, 15);
+    v[4 * h + 2] = __builtin_shufflevector(o0, o1, 0, 1, 8, 9, 4, 5, 12, 13);
+    v[4 * h + 3] = __builtin_shufflevector(o0, o1, 2, 3, 10, 11, 6, 7, 14, 15);
+  }
+  c[0] = __builtin_shufflevector(v[0], v[4], 0, 1, 2, 3, 8, 9, 10, 11);
+  c[4] = __builtin_shufflevector(v[0], v[4], 4, 5, 6, 7, 12, 13, 14, 15);
+  c[2] = __builtin_shufflevector(v[1], v[5], 0, 1, 2, 3, 8, 9, 10, 11);
+  c[6] = __builtin_shufflevector(v[1], v[5], 4, 5, 6, 7, 12, 13, 14, 15);
+  c[1] = __builtin_shufflevector(v[2], v[6], 0, 1, 2, 3, 8, 9, 10, 11);
+  c[5] = __builtin_shufflevector(v[2], v[6], 4, 5, 6, 7, 12, 13, 14, 15);
+  c[3] = __builtin_shufflevector(v[3], v[7], 0, 1, 2, 3, 8, 9, 10, 11);
+}
+
 PEPTFLOW_HOT Normal reduce(const Vec s[10]) {
   return Normal{{hsum(s[0]), hsum(s[1]), hsum(s[2]), hsum(s[3]), hsum(s[4]), hsum(s[5])},
                 {hsum(s[6]), hsum(s[7]), hsum(s[8])},
