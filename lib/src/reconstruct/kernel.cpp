@@ -38,21 +38,15 @@ namespace {
 /// Median of the radius of a 2-D standard Gaussian: sqrt(2 ln 2).
 constexpr double kRayleighMedian = 1.1774100225154747;
 
-/// Copies, centres and reduces the sample into SoA form. Returns the number of usable
-/// lines (zero-length ones dropped) and sets `finite` false on any NaN/Inf.
-PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double min_len2,
-                                 const Lines& L, double centre[3], bool& finite) {
-  if (count == 0) {
-    finite = true;
-    return 0;
-  }
-  // 1. Transpose to columns (raw x1, y1, z1 -> ax, ay, az; x2, y2, z2 -> dx, dy, dz) and
-  // 2. check finiteness and sum the centroid on the way. x - x is 0 for finite x and NaN for
-  //    NaN/Inf, so the sum of them is 0 only if every value is finite. Groups of kLanes rows
-  //    are transposed in registers; a group whose last row is the last of the sample would
-  //    read past it (8 doubles a row), so the last one to kLanes rows go through memory,
-  //    padded with unit lines (0,0,-0.5)-(0,0,0.5) that add nothing to the centroid sums.
-  //    Every lane sums the same rows in the same order either way.
+/// Copies the rows into columns (raw x1, y1, z1 -> ax, ay, az; x2, y2, z2 -> dx, dy, dz),
+/// padded to a multiple of kLanes with unit lines (0,0,-0.5)-(0,0,0.5) that add nothing to
+/// the centroid sums, and sets `centre` to the mean endpoint. Returns false on any NaN/Inf:
+/// x - x is 0 for finite x and NaN for NaN/Inf, so the sum of them is 0 only if every value
+/// is finite. Groups of kLanes rows are transposed in registers and summed from there; the
+/// group holding the last row would read past it (8 doubles a row), so the last one to
+/// kLanes rows go through memory. Every lane sums the same rows in the same order either way.
+PEPTFLOW_HOT bool columns_and_centre(const double* rows, std::size_t count, const Lines& L,
+                                     double centre[3]) {
   const std::size_t cpad = (count + kLanes - 1) / kLanes * kLanes;
   Vec probe = {}, sx = {}, sy = {}, sz = {};
   const auto add_group = [&](Vec t, Vec x1, Vec y1, Vec z1, Vec x2, Vec y2, Vec z2) {
@@ -92,19 +86,33 @@ PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double m
   for (; i < cpad; i += kLanes)
     add_group(load(L.t + i), load(L.ax + i), load(L.ay + i), load(L.az + i), load(L.dx + i),
               load(L.dy + i), load(L.dz + i));
-  finite = (hsum(probe) == 0.0);
-  if (!finite) return 0;
+  if (!(hsum(probe) == 0.0)) return false;
   const double inv2n = 0.5 / static_cast<double>(count);
-  const double cx = hsum(sx) * inv2n, cy = hsum(sy) * inv2n, cz = hsum(sz) * inv2n;
-  centre[0] = cx;
-  centre[1] = cy;
-  centre[2] = cz;
-  // 3. Geometry, in place: direction from the raw coordinates (one rounding), midpoint
-  //    relative to the centre, its part across the direction, the projector I - d d^T.
-  const Vec vcx = splat(cx), vcy = splat(cy), vcz = splat(cz), half = splat(0.5), one = splat(1.0),
-            zero = {}, minl = splat(min_len2);
+  centre[0] = hsum(sx) * inv2n;
+  centre[1] = hsum(sy) * inv2n;
+  centre[2] = hsum(sz) * inv2n;
+  return true;
+}
+
+/// Copies, centres and reduces the sample into SoA form. Returns the number of usable
+/// lines (zero-length ones dropped) and sets `finite` false on any NaN/Inf. When no line
+/// was dropped, `sums` holds the normal-equation sums (weight 1) of the first `summed`
+/// lines (whole groups of kLanes, in order: what accumulate() adds first); else summed = 0.
+PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double min_len2,
+                                 const Lines& L, double centre[3], bool& finite, Vec sums[10],
+                                 std::size_t& summed) {
+  summed = 0;
+  finite = true;
+  if (count == 0) return 0;
+  finite = columns_and_centre(rows, count, L, centre);
+  if (!finite) return 0;
+  // Geometry, in place: direction from the raw coordinates (one rounding), midpoint
+  // relative to the centre, its part across the direction, the projector I - d d^T.
+  const std::size_t cpad = (count + kLanes - 1) / kLanes * kLanes;
+  const Vec vcx = splat(centre[0]), vcy = splat(centre[1]), vcz = splat(centre[2]),
+            half = splat(0.5), one = splat(1.0), zero = {}, minl = splat(min_len2);
   Vec zeros = {};
-  for (i = 0; i < cpad; i += kLanes) {
+  for (std::size_t i = 0; i < cpad; i += kLanes) {
     const Vec x1 = load(L.ax + i), y1 = load(L.ay + i), z1 = load(L.az + i), x2 = load(L.dx + i),
               y2 = load(L.dy + i), z2 = load(L.dz + i);
     const Vec ux = x2 - x1, uy = y2 - y1, uz = z2 - z1;
@@ -117,23 +125,35 @@ PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double m
     const Vec dx = ux * inv, dy = uy * inv, dz = uz * inv;
     const Vec ex = half * (x1 + x2) - vcx, ey = half * (y1 + y2) - vcy, ez = half * (z1 + z2) - vcz;
     const Vec s = ex * dx + ey * dy + ez * dz;
-    store(L.ax + i, ex - s * dx);
-    store(L.ay + i, ey - s * dy);
-    store(L.az + i, ez - s * dz);
+    // g: pxx, pxy, pxz, pyy, pyz, pzz, ax, ay, az (the order of Normal and add_line)
+    const Vec g[9] = {dy * dy + dz * dz, -(dx * dy),  -(dx * dz),  dx * dx + dz * dz, -(dy * dz),
+                      dx * dx + dy * dy, ex - s * dx, ey - s * dy, ez - s * dz};
+    store(L.ax + i, g[6]);
+    store(L.ay + i, g[7]);
+    store(L.az + i, g[8]);
     store(L.dx + i, dx);
     store(L.dy + i, dy);
     store(L.dz + i, dz);
-    store(L.pxx + i, dy * dy + dz * dz);
-    store(L.pyy + i, dx * dx + dz * dz);
-    store(L.pzz + i, dx * dx + dy * dy);
-    store(L.pxy + i, -(dx * dy));
-    store(L.pxz + i, -(dx * dz));
-    store(L.pyz + i, -(dy * dz));
+    store(L.pxx + i, g[0]);
+    store(L.pxy + i, g[1]);
+    store(L.pxz + i, g[2]);
+    store(L.pyy + i, g[3]);
+    store(L.pyz + i, g[4]);
+    store(L.pzz + i, g[5]);
     store(L.m + i, usable);
+    if (i + kLanes <= count) {  // a whole group of real lines: add it as add_line() would
+      for (std::size_t k = 0; k < 9; ++k) sums[k] += usable * g[k];
+      sums[9] += usable;
+    }
   }
-  const auto dropped = static_cast<std::size_t>(hsum(zeros)) - (cpad - count);
-  if (dropped == 0) return count;
-  // 4. Rare: zero-length LoRs present; compact the usable ones to the front, in order.
+  // The padding lines have length 1: they count as dropped only if min_len2 >= 1.
+  const std::size_t pad_dropped = 1.0 > min_len2 ? 0 : cpad - count;
+  const auto dropped = static_cast<std::size_t>(hsum(zeros)) - pad_dropped;
+  if (dropped == 0) {
+    summed = count / kLanes * kLanes;
+    return count;
+  }
+  // Rare: zero-length LoRs present; compact the usable ones to the front, in order.
   double* arrays[] = {L.ax,  L.ay,  L.az,  L.dx,  L.dy,  L.dz, L.pxx,
                       L.pxy, L.pxz, L.pyy, L.pyz, L.pzz, L.t};
   std::size_t k = 0;
@@ -149,27 +169,27 @@ PEPTFLOW_HOT std::size_t prepare(const double* rows, std::size_t count, double m
 
 enum class Status { ok, ill };
 
-/// The classic Birmingham iteration (pept's rule). On return p is the final point,
-/// L.m the final set (0/1), L.dev the distances to p, err2 the mean dev of the set.
-/// A sample may need as many iterations as lines (time quadratic in its size), so each
+/// The classic Birmingham iteration (pept's rule), from N = the sums of all n lines. On return p is
+/// the final point, L.m the final set (0/1), L.dev the distances to p, err2 the mean dev of the
+/// set. A sample may need as many iterations as lines (time quadratic in its size), so each
 /// iteration polls `cancel` (one relaxed load beside an O(n) pass): once it is set the
 /// sample stops as Status::ill and the caller throws Cancelled (Runner::run).
 PEPTFLOW_HOT Status classic(const Lines& L, std::size_t n, std::size_t npad, std::size_t nfin,
                             double factor2, double p[3], double& err2, std::size_t& used,
                             std::size_t& iterations, Normal& N, CancelFlag cancel) {
-  N = accumulate(L, npad);
   used = n;
   iterations = 0;
   for (;;) {
     ++iterations;
     if (cancel && cancel->load(std::memory_order_relaxed)) return Status::ill;
     if (!solve3(N, p)) return Status::ill;
-    const DistanceStats ds = distances(L, npad, p);
-    err2 = ds.err / static_cast<double>(used);
+    err2 = distances(L, npad, p) / static_cast<double>(used);
     if (used == nfin) return Status::ok;
     const std::size_t nprev = used;
     const double thr2 = factor2 * err2;
-    if (ds.max_used <= thr2 && ds.min_unused > thr2) {
+    std::size_t changed = 0;
+    const Normal next = select_and_accumulate(L, npad, thr2, changed);
+    if (changed == 0) {
       // The threshold keeps exactly the current set, so pept drops the furthest line
       // (lowest index among equals): update the sums by that one line.
       const std::size_t j = arg_extreme(L, npad, true);
@@ -187,7 +207,7 @@ PEPTFLOW_HOT Status classic(const Lines& L, std::size_t n, std::size_t npad, std
       --used;
       continue;
     }
-    N = select_and_accumulate(L, npad, thr2);
+    N = next;
     used = static_cast<std::size_t>(N.n);
     // Too many dropped: restore the closest unused lines up to nfin. None dropped: drop
     // the furthest until fewer than before. Either way the set becomes the `keep` closest.
@@ -259,8 +279,10 @@ PEPTFLOW_HOT SampleResult locate_body(const double* rows, std::size_t count,
   const Lines L = lines_of(ws);
   double centre[3] = {0, 0, 0};
   bool finite = true;
-  const std::size_t n =
-      prepare(rows, count, o.min_lor_length_mm * o.min_lor_length_mm, L, centre, finite);
+  Vec sums[10] = {};
+  std::size_t summed = 0;
+  const std::size_t n = prepare(rows, count, o.min_lor_length_mm * o.min_lor_length_mm, L, centre,
+                                finite, sums, summed);
   if (!finite) {
     res.reason = RejectReason::non_finite_input;
     return res;
@@ -281,10 +303,11 @@ PEPTFLOW_HOT SampleResult locate_body(const double* rows, std::size_t count,
     L.m[j] = 0.0;
   }
 
+  for (std::size_t j = summed; j < npad; j += kLanes) add_line(sums, L, j, load(L.m + j));
+  Normal N = reduce(sums);  // = accumulate(L, npad): the same lanes in the same order
   double p[3] = {0, 0, 0};
   double err2 = 0;
   std::size_t used = 0;
-  Normal N{};
   Status st = classic(L, n, npad, nfin, o.drop_factor * o.drop_factor, p, err2, used,
                       res.iterations, N, o.cancel);
   if (st == Status::ok && o.method == Method::robust)

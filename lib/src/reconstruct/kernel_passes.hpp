@@ -112,22 +112,12 @@ PEPTFLOW_HOT Normal accumulate(const Lines& L, std::size_t npad) {
   return reduce(s);
 }
 
-/// What a distance pass found besides the distances.
-struct DistanceStats {
-  double err = 0;          // sum m_i dev_i
-  double max_used = -1.0;  // largest dev among m_i > 0 (-1 if none)
-  double min_unused = std::numeric_limits<double>::infinity();  // smallest dev, m_i = 0
-};
-
-/// Squared distances of all npad lines to p into L.dev, with their sum over the set and
-/// the extremes that decide whether the set changes (the index of the largest is found by
-/// arg_extreme only when it is needed). Padding lines sit at 1e150 mm, so their distance
-/// is huge (finite) and they are never the closest unused line.
-PEPTFLOW_HOT DistanceStats distances(const Lines& L, std::size_t npad, const double p[3]) {
-  const double inf = std::numeric_limits<double>::infinity();
-  Vec e = {}, mx = splat(-1.0), mn = splat(inf);
+/// Squared distances of all npad lines to p into L.dev; returns their sum over the set
+/// (sum m_i dev_i). Padding lines sit at 1e150 mm, so their distance is huge (finite) and
+/// they are never selected.
+PEPTFLOW_HOT double distances(const Lines& L, std::size_t npad, const double p[3]) {
+  Vec e = {};
   const Vec px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
-  const Vec minus1 = splat(-1.0), vinf = splat(inf);
   for (std::size_t i = 0; i < npad; i += kLanes) {
     const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
     const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
@@ -135,32 +125,24 @@ PEPTFLOW_HOT DistanceStats distances(const Lines& L, std::size_t npad, const dou
     const Vec wx = vx - s * dx, wy = vy - s * dy, wz = vz - s * dz;
     const Vec d2 = wx * wx + wy * wy + wz * wz;
     store(L.dev + i, d2);
-    const Vec w = load(L.m + i);
-    e += w * d2;
-    const auto used = w > 0.0;
-    const Vec du = used ? d2 : minus1;
-    mx = du > mx ? du : mx;
-    const Vec dn = used ? vinf : d2;
-    mn = dn < mn ? dn : mn;
+    e += load(L.m + i) * d2;
   }
-  DistanceStats st;
-  for (std::size_t l = 0; l < kLanes; ++l) {
-    st.max_used = std::max(st.max_used, mx[l]);
-    st.min_unused = std::min(st.min_unused, mn[l]);
-  }
-  st.err = hsum(e);
-  return st;
+  return hsum(e);
 }
 
-/// m_i = [dev_i <= thr2] and the normal equations of the new set, in one pass.
-PEPTFLOW_HOT Normal select_and_accumulate(const Lines& L, std::size_t npad, double thr2) {
-  Vec s[10] = {};
+/// m_i = [dev_i <= thr2] (m was 0/1) and the normal equations of the new set, in one pass.
+/// `changed`: how many m_i changed (0: the threshold keeps exactly the current set).
+PEPTFLOW_HOT Normal select_and_accumulate(const Lines& L, std::size_t npad, double thr2,
+                                          std::size_t& changed) {
+  Vec s[10] = {}, c = {};
   const Vec thr = splat(thr2), one = splat(1.0), zero = {};
   for (std::size_t i = 0; i < npad; i += kLanes) {
     const Vec w = load(L.dev + i) <= thr ? one : zero;
+    c += w != load(L.m + i) ? one : zero;
     store(L.m + i, w);
     add_line(s, L, i, w);
   }
+  changed = static_cast<std::size_t>(hsum(c));
   return reduce(s);
 }
 
