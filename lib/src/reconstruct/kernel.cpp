@@ -267,7 +267,7 @@ PEPTFLOW_HOT Status robust(const Lines& L, std::size_t n, std::size_t npad,
 void SampleWorkspace::reserve(std::size_t lines) {
   const std::size_t cap = (lines + kLanes - 1) / kLanes * kLanes + kLanes;
   if (cap <= capacity) return;
-  soa.assign(kArrays * cap, 0.0);
+  soa.assign(kArrays * cap + kLanes, 0.0);  // + kLanes: room to align (lines_of)
   capacity = cap;
 }
 

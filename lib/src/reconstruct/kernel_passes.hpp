@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 
 #include "peptflow/reconstruct/birmingham.hpp"
@@ -17,22 +18,25 @@
 namespace peptflow::reconstruct::kernel_detail {
 
 constexpr std::size_t kLanes = 8;
-constexpr std::size_t kArrays = 17;
+constexpr std::size_t kArrays = 18;
 /// Relative pivot threshold of the 3x3 LDL^T solve (against the trace): below it the
 /// system is singular to working precision.
 constexpr double kPivotTolerance = 1e-13;
 
 struct Lines {
   double *ax, *ay, *az, *dx, *dy, *dz, *pxx, *pxy, *pxz, *pyy, *pyz, *pzz, *t, *dev, *m, *tmp,
-      *tmp2;
+      *tmp2, *tmp3;
 };
 
 inline Lines lines_of(SampleWorkspace& ws) {
-  double* b = ws.soa.data();
+  // Arrays start on a 64-byte boundary (capacity is a multiple of kLanes): no vector load
+  // straddles two cache lines. reserve() allocates kLanes doubles more for this.
+  const auto addr = reinterpret_cast<std::uintptr_t>(ws.soa.data());
+  double* b = ws.soa.data() + ((64 - addr % 64) % 64) / sizeof(double);
   const std::size_t c = ws.capacity;
   return Lines{b,          b + c,      b + 2 * c,  b + 3 * c,  b + 4 * c,  b + 5 * c,
                b + 6 * c,  b + 7 * c,  b + 8 * c,  b + 9 * c,  b + 10 * c, b + 11 * c,
-               b + 12 * c, b + 13 * c, b + 14 * c, b + 15 * c, b + 16 * c};
+               b + 12 * c, b + 13 * c, b + 14 * c, b + 15 * c, b + 16 * c, b + 17 * c};
 }
 
 /// sum m_i P_i (6), sum m_i a_i (3), sum m_i.
@@ -229,12 +233,12 @@ PEPTFLOW_HOT std::size_t arg_extreme(const Lines& L, std::size_t npad, bool want
 bool well_conditioned(const Normal& N, double ratio);
 
 /// Makes the set (m = 1) the `keep` lines of [0, n) with the smallest distance, ties
-/// broken by lower index (uses L.tmp, L.tmp2). After the threshold step the set is always a
+/// broken by lower index (uses L.tmp, L.tmp2, L.tmp3). After the threshold step the set is always a
 /// distance-prefix of all lines, so pept's "restore the closest unused line until nfin"
 /// and "remove the furthest used line until fewer than before" both end in this set.
 void keep_smallest(const Lines& L, std::size_t n, std::size_t keep);
 
-/// Lower median of dev over lines [0, n) with m > 0 (uses L.tmp, L.tmp2). 0 if none.
+/// Lower median of dev over lines [0, n) with m > 0 (uses L.tmp, L.tmp2, L.tmp3). 0 if none.
 double median_dev(const Lines& L, std::size_t n);
 
 }  // namespace peptflow::reconstruct::kernel_detail
