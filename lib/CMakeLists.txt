@@ -6,6 +6,7 @@ set(PEPTFLOW_CORE_SOURCES
   src/core/batch.cpp
   src/core/error.cpp
   src/core/options.cpp
+  src/core/parallel.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
 )
 set(PEPTFLOW_IO_SOURCES

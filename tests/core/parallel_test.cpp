@@ -7,6 +7,10 @@
 #include <string>
 #include <thread>
 
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 using peptflow::ThreadPool;
 
 namespace {
@@ -117,3 +121,29 @@ TEST_CASE("parallel_for runs a one-shot job and carries errors", "[core][paralle
   CHECK(peptflow::resolve_threads(5) == 5);
   CHECK(peptflow::resolve_threads(0) >= 1);
 }
+
+#if defined(__linux__)
+TEST_CASE("threads 0 means the CPUs of the affinity mask, not the machine's", "[core][parallel]") {
+  // As under `taskset -c K`: this thread may run on one CPU only (the mask is per thread,
+  // and sched_getaffinity(0) reads the calling thread's).
+  cpu_set_t saved;
+  CPU_ZERO(&saved);
+  REQUIRE(sched_getaffinity(0, sizeof saved, &saved) == 0);
+  const int allowed = CPU_COUNT(&saved);
+  CHECK(peptflow::available_cores() == static_cast<std::size_t>(allowed));
+  int first = 0;
+  while (!CPU_ISSET(first, &saved)) ++first;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(first, &one);
+  REQUIRE(sched_setaffinity(0, sizeof one, &one) == 0);
+  const std::size_t cores = peptflow::available_cores();
+  const std::size_t threads = peptflow::resolve_threads(0);
+  const std::size_t pool = ThreadPool(0).size();
+  REQUIRE(sched_setaffinity(0, sizeof saved, &saved) == 0);
+  CHECK(cores == 1);
+  CHECK(threads == 1);
+  CHECK(pool == 1);
+  CHECK(peptflow::resolve_threads(3) == 3);  // an explicit count is kept
+}
+#endif

@@ -72,8 +72,7 @@ void check_memory(const GridOptions& options, const BlockOptions& blocks, std::s
                   std::size_t n) {
   const std::size_t cells =
       options.kind == GridKind::polar ? options.nr * options.ntheta : options.nx * options.ny;
-  std::size_t th =
-      options.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : options.threads;
+  std::size_t th = resolve_threads(options.threads);
   th = std::min(th, std::max<std::size_t>(1, n / 65536));
   const double bytes = static_cast<double>(cells) *
                        (static_cast<double>(nb) * static_cast<double>(th) + 1.0) *

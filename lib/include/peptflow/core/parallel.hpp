@@ -38,10 +38,16 @@
 
 namespace peptflow {
 
-/// The threads a stage uses for an option value: `requested`, or the hardware's count
-/// (at least 1) when `requested` is 0.
+/// The CPUs this process may run on (at least 1): the count of its CPU affinity mask on
+/// Linux, so that a run under `taskset -c 0` or in a container limited by cpusets counts
+/// one, not every CPU of the machine (std::thread::hardware_concurrency() counts all of
+/// them); elsewhere, or if the mask cannot be read, hardware_concurrency().
+std::size_t available_cores() noexcept;
+
+/// The threads a stage uses for an option value: `requested`, or available_cores() when
+/// `requested` is 0.
 inline std::size_t resolve_threads(std::size_t requested) {
-  return requested ? requested : std::max(1u, std::thread::hardware_concurrency());
+  return requested ? requested : available_cores();
 }
 
 /// A fixed set of worker threads that runs index ranges; see the file comment.
@@ -52,7 +58,7 @@ class ThreadPool {
   using Task = std::function<void(std::size_t index, std::size_t worker)>;
 
   /// A pool of `threads` workers in all, the caller counted (threads - 1 are started);
-  /// 0: one per hardware thread.
+  /// 0: available_cores().
   explicit ThreadPool(std::size_t threads = 0) : size_(resolve_threads(threads)) {
     errors_.resize(size_);
     error_index_.resize(size_);

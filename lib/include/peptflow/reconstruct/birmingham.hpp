@@ -116,7 +116,7 @@ struct BirminghamOptions {
   /// (locate_sample_tof). Birmingham and robust only.
   double tof_fwhm_ps = 0.0;
 
-  /// Worker threads; 0 = all cores (std::thread::hardware_concurrency()).
+  /// Worker threads; 0 = all the cores this process may use (peptflow::available_cores()).
   std::size_t threads = 0;
   /// Streaming: LoRs asked of the reader per call.
   std::size_t chunk_rows = std::size_t{1} << 16;

@@ -161,7 +161,7 @@ struct MultiOptions {
   /// LoRs shorter than this (mm) have no direction: they are left out (counted).
   double min_lor_length_mm = 1e-6;
 
-  /// Worker threads; 0 = all cores (std::thread::hardware_concurrency()).
+  /// Worker threads; 0 = all the cores this process may use (peptflow::available_cores()).
   std::size_t threads = 0;
   /// Streaming (multi_tracer_stream): LoRs asked of the reader per call.
   std::size_t chunk_rows = std::size_t{1} << 16;
