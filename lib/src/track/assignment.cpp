@@ -7,12 +7,24 @@
 
 namespace peptflow::track::detail {
 
-std::vector<int> solve_assignment(const std::vector<double>& cost, int n) {
+namespace {
+
+/// solve_assignment into w.col, with w's arrays as its working memory.
+void solve_square(const double* cost, int n, AssignScratch& w) {
   const double inf = std::numeric_limits<double>::infinity();
   // 1-based arrays; p[j] = row matched to column j (0: none), u/v the potentials.
-  std::vector<double> u(n + 1, 0.0), v(n + 1, 0.0), minv(n + 1);
-  std::vector<int> p(n + 1, 0), way(n + 1, 0);
-  std::vector<char> used(n + 1);
+  auto& u = w.u;
+  auto& v = w.v;
+  auto& minv = w.minv;
+  auto& p = w.p;
+  auto& way = w.way;
+  auto& used = w.used;
+  u.assign(n + 1, 0.0);
+  v.assign(n + 1, 0.0);
+  minv.assign(n + 1, 0.0);
+  p.assign(n + 1, 0);
+  way.assign(n + 1, 0);
+  used.assign(n + 1, 0);
   for (int i = 1; i <= n; ++i) {
     p[0] = i;
     int j0 = 0;
@@ -51,15 +63,31 @@ std::vector<int> solve_assignment(const std::vector<double>& cost, int n) {
       j0 = j1;
     } while (j0 != 0);
   }
-  std::vector<int> col_of_row(n, -1);
+  auto& col_of_row = w.col;
+  col_of_row.assign(n, -1);
   for (int j = 1; j <= n; ++j)
     if (p[j] > 0) col_of_row[p[j] - 1] = j - 1;
-  return col_of_row;
+}
+
+}  // namespace
+
+std::vector<int> solve_assignment(const std::vector<double>& cost, int n) {
+  AssignScratch w;
+  solve_square(cost.data(), n, w);
+  return w.col;
 }
 
 std::vector<int> assign_with_dummies(const std::vector<double>& cost, int rows, int cols,
                                      double row_unmatched, double col_unmatched, double forbidden) {
-  std::vector<int> match(rows, -1);
+  AssignScratch w;
+  return assign_with_dummies(cost.data(), rows, cols, row_unmatched, col_unmatched, forbidden, w);
+}
+
+const std::vector<int>& assign_with_dummies(const double* cost, int rows, int cols,
+                                            double row_unmatched, double col_unmatched,
+                                            double forbidden, AssignScratch& w) {
+  std::vector<int>& match = w.match;
+  match.assign(rows, -1);
   if (rows == 0 || cols == 0) return match;
   // Fast exact path (the usual frame: each tracer's location is nearest its own track).
   // If rows <= cols and every row's cheapest column is allowed and distinct, matching each
@@ -68,8 +96,10 @@ std::vector<int> assign_with_dummies(const std::vector<double>& cost, int rows, 
   {
     const bool by_rows = rows <= cols;
     const int n_outer = by_rows ? rows : cols, n_inner = by_rows ? cols : rows;
-    std::vector<int> best(n_outer, -1);
-    std::vector<char> taken(n_inner, 0);
+    std::vector<int>& best = w.best;
+    std::vector<char>& taken = w.taken;
+    best.assign(n_outer, -1);
+    taken.assign(n_inner, 0);
     bool ok = true;
     for (int a = 0; a < n_outer && ok; ++a) {
       double lo = forbidden;
@@ -100,7 +130,8 @@ std::vector<int> assign_with_dummies(const std::vector<double>& cost, int rows, 
   // "Forbidden" must stay finite for the potentials; any value above the cost of leaving
   // everything unmatched can never be part of an optimum.
   const double big = 1.0 + (row_unmatched + col_unmatched) * n + forbidden;
-  std::vector<double> sq(static_cast<std::size_t>(n) * n, 0.0);
+  std::vector<double>& sq = w.square;
+  sq.assign(static_cast<std::size_t>(n) * n, 0.0);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       double c = 0.0;
@@ -114,7 +145,8 @@ std::vector<int> assign_with_dummies(const std::vector<double>& cost, int rows, 
       }
       sq[static_cast<std::size_t>(i) * n + j] = c;
     }
-  const std::vector<int> col = solve_assignment(sq, n);
+  solve_square(sq.data(), n, w);
+  const std::vector<int>& col = w.col;
   for (int i = 0; i < rows; ++i)
     if (col[i] < cols) {
       const double x = cost[static_cast<std::size_t>(i) * cols + col[i]];

@@ -18,4 +18,18 @@ std::vector<int> solve_assignment(const std::vector<double>& cost, int n);
 std::vector<int> assign_with_dummies(const std::vector<double>& cost, int rows, int cols,
                                      double row_unmatched, double col_unmatched, double forbidden);
 
+/// Working memory of the assignment, reused across calls (the tracker solves one small
+/// problem per frame: a million heap allocations otherwise).
+struct AssignScratch {
+  std::vector<int> match, best, p, way, col;
+  std::vector<char> taken, used;
+  std::vector<double> square, u, v, minv;
+};
+
+/// assign_with_dummies on cost[0 .. rows * cols) into scratch.match (returned), the same
+/// result, allocating nothing once the scratch is large enough.
+const std::vector<int>& assign_with_dummies(const double* cost, int rows, int cols,
+                                            double row_unmatched, double col_unmatched,
+                                            double forbidden, AssignScratch& scratch);
+
 }  // namespace peptflow::track::detail

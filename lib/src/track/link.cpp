@@ -77,15 +77,30 @@ std::string LinkSummary::brief() const {
 namespace {
 
 using detail::bridge;
-using detail::fit_line;
+using detail::fit_line_points;
 using detail::LineState;
 using detail::position;
 using detail::SegEnds;
 using Vec3 = Eigen::Vector3d;
 
+/// A location's time (ms) and position (mm), as a fit reads it.
+struct Txyz {
+  double v[4];
+};
+
+/// Appends to a row list that may grow to the whole input (a tracer's piece): a large
+/// buffer gets huge pages advised as it doubles (first touches of 4 KiB pages are slow).
+void push_row(std::vector<std::size_t>& v, std::size_t row) {
+  if (v.size() == v.capacity()) peptflow::detail::reserve_with_huge_pages(v, v.size() + 1);
+  v.push_back(row);
+}
+
 struct Track {
-  std::vector<std::size_t> piece;                // rows of the current piece, in time order
-  std::vector<std::size_t> clean;                // every clean row (for the velocity fit: its tail)
+  std::vector<std::size_t> piece;  // rows of the current piece, in time order
+  // The last clean locations (at least the most a fit reads, oldest first), and how many
+  // clean rows the track has had.
+  std::vector<Txyz> recent;
+  std::size_t clean = 0;
   std::vector<std::size_t> amb;                  // rows taken inside a crossing (not used for fits)
   std::vector<std::vector<std::size_t>> pieces;  // finished pieces
   double last_t = 0.0;                           // time of the last row of any kind
@@ -95,7 +110,8 @@ struct Track {
   Vec3 fit_pos = Vec3::Zero();  // fitted position at fit_t
   Vec3 fit_vel = Vec3::Zero();
   double fit_t = 0.0;
-  std::size_t rows() const { return clean.size() + amb.size(); }
+  std::size_t rows() const { return clean + amb.size(); }
+  Vec3 last_clean() const { return {recent.back().v[1], recent.back().v[2], recent.back().v[3]}; }
 };
 
 /// The output of stage 1: per track its pieces (consecutive, the same tracer) and the
@@ -109,7 +125,10 @@ struct Stage1Track {
 class Linker {
  public:
   Linker(const LocationBatch& in, const LinkOptions& o)
-      : in_(in), o_(o), frame_of_row_(detail::row_vector<std::uint64_t>(in.size(), 0)) {}
+      : in_(in),
+        o_(o),
+        frame_of_row_(detail::row_vector<std::uint64_t>(in.size(), 0)),
+        fit_points_(static_cast<std::size_t>(std::max(o.prediction_points, o.relink_fit_points))) {}
 
   /// Rows set aside as clutter of an established track (after run()).
   const std::vector<std::size_t>& clutter() const { return clutter_; }
@@ -122,14 +141,16 @@ class Linker {
   /// the prediction must then hold over the whole crossing).
   void refresh(Track& tr, int points = 0) const {
     const std::size_t p = static_cast<std::size_t>(points > 0 ? points : o_.prediction_points);
-    const double tl = in_(tr.clean.back(), LocationBatch::t);
-    if (o_.prediction == PredictionModel::constant_velocity && tr.clean.size() >= 2) {
-      const std::size_t count = std::min(p, tr.clean.size());
-      const LineState st = fit_line(in_, tr.clean, tr.clean.size() - count, count, tl);
+    const double tl = tr.recent.back().v[0];
+    if (o_.prediction == PredictionModel::constant_velocity && tr.clean >= 2) {
+      const std::size_t count = std::min(p, tr.clean);
+      const Txyz* first = tr.recent.data() + (tr.recent.size() - count);
+      const LineState st =
+          fit_line_points([first](std::size_t k) { return first[k].v; }, count, tl);
       tr.fit_pos = st.pos;
       tr.fit_vel = st.vel;
     } else {
-      tr.fit_pos = position(in_, tr.clean.back());
+      tr.fit_pos = tr.last_clean();
       tr.fit_vel = Vec3::Zero();
     }
     tr.fit_t = tl;
@@ -146,7 +167,7 @@ class Linker {
     const double dt = std::max(0.0, tq - tr.fit_t);
     const double gate = o_.max_jump_mm + o_.max_speed_mm_per_ms * dt;
     const Vec3 x = position(in_, q);
-    const double disp = (x - position(in_, tr.clean.back())).norm();
+    const double disp = (x - tr.last_clean()).norm();
     if (disp >= gate) return -1.0;
     const double r = (x - predict(tr, tq)).norm();
     if (r >= gate) return -1.0;
@@ -166,8 +187,14 @@ class Linker {
       tr.piece.clear();
       tr.split = false;
     }
-    tr.piece.push_back(q);
-    tr.clean.push_back(q);
+    push_row(tr.piece, q);
+    // Keep the last fit_points_ clean locations, contiguous: drop the older half when full.
+    if (tr.recent.size() == 2 * fit_points_)
+      tr.recent.erase(tr.recent.begin(),
+                      tr.recent.begin() + static_cast<std::ptrdiff_t>(fit_points_));
+    tr.recent.push_back({{in_(q, LocationBatch::t), in_(q, LocationBatch::x),
+                          in_(q, LocationBatch::y), in_(q, LocationBatch::z)}});
+    ++tr.clean;
     refresh(tr);
   }
 
@@ -179,6 +206,18 @@ class Linker {
     for (std::size_t q : frame)
       if (q != kNone) pts.push_back(q);
     if (cands.empty() || pts.empty()) return;
+    if (cands.size() == 1 && pts.size() == 1) {
+      // One track, one location (the usual frame): assign_with_dummies matches them
+      // exactly when the gates allow the pair (a finite cost >= 0), and nothing else.
+      const double x = cost(tracks_[cands[0]], pts[0]);
+      if (x >= 0.0 && std::isfinite(x)) {
+        add(tracks_[cands[0]], pts[0]);
+        for (auto& f : frame)
+          if (f == pts[0]) f = kNone;
+        return;
+      }
+      if (x < 0.0) return;
+    }
     const int rows = static_cast<int>(cands.size()), cols = static_cast<int>(pts.size());
     std::vector<double>& c = cost_;
     c.assign(static_cast<std::size_t>(rows) * cols, 0.0);
@@ -195,8 +234,8 @@ class Linker {
     const double unmatched = 2.0 * worst + 1.0, forbidden = 4.0 * worst + 4.0;
     for (auto& x : c)
       if (x < 0.0) x = forbidden;
-    const std::vector<int> match =
-        detail::assign_with_dummies(c, rows, cols, 0.0, unmatched, forbidden);
+    const std::vector<int>& match =
+        detail::assign_with_dummies(c.data(), rows, cols, 0.0, unmatched, forbidden, scratch_);
     for (int i = 0; i < rows; ++i) {
       if (match[i] < 0) continue;
       const std::size_t q = pts[match[i]];
@@ -308,8 +347,10 @@ class Linker {
   std::vector<Track> tracks_;
   std::vector<std::size_t> clutter_;
   std::vector<std::uint64_t> frame_of_row_;
+  std::size_t fit_points_;        // the most clean locations a fit reads
   std::vector<std::size_t> pts_;  // assign()'s scratch
   std::vector<double> cost_;
+  detail::AssignScratch scratch_;
 };
 
 /// Stage 1's tracks cut into segments: pieces of tracks long enough to be a tracer, the

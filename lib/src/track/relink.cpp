@@ -12,26 +12,12 @@ using Vec3 = Eigen::Vector3d;
 
 LineState fit_line(const LocationBatch& in, const std::vector<std::size_t>& rows, std::size_t first,
                    std::size_t count, double at) {
-  LineState s;
-  double tm = 0.0;
-  Vec3 xm = Vec3::Zero();
-  for (std::size_t k = first; k < first + count; ++k) {
-    tm += in(rows[k], LocationBatch::t);
-    xm += position(in, rows[k]);
-  }
-  tm /= static_cast<double>(count);
-  xm /= static_cast<double>(count);
-  double stt = 0.0;
-  Vec3 stx = Vec3::Zero();
-  for (std::size_t k = first; k < first + count; ++k) {
-    const double dt = in(rows[k], LocationBatch::t) - tm;
-    stt += dt * dt;
-    stx += dt * (position(in, rows[k]) - xm);
-  }
-  // Equal times (or one point): no velocity information, constant position.
-  if (stt > 0.0) s.vel = stx / stt;
-  s.pos = xm + s.vel * (at - tm);
-  return s;
+  static_assert(LocationBatch::t == 0 && LocationBatch::x == 1 && LocationBatch::y == 2 &&
+                LocationBatch::z == 3);
+  const double* d = in.data();
+  const std::size_t* r = rows.data() + first;
+  return fit_line_points([&](std::size_t k) { return d + r[k] * LocationBatch::kCoreColumns; },
+                         count, at);
 }
 
 SegEnds seg_ends(const LocationBatch& in, const std::vector<std::size_t>& rows,

@@ -31,6 +31,34 @@ struct LineState {
 LineState fit_line(const LocationBatch& in, const std::vector<std::size_t>& rows, std::size_t first,
                    std::size_t count, double at);
 
+/// The same fit (the same operations, so the same bits) of the points point(0 ..
+/// count - 1), each a pointer to its t, x, y, z (ms, mm; contiguous).
+template <class PointAt>
+LineState fit_line_points(PointAt point, std::size_t count, double at) {
+  LineState s;
+  double tm = 0.0, xm[3] = {0.0, 0.0, 0.0};
+  for (std::size_t k = 0; k < count; ++k) {
+    const double* p = point(k);
+    tm += p[0];
+    for (int c = 0; c < 3; ++c) xm[c] += p[1 + c];
+  }
+  const double n = static_cast<double>(count);
+  tm /= n;
+  for (double& x : xm) x /= n;
+  double stt = 0.0, stx[3] = {0.0, 0.0, 0.0};
+  for (std::size_t k = 0; k < count; ++k) {
+    const double* p = point(k);
+    const double dt = p[0] - tm;
+    stt += dt * dt;
+    for (int c = 0; c < 3; ++c) stx[c] += dt * (p[1 + c] - xm[c]);
+  }
+  // Equal times (or one point): no velocity information, constant position.
+  if (stt > 0.0) s.vel = Eigen::Vector3d(stx[0] / stt, stx[1] / stt, stx[2] / stt);
+  const double h = at - tm;
+  s.pos = Eigen::Vector3d(xm[0] + s.vel.x() * h, xm[1] + s.vel.y() * h, xm[2] + s.vel.z() * h);
+  return s;
+}
+
 SegEnds seg_ends(const LocationBatch& in, const std::vector<std::size_t>& rows,
                  const LinkOptions& o);
 

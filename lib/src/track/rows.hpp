@@ -10,6 +10,7 @@
 #include "peptflow/core/batch.hpp"
 #include "peptflow/core/huge_pages.hpp"
 #include "peptflow/track/filter.hpp"
+#include "peptflow/track/velocity.hpp"
 
 namespace peptflow::track::detail {
 
@@ -66,6 +67,10 @@ inline std::vector<std::size_t> time_order(const LocationBatch& in) {
     std::stable_sort(order.begin(), order.end(), earlier);
   return order;
 }
+
+/// compute_velocities on `b` itself: the velocity columns are moved in and the rows without
+/// a velocity removed in place (no copy of the batch). The same rows and values.
+VelocitySummary add_velocities(LocationBatch& b, const VelocityOptions& options);
 
 inline Eigen::Vector3d position(const LocationBatch& in, std::size_t i) {
   return {in(i, LocationBatch::x), in(i, LocationBatch::y), in(i, LocationBatch::z)};

@@ -32,13 +32,10 @@ TrackResult track(const LocationBatch& locations, const TrackOptions& options) {
       link_trajectories(keep.size() == locations.size() ? locations : filtered, options.link);
   r.link = l.summary;
   filtered = LocationBatch{};
-  if (options.compute_velocity) {
-    VelocityResult v = compute_velocities(l.locations, options.velocity);
-    r.velocity = v.summary;
-    r.trajectories = std::move(v.locations);
-  } else {
-    r.trajectories = std::move(l.locations);
-  }
+  r.trajectories = std::move(l.locations);
+  // The linked rows are this function's own: the velocities go into them in place.
+  if (options.compute_velocity)
+    r.velocity = detail::add_velocities(r.trajectories, options.velocity);
   return r;
 }
 

@@ -7,10 +7,12 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <vector>
 
 #include "peptflow/core/error.hpp"
+#include "track/ldlt4.hpp"
 #include "track/rows.hpp"
 
 namespace peptflow::track {
@@ -74,91 +76,217 @@ void point_window(std::size_t i, std::size_t n, std::size_t len, std::size_t& lo
 using Mat4 = Eigen::Matrix4d;
 using Mat43 = Eigen::Matrix<double, 4, 3>;
 
-/// One trajectory piece in contiguous arrays (time order).
-struct Piece {
-  std::vector<double> t, x, y, z, w;
+/// One location of a trajectory piece: time (ms), position (mm), fit weight.
+struct Point {
+  double t, x, y, z, w;
 };
 
+/// The fit of a window that detail::Ldlt4 cannot prove well conditioned: Eigen's LDLT, its
+/// rcond() estimate against the 1e-12 refusal threshold, and its solve (the same factors
+/// as Ldlt4's, so the same velocity where both apply).
+bool fit_with_eigen(const double (&a)[4][4], const double (&b)[4][3], double (&coef)[4][3]) {
+  Mat4 am;
+  Mat43 bm;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) am(r, c) = a[r][c];
+    for (int c = 0; c < 3; ++c) bm(r, c) = b[r][c];
+  }
+  const Eigen::LDLT<Mat4> ldlt(am);
+  if (ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-12) return false;
+  const Mat43 x = ldlt.solve(bm);
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 3; ++c) coef[r][c] = x(r, c);
+  return true;
+}
+
 /// True if A's reciprocal condition number (1-norm) is certainly far above the 1e-12 that
-/// fit_velocity refuses, proven from the factorisation alone; false: ask LDLT::rcond().
-/// For an SPD matrix, LDLT's largest-diagonal pivoting keeps |L_ij| <= 1, so for 4 x 4
-/// ||L^-1||_1 <= 2^3 and ||A^-1||_1 <= 64 / min D. rcond() estimates ||A^-1||_1 from below,
-/// so its value is at least the true rcond >= min D / (64 ||A||_1): where that bound is
-/// >= 1e-9 (1000 times the threshold, for rounding) rcond() >= 1e-12 too and the decision is
-/// the same without the estimate, which costs about a third of a fit.
-bool surely_conditioned(const Mat4& a, const Eigen::LDLT<Mat4>& ldlt) {
-  const double d_min = ldlt.vectorD().minCoeff();
-  if (!(d_min > 0.0)) return false;
-  const double l1 = a.cwiseAbs().colwise().sum().maxCoeff();
+/// the fit refuses, proven from the factorisation alone (every pivot > 0). For an SPD
+/// matrix, LDLT's largest-diagonal pivoting keeps |L_ij| <= 1, so for 4 x 4
+/// ||L^-1||_1 <= 2^3 and ||A^-1||_1 <= 64 / min D. Eigen's rcond() estimates ||A^-1||_1
+/// from below, so its value is at least the true rcond >= min D / (64 ||A||_1): where that
+/// bound is >= 1e-9 (1000 times the threshold, for rounding) rcond() >= 1e-12 too and the
+/// decision is rcond()'s without the estimate, which would cost more than the whole fit.
+bool surely_conditioned(const double (&a)[4][4], const detail::Ldlt4& f) {
+  double d_min = f.d(0), l1 = 0.0;
+  for (int k = 1; k < 4; ++k) d_min = std::min(d_min, f.d(k));
+  for (int c = 0; c < 4; ++c) {
+    double col = 0.0;
+    for (int r = 0; r < 4; ++r) col += std::abs(a[r][c]);
+    l1 = std::max(l1, col);
+  }
   return d_min >= 64e-9 * l1;
 }
 
-/// Velocity (mm/ms) at point i of `p` from the window [lo, hi); false if singular.
-bool fit_velocity(const Piece& p, std::size_t i, std::size_t lo, std::size_t hi, int degree,
+/// Velocity (mm/ms) at point i of the piece `p` from the window [lo, hi) with a polynomial
+/// of degree D; false if singular.
+template <int D>
+bool fit_velocity(const Point* p, std::size_t i, std::size_t lo, std::size_t hi,
                   Eigen::Vector3d& vel) {
-  const double ti = p.t[i];
-  const double scale = std::max(ti - p.t[lo], p.t[hi - 1] - ti);
+  const double ti = p[i].t;
+  const double scale = std::max(ti - p[lo].t, p[hi - 1].t - ti);
   if (!(scale > 0.0)) return false;
-  const int m = degree + 1;
   // Normal equations in the scaled time tau = (t - t_i) / scale in [-1, 1]: for degree <= 3
   // the condition number stays below ~1e4, so LDLT of the (at most 4x4) system is accurate.
   // They are built from the power sums S_k = sum w tau^k (a Hankel matrix) and the
   // moments sum w tau^k x. Unused dimensions are padded with the identity.
-  double pw[7] = {0, 0, 0, 0, 0, 0, 0};
-  Mat43 b = Mat43::Zero();
+  double pw[2 * D + 1] = {};
+  double b[4][3] = {};
   const double inv = 1.0 / scale;
   for (std::size_t k = lo; k < hi; ++k) {
-    const double tau = (p.t[k] - ti) * inv;
-    double tp = p.w[k];
-    for (int e = 0; e <= 2 * degree; ++e) {
+    const double tau = (p[k].t - ti) * inv;
+    double tp = p[k].w;
+    for (int e = 0; e <= 2 * D; ++e) {
       pw[e] += tp;
-      if (e < m) {
-        b(e, 0) += tp * p.x[k];
-        b(e, 1) += tp * p.y[k];
-        b(e, 2) += tp * p.z[k];
+      if (e <= D) {
+        b[e][0] += tp * p[k].x;
+        b[e][1] += tp * p[k].y;
+        b[e][2] += tp * p[k].z;
       }
       tp *= tau;
     }
   }
-  Mat4 a = Mat4::Identity();
-  for (int r = 0; r < m; ++r)
-    for (int c = 0; c < m; ++c) a(r, c) = pw[r + c];
-  Eigen::LDLT<Mat4> ldlt(a);
-  if (ldlt.info() != Eigen::Success) return false;
-  if (!surely_conditioned(a, ldlt) && ldlt.rcond() < 1e-12) return false;
-  const Mat43 coef = ldlt.solve(b);
-  vel = coef.row(1).transpose() * inv;
+  double a[4][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
+  for (int r = 0; r <= D; ++r)
+    for (int c = 0; c <= D; ++c) a[r][c] = pw[r + c];
+  detail::Ldlt4 f;
+  double coef[4][3];
+  if (f.factor(a) && surely_conditioned(a, f)) {
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 3; ++c) coef[r][c] = b[r][c];
+    f.solve(coef);
+  } else if (!fit_with_eigen(a, b, coef)) {
+    return false;
+  }
+  vel = Eigen::Vector3d(coef[1][0] * inv, coef[1][1] * inv, coef[1][2] * inv);
   return vel.allFinite();
 }
 
-}  // namespace
+bool fit_velocity(int degree, const Point* p, std::size_t i, std::size_t lo, std::size_t hi,
+                  Eigen::Vector3d& vel) {
+  switch (degree) {
+    case 1:
+      return fit_velocity<1>(p, i, lo, hi, vel);
+    case 2:
+      return fit_velocity<2>(p, i, lo, hi, vel);
+    default:
+      return fit_velocity<3>(p, i, lo, hi, vel);
+  }
+}
 
-VelocityResult compute_velocities(const LocationBatch& in, const VelocityOptions& options) {
-  options.validate();
-  VelocityResult result;
-  VelocitySummary& s = result.summary;
-  s.input_rows = in.size();
+/// Velocities per input row (valid where `has`), for the rows of one tracer after another.
+struct RowVelocities {
+  std::vector<double> vx, vy, vz;
+  std::vector<char> has;
+};
+
+/// The rows of `in` grouped by the `tracer` column (groups in ascending tracer value, rows of
+/// each group in time order), and where each group starts (`starts`, one past the last).
+std::vector<std::size_t> tracer_groups(const LocationBatch& in, std::vector<std::size_t>& starts) {
+  std::vector<std::size_t> order = detail::time_order(in);
   const ExtraColumn* tracer = in.find_extra("tracer");
+  starts.assign({0, order.size()});
+  if (!tracer || order.empty()) return order;
+  // Group of each position of `order`, numbered by first appearance; the map orders groups
+  // by value (as a std::map of groups would) and matches values as it would.
+  std::map<double, std::size_t> first_seen;
+  std::vector<std::size_t> count;
+  std::vector<std::uint32_t> group = detail::row_vector<std::uint32_t>(order.size(), 0);
+  double last = 0.0;
+  std::size_t last_group = 0;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const double v = tracer->values[order[k]];
+    if (k == 0 || !(v == last)) {
+      const auto [it, added] = first_seen.try_emplace(v, count.size());
+      if (added) count.push_back(0);
+      last_group = it->second;
+      last = v;
+    }
+    group[k] = static_cast<std::uint32_t>(last_group);
+    ++count[last_group];
+  }
+  if (count.size() == 1) return order;
+  std::vector<std::size_t> next(count.size());  // where each group's next row goes
+  starts.clear();
+  std::size_t at = 0;
+  for (const auto& [value, g] : first_seen) {
+    starts.push_back(at);
+    next[g] = at;
+    at += count[g];
+  }
+  starts.push_back(at);
+  std::vector<std::size_t> rows = detail::row_vector<std::size_t>(order.size(), 0);
+  for (std::size_t k = 0; k < order.size(); ++k) rows[next[group[k]]++] = order[k];
+  return rows;
+}
+
+/// Fits the rows of one piece (`rows` of `in`, time order, `pts` its points) into `v`.
+void fit_piece(const std::vector<Point>& pts, const std::size_t* rows,
+               const VelocityOptions& options, VelocitySummary& s, RowVelocities& v) {
+  const std::size_t len = pts.size(), need = static_cast<std::size_t>(options.degree) + 2;
+  const double t_first = pts.front().t, t_last = pts.back().t;
+  std::size_t lo = 0, hi = 0;    // window [lo, hi) in the piece, sliding (times sorted)
+  std::size_t tlo = 0, thi = 0;  // the time window's own sliding bounds
+  const auto min_points = static_cast<std::size_t>(options.min_points);
+  for (std::size_t i = 0; i < len; ++i) {
+    if (options.window_ms == 0.0) {
+      point_window(i, static_cast<std::size_t>(options.window), len, lo, hi);
+    } else {
+      // Shift the time window to stay inside the piece.
+      const double w = options.window_ms;
+      double a = pts[i].t - 0.5 * w;
+      if (a + w > t_last) a = t_last - w;
+      if (a < t_first) a = t_first;
+      const double b = a + w;
+      while (tlo < len && pts[tlo].t < a) ++tlo;
+      thi = std::max(thi, tlo);
+      while (thi < len && pts[thi].t <= b) ++thi;
+      lo = tlo;
+      hi = thi;
+      if (min_points > 0 && hi - lo < min_points && len >= need) {
+        point_window(i, min_points, len, lo, hi);
+        ++s.widened_rows;
+        s.widened_span_ms += pts[hi - 1].t - pts[lo].t;
+      }
+      if (hi - lo < need) {
+        ++s.dropped_singular_rows;
+        continue;
+      }
+    }
+    Eigen::Vector3d vel;
+    if (fit_velocity(options.degree, pts.data(), i, lo, hi, vel)) {
+      const std::size_t r = rows[i];
+      v.vx[r] = vel.x();
+      v.vy[r] = vel.y();
+      v.vz[r] = vel.z();
+      v.has[r] = 1;
+    } else {
+      ++s.dropped_singular_rows;
+    }
+  }
+}
+
+/// The velocity of every row of `in` that gets one (options validated).
+RowVelocities fit_rows(const LocationBatch& in, const VelocityOptions& options,
+                       VelocitySummary& s) {
+  s.input_rows = in.size();
   if (options.weight_by_error)
     for (std::size_t i = 0; i < in.size(); ++i)
       if (!(in(i, LocationBatch::error) > 0.0))
         throw OptionError("weight_by_error",
                           fmt::format("row {} has error {} mm: weights 1/error^2 need error > 0", i,
                                       in(i, LocationBatch::error)));
-
-  // Group rows by tracer, each in time order.
-  const std::vector<std::size_t> order = detail::time_order(in);
-  std::map<double, std::vector<std::size_t>> groups;
-  for (std::size_t r : order) groups[tracer ? tracer->values[r] : 1.0].push_back(r);
-
-  std::vector<Eigen::Vector3d> vel = detail::row_vector(in.size(), Eigen::Vector3d::Zero().eval());
-  std::vector<char> has = detail::row_vector<char>(in.size(), 0);
+  std::vector<std::size_t> starts;
+  const std::vector<std::size_t> rows = tracer_groups(in, starts);
+  RowVelocities v;
+  for (auto* c : {&v.vx, &v.vy, &v.vz}) *c = detail::row_vector(in.size(), 0.0);
+  v.has = detail::row_vector<char>(in.size(), 0);
   const std::size_t need = static_cast<std::size_t>(options.degree) + 2;
-  for (const auto& [id, rows] : groups) {
-    std::size_t p0 = 0;
-    while (p0 < rows.size()) {
+  std::vector<Point> pts;  // the current piece, reused
+  for (std::size_t g = 0; g + 1 < starts.size(); ++g) {
+    std::size_t p0 = starts[g];
+    while (p0 < starts[g + 1]) {
       std::size_t p1 = p0 + 1;
-      while (p1 < rows.size() &&
+      while (p1 < starts[g + 1] &&
              in(rows[p1], LocationBatch::t) - in(rows[p1 - 1], LocationBatch::t) <=
                  options.max_gap_ms)
         ++p1;
@@ -170,71 +298,77 @@ VelocityResult compute_velocities(const LocationBatch& in, const VelocityOptions
         p0 = p1;
         continue;
       }
-      Piece pc;
-      for (auto* v : {&pc.t, &pc.x, &pc.y, &pc.z, &pc.w}) v->resize(len);
-      for (std::size_t k = 0; k < len; ++k) {
-        const std::size_t r = rows[p0 + k];
-        pc.t[k] = in(r, LocationBatch::t);
-        pc.x[k] = in(r, LocationBatch::x);
-        pc.y[k] = in(r, LocationBatch::y);
-        pc.z[k] = in(r, LocationBatch::z);
-        const double e = in(r, LocationBatch::error);
-        pc.w[k] = options.weight_by_error ? 1.0 / (e * e) : 1.0;
+      peptflow::detail::reserve_with_huge_pages(pts, len);
+      pts.clear();
+      for (std::size_t k = p0; k < p1; ++k) {
+        const auto r = in.row(rows[k]);
+        const double e = r[LocationBatch::error];
+        pts.push_back({r[LocationBatch::t], r[LocationBatch::x], r[LocationBatch::y],
+                       r[LocationBatch::z], options.weight_by_error ? 1.0 / (e * e) : 1.0});
       }
-      const double t_first = pc.t.front(), t_last = pc.t.back();
-      std::size_t lo = 0, hi = 0;    // window [lo, hi) in the piece, sliding (times sorted)
-      std::size_t tlo = 0, thi = 0;  // the time window's own sliding bounds
-      const auto min_points = static_cast<std::size_t>(options.min_points);
-      for (std::size_t i = 0; i < len; ++i) {
-        if (options.window_ms == 0.0) {
-          point_window(i, static_cast<std::size_t>(options.window), len, lo, hi);
-        } else {
-          // Shift the time window to stay inside the piece.
-          const double w = options.window_ms;
-          double a = pc.t[i] - 0.5 * w;
-          if (a + w > t_last) a = t_last - w;
-          if (a < t_first) a = t_first;
-          const double b = a + w;
-          while (tlo < len && pc.t[tlo] < a) ++tlo;
-          thi = std::max(thi, tlo);
-          while (thi < len && pc.t[thi] <= b) ++thi;
-          lo = tlo;
-          hi = thi;
-          if (min_points > 0 && hi - lo < min_points && len >= need) {
-            point_window(i, min_points, len, lo, hi);
-            ++s.widened_rows;
-            s.widened_span_ms += pc.t[hi - 1] - pc.t[lo];
-          }
-          if (hi - lo < need) {
-            ++s.dropped_singular_rows;
-            continue;
-          }
-        }
-        Eigen::Vector3d v;
-        if (fit_velocity(pc, i, lo, hi, options.degree, v)) {
-          vel[rows[p0 + i]] = v;
-          has[rows[p0 + i]] = 1;
-        } else {
-          ++s.dropped_singular_rows;
-        }
-      }
+      fit_piece(pts, rows.data() + p0, options, s, v);
       p0 = p1;
     }
   }
+  return v;
+}
+
+/// Sets the extra column `name` of `b` (added at the end if missing) to `values`.
+void set_column(LocationBatch& b, const char* name, std::vector<double>&& values) {
+  if (ExtraColumn* e = b.find_extra(name))
+    e->values = std::move(values);
+  else
+    b.extras().push_back(ExtraColumn{name, std::move(values)});
+}
+
+}  // namespace
+
+VelocityResult compute_velocities(const LocationBatch& in, const VelocityOptions& options) {
+  options.validate();
+  VelocityResult result;
+  RowVelocities v = fit_rows(in, options, result.summary);
   std::vector<std::size_t> keep;
   peptflow::detail::reserve_with_huge_pages(keep, in.size());
   for (std::size_t i = 0; i < in.size(); ++i)
-    if (has[i]) keep.push_back(i);
+    if (v.has[i]) keep.push_back(i);
   result.locations = detail::take_rows(in, keep, {"vx", "vy", "vz"});
   LocationBatch& out = result.locations;
   const std::size_t cx = out.add_extra("vx"), cy = out.add_extra("vy"), cz = out.add_extra("vz");
   for (std::size_t k = 0; k < keep.size(); ++k) {
-    out.extras()[cx].values[k] = vel[keep[k]].x();
-    out.extras()[cy].values[k] = vel[keep[k]].y();
-    out.extras()[cz].values[k] = vel[keep[k]].z();
+    out.extras()[cx].values[k] = v.vx[keep[k]];
+    out.extras()[cy].values[k] = v.vy[keep[k]];
+    out.extras()[cz].values[k] = v.vz[keep[k]];
   }
-  s.rows_with_velocity = keep.size();
+  result.summary.rows_with_velocity = keep.size();
   return result;
+}
+
+VelocitySummary detail::add_velocities(LocationBatch& b, const VelocityOptions& options) {
+  options.validate();
+  VelocitySummary s;
+  RowVelocities v = fit_rows(b, options, s);
+  set_column(b, "vx", std::move(v.vx));
+  set_column(b, "vy", std::move(v.vy));
+  set_column(b, "vz", std::move(v.vz));
+  // Rows without a velocity leave; the others close up in order (in place: a row only
+  // moves towards the front).
+  std::size_t kept = 0;
+  const std::size_t n = b.size();
+  double* core = b.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!v.has[i]) continue;
+    if (kept != i) {
+      std::copy(core + i * LocationBatch::kCoreColumns,
+                core + (i + 1) * LocationBatch::kCoreColumns,
+                core + kept * LocationBatch::kCoreColumns);
+      for (auto& e : b.extras()) e.values[kept] = e.values[i];
+    }
+    ++kept;
+  }
+  b.storage().resize(kept * LocationBatch::kCoreColumns);
+  for (auto& e : b.extras()) e.values.resize(kept);
+  s.rows_with_velocity = kept;
+  return s;
 }
 
 }  // namespace peptflow::track

@@ -1,0 +1,106 @@
+// lib/src/track/ldlt4.hpp - the velocity fit's 4 x 4 normal equations (private): Eigen 3.4's
+// LDLT<Matrix4d> and its solve() for a 4 x 3 right-hand side, written out with the same
+// pivots and the same floating-point operations in the same order, so the same bits, without
+// the generic machinery around them (dynamic blocks, a blocked triangular solver that packs
+// its operands for a 4 x 4 system: about 1300 instructions a fit).
+//
+// Eigen's steps, mirrored one for one (Eigen/src/Cholesky/LDLT.h, ldlt_inplace<Lower>,
+// _solve_impl_transposed; TriangularSolverMatrix.h with its panel of 4 >= the size, so the
+// substitutions are its scalar loops): at step k the largest remaining diagonal (first on
+// ties) is swapped into place in the lower triangle, then with t_j = d_j l_kj (j < k)
+// d_k -= sum_j l_kj t_j and l_ik = (a_ik - sum_j l_ij t_j) / d_k for i > k, the sums left to
+// right from their first term. solve(): b := P b (swaps k = 0..3), forward substitution with
+// the unit L column by column, division by d_i (zero where |d_i| <= DBL_MIN), backward
+// substitution with L^T row by row (each sum from 0), b := P^T b (swaps k = 3..0).
+// tests/track/ldlt4_test.cpp compares every bit with Eigen on random systems.
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+namespace peptflow::track::detail {
+
+struct Ldlt4 {
+  double m[4][4];  // m[row][col]; after factor(): L strictly below the diagonal, D on it
+  int tr[4];       // transposition of step k: rows k and tr[k]
+
+  /// Factorises the symmetric `a` (its lower triangle is read, as Eigen does). Returns true if
+  /// every pivot d_k is > 0 (then Eigen's info() is Success and its vectorD() is d).
+  bool factor(const double (&a)[4][4]) {
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) m[r][c] = a[r][c];
+    bool positive = true;
+    for (int k = 0; k < 4; ++k) {
+      int p = k;
+      double big = std::abs(m[k][k]);
+      for (int i = k + 1; i < 4; ++i)
+        if (std::abs(m[i][i]) > big) {
+          big = std::abs(m[i][i]);
+          p = i;
+        }
+      tr[k] = p;
+      if (p != k) {
+        for (int j = 0; j < k; ++j) std::swap(m[k][j], m[p][j]);
+        for (int i = p + 1; i < 4; ++i) std::swap(m[i][k], m[i][p]);
+        std::swap(m[k][k], m[p][p]);
+        for (int i = k + 1; i < p; ++i) {
+          const double tmp = m[i][k];
+          m[i][k] = m[p][i];
+          m[p][i] = tmp;
+        }
+      }
+      if (k > 0) {
+        double t[3];
+        for (int j = 0; j < k; ++j) t[j] = m[j][j] * m[k][j];
+        double s = m[k][0] * t[0];
+        for (int j = 1; j < k; ++j) s += m[k][j] * t[j];
+        m[k][k] -= s;
+        for (int i = k + 1; i < 4; ++i) {
+          double r = m[i][0] * t[0];
+          for (int j = 1; j < k; ++j) r += m[i][j] * t[j];
+          m[i][k] -= r;
+        }
+      }
+      const double d = m[k][k];
+      positive = positive && d > 0.0;
+      if (std::abs(d) > 0.0)
+        for (int i = k + 1; i < 4; ++i) m[i][k] /= d;
+    }
+    return positive;
+  }
+
+  double d(int k) const { return m[k][k]; }
+
+  /// b := A^-1 b for the 4 x 3 right-hand side b[row][col] (after factor() returned true).
+  void solve(double (&b)[4][3]) const {
+    for (int k = 0; k < 4; ++k)
+      if (tr[k] != k)
+        for (int c = 0; c < 3; ++c) std::swap(b[k][c], b[tr[k]][c]);
+    for (int k = 0; k < 4; ++k)
+      for (int c = 0; c < 3; ++c) {
+        const double x = b[k][c];
+        for (int i = k + 1; i < 4; ++i) b[i][c] -= x * m[i][k];
+      }
+    for (int i = 0; i < 4; ++i) {
+      const double di = m[i][i];
+      for (int c = 0; c < 3; ++c) {
+        if (std::abs(di) > std::numeric_limits<double>::min())
+          b[i][c] /= di;
+        else
+          b[i][c] = 0.0;
+      }
+    }
+    for (int i = 3; i >= 0; --i)
+      for (int c = 0; c < 3; ++c) {
+        double s = 0.0;
+        for (int j = i + 1; j < 4; ++j) s += m[j][i] * b[j][c];
+        b[i][c] = b[i][c] - s;
+      }
+    for (int k = 3; k >= 0; --k)
+      if (tr[k] != k)
+        for (int c = 0; c < 3; ++c) std::swap(b[k][c], b[tr[k]][c]);
+  }
+};
+
+}  // namespace peptflow::track::detail
