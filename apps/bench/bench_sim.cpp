@@ -6,9 +6,11 @@
 // turn, --rounds times (interleaved, so every count sees the same machine load). Per run:
 // wall time, the CPU time of the whole process and of the calling thread (the hand-out),
 // and a hash of every byte handed out, which must be the same for every thread count.
-// The table gives the best wall time of the rounds and the CPU times of that run. On a
-// shared machine the wall time says little; "idle bound" is the speed-up the run's CPU
-// times allow on idle cores: CPU(first row) / max(CPU / cores used, calling thread's CPU).
+// The table gives the best wall time of the rounds and the CPU times of that run, and the
+// header and footer the load average (/proc/loadavg) before and after: the wall speed-up
+// means something only on a quiet machine (load below about 1.5 on two cores). Under load
+// the threads seldom run at the same time, so the CPU totals hide what running at once
+// costs (cache lines moving between cores): measure the CPU growth on a quiet machine too.
 //
 //   peptflow_bench_sim [--lors 4000000] [--threads 1,2] [--rounds 3] [--cameras faces,ring]
 #include <fmt/format.h>
@@ -81,11 +83,18 @@ Run run(sim::CameraGeometry geometry, std::uint64_t lors, unsigned threads) {
   return r;
 }
 
-/// The speed-up over `first` that `r` would reach on min(threads, cores) idle cores: its
-/// CPU time spread evenly, but never below the calling thread's own (serial) share.
-double idle_bound(const Run& first, const Run& r, unsigned threads) {
-  const double cores = std::min<double>(threads, std::max(1u, std::thread::hardware_concurrency()));
-  return first.cpu / std::max(r.cpu / cores, r.main_cpu);
+/// The 1-, 5- and 15-minute load averages, as /proc/loadavg gives them ("?" without it).
+std::string load_average() {
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  if (!f) return "?";
+  char text[128] = {};
+  const std::size_t n = std::fread(text, 1, sizeof text - 1, f);
+  std::fclose(f);
+  std::string s(text, n);
+  std::size_t end = 0;
+  for (int field = 0; field < 3 && end != std::string::npos; ++field)
+    end = s.find(' ', end + (field ? 1 : 0));
+  return s.substr(0, end);
 }
 
 }  // namespace
@@ -120,12 +129,14 @@ int main(int argc, char** argv) {
   std::vector<unsigned> threads;
   for (const auto& t : peptflow::bench::split_list(thread_list))
     threads.push_back(static_cast<unsigned>(std::stoul(t)));
-  fmt::print("peptflow_bench_sim: {} LoRs per run, best wall of {} interleaved rounds\n\n", lors,
-             rounds);
+  fmt::print(
+      "peptflow_bench_sim: {} LoRs per run, best wall of {} interleaved rounds; {} cores, load "
+      "average {}\n\n",
+      lors, rounds, std::thread::hardware_concurrency(), load_average());
   fmt::print(
       "| camera | threads | wall s | CPU s | main-thread CPU s | M LoRs/s wall | M LoRs/CPU-s | "
-      "wall speed-up | CPU / CPU(1st) | idle bound | same rows |\n");
-  fmt::print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+      "wall speed-up | CPU / CPU(1st) | same rows |\n");
+  fmt::print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
   int status = 0;
   for (const auto& name : peptflow::bench::split_list(cameras)) {
     const auto geometry = sim::camera_geometry_from_string(name.c_str(), "--cameras");
@@ -140,13 +151,13 @@ int main(int argc, char** argv) {
       const bool same = r.hash == best[0].hash && r.lors == best[0].lors;
       if (!same) status = 1;
       fmt::print(
-          "| {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {:.2f}x | {:.2f} | {:.2f}x | "
-          "{} |\n",
+          "| {} | {} | {:.3f} | {:.3f} | {:.3f} | {:.2f} | {:.2f} | {:.2f}x | {:.2f} | {} |\n",
           name, threads[j], r.wall, r.cpu, r.main_cpu, static_cast<double>(r.lors) / r.wall / 1e6,
           static_cast<double>(r.lors) / r.cpu / 1e6, best[0].wall / r.wall, r.cpu / best[0].cpu,
-          idle_bound(best[0], r, threads[j]), same ? "yes" : "NO");
+          same ? "yes" : "NO");
       std::fflush(stdout);
     }
   }
+  fmt::print("\nload average after: {}\n", load_average());
   return status;
 }

@@ -70,7 +70,8 @@ double ring_acceptance(const CameraOptions& camera, const Eigen::Vector3d& p) no
 /// What became of an emission: no LoR, a LoR, or draw a new emission at the same time.
 enum class Outcome { lost, recorded, retry };
 
-/// Generates candidates with one Rng and its own trajectory hints (one per thread).
+/// Generates candidates with one Rng and its own trajectory hints and model copy (one per
+/// thread).
 class Generator {
  public:
   Generator(const Model& m, std::vector<Motor> motors) : m_(m), motors_(std::move(motors)) {}
@@ -109,7 +110,9 @@ class Generator {
   bool in_fan(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const noexcept;
   Eigen::Vector3d ring_blur(const Eigen::Vector3d& hit);
 
-  const Model& m_;
+  // A copy, not a reference: the generator reads it for every candidate, and the shared
+  // model lives beside the caller's counters, which change with every slice handed out.
+  const Model m_;
   std::vector<Motor> motors_;
 };
 

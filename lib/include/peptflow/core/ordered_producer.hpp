@@ -71,10 +71,11 @@ class OrderedProducer {
   const Slot& acquire(std::uint64_t index) {
     const std::size_t k = static_cast<std::size_t>(index % window_);
     std::unique_lock<std::mutex> lock(mutex_);
+    waiting_for_ = index;  // workers wake the consumer only for this item
     ready_.wait(lock, [&] { return (slot_done_[k] && slot_index_[k] == index) || setup_error_; });
     if (slot_done_[k] && slot_index_[k] == index) {
       if (slot_error_[k]) std::rethrow_exception(slot_error_[k]);
-      return slots_[k];
+      return slots_[k].slot;
     }
     std::rethrow_exception(setup_error_);
   }
@@ -122,24 +123,35 @@ class OrderedProducer {
       const std::size_t k = static_cast<std::size_t>(index % window_);
       std::exception_ptr error;
       try {
-        generate(index, slots_[k]);
+        generate(index, slots_[k].slot);
       } catch (...) {
         error = std::current_exception();  // std::bad_alloc too: handed to the consumer
       }
+      bool wanted = false;
       {
         std::lock_guard<std::mutex> lock(mutex_);
         slot_index_[k] = index;
         slot_done_[k] = 1;
         slot_error_[k] = error;
+        wanted = index == waiting_for_;
       }
-      ready_.notify_all();  // only the consumer waits on ready_
+      // Only the consumer waits on ready_, and only for item waiting_for_: waking it for
+      // a later item would cost it (and the core it preempts) a switch for nothing.
+      if (wanted) ready_.notify_one();
     }
   }
+
+  /// A slot on cache lines of its own: workers fill neighbouring slots at the same time,
+  /// and a slot's own members (a vector's end pointer, a counter) may change with every
+  /// value written; sharing a line would bounce it between the cores on every write.
+  struct alignas(128) PaddedSlot {
+    Slot slot;
+  };
 
   std::uint64_t end_;
   std::size_t window_;
   MakeWorker make_worker_;
-  std::vector<Slot> slots_;
+  std::vector<PaddedSlot> slots_;
   std::vector<std::uint64_t> slot_index_;  // the item a slot holds, once done
   std::vector<char> slot_done_;
   std::vector<std::exception_ptr> slot_error_;
@@ -147,6 +159,7 @@ class OrderedProducer {
   std::mutex mutex_;
   std::condition_variable work_, ready_;
   std::uint64_t claim_ = 0, released_ = 0;
+  std::uint64_t waiting_for_ = 0;  // the item the consumer acquires (or acquired) last
   bool stop_ = false;
   std::vector<std::thread> threads_;
 };
