@@ -45,15 +45,28 @@ struct Run {
   std::uint64_t hash = 0, lors = 0;
 };
 
-/// A hash of every bit of a batch's rows and origin column (64-bit words, multiply-xor:
-/// cheap next to the simulation, so the calling thread's CPU time is the hand-out's).
+/// One step of the hash: multiply-xor of a 64-bit word into a lane.
+std::uint64_t step(std::uint64_t h, std::uint64_t w) {
+  h = (h ^ w) * 0x9E3779B97F4A7C15ULL;
+  return h ^ (h >> 29);
+}
+
+/// A hash of every bit of a batch's rows and origin column: four lanes (word i goes to
+/// lane i % 4) folded at the end, so the multiplies do not wait on each other and the hash
+/// stays cheap next to the simulation (a single chain cost a tenth of a faces run, all of
+/// it on the calling thread, whose CPU time is meant to be the hand-out's).
 void mix(std::uint64_t& h, const std::vector<double>& v) {
-  for (const double x : v) {
+  std::uint64_t lane[4] = {h, h + 1, h + 2, h + 3};
+  auto word = [&v](std::size_t i) {
     std::uint64_t w;
-    std::memcpy(&w, &x, sizeof w);
-    h = (h ^ w) * 0x9E3779B97F4A7C15ULL;
-    h ^= h >> 29;
-  }
+    std::memcpy(&w, &v[i], sizeof w);
+    return w;
+  };
+  std::size_t i = 0;
+  for (; i + 4 <= v.size(); i += 4)
+    for (std::size_t k = 0; k < 4; ++k) lane[k] = step(lane[k], word(i + k));
+  for (; i < v.size(); ++i) lane[0] = step(lane[0], word(i));
+  for (const std::uint64_t l : lane) h = step(h, l);
 }
 
 Run run(sim::CameraGeometry geometry, std::uint64_t lors, unsigned threads) {
