@@ -257,7 +257,7 @@ int main(int argc, char** argv) {
     std::size_t n;
     double maxd;
     std::size_t tracers;
-    std::size_t partners = 50;  // MultiOptions::max_partners (0 = all pairs)
+    std::size_t partners = 20;  // MultiOptions::max_partners (0 = all pairs)
   };
   const std::vector<Run> runs = {
       {0, "birmingham*", 200, 0, 1}, {0, "multi", 200, 8, 1},      {0, "multi", 200, 8, 1, 0},
