@@ -164,7 +164,10 @@ struct MultiOptions {
   /// Worker threads; 0 = all the cores this process may use (peptflow::available_cores()).
   std::size_t threads = 0;
   /// Streaming (multi_tracer_stream): LoRs asked of the reader per call.
-  std::size_t chunk_rows = std::size_t{1} << 16;
+  /// 8192 rows (458 KB) are reused chunk after chunk while they are still in the cache; a
+  /// first touch of fresh memory costs ~10 us a 4 KiB page on a VM (65536-row chunks
+  /// made a 10^5-LoR run touch all its 5.6 MB anew).
+  std::size_t chunk_rows = std::size_t{1} << 13;
   /// Streaming: polled before every chunk; once set, multi_tracer_stream() throws
   /// Cancelled (core/cancel.hpp). Not part of to_string(): it does not change the output.
   CancelFlag cancel = nullptr;

@@ -53,7 +53,10 @@ struct ReconstructOptions {
   /// Worker threads; 0 = all cores.
   std::size_t threads = 0;
   /// Streaming: LoRs asked of the reader per call.
-  std::size_t chunk_rows = std::size_t{1} << 16;
+  /// 8192 rows (458 KB) are reused chunk after chunk while they are still in the cache; a
+  /// first touch of fresh memory costs ~10 us a 4 KiB page on a VM (65536-row chunks
+  /// made a 10^5-LoR run touch all its 5.6 MB anew).
+  std::size_t chunk_rows = std::size_t{1} << 13;
   /// A run estimated (from the input's size) to take longer than this many hours is
   /// refused before it starts (check_work); 0: no limit.
   double max_work_hours = 24.0;

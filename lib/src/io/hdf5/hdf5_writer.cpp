@@ -99,7 +99,7 @@ class Hdf5Writer final : public BatchWriter<Batch> {
       if (!started_) start({});
       // A table smaller than one chunk is one chunk of exactly its rows: HDF5 would fill
       // and write a whole chunk_rows chunk for it (3 MiB for a few hundred locations).
-      if (!dataset_) create_dataset(std::max<std::size_t>(1, buffered_));
+      if (!dataset_) create_dataset(std::max<std::size_t>(1, buffered_), buffered_ > 0);
       if (buffered_ > 0) {
         flush(buffer_.data(), buffered_);
         buffered_ = 0;
@@ -148,12 +148,19 @@ class Hdf5Writer final : public BatchWriter<Batch> {
     extras_ = extras;
     column_names_.assign(core.begin(), core.end());
     column_names_.insert(column_names_.end(), extras.begin(), extras.end());
-    buffer_.clear();  // grows with the rows buffered: a small output never touches a whole chunk
+    // Room for one chunk, reserved but not touched: the rows buffered touch only their own
+    // pages (a small output never a whole chunk), and growing never copies the buffer into
+    // fresh pages again (a first touch costs ~10 us a page on a VM).
+    buffer_.clear();
+    buffer_.reserve(layout_.chunk_rows * width_);
     started_ = true;
   }
 
   /// Creates the dataset (chunks of `chunk_rows` rows) with its `columns` and `units`.
-  void create_dataset(std::size_t chunk_rows) {
+  /// `one_full_chunk`: the table is exactly one chunk, written whole; HDF5 then need not
+  /// fill it first (its default fill sends the write through the chunk cache, which
+  /// allocates and zero-fills a chunk buffer), and no byte of it is left unwritten.
+  void create_dataset(std::size_t chunk_rows, bool one_full_chunk = false) {
     const std::size_t chunk_bytes = chunk_rows * width_ * sizeof(double);
     const std::string name(hdf5::dataset_name(kind_));
     const hsize_t dims[2] = {0, width_};
@@ -165,6 +172,8 @@ class Hdf5Writer final : public BatchWriter<Batch> {
     // No creation/modification times in the object header: the same rows give the same
     // bytes (determinism, docs/robustness.md).
     if (H5Pset_obj_track_times(dcpl.get(), 0) < 0) failed("dataset times");
+    if (one_full_chunk && H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER) < 0)
+      failed("dataset fill time");
     if (layout_.deflate_level > 0) {
       if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0)
         throw OptionError("deflate_level", "this HDF5 library has no deflate filter");
