@@ -57,7 +57,9 @@ int run_track(const std::vector<std::string>& args) {
     check_interrupted();
     all.append(chunk);
   }
-  const track::TrackResult result = track::track(all, o);
+  const std::size_t n_read = all.size();
+  // The records are read only to be tracked: the chain works in their memory.
+  const track::TrackResult result = track::track(std::move(all), o);
   check_interrupted();
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -69,7 +71,7 @@ int run_track(const std::vector<std::string>& args) {
   fmt::print("{}", result.report());
   fmt::print("wrote {} locations of {} tracers to {} ({:.3g} s, {:.3g} locations/s)\n",
              result.trajectories.size(), result.link.tracers, output, secs,
-             secs > 0 ? static_cast<double>(all.size()) / secs : 0.0);
+             secs > 0 ? static_cast<double>(n_read) / secs : 0.0);
   return 0;
 }
 

@@ -48,20 +48,35 @@ std::string FilterSummary::brief() const {
 FilterResult filter_locations(const LocationBatch& in, const FilterOptions& options) {
   options.validate();
   FilterResult result;
-  const std::vector<std::size_t> keep = detail::filter_rows(in, options, result.summary);
-  result.locations = detail::take_rows(in, keep);
+  std::vector<std::size_t> keep;
+  if (detail::filter_rows(in, options, result.summary, keep))
+    result.locations = detail::copy_batch(in);
+  else
+    result.locations = detail::take_rows(in, keep);
   return result;
 }
 
-std::vector<std::size_t> detail::filter_rows(const LocationBatch& in, const FilterOptions& options,
-                                             FilterSummary& s) {
-  s.input_rows = in.size();
+void detail::filter_in_place(LocationBatch& b, const FilterOptions& options, FilterSummary& s) {
   std::vector<std::size_t> keep;
-  peptflow::detail::reserve_with_huge_pages(keep, in.size());
+  if (filter_rows(b, options, s, keep)) return;
+  std::size_t next = 0;  // keep is ascending: the next kept row
+  keep_rows_in_place(b, [&](std::size_t i) {
+    if (next == keep.size() || keep[next] != i) return false;
+    ++next;
+    return true;
+  });
+}
+
+bool detail::filter_rows(const LocationBatch& in, const FilterOptions& options, FilterSummary& s,
+                         std::vector<std::size_t>& keep) {
+  s.input_rows = in.size();
+  keep.clear();
+  bool all = true;  // every row so far kept: `keep` not written yet
   for (std::size_t i = 0; i < in.size(); ++i) {
     const auto r = in.row(i);
     bool finite = true;
     for (double v : r) finite = finite && std::isfinite(v);
+    bool kept = false;
     if (!finite) {
       ++s.dropped_nonfinite;
     } else if (r[LocationBatch::error] > options.max_error_mm) {
@@ -76,14 +91,20 @@ std::vector<std::size_t> detail::filter_rows(const LocationBatch& in, const Filt
         const double v = r[1 + k];
         inside = inside && v >= options.fov_min[k] && v <= options.fov_max[k];
       }
-      if (inside)
-        keep.push_back(i);
-      else
-        ++s.dropped_fov;
+      kept = inside;
+      if (!inside) ++s.dropped_fov;
+    }
+    if (kept && !all) {
+      keep.push_back(i);
+    } else if (!kept && all) {
+      // The first dropped row: from now on the kept rows are listed.
+      all = false;
+      peptflow::detail::reserve_with_huge_pages(keep, in.size() - 1);
+      for (std::size_t k = 0; k < i; ++k) keep.push_back(k);
     }
   }
-  s.kept_rows = keep.size();
-  return keep;
+  s.kept_rows = all ? in.size() : keep.size();
+  return all;
 }
 
 }  // namespace peptflow::track

@@ -246,7 +246,7 @@ class Linker {
   }
 
   /// Stage 1: the tracks, ordered by their first row's time.
-  std::vector<Stage1Track> run(const std::vector<std::size_t>& order, LinkSummary& s) {
+  std::vector<Stage1Track> run(const detail::TimeOrder& order, LinkSummary& s) {
     std::vector<std::size_t> active;  // indices into tracks_, in creation order
     const std::size_t confirmed = static_cast<std::size_t>(o_.min_segment_points);
     // Per-frame scratch, reused (one allocation each for the whole run, not per frame).
@@ -482,13 +482,12 @@ std::vector<std::vector<std::size_t>> fill_gaps(const LocationBatch& in,
   return extra_rows;
 }
 
-/// Numbers the ids by first appearance in time, labels their rows and outputs the labelled
-/// rows in time order (`order`) with the `tracer` column.
-void label_rows(const LocationBatch& in, const std::vector<std::size_t>& order,
-                const std::vector<std::vector<std::size_t>>& segs,
-                const std::vector<std::vector<std::size_t>>& ids,
-                const std::vector<std::vector<std::size_t>>& extra_rows,
-                const std::vector<SegEnds>& ends, LinkResult& result) {
+/// Numbers the ids by first appearance in time and labels their rows: label[row] is the
+/// row's id (1, 2, ...), 0 for rows no id took.
+std::vector<double> label_rows(std::size_t n, const std::vector<std::vector<std::size_t>>& segs,
+                               const std::vector<std::vector<std::size_t>>& ids,
+                               const std::vector<std::vector<std::size_t>>& extra_rows,
+                               const std::vector<SegEnds>& ends) {
   std::vector<std::pair<double, std::size_t>> first_t;
   for (std::size_t k = 0; k < ids.size(); ++k) {
     double t = std::numeric_limits<double>::infinity();
@@ -496,31 +495,19 @@ void label_rows(const LocationBatch& in, const std::vector<std::size_t>& order,
     first_t.emplace_back(t, k);
   }
   std::sort(first_t.begin(), first_t.end());
-  std::vector<double> label = detail::row_vector(in.size(), 0.0);
+  std::vector<double> label = detail::row_vector(n, 0.0);
   for (std::size_t r = 0; r < first_t.size(); ++r)
     for (std::size_t g : ids[first_t[r].second])
       for (std::size_t row : segs[g]) label[row] = static_cast<double>(r + 1);
   for (std::size_t r = 0; r < first_t.size(); ++r)
     for (std::size_t row : extra_rows[first_t[r].second]) label[row] = static_cast<double>(r + 1);
-  std::vector<std::size_t> keep;
-  peptflow::detail::reserve_with_huge_pages(keep, in.size());
-  for (std::size_t row : order)
-    if (label[row] > 0.0) keep.push_back(row);
-  result.locations = detail::take_rows(in, keep, {"tracer"});
-  auto& col = result.locations.extras()[result.locations.add_extra("tracer")].values;
-  for (std::size_t k = 0; k < keep.size(); ++k) col[k] = label[keep[k]];
-  result.summary.assigned_rows = keep.size();
+  return label;
 }
 
-}  // namespace
-
-LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options) {
-  options.validate();
-  LinkResult result;
-  LinkSummary& s = result.summary;
+/// Stages 1-3 and the fill: the label of every row of `in` (see label_rows).
+std::vector<double> link_labels(const LocationBatch& in, const detail::TimeOrder& order,
+                                const LinkOptions& options, LinkSummary& s) {
   s.input_rows = in.size();
-  const std::vector<std::size_t> order = detail::time_order(in);
-
   Linker linker(in, options);
   std::vector<Stage1Track> all = linker.run(order, s);
   Segments g = split_noise(all, options, s);
@@ -537,9 +524,54 @@ LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options
       detail::relink_chains(ends, g.forced_next, options, s), ends, options, s);
   const std::vector<std::vector<std::size_t>> extra_rows =
       fill_gaps(in, ids, ends, g.orphans, linker.frame_of_row(), options, s);
-  label_rows(in, order, g.segs, ids, extra_rows, ends, result);
   s.tracers = static_cast<int>(ids.size());
+  return label_rows(in.size(), g.segs, ids, extra_rows, ends);
+}
+
+/// The labelled rows of `in` in time order with their `tracer` column (a copy).
+LocationBatch labelled_copy(const LocationBatch& in, const detail::TimeOrder& order,
+                            const std::vector<double>& label) {
+  std::vector<std::size_t> keep;
+  peptflow::detail::reserve_with_huge_pages(keep, in.size());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    if (label[order[k]] > 0.0) keep.push_back(order[k]);
+  LocationBatch out = detail::take_rows(in, keep, {"tracer"});
+  auto& col = out.extras()[out.add_extra("tracer")].values;
+  for (std::size_t k = 0; k < keep.size(); ++k) col[k] = label[keep[k]];
+  return out;
+}
+
+}  // namespace
+
+LinkResult link_trajectories(const LocationBatch& in, const LinkOptions& options) {
+  options.validate();
+  LinkResult result;
+  const detail::TimeOrder order(in);
+  const std::vector<double> label = link_labels(in, order, options, result.summary);
+  result.locations = labelled_copy(in, order, label);
+  result.summary.assigned_rows = result.locations.size();
   return result;
+}
+
+LinkSummary detail::link_in_place(LocationBatch& b, const LinkOptions& options) {
+  options.validate();
+  LinkSummary s;
+  const detail::TimeOrder order(b);
+  std::vector<double> label = link_labels(b, order, options, s);
+  if (!order.identity()) {
+    b = labelled_copy(b, order, label);
+  } else {
+    // Rows in time order already: the labelled ones close up in place, and the labels,
+    // closed up the same way, become the tracer column.
+    const std::size_t kept = keep_rows_in_place(b, [&](std::size_t i) { return label[i] > 0.0; });
+    std::size_t k = 0;
+    for (double x : label)
+      if (x > 0.0) label[k++] = x;
+    label.resize(kept);
+    set_column(b, "tracer", std::move(label));
+  }
+  s.assigned_rows = b.size();
+  return s;
 }
 
 }  // namespace peptflow::track

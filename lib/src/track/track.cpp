@@ -20,23 +20,36 @@ std::string TrackResult::report() const {
   return s;
 }
 
+namespace {
+
+/// Link and velocity stages on the filtered rows `b` (this function's own: both work in
+/// place, so the chain copies no batch).
+TrackResult link_and_fit(LocationBatch&& b, const TrackOptions& options, TrackResult&& r) {
+  r.link = detail::link_in_place(b, options.link);
+  if (options.compute_velocity) r.velocity = detail::add_velocities(b, options.velocity);
+  r.trajectories = std::move(b);
+  return std::move(r);
+}
+
+}  // namespace
+
 TrackResult track(const LocationBatch& locations, const TrackOptions& options) {
   options.validate();
   TrackResult r;
-  // What filter_locations returns, without the copy when it keeps every row (the usual
-  // case): each copy of a large batch is fresh memory, faulted in and zeroed.
-  const std::vector<std::size_t> keep = detail::filter_rows(locations, options.filter, r.filter);
-  LocationBatch filtered;
-  if (keep.size() != locations.size()) filtered = detail::take_rows(locations, keep);
-  LinkResult l =
-      link_trajectories(keep.size() == locations.size() ? locations : filtered, options.link);
-  r.link = l.summary;
-  filtered = LocationBatch{};
-  r.trajectories = std::move(l.locations);
-  // The linked rows are this function's own: the velocities go into them in place.
-  if (options.compute_velocity)
-    r.velocity = detail::add_velocities(r.trajectories, options.velocity);
-  return r;
+  // One copy of the rows the filter keeps (what filter_locations returns).
+  std::vector<std::size_t> keep;
+  LocationBatch b = detail::filter_rows(locations, options.filter, r.filter, keep)
+                        ? detail::copy_batch(locations)
+                        : detail::take_rows(locations, keep);
+  return link_and_fit(std::move(b), options, std::move(r));
+}
+
+TrackResult track(LocationBatch&& locations, const TrackOptions& options) {
+  options.validate();
+  TrackResult r;
+  LocationBatch b = std::move(locations);
+  detail::filter_in_place(b, options.filter, r.filter);
+  return link_and_fit(std::move(b), options, std::move(r));
 }
 
 }  // namespace peptflow::track

@@ -76,9 +76,37 @@ void point_window(std::size_t i, std::size_t n, std::size_t len, std::size_t& lo
 using Mat4 = Eigen::Matrix4d;
 using Mat43 = Eigen::Matrix<double, 4, 3>;
 
-/// One location of a trajectory piece: time (ms), position (mm), fit weight.
+/// One location of a trajectory piece gathered from scattered rows: time (ms), position (mm),
+/// fit weight.
 struct Point {
   double t, x, y, z, w;
+};
+
+/// A piece's points as the fit reads them, gathered (rows of several tracers interleaved).
+struct Gathered {
+  const Point* p;
+  double t(std::size_t k) const { return p[k].t; }
+  const Point& at(std::size_t k) const { return p[k]; }
+  double w(std::size_t k) const { return p[k].w; }
+};
+
+/// A piece's points read in place: consecutive rows of the batch (one tracer in time order).
+struct InPlace {
+  const double* rows;  // the piece's first row
+  bool weighted;       // weights 1 / error^2, else 1 (as Point::w would hold)
+  double t(std::size_t k) const { return rows[k * LocationBatch::kCoreColumns]; }
+  struct Xyz {
+    double x, y, z;
+  };
+  Xyz at(std::size_t k) const {
+    const double* r = rows + k * LocationBatch::kCoreColumns;
+    return {r[LocationBatch::x], r[LocationBatch::y], r[LocationBatch::z]};
+  }
+  double w(std::size_t k) const {
+    if (!weighted) return 1.0;
+    const double e = rows[k * LocationBatch::kCoreColumns + LocationBatch::error];
+    return 1.0 / (e * e);
+  }
 };
 
 /// The fit of a window that detail::Ldlt4 cannot prove well conditioned: Eigen's LDLT, its
@@ -117,13 +145,13 @@ bool surely_conditioned(const double (&a)[4][4], const detail::Ldlt4& f) {
   return d_min >= 64e-9 * l1;
 }
 
-/// Velocity (mm/ms) at point i of the piece `p` from the window [lo, hi) with a polynomial
-/// of degree D; false if singular.
-template <int D>
-bool fit_velocity(const Point* p, std::size_t i, std::size_t lo, std::size_t hi,
+/// Velocity (mm/ms) at point i of the piece `p` (Gathered or InPlace) from the window
+/// [lo, hi) with a polynomial of degree D; false if singular.
+template <int D, class Pts>
+bool fit_velocity(const Pts& p, std::size_t i, std::size_t lo, std::size_t hi,
                   Eigen::Vector3d& vel) {
-  const double ti = p[i].t;
-  const double scale = std::max(ti - p[lo].t, p[hi - 1].t - ti);
+  const double ti = p.t(i);
+  const double scale = std::max(ti - p.t(lo), p.t(hi - 1) - ti);
   if (!(scale > 0.0)) return false;
   // Normal equations in the scaled time tau = (t - t_i) / scale in [-1, 1]: for degree <= 3
   // the condition number stays below ~1e4, so LDLT of the (at most 4x4) system is accurate.
@@ -133,14 +161,15 @@ bool fit_velocity(const Point* p, std::size_t i, std::size_t lo, std::size_t hi,
   double b[4][3] = {};
   const double inv = 1.0 / scale;
   for (std::size_t k = lo; k < hi; ++k) {
-    const double tau = (p[k].t - ti) * inv;
-    double tp = p[k].w;
+    const double tau = (p.t(k) - ti) * inv;
+    const auto q = p.at(k);
+    double tp = p.w(k);
     for (int e = 0; e <= 2 * D; ++e) {
       pw[e] += tp;
       if (e <= D) {
-        b[e][0] += tp * p[k].x;
-        b[e][1] += tp * p[k].y;
-        b[e][2] += tp * p[k].z;
+        b[e][0] += tp * q.x;
+        b[e][1] += tp * q.y;
+        b[e][2] += tp * q.z;
       }
       tp *= tau;
     }
@@ -161,69 +190,18 @@ bool fit_velocity(const Point* p, std::size_t i, std::size_t lo, std::size_t hi,
   return vel.allFinite();
 }
 
-bool fit_velocity(int degree, const Point* p, std::size_t i, std::size_t lo, std::size_t hi,
-                  Eigen::Vector3d& vel) {
-  switch (degree) {
-    case 1:
-      return fit_velocity<1>(p, i, lo, hi, vel);
-    case 2:
-      return fit_velocity<2>(p, i, lo, hi, vel);
-    default:
-      return fit_velocity<3>(p, i, lo, hi, vel);
-  }
-}
-
-/// Velocities per input row (valid where `has`), for the rows of one tracer after another.
+/// Velocities per input row (valid where `has`).
 struct RowVelocities {
   std::vector<double> vx, vy, vz;
   std::vector<char> has;
 };
 
-/// The rows of `in` grouped by the `tracer` column (groups in ascending tracer value, rows of
-/// each group in time order), and where each group starts (`starts`, one past the last).
-std::vector<std::size_t> tracer_groups(const LocationBatch& in, std::vector<std::size_t>& starts) {
-  std::vector<std::size_t> order = detail::time_order(in);
-  const ExtraColumn* tracer = in.find_extra("tracer");
-  starts.assign({0, order.size()});
-  if (!tracer || order.empty()) return order;
-  // Group of each position of `order`, numbered by first appearance; the map orders groups
-  // by value (as a std::map of groups would) and matches values as it would.
-  std::map<double, std::size_t> first_seen;
-  std::vector<std::size_t> count;
-  std::vector<std::uint32_t> group = detail::row_vector<std::uint32_t>(order.size(), 0);
-  double last = 0.0;
-  std::size_t last_group = 0;
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const double v = tracer->values[order[k]];
-    if (k == 0 || !(v == last)) {
-      const auto [it, added] = first_seen.try_emplace(v, count.size());
-      if (added) count.push_back(0);
-      last_group = it->second;
-      last = v;
-    }
-    group[k] = static_cast<std::uint32_t>(last_group);
-    ++count[last_group];
-  }
-  if (count.size() == 1) return order;
-  std::vector<std::size_t> next(count.size());  // where each group's next row goes
-  starts.clear();
-  std::size_t at = 0;
-  for (const auto& [value, g] : first_seen) {
-    starts.push_back(at);
-    next[g] = at;
-    at += count[g];
-  }
-  starts.push_back(at);
-  std::vector<std::size_t> rows = detail::row_vector<std::size_t>(order.size(), 0);
-  for (std::size_t k = 0; k < order.size(); ++k) rows[next[group[k]]++] = order[k];
-  return rows;
-}
-
-/// Fits the rows of one piece (`rows` of `in`, time order, `pts` its points) into `v`.
-void fit_piece(const std::vector<Point>& pts, const std::size_t* rows,
-               const VelocityOptions& options, VelocitySummary& s, RowVelocities& v) {
-  const std::size_t len = pts.size(), need = static_cast<std::size_t>(options.degree) + 2;
-  const double t_first = pts.front().t, t_last = pts.back().t;
+/// Fits every point of one piece (`len` points `p`; point k is row row_of(k)) into `v`.
+template <int D, class Pts, class RowOf>
+void fit_piece(const Pts& p, std::size_t len, RowOf row_of, const VelocityOptions& options,
+               VelocitySummary& s, RowVelocities& v) {
+  const std::size_t need = static_cast<std::size_t>(options.degree) + 2;
+  const double t_first = p.t(0), t_last = p.t(len - 1);
   std::size_t lo = 0, hi = 0;    // window [lo, hi) in the piece, sliding (times sorted)
   std::size_t tlo = 0, thi = 0;  // the time window's own sliding bounds
   const auto min_points = static_cast<std::size_t>(options.min_points);
@@ -233,19 +211,19 @@ void fit_piece(const std::vector<Point>& pts, const std::size_t* rows,
     } else {
       // Shift the time window to stay inside the piece.
       const double w = options.window_ms;
-      double a = pts[i].t - 0.5 * w;
+      double a = p.t(i) - 0.5 * w;
       if (a + w > t_last) a = t_last - w;
       if (a < t_first) a = t_first;
       const double b = a + w;
-      while (tlo < len && pts[tlo].t < a) ++tlo;
+      while (tlo < len && p.t(tlo) < a) ++tlo;
       thi = std::max(thi, tlo);
-      while (thi < len && pts[thi].t <= b) ++thi;
+      while (thi < len && p.t(thi) <= b) ++thi;
       lo = tlo;
       hi = thi;
       if (min_points > 0 && hi - lo < min_points && len >= need) {
         point_window(i, min_points, len, lo, hi);
         ++s.widened_rows;
-        s.widened_span_ms += pts[hi - 1].t - pts[lo].t;
+        s.widened_span_ms += p.t(hi - 1) - p.t(lo);
       }
       if (hi - lo < need) {
         ++s.dropped_singular_rows;
@@ -253,8 +231,8 @@ void fit_piece(const std::vector<Point>& pts, const std::size_t* rows,
       }
     }
     Eigen::Vector3d vel;
-    if (fit_velocity(options.degree, pts.data(), i, lo, hi, vel)) {
-      const std::size_t r = rows[i];
+    if (fit_velocity<D>(p, i, lo, hi, vel)) {
+      const std::size_t r = row_of(i);
       v.vx[r] = vel.x();
       v.vy[r] = vel.y();
       v.vz[r] = vel.z();
@@ -263,6 +241,69 @@ void fit_piece(const std::vector<Point>& pts, const std::size_t* rows,
       ++s.dropped_singular_rows;
     }
   }
+}
+
+template <class Pts, class RowOf>
+void fit_piece(const Pts& p, std::size_t len, RowOf row_of, const VelocityOptions& options,
+               VelocitySummary& s, RowVelocities& v) {
+  if (options.degree == 1)
+    fit_piece<1>(p, len, row_of, options, s, v);
+  else if (options.degree == 2)
+    fit_piece<2>(p, len, row_of, options, s, v);
+  else
+    fit_piece<3>(p, len, row_of, options, s, v);
+}
+
+/// The rows of `in` grouped by the `tracer` column: groups in ascending tracer value, the
+/// rows of each in time order; group g is rows[starts[g] .. starts[g + 1]). `rows` stays
+/// empty when it would be the identity (one group, rows in time order).
+struct Groups {
+  std::vector<std::size_t> rows, starts;
+  std::size_t operator[](std::size_t k) const { return rows.empty() ? k : rows[k]; }
+};
+
+Groups tracer_groups(const LocationBatch& in) {
+  Groups out;
+  detail::TimeOrder order(in);
+  out.starts = {0, order.size()};
+  const ExtraColumn* tracer = in.find_extra("tracer");
+  // Group of each position of `order`, numbered by first appearance; the map orders groups
+  // by value and matches values as a std::map of groups would.
+  std::map<double, std::size_t> first_seen;
+  std::vector<std::size_t> count;
+  std::vector<std::uint32_t> group;
+  if (tracer && order.size() > 0) {
+    group = detail::row_vector<std::uint32_t>(order.size(), 0);
+    double last = 0.0;
+    std::size_t last_group = 0;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const double v = tracer->values[order[k]];
+      if (k == 0 || !(v == last)) {
+        const auto [it, added] = first_seen.try_emplace(v, count.size());
+        if (added) count.push_back(0);
+        last_group = it->second;
+        last = v;
+      }
+      group[k] = static_cast<std::uint32_t>(last_group);
+      ++count[last_group];
+    }
+  }
+  if (count.size() <= 1) {
+    out.rows = order.release();
+    return out;
+  }
+  std::vector<std::size_t> next(count.size());  // where each group's next row goes
+  out.starts.clear();
+  std::size_t at = 0;
+  for (const auto& [value, g] : first_seen) {
+    out.starts.push_back(at);
+    next[g] = at;
+    at += count[g];
+  }
+  out.starts.push_back(at);
+  out.rows = detail::row_vector<std::size_t>(order.size(), 0);
+  for (std::size_t k = 0; k < order.size(); ++k) out.rows[next[group[k]]++] = order[k];
+  return out;
 }
 
 /// The velocity of every row of `in` that gets one (options validated).
@@ -275,50 +316,47 @@ RowVelocities fit_rows(const LocationBatch& in, const VelocityOptions& options,
         throw OptionError("weight_by_error",
                           fmt::format("row {} has error {} mm: weights 1/error^2 need error > 0", i,
                                       in(i, LocationBatch::error)));
-  std::vector<std::size_t> starts;
-  const std::vector<std::size_t> rows = tracer_groups(in, starts);
+  const Groups rows = tracer_groups(in);
   RowVelocities v;
   for (auto* c : {&v.vx, &v.vy, &v.vz}) *c = detail::row_vector(in.size(), 0.0);
   v.has = detail::row_vector<char>(in.size(), 0);
   const std::size_t need = static_cast<std::size_t>(options.degree) + 2;
-  std::vector<Point> pts;  // the current piece, reused
-  for (std::size_t g = 0; g + 1 < starts.size(); ++g) {
-    std::size_t p0 = starts[g];
-    while (p0 < starts[g + 1]) {
+  std::vector<Point> pts;  // a gathered piece, reused
+  for (std::size_t g = 0; g + 1 < rows.starts.size(); ++g) {
+    std::size_t p0 = rows.starts[g];
+    const std::size_t end = rows.starts[g + 1];
+    while (p0 < end) {
       std::size_t p1 = p0 + 1;
-      while (p1 < starts[g + 1] &&
-             in(rows[p1], LocationBatch::t) - in(rows[p1 - 1], LocationBatch::t) <=
-                 options.max_gap_ms)
+      while (p1 < end && in(rows[p1], LocationBatch::t) - in(rows[p1 - 1], LocationBatch::t) <=
+                             options.max_gap_ms)
         ++p1;
       ++s.pieces;
       const std::size_t len = p1 - p0;
       if (len < need) {
         ++s.short_pieces;
         s.dropped_short_rows += len;
-        p0 = p1;
-        continue;
+      } else if (rows.rows.empty()) {
+        // Consecutive rows: the fit reads them where they are.
+        const InPlace p{in.data() + p0 * LocationBatch::kCoreColumns, options.weight_by_error};
+        fit_piece(
+            p, len, [p0](std::size_t k) { return p0 + k; }, options, s, v);
+      } else {
+        peptflow::detail::reserve_with_huge_pages(pts, len);
+        pts.clear();
+        for (std::size_t k = p0; k < p1; ++k) {
+          const auto r = in.row(rows[k]);
+          const double e = r[LocationBatch::error];
+          pts.push_back({r[LocationBatch::t], r[LocationBatch::x], r[LocationBatch::y],
+                         r[LocationBatch::z], options.weight_by_error ? 1.0 / (e * e) : 1.0});
+        }
+        const std::size_t* at = rows.rows.data() + p0;
+        fit_piece(
+            Gathered{pts.data()}, len, [at](std::size_t k) { return at[k]; }, options, s, v);
       }
-      peptflow::detail::reserve_with_huge_pages(pts, len);
-      pts.clear();
-      for (std::size_t k = p0; k < p1; ++k) {
-        const auto r = in.row(rows[k]);
-        const double e = r[LocationBatch::error];
-        pts.push_back({r[LocationBatch::t], r[LocationBatch::x], r[LocationBatch::y],
-                       r[LocationBatch::z], options.weight_by_error ? 1.0 / (e * e) : 1.0});
-      }
-      fit_piece(pts, rows.data() + p0, options, s, v);
       p0 = p1;
     }
   }
   return v;
-}
-
-/// Sets the extra column `name` of `b` (added at the end if missing) to `values`.
-void set_column(LocationBatch& b, const char* name, std::vector<double>&& values) {
-  if (ExtraColumn* e = b.find_extra(name))
-    e->values = std::move(values);
-  else
-    b.extras().push_back(ExtraColumn{name, std::move(values)});
 }
 
 }  // namespace
@@ -347,27 +385,12 @@ VelocitySummary detail::add_velocities(LocationBatch& b, const VelocityOptions& 
   options.validate();
   VelocitySummary s;
   RowVelocities v = fit_rows(b, options, s);
-  set_column(b, "vx", std::move(v.vx));
-  set_column(b, "vy", std::move(v.vy));
-  set_column(b, "vz", std::move(v.vz));
-  // Rows without a velocity leave; the others close up in order (in place: a row only
-  // moves towards the front).
-  std::size_t kept = 0;
-  const std::size_t n = b.size();
-  double* core = b.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!v.has[i]) continue;
-    if (kept != i) {
-      std::copy(core + i * LocationBatch::kCoreColumns,
-                core + (i + 1) * LocationBatch::kCoreColumns,
-                core + kept * LocationBatch::kCoreColumns);
-      for (auto& e : b.extras()) e.values[kept] = e.values[i];
-    }
-    ++kept;
-  }
-  b.storage().resize(kept * LocationBatch::kCoreColumns);
-  for (auto& e : b.extras()) e.values.resize(kept);
-  s.rows_with_velocity = kept;
+  detail::set_column(b, "vx", std::move(v.vx));
+  detail::set_column(b, "vy", std::move(v.vy));
+  detail::set_column(b, "vz", std::move(v.vz));
+  // Rows without a velocity leave; the others close up in order.
+  s.rows_with_velocity =
+      detail::keep_rows_in_place(b, [&](std::size_t i) { return v.has[i] != 0; });
   return s;
 }
 

@@ -54,4 +54,8 @@ struct TrackResult {
 /// Runs filter_locations, link_trajectories and (if enabled) compute_velocities.
 TrackResult track(const LocationBatch& locations, const TrackOptions& options);
 
+/// The same, on rows the caller hands over: the chain works in their memory (no copy of
+/// the batch; `locations` is left empty). For a whole recording read only to be tracked.
+TrackResult track(LocationBatch&& locations, const TrackOptions& options);
+
 }  // namespace peptflow::track
