@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 
 #include "peptflow/reconstruct/birmingham.hpp"
@@ -17,22 +18,25 @@
 namespace peptflow::reconstruct::kernel_detail {
 
 constexpr std::size_t kLanes = 8;
-constexpr std::size_t kArrays = 17;
+constexpr std::size_t kArrays = 18;
 /// Relative pivot threshold of the 3x3 LDL^T solve (against the trace): below it the
 /// system is singular to working precision.
 constexpr double kPivotTolerance = 1e-13;
 
 struct Lines {
   double *ax, *ay, *az, *dx, *dy, *dz, *pxx, *pxy, *pxz, *pyy, *pyz, *pzz, *t, *dev, *m, *tmp,
-      *tmp2;
+      *tmp2, *tmp3;
 };
 
 inline Lines lines_of(SampleWorkspace& ws) {
-  double* b = ws.soa.data();
+  // Arrays start on a 64-byte boundary (capacity is a multiple of kLanes): no vector load
+  // straddles two cache lines. reserve() allocates kLanes doubles more for this.
+  const auto addr = reinterpret_cast<std::uintptr_t>(ws.soa.data());
+  double* b = ws.soa.data() + ((64 - addr % 64) % 64) / sizeof(double);
   const std::size_t c = ws.capacity;
   return Lines{b,          b + c,      b + 2 * c,  b + 3 * c,  b + 4 * c,  b + 5 * c,
                b + 6 * c,  b + 7 * c,  b + 8 * c,  b + 9 * c,  b + 10 * c, b + 11 * c,
-               b + 12 * c, b + 13 * c, b + 14 * c, b + 15 * c, b + 16 * c};
+               b + 12 * c, b + 13 * c, b + 14 * c, b + 15 * c, b + 16 * c, b + 17 * c};
 }
 
 /// sum m_i P_i (6), sum m_i a_i (3), sum m_i.
@@ -55,6 +59,35 @@ PEPTFLOW_HOT double hsum(Vec v) {  // fixed pairwise order: deterministic
   const Vec4 h = Vec4{v[0], v[1], v[2], v[3]} + Vec4{v[4], v[5], v[6], v[7]};
   const Vec2 q = Vec2{h[0], h[1]} + Vec2{h[2], h[3]};
   return q[0] + q[1];
+}
+
+/// Columns 0..6 of kLanes consecutive rows of 7 doubles (row-major, `rows`): c[k] lane r is
+/// rows[7 r + k]. Reads 8 doubles a row, so the double after the last row must exist. An
+/// 8x8 transpose in three stages of two-input shuffles (pairs, then quads, then halves).
+PEPTFLOW_HOT void transpose_rows(const double* rows, Vec c[7]) {
+  static_assert(kLanes == 8, "the transpose is written for 8 lanes");
+  Vec r[8];
+  for (std::size_t k = 0; k < 8; ++k) r[k] = load(rows + 7 * k);
+  Vec u[8];  // u[2m] = columns 0,2,4,6 of rows 2m, 2m+1 interleaved; u[2m+1] the odd ones
+  for (std::size_t m = 0; m < 4; ++m) {
+    u[2 * m] = __builtin_shufflevector(r[2 * m], r[2 * m + 1], 0, 8, 2, 10, 4, 12, 6, 14);
+    u[2 * m + 1] = __builtin_shufflevector(r[2 * m], r[2 * m + 1], 1, 9, 3, 11, 5, 13, 7, 15);
+  }
+  Vec v[8];  // v[4h + q]: rows 4h..4h+3 of columns {0,4}, {2,6}, {1,5}, {3,7} (q = 0..3)
+  for (std::size_t h = 0; h < 2; ++h) {
+    const Vec &e0 = u[4 * h], &o0 = u[4 * h + 1], &e1 = u[4 * h + 2], &o1 = u[4 * h + 3];
+    v[4 * h + 0] = __builtin_shufflevector(e0, e1, 0, 1, 8, 9, 4, 5, 12, 13);
+    v[4 * h + 1] = __builtin_shufflevector(e0, e1, 2, 3, 10, 11, 6, 7, 14, 15);
+    v[4 * h + 2] = __builtin_shufflevector(o0, o1, 0, 1, 8, 9, 4, 5, 12, 13);
+    v[4 * h + 3] = __builtin_shufflevector(o0, o1, 2, 3, 10, 11, 6, 7, 14, 15);
+  }
+  c[0] = __builtin_shufflevector(v[0], v[4], 0, 1, 2, 3, 8, 9, 10, 11);
+  c[4] = __builtin_shufflevector(v[0], v[4], 4, 5, 6, 7, 12, 13, 14, 15);
+  c[2] = __builtin_shufflevector(v[1], v[5], 0, 1, 2, 3, 8, 9, 10, 11);
+  c[6] = __builtin_shufflevector(v[1], v[5], 4, 5, 6, 7, 12, 13, 14, 15);
+  c[1] = __builtin_shufflevector(v[2], v[6], 0, 1, 2, 3, 8, 9, 10, 11);
+  c[5] = __builtin_shufflevector(v[2], v[6], 4, 5, 6, 7, 12, 13, 14, 15);
+  c[3] = __builtin_shufflevector(v[3], v[7], 0, 1, 2, 3, 8, 9, 10, 11);
 }
 
 PEPTFLOW_HOT Normal reduce(const Vec s[10]) {
@@ -83,22 +116,12 @@ PEPTFLOW_HOT Normal accumulate(const Lines& L, std::size_t npad) {
   return reduce(s);
 }
 
-/// What a distance pass found besides the distances.
-struct DistanceStats {
-  double err = 0;          // sum m_i dev_i
-  double max_used = -1.0;  // largest dev among m_i > 0 (-1 if none)
-  double min_unused = std::numeric_limits<double>::infinity();  // smallest dev, m_i = 0
-};
-
-/// Squared distances of all npad lines to p into L.dev, with their sum over the set and
-/// the extremes that decide whether the set changes (the index of the largest is found by
-/// arg_extreme only when it is needed). Padding lines sit at 1e150 mm, so their distance
-/// is huge (finite) and they are never the closest unused line.
-PEPTFLOW_HOT DistanceStats distances(const Lines& L, std::size_t npad, const double p[3]) {
-  const double inf = std::numeric_limits<double>::infinity();
-  Vec e = {}, mx = splat(-1.0), mn = splat(inf);
+/// Squared distances of all npad lines to p into L.dev; returns their sum over the set
+/// (sum m_i dev_i). Padding lines sit at 1e150 mm, so their distance is huge (finite) and
+/// they are never selected.
+PEPTFLOW_HOT double distances(const Lines& L, std::size_t npad, const double p[3]) {
+  Vec e = {};
   const Vec px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
-  const Vec minus1 = splat(-1.0), vinf = splat(inf);
   for (std::size_t i = 0; i < npad; i += kLanes) {
     const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
     const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
@@ -106,32 +129,24 @@ PEPTFLOW_HOT DistanceStats distances(const Lines& L, std::size_t npad, const dou
     const Vec wx = vx - s * dx, wy = vy - s * dy, wz = vz - s * dz;
     const Vec d2 = wx * wx + wy * wy + wz * wz;
     store(L.dev + i, d2);
-    const Vec w = load(L.m + i);
-    e += w * d2;
-    const auto used = w > 0.0;
-    const Vec du = used ? d2 : minus1;
-    mx = du > mx ? du : mx;
-    const Vec dn = used ? vinf : d2;
-    mn = dn < mn ? dn : mn;
+    e += load(L.m + i) * d2;
   }
-  DistanceStats st;
-  for (std::size_t l = 0; l < kLanes; ++l) {
-    st.max_used = std::max(st.max_used, mx[l]);
-    st.min_unused = std::min(st.min_unused, mn[l]);
-  }
-  st.err = hsum(e);
-  return st;
+  return hsum(e);
 }
 
-/// m_i = [dev_i <= thr2] and the normal equations of the new set, in one pass.
-PEPTFLOW_HOT Normal select_and_accumulate(const Lines& L, std::size_t npad, double thr2) {
-  Vec s[10] = {};
+/// m_i = [dev_i <= thr2] (m was 0/1) and the normal equations of the new set, in one pass.
+/// `changed`: how many m_i changed (0: the threshold keeps exactly the current set).
+PEPTFLOW_HOT Normal select_and_accumulate(const Lines& L, std::size_t npad, double thr2,
+                                          std::size_t& changed) {
+  Vec s[10] = {}, c = {};
   const Vec thr = splat(thr2), one = splat(1.0), zero = {};
   for (std::size_t i = 0; i < npad; i += kLanes) {
     const Vec w = load(L.dev + i) <= thr ? one : zero;
+    c += w != load(L.m + i) ? one : zero;
     store(L.m + i, w);
     add_line(s, L, i, w);
   }
+  changed = static_cast<std::size_t>(hsum(c));
   return reduce(s);
 }
 
@@ -218,12 +233,12 @@ PEPTFLOW_HOT std::size_t arg_extreme(const Lines& L, std::size_t npad, bool want
 bool well_conditioned(const Normal& N, double ratio);
 
 /// Makes the set (m = 1) the `keep` lines of [0, n) with the smallest distance, ties
-/// broken by lower index (uses L.tmp, L.tmp2). After the threshold step the set is always a
+/// broken by lower index (uses L.tmp, L.tmp2, L.tmp3). After the threshold step the set is always a
 /// distance-prefix of all lines, so pept's "restore the closest unused line until nfin"
 /// and "remove the furthest used line until fewer than before" both end in this set.
 void keep_smallest(const Lines& L, std::size_t n, std::size_t keep);
 
-/// Lower median of dev over lines [0, n) with m > 0 (uses L.tmp, L.tmp2). 0 if none.
+/// Lower median of dev over lines [0, n) with m > 0 (uses L.tmp, L.tmp2, L.tmp3). 0 if none.
 double median_dev(const Lines& L, std::size_t n);
 
 }  // namespace peptflow::reconstruct::kernel_detail
