@@ -39,6 +39,12 @@ endif()
 # Simulator speed on 1 and 2 threads (wall and CPU, one run), faces and ring cameras.
 add_executable(peptflow_bench_sim bench_sim.cpp)
 target_link_libraries(peptflow_bench_sim PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)
+# What two simulator workers cost each other when they run at once (the slice generator of
+# lib/src/sim, an internal header), per slice, load-independent.
+add_executable(peptflow_bench_sim_overlap bench_sim_overlap.cpp)
+target_include_directories(peptflow_bench_sim_overlap PRIVATE ${PROJECT_SOURCE_DIR}/lib/src/sim)
+target_link_libraries(peptflow_bench_sim_overlap PRIVATE peptflow::peptflow fmt::fmt
+                      peptflow_warnings)
 # Time of flight: reconstruction error against the coincidence timing resolution.
 add_executable(peptflow_bench_tof bench_tof.cpp)
 target_link_libraries(peptflow_bench_tof PRIVATE peptflow::peptflow fmt::fmt peptflow_warnings)

@@ -6,6 +6,7 @@
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 using peptflow::OrderedProducer;
@@ -45,6 +46,49 @@ TEST_CASE("ordered producer hands items out in index order for every thread coun
       REQUIRE(item.values == serial[i].values);
       producer.release(i);
     }
+  }
+}
+
+TEST_CASE("ordered producer: a consumer that makes items itself gets them all in order") {
+  // The simulator's caller: it makes the next unclaimed item itself when it is the one it
+  // needs, or when the one it needs is not made yet; workers never make an item the
+  // consumer claimed, and every item is made exactly once.
+  constexpr std::uint64_t n = 400;
+  std::vector<Item> serial(n);
+  for (std::uint64_t i = 0; i < n; ++i) make_item(i, serial[i]);
+  for (std::size_t threads : {1u, 2u, 3u}) {
+    std::vector<std::atomic<int>> by_workers(n);
+    std::atomic<bool> go{false};  // the workers start once the consumer has claimed item 0
+    OrderedProducer<Item> producer(threads, 4, n, [&] {
+      while (!go.load()) std::this_thread::yield();
+      return OrderedProducer<Item>::Generate([&](std::uint64_t i, Item& out) {
+        ++by_workers[i];
+        make_item(i, out);
+      });
+    });
+    std::vector<char> by_consumer(n, 0);
+    Item own;
+    bool own_full = false;
+    for (std::uint64_t i = 0; i < n; ++i) {
+      std::uint64_t j = 0;
+      const bool claimed = !own_full && (producer.claim_next(i + 1, j) ||
+                                         (!producer.made(i) && producer.claim_next(UINT64_MAX, j)));
+      go = true;  // before any REQUIRE: a failure must not leave the workers waiting
+      if (claimed) {
+        REQUIRE(j >= i);
+        REQUIRE(j < i + 4);  // within the window
+        make_item(j, own);
+        by_consumer[j] = 1;
+        own_full = true;
+      }
+      const Item& item = own_full && own.index == i ? own : producer.acquire(i);
+      REQUIRE(item.index == i);
+      REQUIRE(item.values == serial[i].values);
+      producer.release(i);
+      if (own_full && own.index == i) own_full = false;
+    }
+    REQUIRE(by_consumer[0] == 1);
+    for (std::uint64_t i = 0; i < n; ++i) REQUIRE(by_workers[i].load() + by_consumer[i] == 1);
   }
 }
 

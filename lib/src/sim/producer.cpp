@@ -40,11 +40,12 @@ std::unique_ptr<SliceProducer> make_slice_producer(const Model& model,
                                                    const std::vector<Motor>& motors,
                                                    std::uint64_t seed, unsigned threads,
                                                    std::uint64_t end_slice) {
-  const std::size_t workers = std::max(1u, threads);
-  // A few slices a worker: enough to ride out scheduling jitter, few enough that a count
-  // limit wastes little work (the slices made beyond it).
+  // The caller generates too (simulator.cpp): threads - 1 workers. A few slices a thread
+  // ahead: enough to ride out scheduling jitter, few enough that a count limit wastes
+  // little work (the slices made beyond it).
+  const std::size_t workers = std::max(1u, threads - 1);
   return std::make_unique<SliceProducer>(
-      workers, 4 * workers, end_slice, [&model, motors, seed]() -> SliceProducer::Generate {
+      workers, 4 * (workers + 1), end_slice, [&model, motors, seed]() -> SliceProducer::Generate {
         auto gen = std::make_shared<Generator>(model, motors);
         return [gen, &model, seed](std::uint64_t s, SliceRows& out) {
           generate_slice(*gen, model, seed, s, out);

@@ -48,10 +48,14 @@ struct Simulator::Impl {
   std::uint64_t misses_in_a_row = 0;
   bool done = false;
   // Threaded mode: the workers (started at the first call), the slice being handed out
-  // and the next row of it.
+  // and the next row of it; the slice the caller made itself (`own`, slice own_index,
+  // while own_full), on lines of its own (the workers write theirs at the same time).
   std::unique_ptr<detail::SliceProducer> producer;
   std::uint64_t current = 0;
   std::size_t current_row = 0;
+  alignas(128) detail::SliceRows own;
+  std::uint64_t own_index = 0;
+  bool own_full = false;
 
   void start_slice(std::uint64_t s) {
     slice = s;
@@ -119,6 +123,25 @@ struct Simulator::Impl {
     return take;
   }
 
+  /// Slice `current`, made by the caller or by a worker. The caller makes it itself when no
+  /// worker has claimed it; while a worker is still making it, the caller makes the next
+  /// unclaimed slice (so the caller is one of the `threads` generating, and the rows it
+  /// makes stay in its own cache).
+  const detail::SliceRows& current_slice() {
+    if (own_full && own_index == current) return own;
+    if (!own_full) {
+      std::uint64_t j = 0;
+      if (producer->claim_next(current + 1, j) ||
+          (!producer->made(current) && producer->claim_next(UINT64_MAX, j))) {
+        detail::generate_slice(*gen, model, options.seed, j, own);
+        own_index = j;
+        own_full = true;
+        if (j == current) return own;
+      }
+    }
+    return producer->acquire(current);
+  }
+
   bool next_threaded(LorBatch& out, std::size_t want) {
     const bool timed = options.duration_ms.has_value();
     const double end = timed ? *options.duration_ms : 0.0;
@@ -131,7 +154,7 @@ struct Simulator::Impl {
         done = true;
         break;
       }
-      const detail::SliceRows& s = producer->acquire(current);
+      const detail::SliceRows& s = current_slice();
       const std::size_t rows = s.origin.size();
       if (current_row < rows) {
         made += take_rows(s, want - made, timed, end, out);
@@ -142,6 +165,7 @@ struct Simulator::Impl {
         add_misses(s.candidates - (rows ? s.tried[rows - 1] : 0), timed);
         summary.time_ms = s.slice_start + model.slice_ms;
         producer->release(current);
+        if (own_full && own_index == current) own_full = false;
         ++current;
         current_row = 0;
       }

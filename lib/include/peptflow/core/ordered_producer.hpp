@@ -17,6 +17,8 @@
 // - Cancellation: the destructor stops the workers (each finishes the item it is making)
 //   and joins them; items made and not acquired are discarded.
 // - One consumer thread calls acquire/release, in order: acquire(i), release(i), acquire(i+1)...
+// - The consumer may make items itself (claim_next): an item it claimed is never made by a
+//   worker, and it releases it in order like the others (without acquiring it).
 #pragma once
 
 #include <algorithm>
@@ -78,6 +80,24 @@ class OrderedProducer {
       return slots_[k].slot;
     }
     std::rethrow_exception(setup_error_);
+  }
+
+  /// For a consumer that also makes items itself: claims the next item no worker has
+  /// claimed yet if it is below `limit` (and the end, and within the window), sets `index`
+  /// to it and returns true. The consumer makes that item itself (no slot is used) and
+  /// calls release(index) for it in order, as for any other item.
+  bool claim_next(std::uint64_t limit, std::uint64_t& index) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (claim_ >= end_ || claim_ >= limit || claim_ >= released_ + window_) return false;
+    index = claim_++;
+    return true;
+  }
+
+  /// Whether a worker has made item `index` (acquire(index) would not wait for it).
+  bool made(std::uint64_t index) {
+    const std::size_t k = static_cast<std::size_t>(index % window_);
+    std::lock_guard<std::mutex> lock(mutex_);
+    return slot_done_[k] && slot_index_[k] == index;
   }
 
   /// Item `index` has been used; its slot goes back to the workers.

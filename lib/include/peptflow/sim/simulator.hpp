@@ -22,8 +22,8 @@
 //   - the first N rows of a stream do not depend on max_lors or duration_ms;
 //   - with threads > 1 the slices are generated in parallel, giving the same rows.
 //
-// Thread safety: a Simulator is used by one thread at a time (it runs its own worker
-// threads inside next() when options.threads > 1).
+// Thread safety: a Simulator is used by one thread at a time (with options.threads > 1
+// it runs threads - 1 worker threads, started by the first next()).
 #pragma once
 
 #include <cstddef>
@@ -51,7 +51,9 @@ struct SimulationOptions {
   /// Stop after this many LoRs. Unset: no count limit. With neither limit the stream is
   /// endless (the caller stops reading).
   std::optional<std::uint64_t> max_lors;
-  /// Threads that generate time slices in parallel (>= 1). The rows do not depend on it.
+  /// Threads that generate time slices in parallel (>= 1): the calling thread (inside
+  /// next(), between handing out slices) and threads - 1 workers. The rows do not depend
+  /// on it.
   unsigned threads = 1;
 
   /// Validates the camera and the limits; throws OptionError naming the option.
