@@ -44,5 +44,9 @@ if(PEPTFLOW_STATIC_HDF5 AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
     target_link_libraries(peptflow_cli PRIVATE ${peptflow_hdf5_archive} ${PEPTFLOW_SZ_LIBRARY}
                           ${PEPTFLOW_Z_LIBRARY} ${CMAKE_DL_LIBS} m)
     target_link_options(peptflow_cli PRIVATE -Wl,--as-needed)
+    # The shared HDF5's folder would stay in the build tree's RUNPATH, and the dynamic
+    # loader would search it (and its hwcaps subfolders) for every library first: ~100
+    # failed opens per run. Every library the executable needs is in the system folders.
+    set_target_properties(peptflow_cli PROPERTIES SKIP_BUILD_RPATH ON)
   endif()
 endif()
