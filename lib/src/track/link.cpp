@@ -88,10 +88,17 @@ struct Txyz {
   double v[4];
 };
 
-/// Appends to a row list that may grow to the whole input (a tracer's piece): a large
-/// buffer gets huge pages advised as it doubles (first touches of 4 KiB pages are slow).
-void push_row(std::vector<std::size_t>& v, std::size_t row) {
-  if (v.size() == v.capacity()) peptflow::detail::reserve_with_huge_pages(v, v.size() + 1);
+/// Appends to a row list that may grow to the whole input of n rows (a tracer's piece).
+/// A list past 4096 rows reserves room for all n (at most 2^21 rows more than it doubles to:
+/// address space only, pages are touched as rows arrive, huge pages advised) instead of
+/// doubling, which copies it into fresh memory each time (first touches of pages are slow
+/// on virtual machines).
+void push_row(std::vector<std::size_t>& v, std::size_t row, std::size_t n) {
+  if (v.size() == v.capacity()) {
+    const std::size_t want =
+        v.size() >= 4096 ? std::min(n, std::max(2 * v.size(), std::size_t{1} << 21)) : 0;
+    peptflow::detail::reserve_with_huge_pages(v, std::max(want, v.size() + 1));
+  }
   v.push_back(row);
 }
 
@@ -187,7 +194,7 @@ class Linker {
       tr.piece.clear();
       tr.split = false;
     }
-    push_row(tr.piece, q);
+    push_row(tr.piece, q, in_.size());
     // Keep the last fit_points_ clean locations, contiguous: drop the older half when full.
     if (tr.recent.size() == 2 * fit_points_)
       tr.recent.erase(tr.recent.begin(),
@@ -320,6 +327,9 @@ class Linker {
       assign(weak, frame);
       for (std::size_t q : frame) {
         if (q == kNone) continue;
+        // (huge pages advised as the list of tracks grows: one per spurious location)
+        if (tracks_.size() == tracks_.capacity())
+          peptflow::detail::reserve_with_huge_pages(tracks_, tracks_.size() + 1);
         tracks_.push_back(Track{});
         add(tracks_.back(), q);
         active.push_back(tracks_.size() - 1);

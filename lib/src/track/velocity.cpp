@@ -272,7 +272,11 @@ Groups tracer_groups(const LocationBatch& in) {
   std::map<double, std::size_t> first_seen;
   std::vector<std::size_t> count;
   std::vector<std::uint32_t> group;
-  if (tracer && order.size() > 0) {
+  // One tracer (every value equal to the first): one group, nothing to number.
+  bool one = true;
+  if (tracer)
+    for (double v : tracer->values) one = one && v == tracer->values.front();
+  if (tracer && order.size() > 0 && !one) {
     group = detail::row_vector<std::uint32_t>(order.size(), 0);
     double last = 0.0;
     std::size_t last_group = 0;
