@@ -89,14 +89,12 @@ struct Txyz {
 };
 
 /// Appends to a row list that may grow to the whole input of n rows (a tracer's piece).
-/// A list past 4096 rows reserves room for all n (at most 2^21 rows more than it doubles to:
-/// address space only, pages are touched as rows arrive, huge pages advised) instead of
-/// doubling, which copies it into fresh memory each time (first touches of pages are slow
-/// on virtual machines).
+/// Past 4096 rows the list grows eightfold (at most to n) instead of doubling: each growth
+/// copies it into fresh memory, and first touches of pages are slow on virtual machines.
+/// (Address space only: pages are touched as rows arrive; large buffers get huge pages.)
 void push_row(std::vector<std::size_t>& v, std::size_t row, std::size_t n) {
   if (v.size() == v.capacity()) {
-    const std::size_t want =
-        v.size() >= 4096 ? std::min(n, std::max(2 * v.size(), std::size_t{1} << 21)) : 0;
+    const std::size_t want = v.size() >= 4096 ? std::min(n, 8 * v.size()) : 0;
     peptflow::detail::reserve_with_huge_pages(v, std::max(want, v.size() + 1));
   }
   v.push_back(row);
