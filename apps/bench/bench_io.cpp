@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "child_read.hpp"
+#include "peptflow/core/parallel.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 
@@ -120,7 +121,7 @@ int main(int argc, char** argv) {
   const std::string self = fs::read_symlink("/proc/self/exe").string();
 
   fmt::print("peptflow_bench_io: {} LoRs per file, chunk {} rows, {} hardware threads\n\n", rows,
-             chunk, std::thread::hardware_concurrency());
+             chunk, available_cores());
   fmt::print(
       "| format | file MB | wall s | CPU s | M LoRs/s (wall) | M LoRs/s (CPU) | MB/s (wall) | peak "
       "RSS MB |\n");

@@ -21,6 +21,7 @@
 #include <string>
 #include <thread>
 
+#include "peptflow/core/parallel.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/reconstruct/stream.hpp"
@@ -131,7 +132,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const auto cores = static_cast<unsigned>(available_cores());
   if (sim_threads == 0) sim_threads = cores;
   try {
     sim::SimulationOptions so;

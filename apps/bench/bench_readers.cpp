@@ -26,6 +26,7 @@
 #include <thread>
 
 #include "child_read.hpp"
+#include "peptflow/core/parallel.hpp"
 #include "peptflow/core/tof.hpp"
 #include "peptflow/io/adac.hpp"
 #include "peptflow/io/ecat.hpp"
@@ -246,7 +247,7 @@ int main(int argc, char** argv) {
   fs::create_directories(dir);
   const std::string self = fs::read_symlink("/proc/self/exe").string();
   fmt::print("peptflow_bench_readers: {} events per file, chunk {} rows, {} hardware threads\n\n",
-             events, chunk, std::thread::hardware_concurrency());
+             events, chunk, available_cores());
   fmt::print("| format | file MB | rows | wall s | CPU s | M events / CPU-s | peak RSS MB |\n");
   fmt::print("|---|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& format : bench::split_list(formats)) {

@@ -28,6 +28,7 @@
 
 #include "list.hpp"
 #include "peptflow/core/batch.hpp"
+#include "peptflow/core/parallel.hpp"
 #include "peptflow/sim/simulator.hpp"
 
 namespace {
@@ -145,7 +146,7 @@ int main(int argc, char** argv) {
   fmt::print(
       "peptflow_bench_sim: {} LoRs per run, best wall of {} interleaved rounds; {} cores, load "
       "average {}\n\n",
-      lors, rounds, std::thread::hardware_concurrency(), load_average());
+      lors, rounds, available_cores(), load_average());
   fmt::print(
       "| camera | threads | wall s | CPU s | main-thread CPU s | M LoRs/s wall | M LoRs/CPU-s | "
       "wall speed-up | CPU / CPU(1st) | same rows |\n");

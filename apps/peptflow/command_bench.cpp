@@ -25,6 +25,7 @@
 #include "commands.hpp"
 #include "peptflow/core/atomic_file.hpp"
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/parallel.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
 #include "peptflow/reconstruct/reconstruct.hpp"
@@ -297,8 +298,7 @@ BenchResult run_benchmark(const BenchSettings& b, bool print) {
   if (b.threads > 4096) throw UsageError{"bench: option '--threads' must be at most 4096"};
   if (b.lors < 1000 || b.lors > 1'000'000'000)
     throw UsageError{fmt::format("bench: option '--lors': {} is not in 1000..1e9", b.lors)};
-  const std::size_t cores =
-      b.threads ? b.threads : std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t cores = resolve_threads(b.threads);
 
   std::vector<Method> list;
   std::stringstream ms(b.methods);

@@ -7,10 +7,10 @@
 #include <array>
 #include <map>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "peptflow/core/error.hpp"
+#include "peptflow/core/parallel.hpp"
 
 namespace peptflow::reconstruct {
 namespace {
@@ -283,9 +283,7 @@ double estimated_hours(const ReconstructOptions& o, double lors) {
   const double rate = o.method == ReconstructMethod::multi    ? 2e6
                       : o.method == ReconstructMethod::robust ? 5e6
                                                               : 1e7;
-  const double threads =
-      o.threads > 0 ? static_cast<double>(o.threads)
-                    : static_cast<double>(std::max(1u, std::thread::hardware_concurrency()));
+  const double threads = static_cast<double>(resolve_threads(o.threads));
   return lors * per_lor / (rate * threads) / 3600.0;
 }
 
