@@ -345,8 +345,8 @@ RowVelocities fit_rows(const LocationBatch& in, const VelocityOptions& options,
         fit_piece(
             p, len, [p0](std::size_t k) { return p0 + k; }, options, s, v);
       } else {
+        pts.clear();  // before growing: the last piece's points are not copied
         peptflow::detail::reserve_with_huge_pages(pts, len);
-        pts.clear();
         for (std::size_t k = p0; k < p1; ++k) {
           const auto r = in.row(rows[k]);
           const double e = r[LocationBatch::error];

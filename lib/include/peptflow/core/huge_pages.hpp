@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <vector>
 
 #if defined(__linux__)
@@ -34,14 +35,23 @@ inline void advise_huge_pages(void* data, std::size_t bytes) noexcept {
 #endif
 }
 
-/// Grows `v`'s capacity to at least `n` elements (at least doubling it) without touching
-/// the new memory, with huge pages advised for a large buffer.
+/// Grows `v`'s capacity to at least `n` elements (at least doubling it) with huge pages
+/// advised for a large buffer before anything touches it: the elements `v` holds move into
+/// the new memory after the advice (moved first, their copies would fault it in 4 KiB
+/// pages).
 template <class T>
 void reserve_with_huge_pages(std::vector<T>& v, std::size_t n) {
   if (n <= v.capacity()) return;
-  v.reserve(std::max(n, 2 * v.capacity()));
-  if (v.capacity() * sizeof(T) >= (std::size_t{4} << 20))
-    advise_huge_pages(v.data(), v.capacity() * sizeof(T));
+  const std::size_t capacity = std::max(n, 2 * v.capacity());
+  if (capacity * sizeof(T) < (std::size_t{4} << 20)) {
+    v.reserve(capacity);
+    return;
+  }
+  std::vector<T> grown;
+  grown.reserve(capacity);
+  advise_huge_pages(grown.data(), grown.capacity() * sizeof(T));
+  grown.insert(grown.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
+  v.swap(grown);
 }
 
 }  // namespace peptflow::detail
