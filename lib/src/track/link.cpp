@@ -255,7 +255,7 @@ class Linker {
     std::vector<std::size_t> active;  // indices into tracks_, in creation order
     const std::size_t confirmed = static_cast<std::size_t>(o_.min_segment_points);
     // Per-frame scratch, reused (one allocation each for the whole run, not per frame).
-    std::vector<std::size_t> frame, strong, weak;
+    std::vector<std::size_t> frame, strong, weak, established;
     std::vector<Vec3> pred;
     std::size_t i = 0;
     while (i < order.size()) {
@@ -281,18 +281,24 @@ class Linker {
       if (o_.crossing_mm > 0.0 && active.size() >= 2) {
         const std::size_t na = active.size();
         pred.resize(na);
-        for (std::size_t a = 0; a < na; ++a) pred[a] = predict(tracks_[active[a]], t0);
+        // Only established tracks make a crossing: a spurious point's young track next
+        // to a tracer must not freeze it. (Nothing below changes a track's rows.)
+        established.clear();
+        for (std::size_t a = 0; a < na; ++a) {
+          pred[a] = predict(tracks_[active[a]], t0);
+          if (tracks_[active[a]].rows() >= confirmed) established.push_back(a);
+        }
         for (std::size_t a = 0; a < na; ++a) {
           Track& tr = tracks_[active[a]];
           // Hysteresis: a frozen track resumes only beyond 1.5 crossing_mm, so that the
           // errors of extrapolated predictions do not end the crossing too early.
           const double lim = tr.frozen ? 1.5 * o_.crossing_mm : o_.crossing_mm;
-          // Only established tracks make a crossing: a spurious point's young track next
-          // to a tracer must not freeze it.
           bool near = false;
-          for (std::size_t b = 0; b < na && !near; ++b)
-            near = b != a && tracks_[active[b]].rows() >= confirmed && tr.rows() >= confirmed &&
-                   (pred[a] - pred[b]).norm() < lim;
+          if (tr.rows() >= confirmed)
+            for (std::size_t k = 0; k < established.size() && !near; ++k) {
+              const std::size_t b = established[k];
+              near = b != a && (pred[a] - pred[b]).norm() < lim;
+            }
           if (near && !tr.frozen) {
             tr.frozen = true;
             refresh(tr, std::max(o_.relink_fit_points, o_.prediction_points));
