@@ -145,21 +145,12 @@ bool surely_conditioned(const double (&a)[4][4], const detail::Ldlt4& f) {
   return d_min >= 64e-9 * l1;
 }
 
-/// Velocity (mm/ms) at point i of the piece `p` (Gathered or InPlace) from the window
-/// [lo, hi) with a polynomial of degree D; false if singular.
+/// The power sums S_e = sum w tau^e (e <= 2D) and moments B_e = sum w tau^e (x, y, z)
+/// (e <= D) of the window [lo, hi) around time ti, tau = (t - ti) * inv, each summed from
+/// lo upwards.
 template <int D, class Pts>
-bool fit_velocity(const Pts& p, std::size_t i, std::size_t lo, std::size_t hi,
-                  Eigen::Vector3d& vel) {
-  const double ti = p.t(i);
-  const double scale = std::max(ti - p.t(lo), p.t(hi - 1) - ti);
-  if (!(scale > 0.0)) return false;
-  // Normal equations in the scaled time tau = (t - t_i) / scale in [-1, 1]: for degree <= 3
-  // the condition number stays below ~1e4, so LDLT of the (at most 4x4) system is accurate.
-  // They are built from the power sums S_k = sum w tau^k (a Hankel matrix) and the
-  // moments sum w tau^k x. Unused dimensions are padded with the identity.
-  double pw[2 * D + 1] = {};
-  double b[4][3] = {};
-  const double inv = 1.0 / scale;
+void window_sums(const Pts& p, double ti, double inv, std::size_t lo, std::size_t hi,
+                 double (&pw)[2 * D + 1], double (&b)[4][3]) {
   for (std::size_t k = lo; k < hi; ++k) {
     const double tau = (p.t(k) - ti) * inv;
     const auto q = p.at(k);
@@ -174,6 +165,54 @@ bool fit_velocity(const Pts& p, std::size_t i, std::size_t lo, std::size_t hi,
       tp *= tau;
     }
   }
+}
+
+/// Two lanes of doubles (SSE2 / NEON; GCC and Clang lower it to scalars elsewhere): every
+/// operation acts on each lane as the scalar operation would, so the same bits.
+using Lanes = double __attribute__((vector_size(16)));
+
+/// window_sums of two windows of n points at once, window j = [lo_j, lo_j + n) around ti_j
+/// in lane j: per lane the same operations in the same order as window_sums, so the same
+/// sums bit for bit, at half the instructions.
+template <int D, class Pts>
+void window_sums2(const Pts& p, const double (&ti)[2], const double (&inv)[2],
+                  const std::size_t (&lo)[2], std::size_t n, double (&pw)[2][2 * D + 1],
+                  double (&b)[2][4][3]) {
+  Lanes s[2 * D + 1] = {}, m[D + 1][3] = {};
+  const Lanes t0 = {ti[0], ti[1]}, scale = {inv[0], inv[1]};
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t k0 = lo[0] + k, k1 = lo[1] + k;
+    const Lanes tau = (Lanes{p.t(k0), p.t(k1)} - t0) * scale;
+    const auto q0 = p.at(k0);
+    const auto q1 = p.at(k1);
+    const Lanes x = {q0.x, q1.x}, y = {q0.y, q1.y}, z = {q0.z, q1.z};
+    Lanes tp = {p.w(k0), p.w(k1)};
+    for (int e = 0; e <= 2 * D; ++e) {
+      s[e] += tp;
+      if (e <= D) {
+        m[e][0] += tp * x;
+        m[e][1] += tp * y;
+        m[e][2] += tp * z;
+      }
+      tp *= tau;
+    }
+  }
+  for (int j = 0; j < 2; ++j) {
+    for (int e = 0; e <= 2 * D; ++e) pw[j][e] = s[e][j];
+    for (int e = 0; e <= D; ++e)
+      for (int c = 0; c < 3; ++c) b[j][e][c] = m[e][c][j];
+  }
+}
+
+/// The velocity (mm/ms) from a window's sums (window_sums) with a polynomial of degree D;
+/// false if singular.
+template <int D>
+bool solve_velocity(const double (&pw)[2 * D + 1], const double (&b)[4][3], double inv,
+                    Eigen::Vector3d& vel) {
+  // Normal equations in the scaled time tau = (t - t_i) / scale in [-1, 1]: for degree <= 3
+  // the condition number stays below ~1e4, so LDLT of the (at most 4x4) system is accurate.
+  // They are built from the power sums (a Hankel matrix) and the moments. Unused
+  // dimensions are padded with the identity.
   double a[4][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
   for (int r = 0; r <= D; ++r)
     for (int c = 0; c <= D; ++c) a[r][c] = pw[r + c];
@@ -190,55 +229,130 @@ bool fit_velocity(const Pts& p, std::size_t i, std::size_t lo, std::size_t hi,
   return vel.allFinite();
 }
 
+/// A window [lo, hi) around point i and its time scale: the larger distance in time from
+/// t_i to the window's ends (the window is unusable unless > 0).
+struct Window {
+  std::size_t i, lo, hi;
+  double ti, inv;
+  bool usable;
+};
+
+template <class Pts>
+Window make_window(const Pts& p, std::size_t i, std::size_t lo, std::size_t hi) {
+  const double ti = p.t(i);
+  const double scale = std::max(ti - p.t(lo), p.t(hi - 1) - ti);
+  return {i, lo, hi, ti, 1.0 / scale, scale > 0.0};
+}
+
+/// Velocity at point i of the piece `p` (Gathered or InPlace) from the window [lo, hi)
+/// with a polynomial of degree D; false if singular.
+template <int D, class Pts>
+bool fit_velocity(const Pts& p, const Window& w, Eigen::Vector3d& vel) {
+  if (!w.usable) return false;
+  double pw[2 * D + 1] = {};
+  double b[4][3] = {};
+  window_sums<D>(p, w.ti, w.inv, w.lo, w.hi, pw, b);
+  return solve_velocity<D>(pw, b, w.inv, vel);
+}
+
 /// Velocities per input row (valid where `has`).
 struct RowVelocities {
   std::vector<double> vx, vy, vz;
   std::vector<char> has;
+  void set(std::size_t r, const Eigen::Vector3d& vel) {
+    vx[r] = vel.x();
+    vy[r] = vel.y();
+    vz[r] = vel.z();
+    has[r] = 1;
+  }
 };
 
-/// Fits every point of one piece (`len` points `p`; point k is row row_of(k)) into `v`.
+/// The fit windows of a piece's points in order: fixed point counts, or time windows that
+/// slide with the points (their own bounds only move forward).
+template <class Pts>
+class Windows {
+ public:
+  Windows(const Pts& p, std::size_t len, const VelocityOptions& options)
+      : p_(p),
+        len_(len),
+        o_(options),
+        need_(static_cast<std::size_t>(options.degree) + 2),
+        t_first_(p.t(0)),
+        t_last_(p.t(len - 1)) {}
+
+  /// The window of point i (called for i = 0, 1, ... in order); false if it holds too
+  /// few points for a fit (counted in `s`).
+  bool next(std::size_t i, VelocitySummary& s, Window& w) {
+    std::size_t lo = 0, hi = 0;
+    if (o_.window_ms == 0.0) {
+      point_window(i, static_cast<std::size_t>(o_.window), len_, lo, hi);
+    } else {
+      // Shift the time window to stay inside the piece.
+      const double width = o_.window_ms;
+      double a = p_.t(i) - 0.5 * width;
+      if (a + width > t_last_) a = t_last_ - width;
+      if (a < t_first_) a = t_first_;
+      const double b = a + width;
+      while (tlo_ < len_ && p_.t(tlo_) < a) ++tlo_;
+      thi_ = std::max(thi_, tlo_);
+      while (thi_ < len_ && p_.t(thi_) <= b) ++thi_;
+      lo = tlo_;
+      hi = thi_;
+      const auto min_points = static_cast<std::size_t>(o_.min_points);
+      if (min_points > 0 && hi - lo < min_points && len_ >= need_) {
+        point_window(i, min_points, len_, lo, hi);
+        ++s.widened_rows;
+        s.widened_span_ms += p_.t(hi - 1) - p_.t(lo);
+      }
+      if (hi - lo < need_) {
+        ++s.dropped_singular_rows;
+        return false;
+      }
+    }
+    w = make_window(p_, i, lo, hi);
+    return true;
+  }
+
+ private:
+  const Pts& p_;
+  std::size_t len_;
+  const VelocityOptions& o_;
+  std::size_t need_;
+  double t_first_, t_last_;
+  std::size_t tlo_ = 0, thi_ = 0;  // the time window's sliding bounds
+};
+
+/// Fits every point of one piece (`len` points `p`; point k is row row_of(k)) into `v`:
+/// two consecutive points' windows of equal length at once (window_sums2), others alone.
 template <int D, class Pts, class RowOf>
 void fit_piece(const Pts& p, std::size_t len, RowOf row_of, const VelocityOptions& options,
                VelocitySummary& s, RowVelocities& v) {
-  const std::size_t need = static_cast<std::size_t>(options.degree) + 2;
-  const double t_first = p.t(0), t_last = p.t(len - 1);
-  std::size_t lo = 0, hi = 0;    // window [lo, hi) in the piece, sliding (times sorted)
-  std::size_t tlo = 0, thi = 0;  // the time window's own sliding bounds
-  const auto min_points = static_cast<std::size_t>(options.min_points);
-  for (std::size_t i = 0; i < len; ++i) {
-    if (options.window_ms == 0.0) {
-      point_window(i, static_cast<std::size_t>(options.window), len, lo, hi);
-    } else {
-      // Shift the time window to stay inside the piece.
-      const double w = options.window_ms;
-      double a = p.t(i) - 0.5 * w;
-      if (a + w > t_last) a = t_last - w;
-      if (a < t_first) a = t_first;
-      const double b = a + w;
-      while (tlo < len && p.t(tlo) < a) ++tlo;
-      thi = std::max(thi, tlo);
-      while (thi < len && p.t(thi) <= b) ++thi;
-      lo = tlo;
-      hi = thi;
-      if (min_points > 0 && hi - lo < min_points && len >= need) {
-        point_window(i, min_points, len, lo, hi);
-        ++s.widened_rows;
-        s.widened_span_ms += p.t(hi - 1) - p.t(lo);
-      }
-      if (hi - lo < need) {
-        ++s.dropped_singular_rows;
-        continue;
-      }
-    }
+  Windows<Pts> windows(p, len, options);
+  const auto fit_one = [&](const Window& w) {
     Eigen::Vector3d vel;
-    if (fit_velocity<D>(p, i, lo, hi, vel)) {
-      const std::size_t r = row_of(i);
-      v.vx[r] = vel.x();
-      v.vy[r] = vel.y();
-      v.vz[r] = vel.z();
-      v.has[r] = 1;
-    } else {
+    if (fit_velocity<D>(p, w, vel))
+      v.set(row_of(w.i), vel);
+    else
       ++s.dropped_singular_rows;
+  };
+  for (std::size_t i = 0; i < len; i += 2) {
+    Window w[2];
+    const bool ok0 = windows.next(i, s, w[0]);
+    const bool ok1 = i + 1 < len && windows.next(i + 1, s, w[1]);
+    if (ok0 && ok1 && w[0].usable && w[1].usable && w[0].hi - w[0].lo == w[1].hi - w[1].lo) {
+      double pw[2][2 * D + 1], b[2][4][3] = {};
+      window_sums2<D>(p, {w[0].ti, w[1].ti}, {w[0].inv, w[1].inv}, {w[0].lo, w[1].lo},
+                      w[0].hi - w[0].lo, pw, b);
+      for (int j = 0; j < 2; ++j) {
+        Eigen::Vector3d vel;
+        if (solve_velocity<D>(pw[j], b[j], w[j].inv, vel))
+          v.set(row_of(w[j].i), vel);
+        else
+          ++s.dropped_singular_rows;
+      }
+    } else {
+      if (ok0) fit_one(w[0]);
+      if (ok1) fit_one(w[1]);
     }
   }
 }
