@@ -13,6 +13,11 @@
 // the unit L column by column, division by d_i (zero where |d_i| <= DBL_MIN), backward
 // substitution with L^T row by row (each sum from 0), b := P^T b (swaps k = 3..0).
 // tests/track/ldlt4_test.cpp compares every bit with Eigen on random systems.
+//
+// Ldlt4x2 factorises and solves two systems at once, one in each lane of a two-double
+// vector, with Ldlt4's operations per lane: where both lanes take the same path (the same
+// pivots, the same zero tests) it gives Ldlt4's bits in each lane; where they would part,
+// it says so and the caller uses Ldlt4 on each (the test compares both ways).
 #pragma once
 
 #include <cmath>
@@ -100,6 +105,114 @@ struct Ldlt4 {
     for (int k = 3; k >= 0; --k)
       if (tr[k] != k)
         for (int c = 0; c < 3; ++c) std::swap(b[k][c], b[tr[k]][c]);
+  }
+};
+
+/// Two lanes of doubles (SSE2 / NEON; GCC and Clang lower it to scalars elsewhere): each
+/// operation acts on each lane as the scalar operation would.
+using Lanes2 = double __attribute__((vector_size(16)));
+
+struct Ldlt4x2 {
+  Lanes2 m[4][4];  // Ldlt4::m of system j in lane j
+  int tr[4];       // the transpositions, the same for both systems
+
+  /// Ldlt4::factor of a[0] and a[1]. Returns false if the two would pivot differently or
+  /// only one has a zero pivot (nothing usable then); else positive[j] is what
+  /// Ldlt4::factor(a[j]) returns and d(k)[j] its d(k).
+  bool factor(const double (&a)[2][4][4], bool (&positive)[2]) {
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) m[r][c] = Lanes2{a[0][r][c], a[1][r][c]};
+    positive[0] = positive[1] = true;
+    for (int k = 0; k < 4; ++k) {
+      int p[2];
+      for (int j = 0; j < 2; ++j) {
+        p[j] = k;
+        double big = std::abs(m[k][k][j]);
+        for (int i = k + 1; i < 4; ++i)
+          if (std::abs(m[i][i][j]) > big) {
+            big = std::abs(m[i][i][j]);
+            p[j] = i;
+          }
+      }
+      if (p[0] != p[1]) return false;
+      const int q = p[0];
+      tr[k] = q;
+      if (q != k) {
+        for (int j = 0; j < k; ++j) std::swap(m[k][j], m[q][j]);
+        for (int i = q + 1; i < 4; ++i) std::swap(m[i][k], m[i][q]);
+        std::swap(m[k][k], m[q][q]);
+        for (int i = k + 1; i < q; ++i) {
+          const Lanes2 tmp = m[i][k];
+          m[i][k] = m[q][i];
+          m[q][i] = tmp;
+        }
+      }
+      if (k > 0) {
+        Lanes2 t[3];
+        for (int j = 0; j < k; ++j) t[j] = m[j][j] * m[k][j];
+        Lanes2 s = m[k][0] * t[0];
+        for (int j = 1; j < k; ++j) s += m[k][j] * t[j];
+        m[k][k] -= s;
+        for (int i = k + 1; i < 4; ++i) {
+          Lanes2 r = m[i][0] * t[0];
+          for (int j = 1; j < k; ++j) r += m[i][j] * t[j];
+          m[i][k] -= r;
+        }
+      }
+      const Lanes2 d = m[k][k];
+      positive[0] = positive[0] && d[0] > 0.0;
+      positive[1] = positive[1] && d[1] > 0.0;
+      const bool nonzero = std::abs(d[0]) > 0.0;
+      if (nonzero != (std::abs(d[1]) > 0.0)) return false;
+      if (nonzero)
+        for (int i = k + 1; i < 4; ++i) m[i][k] /= d;
+    }
+    return true;
+  }
+
+  Lanes2 d(int k) const { return m[k][k]; }
+
+  /// Ldlt4::solve of b[j] in lane j (after factor() returned true, both positive). Returns
+  /// false, b untouched, if only one lane has a pivot at most DBL_MIN (Ldlt4 zeroes it).
+  bool solve(double (&b)[2][4][3]) const {
+    Lanes2 x[4][3];
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 3; ++c) x[r][c] = Lanes2{b[0][r][c], b[1][r][c]};
+    bool divide[4];
+    for (int i = 0; i < 4; ++i) {
+      divide[i] = std::abs(m[i][i][0]) > std::numeric_limits<double>::min();
+      if (divide[i] != (std::abs(m[i][i][1]) > std::numeric_limits<double>::min())) return false;
+    }
+    for (int k = 0; k < 4; ++k)
+      if (tr[k] != k)
+        for (int c = 0; c < 3; ++c) std::swap(x[k][c], x[tr[k]][c]);
+    for (int k = 0; k < 4; ++k)
+      for (int c = 0; c < 3; ++c) {
+        const Lanes2 v = x[k][c];
+        for (int i = k + 1; i < 4; ++i) x[i][c] -= v * m[i][k];
+      }
+    for (int i = 0; i < 4; ++i)
+      for (int c = 0; c < 3; ++c) {
+        if (divide[i])
+          x[i][c] /= m[i][i];
+        else
+          x[i][c] = Lanes2{0.0, 0.0};
+      }
+    for (int i = 3; i >= 0; --i)
+      for (int c = 0; c < 3; ++c) {
+        Lanes2 s = {0.0, 0.0};
+        for (int j = i + 1; j < 4; ++j) s += m[j][i] * x[j][c];
+        x[i][c] = x[i][c] - s;
+      }
+    for (int k = 3; k >= 0; --k)
+      if (tr[k] != k)
+        for (int c = 0; c < 3; ++c) std::swap(x[k][c], x[tr[k]][c]);
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 3; ++c) {
+        b[0][r][c] = x[r][c][0];
+        b[1][r][c] = x[r][c][1];
+      }
+    return true;
   }
 };
 

@@ -134,9 +134,9 @@ bool fit_with_eigen(const double (&a)[4][4], const double (&b)[4][3], double (&c
 /// from below, so its value is at least the true rcond >= min D / (64 ||A||_1): where that
 /// bound is >= 1e-9 (1000 times the threshold, for rounding) rcond() >= 1e-12 too and the
 /// decision is rcond()'s without the estimate, which would cost more than the whole fit.
-bool surely_conditioned(const double (&a)[4][4], const detail::Ldlt4& f) {
-  double d_min = f.d(0), l1 = 0.0;
-  for (int k = 1; k < 4; ++k) d_min = std::min(d_min, f.d(k));
+bool surely_conditioned(const double (&a)[4][4], const double (&d)[4]) {
+  double d_min = d[0], l1 = 0.0;
+  for (int k = 1; k < 4; ++k) d_min = std::min(d_min, d[k]);
   for (int c = 0; c < 4; ++c) {
     double col = 0.0;
     for (int r = 0; r < 4; ++r) col += std::abs(a[r][c]);
@@ -204,6 +204,16 @@ void window_sums2(const Pts& p, const double (&ti)[2], const double (&inv)[2],
   }
 }
 
+/// The normal equations' matrix from the power sums: a Hankel matrix, the unused
+/// dimensions padded with the identity.
+template <int D>
+void normal_matrix(const double (&pw)[2 * D + 1], double (&a)[4][4]) {
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) a[r][c] = r == c ? 1.0 : 0.0;
+  for (int r = 0; r <= D; ++r)
+    for (int c = 0; c <= D; ++c) a[r][c] = pw[r + c];
+}
+
 /// The velocity (mm/ms) from a window's sums (window_sums) with a polynomial of degree D;
 /// false if singular.
 template <int D>
@@ -211,14 +221,12 @@ bool solve_velocity(const double (&pw)[2 * D + 1], const double (&b)[4][3], doub
                     Eigen::Vector3d& vel) {
   // Normal equations in the scaled time tau = (t - t_i) / scale in [-1, 1]: for degree <= 3
   // the condition number stays below ~1e4, so LDLT of the (at most 4x4) system is accurate.
-  // They are built from the power sums (a Hankel matrix) and the moments. Unused
-  // dimensions are padded with the identity.
-  double a[4][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
-  for (int r = 0; r <= D; ++r)
-    for (int c = 0; c <= D; ++c) a[r][c] = pw[r + c];
+  // They are built from the power sums (normal_matrix) and the moments.
+  double a[4][4];
+  normal_matrix<D>(pw, a);
   detail::Ldlt4 f;
   double coef[4][3];
-  if (f.factor(a) && surely_conditioned(a, f)) {
+  if (f.factor(a) && surely_conditioned(a, {f.d(0), f.d(1), f.d(2), f.d(3)})) {
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 3; ++c) coef[r][c] = b[r][c];
     f.solve(coef);
@@ -227,6 +235,37 @@ bool solve_velocity(const double (&pw)[2 * D + 1], const double (&b)[4][3], doub
   }
   vel = Eigen::Vector3d(coef[1][0] * inv, coef[1][1] * inv, coef[1][2] * inv);
   return vel.allFinite();
+}
+
+/// solve_velocity of two windows (ok[j]: window j has a velocity): both factorised and
+/// solved at once in the lanes of detail::Ldlt4x2 where they take the same path and both
+/// are surely conditioned (then Ldlt4's bits in each lane), else each alone.
+template <int D>
+void solve_velocity2(const double (&pw)[2][2 * D + 1], const double (&b)[2][4][3],
+                     const double (&inv)[2], Eigen::Vector3d (&vel)[2], bool (&ok)[2]) {
+  double a[2][4][4];
+  normal_matrix<D>(pw[0], a[0]);
+  normal_matrix<D>(pw[1], a[1]);
+  detail::Ldlt4x2 f;
+  bool positive[2];
+  if (f.factor(a, positive) && positive[0] && positive[1]) {
+    double d[2][4];
+    for (int k = 0; k < 4; ++k) {
+      d[0][k] = f.d(k)[0];
+      d[1][k] = f.d(k)[1];
+    }
+    double coef[2][4][3];
+    std::copy(&b[0][0][0], &b[0][0][0] + 24, &coef[0][0][0]);
+    if (surely_conditioned(a[0], d[0]) && surely_conditioned(a[1], d[1]) && f.solve(coef)) {
+      for (int j = 0; j < 2; ++j) {
+        vel[j] =
+            Eigen::Vector3d(coef[j][1][0] * inv[j], coef[j][1][1] * inv[j], coef[j][1][2] * inv[j]);
+        ok[j] = vel[j].allFinite();
+      }
+      return;
+    }
+  }
+  for (int j = 0; j < 2; ++j) ok[j] = solve_velocity<D>(pw[j], b[j], inv[j], vel[j]);
 }
 
 /// A window [lo, hi) around point i and its time scale: the larger distance in time from
@@ -343,10 +382,12 @@ void fit_piece(const Pts& p, std::size_t len, RowOf row_of, const VelocityOption
       double pw[2][2 * D + 1], b[2][4][3] = {};
       window_sums2<D>(p, {w[0].ti, w[1].ti}, {w[0].inv, w[1].inv}, {w[0].lo, w[1].lo},
                       w[0].hi - w[0].lo, pw, b);
+      Eigen::Vector3d vel[2];
+      bool ok[2];
+      solve_velocity2<D>(pw, b, {w[0].inv, w[1].inv}, vel, ok);
       for (int j = 0; j < 2; ++j) {
-        Eigen::Vector3d vel;
-        if (solve_velocity<D>(pw[j], b[j], w[j].inv, vel))
-          v.set(row_of(w[j].i), vel);
+        if (ok[j])
+          v.set(row_of(w[j].i), vel[j]);
         else
           ++s.dropped_singular_rows;
       }
