@@ -117,6 +117,16 @@ AtomicOutput::~AtomicOutput() {
   }
 }
 
+void AtomicOutput::start_writeback() const noexcept {
+#if defined(__linux__) && defined(SYNC_FILE_RANGE_WRITE)
+  // Any descriptor of the file reaches its page cache; a read-only one suffices.
+  const int fd = ::open(temp_.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;
+  (void)::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
+  ::close(fd);
+#endif
+}
+
 void AtomicOutput::commit() {
   // fsync the data before the rename so that a crash cannot leave a renamed but empty file.
   int fd = ::open(temp_.c_str(), O_RDONLY);

@@ -35,6 +35,11 @@ class AtomicOutput {
   const std::filesystem::path& temp_path() const noexcept { return temp_; }
   /// Where the file appears on commit() (as given, not resolved).
   const std::filesystem::path& target() const noexcept { return target_; }
+  /// Starts writing the temporary file's dirty pages to disk without waiting for them
+  /// (Linux: sync_file_range SYNC_FILE_RANGE_WRITE; elsewhere nothing). A writer calls it
+  /// after each large block so that commit()'s fsync finds most of the file on disk already
+  /// and waits only for the tail. Only a hint: durability is commit()'s; errors are ignored.
+  void start_writeback() const noexcept;
   /// Flushes the temporary file to disk and renames it onto the target; throws IoError.
   void commit();
   bool committed() const noexcept { return committed_; }

@@ -274,6 +274,9 @@ class Hdf5Writer final : public BatchWriter<Batch> {
                  H5P_DEFAULT, rows) < 0)
       failed(fmt::format("cannot write rows {}..{}", rows_, rows_ + count));
     rows_ += count;
+    // A large block is on its way to disk while the next one is computed and written: the
+    // commit's fsync then waits for little more than the last block.
+    if (count * width_ * sizeof(double) >= (std::size_t{1} << 20)) output_.start_writeback();
   }
 
   // Declaration order matters: the handles close before output_ removes an uncommitted file.
