@@ -127,7 +127,9 @@ pf_status pf_reconstruct_tof(pf_context* context, const double* lors, const doub
   return guarded(context, [&]() -> pf_status {
     if (out == nullptr) return argument_error(context, "pf_reconstruct: out is NULL");
     if (lors == nullptr && n > 0) return argument_error(context, "pf_reconstruct: lors is NULL");
-    if (tof_fwhm_ps != 0.0 && tof_dt == nullptr && n > 0)
+    // A negative or non-finite FWHM is an option error whatever tof_dt is (the options'
+    // validation says so); only a real timing resolution needs the times.
+    if (tof_fwhm_ps > 0.0 && tof_dt == nullptr && n > 0)
       return argument_error(context, "pf_reconstruct_tof: tof_dt is NULL");
     pf_reconstruct_options o;
     pf_reconstruct_options_default(&o);

@@ -143,13 +143,13 @@ py::list option_rows(const options::Table<T>& table) {
   return rows;
 }
 
-/// Refuses, before any work, a simulation whose LoRs (all kept in memory here, 64 bytes
-/// each with `origin`) would need more than half of this machine's memory.
-void refuse_oversized_simulation(const sim::SimulationOptions& o) {
+/// Refuses, before any work, a simulation whose LoRs (all kept in memory here: 7 values and
+/// `origin`, and `tof_dt` if `timed`) would need more than half of this machine's memory.
+void refuse_oversized_simulation(const sim::SimulationOptions& o, bool timed) {
   const double by_time = o.duration_ms ? o.camera.lor_rate_per_s * *o.duration_ms / 1000.0
                                        : std::numeric_limits<double>::infinity();
   const double lors = o.max_lors ? std::min(by_time, static_cast<double>(*o.max_lors)) : by_time;
-  const double bytes = lors * 8.0 * sizeof(double);
+  const double bytes = lors * (timed ? 9.0 : 8.0) * sizeof(double);
   const double memory = static_cast<double>(python::physical_memory_bytes());
   if (memory <= 0 || bytes <= memory / 2) return;
   const char* option =
@@ -425,7 +425,7 @@ void bind_simulate_vtp(py::module_& m) {
         if (!duration_ms && !max_lors)
           throw OptionError("duration_ms", "give duration_ms or max_lors (the stream is endless)");
         o.validate();
-        refuse_oversized_simulation(o);
+        refuse_oversized_simulation(o, tof_fwhm_ps > 0.0);
         LorBatch all, chunk;
         {
           py::gil_scoped_release nogil;

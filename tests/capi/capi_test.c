@@ -156,6 +156,9 @@ int main(int argc, char** argv) {
     CHECK(timed == NULL && strstr(pf_last_error(ctx), "tof_dt") != NULL);
     CHECK(pf_reconstruct_tof(ctx, lors, tof, n, -5.0, &o, &timed) == PF_ERROR_OPTION);
     CHECK(strstr(pf_last_error(ctx), "tof_fwhm_ps") != NULL);
+    /* without the times too: the bad FWHM is the error the caller must hear of */
+    CHECK(pf_reconstruct_tof(ctx, lors, NULL, n, -5.0, &o, &timed) == PF_ERROR_OPTION);
+    CHECK(timed == NULL && strstr(pf_last_error(ctx), "tof_fwhm_ps") != NULL);
     free(tof);
   }
 

@@ -165,6 +165,10 @@ def test_a_simulation_beyond_memory_is_refused_up_front():
         peptflow.simulate(duration_ms=1e12)
     with pytest.raises(peptflow.OptionError, match="^option 'max_lors': about 1e\\+15 LoRs"):
         peptflow.simulate(max_lors=10**15)
+    # With time of flight each LoR carries tof_dt too: 72 bytes, not 64.
+    with pytest.raises(peptflow.OptionError, match=r"^option 'duration_ms': about 2e\+13 LoRs "
+                                                   r"\(1\.44e\+06 GB in memory\)"):
+        peptflow.simulate(duration_ms=1e12, tof_fwhm_ps=200)
 
 
 def test_a_tracer_spec_string_is_one_tracer():

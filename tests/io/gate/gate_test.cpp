@@ -42,6 +42,14 @@ TEST_CASE("the bundled GATE Forte file reads as 1,179 LoRs in ms", "[io][gate]")
   CHECK(lors(0, LorBatch::t) == Approx(1.82364756141548813e-3).epsilon(1e-12));
   CHECK(lors(0, LorBatch::x1) == -250.3);
   CHECK(lors(0, LorBatch::z2) == -148.2);
+  // tof_dt = t2 - t1 in ms: the second single of row 1 is at 1.82686984519...e-06 s.
+  REQUIRE(lors.find_extra("tof_dt") != nullptr);
+  CHECK(lors.extras().size() == 1);
+  CHECK(lors.find_extra("tof_dt")->values[0] ==
+        Approx((1.82686984519363619e-6 - 1.82364756141548813e-6) * 1e3).epsilon(1e-9));
+  // Within the model's 15 ns coincidence window (1.5e-5 ms; the file's largest is 14.95 ns):
+  // ns, never the rows' ms time scale.
+  for (const double dt : lors.find_extra("tof_dt")->values) CHECK(std::abs(dt) < 1.5e-5);
   // 10 ms of simulated time.
   CHECK(lors(lors.size() - 1, LorBatch::t) < 10.0);
   CHECK(lors(lors.size() - 1, LorBatch::t) > 9.0);
@@ -90,6 +98,8 @@ TEST_CASE("GATE's full column order is read by halves", "[io][gate]") {
   CHECK(all(0, LorBatch::x1) == -250.0);
   CHECK(all(0, LorBatch::z2) == -2.0);
   CHECK(all(1, LorBatch::y2) == 250.0);
+  REQUIRE(all.find_extra("tof_dt") != nullptr);
+  CHECK(all.find_extra("tof_dt")->values == std::vector<double>{0.0, 0.0});  // t1 == t2 here
   CHECK(reader->counters().at("rows: truncated last row dropped") == 1);
 }
 
@@ -104,6 +114,16 @@ TEST_CASE("GATE axes map onto the camera frame", "[io][gate]") {
   CHECK(b(0, LorBatch::y1) == 1.0);
   CHECK(b(0, LorBatch::z1) == 2.0);
   CHECK(b(0, LorBatch::x2) == -6.0);
+  // Point 1 stays point 1 under any axes: tof_dt keeps its sign. A batch that held another
+  // reader's extra columns comes back with tof_dt alone.
+  const fs::path later = write("later.dat", "1e-3 1 2 3 1.000002e-3 4 5 6\n");
+  auto reader = io::open_lors({later}, ro);
+  LorBatch reused;
+  reused.add_extra("tracer");
+  REQUIRE(reader->next(reused, 16));
+  REQUIRE(reused.extras().size() == 1);
+  CHECK(reused.extras()[0].name == "tof_dt");
+  CHECK(reused.extras()[0].values[0] == Approx(2e-6).epsilon(1e-9));  // 2 ns in ms
   CHECK(io::to_string(ro.gate_axes) == "-zxy");
   CHECK_THROWS_AS(io::gate_axes_from_string("xxz"), OptionError);
   CHECK_THROWS_AS(io::gate_axes_from_string("xy"), OptionError);

@@ -24,6 +24,8 @@ constexpr std::size_t kFullMin = 34;
 constexpr std::size_t kMaxColumns = 128;
 constexpr double kMsPerS = 1000.0;
 constexpr std::string_view kNames[7] = {"t1", "x1", "y1", "z1", "x2", "y2", "z2"};
+/// The extra column of every row: t2 - t1 in ms.
+constexpr std::string_view kTofColumn = "tof_dt";
 
 bool width_is_gate(std::size_t n) { return n == kMasked || (n >= kFullMin && n % 2 == 0); }
 
@@ -58,6 +60,7 @@ class GateReader final : public detail::TextTableReader<LorBatch> {
     info_.kind = DataKind::lors;
     info_.paths = {path};
     info_.columns.assign(LorBatch::column_names.begin(), LorBatch::column_names.end());
+    info_.columns.emplace_back(kTofColumn);
     info_.attributes["gate_columns"] = std::to_string(width_);
     info_.attributes["gate_axes"] = to_string(axes_);
     rows_.put_back(line);
@@ -81,6 +84,9 @@ class GateReader final : public detail::TextTableReader<LorBatch> {
         detail::bad_number(src_.path(), no, kNames[k], fields_[where[k]], false);
     if (!detail::parse_double(fields_[cols_.t[1]], t2) || !std::isfinite(t2))
       detail::bad_number(src_.path(), no, "t2", fields_[cols_.t[1]], false);
+    // The singles' time difference, before t1 becomes ms (both in s, so it is exact to the
+    // digits written: 24 of them in GATE's ASCII output).
+    const double tof_dt = (t2 - v[0]) * kMsPerS;
     v[0] *= kMsPerS;
     detail::check_row(src_.path(), no, v, kNames, 7, last_time_);
     std::array<double, 7> row{};
@@ -90,8 +96,13 @@ class GateReader final : public detail::TextTableReader<LorBatch> {
       row[4 + k] = axes_.sign[k] * v[4 + axes_.axis[k]];
     }
     // GATE's second single can come before the first by a few ns (the pair is not ordered
-    // by time); only the first single's time is the row's time.
-    out.push_back(row);
+    // by time); the first single's time is the row's time, the difference is its tof_dt
+    // (t2 - t1, what time-of-flight reconstruction reads: reconstruct/tof.hpp).
+    if (out.empty() && (out.extras().size() != 1 || out.extras()[0].name != kTofColumn)) {
+      out.extras().clear();  // a batch reused from another reader
+      out.add_extra(std::string(kTofColumn));
+    }
+    out.push_back(row, tof_dt);
     return true;
   }
 
