@@ -148,4 +148,7 @@ TEST_CASE("bad GATE rows are errors naming the line", "[io][gate]") {
              Catch::Contains(":2:") && Catch::Contains("backwards"));
   CHECK_THAT(error_of(good + "2e-3 1 nan 3 1e-3 4 5 6\n"), Catch::Contains(":2:"));
   CHECK_THAT(error_of("1 2 3 4 5\n"), Catch::Contains("5 columns"));
+  // Both times finite, but t2 - t1 in ms is not: refused, never an infinite tof_dt.
+  CHECK_THAT(error_of("1e-3 1 2 3 1.7e308 4 5 6\n"),
+             Catch::Contains("bad.dat:1:") && Catch::Contains("t2 - t1"));
 }

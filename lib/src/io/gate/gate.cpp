@@ -87,6 +87,11 @@ class GateReader final : public detail::TextTableReader<LorBatch> {
     // The singles' time difference, before t1 becomes ms (both in s, so it is exact to the
     // digits written: 24 of them in GATE's ASCII output).
     const double tof_dt = (t2 - v[0]) * kMsPerS;
+    if (!std::isfinite(tof_dt))  // finite times whose difference in ms overflows
+      throw InputError::at_line(src_.path(), no,
+                                fmt::format("t2 - t1 = {} - {} s is beyond the range of a "
+                                            "double in ms",
+                                            t2, v[0]));
     v[0] *= kMsPerS;
     detail::check_row(src_.path(), no, v, kNames, 7, last_time_);
     std::array<double, 7> row{};
