@@ -76,37 +76,41 @@ void point_window(std::size_t i, std::size_t n, std::size_t len, std::size_t& lo
 using Mat4 = Eigen::Matrix4d;
 using Mat43 = Eigen::Matrix<double, 4, 3>;
 
-/// One location of a trajectory piece gathered from scattered rows: time (ms), position (mm),
-/// fit weight.
-struct Point {
-  double t, x, y, z, w;
+/// A location's position (mm).
+struct Xyz {
+  double x, y, z;
 };
 
-/// A piece's points as the fit reads them, gathered (rows of several tracers interleaved).
-struct Gathered {
-  const Point* p;
-  double t(std::size_t k) const { return p[k].t; }
-  const Point& at(std::size_t k) const { return p[k]; }
-  double w(std::size_t k) const { return p[k].w; }
-};
+/// A row's fit weight: 1 / error^2 when `weighted`, else 1; and its position.
+inline double row_weight(const double* row, bool weighted) {
+  if (!weighted) return 1.0;
+  const double e = row[LocationBatch::error];
+  return 1.0 / (e * e);
+}
+inline Xyz row_xyz(const double* row) {
+  return {row[LocationBatch::x], row[LocationBatch::y], row[LocationBatch::z]};
+}
 
 /// A piece's points read in place: consecutive rows of the batch (one tracer in time order).
 struct InPlace {
   const double* rows;  // the piece's first row
-  bool weighted;       // weights 1 / error^2, else 1 (as Point::w would hold)
-  double t(std::size_t k) const { return rows[k * LocationBatch::kCoreColumns]; }
-  struct Xyz {
-    double x, y, z;
-  };
-  Xyz at(std::size_t k) const {
-    const double* r = rows + k * LocationBatch::kCoreColumns;
-    return {r[LocationBatch::x], r[LocationBatch::y], r[LocationBatch::z]};
-  }
-  double w(std::size_t k) const {
-    if (!weighted) return 1.0;
-    const double e = rows[k * LocationBatch::kCoreColumns + LocationBatch::error];
-    return 1.0 / (e * e);
-  }
+  bool weighted;
+  const double* row(std::size_t k) const { return rows + k * LocationBatch::kCoreColumns; }
+  double t(std::size_t k) const { return row(k)[LocationBatch::t]; }
+  Xyz at(std::size_t k) const { return row_xyz(row(k)); }
+  double w(std::size_t k) const { return row_weight(row(k), weighted); }
+};
+
+/// A piece's points read where they are through their row numbers (the rows of several
+/// tracers interleave in time order): no copy of the piece.
+struct Indexed {
+  const double* data;       // the batch's rows
+  const std::size_t* rows;  // the piece's row numbers
+  bool weighted;
+  const double* row(std::size_t k) const { return data + rows[k] * LocationBatch::kCoreColumns; }
+  double t(std::size_t k) const { return row(k)[LocationBatch::t]; }
+  Xyz at(std::size_t k) const { return row_xyz(row(k)); }
+  double w(std::size_t k) const { return row_weight(row(k), weighted); }
 };
 
 /// The fit of a window that detail::Ldlt4 cannot prove well conditioned: Eigen's LDLT, its
@@ -283,7 +287,7 @@ Window make_window(const Pts& p, std::size_t i, std::size_t lo, std::size_t hi) 
   return {i, lo, hi, ti, 1.0 / scale, scale > 0.0};
 }
 
-/// Velocity at point i of the piece `p` (Gathered or InPlace) from the window [lo, hi)
+/// Velocity at point i of the piece `p` (InPlace or Indexed) from the window [lo, hi)
 /// with a polynomial of degree D; false if singular.
 template <int D, class Pts>
 bool fit_velocity(const Pts& p, const Window& w, Eigen::Vector3d& vel) {
@@ -480,7 +484,6 @@ RowVelocities fit_rows(const LocationBatch& in, const VelocityOptions& options,
   for (auto* c : {&v.vx, &v.vy, &v.vz}) *c = detail::row_vector(in.size(), 0.0);
   v.has = detail::row_vector<char>(in.size(), 0);
   const std::size_t need = static_cast<std::size_t>(options.degree) + 2;
-  std::vector<Point> pts;  // a gathered piece, reused
   for (std::size_t g = 0; g + 1 < rows.starts.size(); ++g) {
     std::size_t p0 = rows.starts[g];
     const std::size_t end = rows.starts[g + 1];
@@ -500,17 +503,10 @@ RowVelocities fit_rows(const LocationBatch& in, const VelocityOptions& options,
         fit_piece(
             p, len, [p0](std::size_t k) { return p0 + k; }, options, s, v);
       } else {
-        pts.clear();  // before growing: the last piece's points are not copied
-        peptflow::detail::reserve_with_huge_pages(pts, len);
-        for (std::size_t k = p0; k < p1; ++k) {
-          const auto r = in.row(rows[k]);
-          const double e = r[LocationBatch::error];
-          pts.push_back({r[LocationBatch::t], r[LocationBatch::x], r[LocationBatch::y],
-                         r[LocationBatch::z], options.weight_by_error ? 1.0 / (e * e) : 1.0});
-        }
         const std::size_t* at = rows.rows.data() + p0;
+        const Indexed p{in.data(), at, options.weight_by_error};
         fit_piece(
-            Gathered{pts.data()}, len, [at](std::size_t k) { return at[k]; }, options, s, v);
+            p, len, [at](std::size_t k) { return at[k]; }, options, s, v);
       }
       p0 = p1;
     }
