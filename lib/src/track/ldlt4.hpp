@@ -24,6 +24,8 @@
 #include <limits>
 #include <utility>
 
+#include "track/lanes.hpp"
+
 namespace peptflow::track::detail {
 
 struct Ldlt4 {
@@ -107,10 +109,6 @@ struct Ldlt4 {
         for (int c = 0; c < 3; ++c) std::swap(b[k][c], b[tr[k]][c]);
   }
 };
-
-/// Two lanes of doubles (SSE2 / NEON; GCC and Clang lower it to scalars elsewhere): each
-/// operation acts on each lane as the scalar operation would.
-using Lanes2 = double __attribute__((vector_size(16)));
 
 struct Ldlt4x2 {
   Lanes2 m[4][4];  // Ldlt4::m of system j in lane j

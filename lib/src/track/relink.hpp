@@ -8,6 +8,7 @@
 
 #include "peptflow/core/batch.hpp"
 #include "peptflow/track/link.hpp"
+#include "track/lanes.hpp"
 
 namespace peptflow::track::detail {
 
@@ -35,23 +36,27 @@ LineState fit_line(const LocationBatch& in, const std::vector<std::size_t>& rows
 /// count - 1), each a pointer to its t, x, y, z (ms, mm; contiguous).
 template <class PointAt>
 LineState fit_line_points(PointAt point, std::size_t count, double at) {
+  // The sums in lanes: (t, x) and (y, z), each lane the scalar sum in the same order.
   LineState s;
-  double tm = 0.0, xm[3] = {0.0, 0.0, 0.0};
+  Lanes2 m01 = {0.0, 0.0}, m23 = {0.0, 0.0};  // tm, xm[0] | xm[1], xm[2]
   for (std::size_t k = 0; k < count; ++k) {
     const double* p = point(k);
-    tm += p[0];
-    for (int c = 0; c < 3; ++c) xm[c] += p[1 + c];
+    m01 += Lanes2{p[0], p[1]};
+    m23 += Lanes2{p[2], p[3]};
   }
   const double n = static_cast<double>(count);
-  tm /= n;
-  for (double& x : xm) x /= n;
-  double stt = 0.0, stx[3] = {0.0, 0.0, 0.0};
+  m01 /= Lanes2{n, n};
+  m23 /= Lanes2{n, n};
+  Lanes2 s01 = {0.0, 0.0}, s23 = {0.0, 0.0};  // stt, stx[0] | stx[1], stx[2]
   for (std::size_t k = 0; k < count; ++k) {
     const double* p = point(k);
-    const double dt = p[0] - tm;
-    stt += dt * dt;
-    for (int c = 0; c < 3; ++c) stx[c] += dt * (p[1 + c] - xm[c]);
+    const Lanes2 d01 = Lanes2{p[0], p[1]} - m01;  // dt, x - xm
+    const Lanes2 dt = {d01[0], d01[0]};
+    s01 += dt * d01;
+    s23 += dt * (Lanes2{p[2], p[3]} - m23);
   }
+  const double tm = m01[0], stt = s01[0];
+  const double xm[3] = {m01[1], m23[0], m23[1]}, stx[3] = {s01[1], s23[0], s23[1]};
   // Equal times (or one point): no velocity information, constant position.
   if (stt > 0.0) s.vel = Eigen::Vector3d(stx[0] / stt, stx[1] / stt, stx[2] / stt);
   const double h = at - tm;

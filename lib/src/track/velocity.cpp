@@ -171,10 +171,6 @@ void window_sums(const Pts& p, double ti, double inv, std::size_t lo, std::size_
   }
 }
 
-/// Two lanes of doubles (SSE2 / NEON; GCC and Clang lower it to scalars elsewhere): every
-/// operation acts on each lane as the scalar operation would, so the same bits.
-using Lanes = double __attribute__((vector_size(16)));
-
 /// window_sums of two windows of n points at once, window j = [lo_j, lo_j + n) around ti_j
 /// in lane j: per lane the same operations in the same order as window_sums, so the same
 /// sums bit for bit, at half the instructions.
@@ -182,15 +178,15 @@ template <int D, class Pts>
 void window_sums2(const Pts& p, const double (&ti)[2], const double (&inv)[2],
                   const std::size_t (&lo)[2], std::size_t n, double (&pw)[2][2 * D + 1],
                   double (&b)[2][4][3]) {
-  Lanes s[2 * D + 1] = {}, m[D + 1][3] = {};
-  const Lanes t0 = {ti[0], ti[1]}, scale = {inv[0], inv[1]};
+  detail::Lanes2 s[2 * D + 1] = {}, m[D + 1][3] = {};
+  const detail::Lanes2 t0 = {ti[0], ti[1]}, scale = {inv[0], inv[1]};
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t k0 = lo[0] + k, k1 = lo[1] + k;
-    const Lanes tau = (Lanes{p.t(k0), p.t(k1)} - t0) * scale;
+    const detail::Lanes2 tau = (detail::Lanes2{p.t(k0), p.t(k1)} - t0) * scale;
     const auto q0 = p.at(k0);
     const auto q1 = p.at(k1);
-    const Lanes x = {q0.x, q1.x}, y = {q0.y, q1.y}, z = {q0.z, q1.z};
-    Lanes tp = {p.w(k0), p.w(k1)};
+    const detail::Lanes2 x = {q0.x, q1.x}, y = {q0.y, q1.y}, z = {q0.z, q1.z};
+    detail::Lanes2 tp = {p.w(k0), p.w(k1)};
     for (int e = 0; e <= 2 * D; ++e) {
       s[e] += tp;
       if (e <= D) {
