@@ -6,7 +6,6 @@
 #include "cli_options.hpp"
 #include "commands.hpp"
 #include "interrupt.hpp"
-#include "peptflow/core/huge_pages.hpp"
 #include "peptflow/io/reader.hpp"
 #include "peptflow/io/writer.hpp"
 #include "peptflow/track/track.hpp"
@@ -51,8 +50,10 @@ int run_track(const std::vector<std::string>& args) {
   const auto start = std::chrono::steady_clock::now();
   auto reader = io::open_locations(paths, ropts);
   LocationBatch all, chunk;
-  if (const auto n = reader->info().declared_rows)  // room for the rows: no regrowing
-    detail::reserve_with_huge_pages(all.storage(), std::min<std::uint64_t>(*n, 1u << 24) * 6);
+  // The declared rows in one read straight into `all` (no chunk copied over); the rest,
+  // if the files hold more, in chunks after.
+  if (const auto n = reader->info().declared_rows; n && *n > 0)
+    reader->next(all, static_cast<std::size_t>(std::min<std::uint64_t>(*n, 1u << 24)));
   while (reader->next(chunk, 1 << 16)) {
     check_interrupted();
     all.append(chunk);
