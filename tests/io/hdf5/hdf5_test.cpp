@@ -627,6 +627,10 @@ TEST_CASE("hdf5: writer is atomic and checks its batches", "[hdf5]") {
   nan(0, LorBatch::t) = 2e9;
   nan(0, LorBatch::y2) = std::nan("");
   REQUIRE_THROWS_WITH(w->write(nan), Contains("y2"));
+  LorBatch inf_extra = swapped;  // an extra column's value, not only a core column's
+  inf_extra(0, LorBatch::t) = 2e9;
+  inf_extra.extras()[1].values[0] = -std::numeric_limits<double>::infinity();
+  REQUIRE_THROWS_WITH(w->write(inf_extra), Contains("row 0, column energy_keV is -inf"));
   LorBatch early = swapped;
   early(0, LorBatch::t) = 0.0;
   REQUIRE_THROWS_WITH(w->write(early), Contains("before the previous"));

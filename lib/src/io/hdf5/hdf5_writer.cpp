@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "io/hdf5/hdf5_schema.hpp"
@@ -200,10 +201,32 @@ class Hdf5Writer final : public BatchWriter<Batch> {
                                target_);
   }
 
+  /// True if every value of [p, p + n) is finite. Inf and NaN are the doubles whose
+  /// exponent bits are all ones: for them, and only for them, (bits & exponent) + 2^52
+  /// carries into the sign bit; OR-ing these sums keeps the loop free of branches and
+  /// 64-bit compares (it vectorises with SSE2), as the HDF5 reader's check does.
+  static bool all_finite(const double* p, std::size_t n) {
+    constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
+    constexpr std::uint64_t kCarry = 0x0010000000000000ULL;
+    std::uint64_t flags = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint64_t bits;
+      std::memcpy(&bits, p + i, sizeof bits);
+      flags |= (bits & kExponent) + kCarry;
+    }
+    return (flags >> 63) == 0;
+  }
+
   /// A peptflow file holds what its reader accepts: finite values, non-decreasing times.
   void validate(const Batch& batch, const std::vector<const ExtraColumn*>& source) const {
     const std::size_t n = batch.size();
     const double* core = batch.data();
+    bool finite = all_finite(core, n * N);
+    for (const ExtraColumn* c : source) finite = finite && all_finite(c->values.data(), n);
+    if (finite) {
+      validate_times(core, n);
+      return;
+    }
     for (std::size_t i = 0; i < n * N; ++i)
       if (!std::isfinite(core[i]))
         throw Error(
@@ -217,6 +240,11 @@ class Hdf5Writer final : public BatchWriter<Batch> {
               fmt::format("cannot write {}: batch row {}, column {} is {} (files hold "
                           "finite numbers only)",
                           target_, i, extras_[e], source[e]->values[i]));
+    validate_times(core, n);
+  }
+
+  /// Throws if a time of the n rows `core` decreases (also from the last row written).
+  void validate_times(const double* core, std::size_t n) const {
     double previous = last_time_;
     for (std::size_t i = 0; i < n; ++i) {
       const double t = core[i * N];
@@ -244,10 +272,16 @@ class Hdf5Writer final : public BatchWriter<Batch> {
       if (buffer_.size() < (buffered_ + m) * width_) buffer_.resize((buffered_ + m) * width_);
       double* dst = buffer_.data() + buffered_ * width_;
       const double* src = batch.data() + i * N;
+      // The extra columns' values from plain pointers (not reloaded through the column
+      // objects for every value).
+      columns_.clear();
+      for (const ExtraColumn* c : source) columns_.push_back(c->values.data() + i);
+      const std::size_t extras = columns_.size();
+      const double* const* col = columns_.data();
       for (std::size_t r = 0; r < m; ++r) {
-        std::copy(src + r * N, src + (r + 1) * N, dst + r * width_);
-        for (std::size_t e = 0; e < source.size(); ++e)
-          dst[r * width_ + N + e] = source[e]->values[i + r];
+        double* row = dst + r * width_;
+        std::copy(src + r * N, src + (r + 1) * N, row);
+        for (std::size_t e = 0; e < extras; ++e) row[N + e] = col[e][r];
       }
       buffered_ += m;
       i += m;
@@ -289,7 +323,8 @@ class Hdf5Writer final : public BatchWriter<Batch> {
   std::vector<std::string> extras_;
   std::vector<std::string> column_names_;
   std::size_t width_ = 0;
-  std::vector<double> buffer_;  // one chunk, row-major, file layout
+  std::vector<double> buffer_;          // one chunk, row-major, file layout
+  std::vector<const double*> columns_;  // append()'s extra columns, reused
   std::size_t buffered_ = 0;
   std::uint64_t rows_ = 0;  // rows in the dataset
   double last_time_ = -std::numeric_limits<double>::infinity();
