@@ -14,6 +14,11 @@
 //
 //   peptflow_bench_kernel [--baseline OLD_BENCH_KERNEL] [--lors 2000000]
 //       [--methods birmingham,robust,multi] [--corrupt 0.2,0.6] [--repeat 3] [--rounds 2]
+//       [--sigma 4] [--n 200] [--baseline-args ARGS]
+//   (--sigma: the endpoint blur sigma in mm, --n: LoRs per sample: other scenes than the
+//   standard one, to check that a change is not tuned to it; ARGS are added to the
+//   baseline's child command line, e.g. --baseline this-program --baseline-args
+//   "--tukey-c-efficient 0" compares the robust method with its estimator before 2026-12)
 //   (pin with taskset -c 0: children inherit the CPU mask)
 #include <fmt/format.h>
 #include <unistd.h>
@@ -50,8 +55,16 @@ sim::Scene standard_scene() {
   return scene;
 }
 
-LorBatch simulate(const sim::Scene& scene, double corrupt, std::size_t lors) {
+/// The scene's blur and sample size (the standard scene: 4 mm, 200 LoRs).
+struct SceneKnobs {
+  double sigma_mm = 4.0;
+  std::size_t sample_size = 200;
+  double tukey_c_efficient = -1;  ///< child: >= 0 overrides the option (0: tukey_c only)
+};
+
+LorBatch simulate(const sim::Scene& scene, double corrupt, std::size_t lors, double sigma_mm) {
   sim::SimulationOptions o;
+  o.camera.blur_fwhm_mm = sigma_mm / sim::kSigmaPerFwhm;
   o.camera.rate_model = sim::RateModel::constant;
   o.camera.scatter_fraction = corrupt / 2;
   o.camera.random_fraction = corrupt / 2;
@@ -69,13 +82,14 @@ LorBatch simulate(const sim::Scene& scene, double corrupt, std::size_t lors) {
 
 /// Child: prints "cpu_seconds rms_3d locations" and writes the locations to `out`.
 int child(const std::string& method, double corrupt, std::size_t lors, int repeat,
-          const std::string& out) {
+          const std::string& out, const SceneKnobs& knobs) {
   const sim::Scene scene = standard_scene();
-  const LorBatch data = simulate(scene, corrupt, lors);
+  const LorBatch data = simulate(scene, corrupt, lors, knobs.sigma_mm);
   reconstruct::ReconstructOptions o;
   o.method = reconstruct::reconstruct_method_from_string(method, "--method");
-  o.sample_size = 200;
+  o.sample_size = knobs.sample_size;
   o.threads = 1;
+  if (knobs.tukey_c_efficient >= 0) o.birmingham.tukey_c_efficient = knobs.tukey_c_efficient;
   o.birmingham.fopt = 0.5;
   LocationBatch locs;
   double best = 1e300;
@@ -102,11 +116,17 @@ struct Result {
 };
 
 Result run_child(const std::string& bin, const std::string& method, double corrupt,
-                 std::size_t lors, int repeat, const std::string& out) {
-  const std::string cmd = fmt::format(
-      "'{}' --child --method {} --corrupt {} --lors {} --repeat {} "
-      "--out '{}'",
-      bin, method, corrupt, lors, repeat, out);
+                 std::size_t lors, int repeat, const std::string& out, const SceneKnobs& knobs,
+                 const std::string& args = "") {
+  // The scene knobs are passed only when they differ from the standard scene, so that
+  // older builds of this program (which do not know them) serve as baselines there.
+  std::string extra = args.empty() ? "" : " " + args;
+  if (knobs.sigma_mm != SceneKnobs{}.sigma_mm) extra += fmt::format(" --sigma {}", knobs.sigma_mm);
+  if (knobs.sample_size != SceneKnobs{}.sample_size)
+    extra += fmt::format(" --n {}", knobs.sample_size);
+  const std::string cmd =
+      fmt::format("'{}' --child --method {} --corrupt {} --lors {} --repeat {}{} --out '{}'", bin,
+                  method, corrupt, lors, repeat, extra, out);
   std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
   if (!p) throw Error("cannot run " + bin);
   Result r;
@@ -137,12 +157,14 @@ std::pair<double, double> max_deviation(const Result& a, const Result& b) {
 }  // namespace
 
 int main(int argc, char** argv) try {
-  std::string baseline, methods = "birmingham,robust,multi", corrupt = "0.2,0.6", method, out;
+  std::string baseline, baseline_args, methods = "birmingham,robust,multi", corrupt = "0.2,0.6",
+                                       method, out;
   std::string self = argv[0];
   std::size_t lors = 2000000;
   int repeat = 3, rounds = 2;
   bool is_child = false;
   double child_corrupt = 0.2;
+  SceneKnobs knobs;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -153,6 +175,8 @@ int main(int argc, char** argv) try {
       is_child = true;
     else if (a == "--baseline")
       baseline = next();
+    else if (a == "--baseline-args")
+      baseline_args = next();
     else if (a == "--methods")
       methods = next();
     else if (a == "--method")
@@ -167,17 +191,23 @@ int main(int argc, char** argv) try {
       rounds = std::stoi(next());
     else if (a == "--out")
       out = next();
+    else if (a == "--sigma")
+      knobs.sigma_mm = std::stod(next());
+    else if (a == "--n")
+      knobs.sample_size = std::stoul(next());
+    else if (a == "--tukey-c-efficient")
+      knobs.tukey_c_efficient = std::stod(next());
     else
       throw Error("unknown option " + a);
   }
   if (is_child) {
     child_corrupt = std::stod(corrupt);
-    return child(method, child_corrupt, lors, repeat, out);
+    return child(method, child_corrupt, lors, repeat, out, knobs);
   }
   fmt::print(
-      "peptflow_bench_kernel: standard scene, {} LoRs, N 200, fopt 0.5, one thread, best "
-      "of {} x {} runs\n\n",
-      lors, repeat, rounds);
+      "peptflow_bench_kernel: standard scene, {} LoRs, N {}, sigma {} mm, fopt 0.5, one "
+      "thread, best of {} x {} runs\n\n",
+      lors, knobs.sample_size, knobs.sigma_mm, repeat, rounds);
   fmt::print(
       "| method     | corr. | old M/s | new M/s | new/old | old rms | new rms | max dx mm | "
       "max d err |\n|------------|-------|---------|---------|---------|---------|---------|"
@@ -188,10 +218,10 @@ int main(int argc, char** argv) try {
       const double c = std::stod(cs);
       Result nw, old;
       for (int r = 0; r < rounds; ++r) {
-        Result x = run_child(self, m, c, lors, repeat, tmp + ".new");
+        Result x = run_child(self, m, c, lors, repeat, tmp + ".new", knobs);
         if (x.cpu < nw.cpu) nw = std::move(x);
         if (baseline.empty()) continue;
-        Result y = run_child(baseline, m, c, lors, repeat, tmp + ".old");
+        Result y = run_child(baseline, m, c, lors, repeat, tmp + ".old", knobs, baseline_args);
         if (y.cpu < old.cpu) old = std::move(y);
       }
       const double l = static_cast<double>(lors) / 1e6;

@@ -135,6 +135,51 @@ TEST_CASE("robust method keeps its precision at 60% corrupt LoRs", "[reconstruct
   CHECK(r20.r < 1.05 * c20.r);  // and no worse on clean data
 }
 
+TEST_CASE("robust: the data-dependent tuning constant beats tukey_c alone", "[reconstruct]") {
+  // A line's residual is 2-D; there Tukey's 4.685 is 92.9 % efficient for a Gaussian blur
+  // and 6.0 97.4 %, so with few corrupt lines near the tracer choosing 6.0 lowers the mean
+  // squared error by up to 1 - 0.929 / 0.974 = 4.6 % (and no choice can lower it below
+  // 0.929 of tukey_c's: least squares over the true lines is the bound). The same samples
+  // are located both ways, so the per-sample differences of squared errors are paired:
+  // their mean must exceed 4 of its standard errors. At 60 % corrupt lines the choice must
+  // not cost more than 3 standard errors.
+  const Camera cam;
+  for (double corrupt : {0.2, 0.6}) {
+    const auto scene = make_scene(cam, test::standard_circle, 200 * 2000, 20.0, corrupt, 31);
+    BirminghamOptions o;
+    o.method = Method::robust;
+    const LocationBatch now = birmingham(scene.lors, o);
+    o.tukey_c_efficient = 0.0;
+    const LocationBatch old = birmingham(scene.lors, o);
+    REQUIRE(now.size() == old.size());
+    REQUIRE(now.size() == 2000);
+    double sum = 0, sum2 = 0, mse_old = 0;
+    for (std::size_t i = 0; i < now.size(); ++i) {
+      // Sample i both ways (its time, the mean of the lines used, differs a little).
+      REQUIRE(std::abs(now(i, 0) - old(i, 0)) < 1.0);
+      auto e2 = [&](const LocationBatch& b) {
+        const Point3 p = test::standard_circle(b(i, 0));
+        return std::pow(b(i, 1) - p.x, 2) + std::pow(b(i, 2) - p.y, 2) + std::pow(b(i, 3) - p.z, 2);
+      };
+      const double d = e2(old) - e2(now);
+      sum += d;
+      sum2 += d * d;
+      mse_old += e2(old);
+    }
+    const double n = static_cast<double>(now.size());
+    const double mean = sum / n, se = std::sqrt((sum2 / n - mean * mean) / n);
+    mse_old /= n;
+    INFO("corrupt " << corrupt << ": MSE old " << mse_old << " mm^2, gain " << mean << " +- " << se
+                    << " (" << 100 * mean / mse_old << " %)");
+    if (corrupt < 0.5) {
+      CHECK(mean > 4 * se);
+      CHECK(mean < (1 - 0.929) * mse_old + 3 * se);
+    } else {
+      CHECK(mean > -3 * se);
+    }
+  }
+}
+
 TEST_CASE("identical results for every thread count", "[reconstruct]") {
   const auto scene = make_scene(Camera{}, test::standard_circle, 50000, 20.0, 0.2, 3);
   BirminghamOptions o;

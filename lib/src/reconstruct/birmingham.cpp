@@ -83,6 +83,8 @@ void BirminghamOptions::validate() const {
     throw OptionError("min_lor_length_mm", "must be >= 0");
   if (!(tukey_c > 0.0) || !std::isfinite(tukey_c))
     throw OptionError("tukey_c", "must be a positive number");
+  if (!(tukey_c_efficient >= 0.0) || !std::isfinite(tukey_c_efficient))
+    throw OptionError("tukey_c_efficient", "must be >= 0 (0: tukey_c only)");
   if (!(robust_sigma_mm >= 0.0) || !std::isfinite(robust_sigma_mm))
     throw OptionError("robust_sigma_mm", "must be >= 0 (0: estimate per sample)");
   if (robust_iterations < 1) throw OptionError("robust_iterations", "must be at least 1");
@@ -103,8 +105,8 @@ std::string BirminghamOptions::to_string() const {
   s += fmt::format(" fopt={} drop_factor={} min_used={} min_eigen_ratio={} min_lor_length_mm={}",
                    fopt, drop_factor, min_used, min_eigen_ratio, min_lor_length_mm);
   if (method == Method::robust)
-    s += fmt::format(" tukey_c={} robust_sigma_mm={} robust_iterations={}", tukey_c,
-                     robust_sigma_mm, robust_iterations);
+    s += fmt::format(" tukey_c={} tukey_c_efficient={} robust_sigma_mm={} robust_iterations={}",
+                     tukey_c, tukey_c_efficient, robust_sigma_mm, robust_iterations);
   if (tof_fwhm_ps > 0.0) s += fmt::format(" tof_fwhm_ps={}", tof_fwhm_ps);
   return s;
 }

@@ -230,11 +230,26 @@ PEPTFLOW_HOT Status classic(const Lines& L, std::size_t n, std::size_t npad, std
   }
 }
 
+/// The squared tuning constant of the last IRLS round: tukey_c, or tukey_c_efficient when
+/// the sandwich estimate of the point's variance at p is smaller with it (a data-dependent
+/// tuning constant: the efficient one where few corrupt lines lie near the tracer).
+PEPTFLOW_HOT double choose_c2(const Lines& L, std::size_t npad, const BirminghamOptions& o,
+                              const double p[3], double sigma) {
+  const double c2 = o.tukey_c * o.tukey_c;
+  if (!(o.tukey_c_efficient > 0.0)) return c2;
+  const double e2 = o.tukey_c_efficient * o.tukey_c_efficient, s2 = sigma * sigma;
+  double a[6], b[6];
+  tukey_sandwich(L, npad, p, c2 * s2, a, b);
+  const double v = sandwich_trace(a, b);
+  tukey_sandwich(L, npad, p, e2 * s2, a, b);
+  return sandwich_trace(a, b) < v ? e2 : c2;
+}
+
 /// Tukey-biweight IRLS from the classic point (robust method).
 PEPTFLOW_HOT Status robust(const Lines& L, std::size_t n, std::size_t npad,
                            const BirminghamOptions& o, double p[3], std::size_t& iterations,
                            Normal& N) {
-  const double c2 = o.tukey_c * o.tukey_c;
+  double c2 = o.tukey_c * o.tukey_c;
   // Scale: the median distance of the classic set (L.m is its 0/1 mask).
   double sigma = o.robust_sigma_mm;
   for (int round = 0; round < 2; ++round) {
@@ -243,6 +258,8 @@ PEPTFLOW_HOT Status robust(const Lines& L, std::size_t n, std::size_t npad,
       if (o.robust_sigma_mm <= 0.0) sigma = std::sqrt(med2) / kRayleighMedian;
     }
     if (!(sigma > 0.0)) return Status::ok;  // lines meet exactly: nothing to refine
+    // The last round (the scale is final) picks its tuning constant.
+    if (round == 1 || o.robust_sigma_mm > 0.0) c2 = choose_c2(L, npad, o, p, sigma);
     const double cut2 = c2 * sigma * sigma;
     for (std::size_t it = 0; it < o.robust_iterations; ++it) {
       ++iterations;

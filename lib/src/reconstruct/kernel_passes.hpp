@@ -172,6 +172,44 @@ PEPTFLOW_HOT Normal tukey_pass(const Lines& L, std::size_t npad, const double p[
   return reduce(s);
 }
 
+/// The pieces of the sandwich covariance A^-1 B A^-1 of the Tukey point with cut2 at p
+/// (the M-estimator's asymptotic covariance, estimated from the sample): with e_i the
+/// offset of p from line i across it, u_i = |e_i|^2 / cut2 and t_i = 1 - u_i (lines with
+/// u_i >= 1 add nothing), A = sum t^2 P_i - (4 t / cut2) e_i e_i^T (the derivative of the
+/// weighted residuals sum w_i e_i by p) and B = sum t^4 e_i e_i^T (their scatter). Both
+/// symmetric, 6 entries each (xx, xy, xz, yy, yz, zz). One sweep, L unchanged.
+PEPTFLOW_HOT void tukey_sandwich(const Lines& L, std::size_t npad, const double p[3], double cut2,
+                                 double a[6], double b[6]) {
+  Vec sa[6] = {}, sb[6] = {};
+  const Vec inv = splat(1.0 / cut2), g4 = splat(-4.0 / cut2), one = splat(1.0), zero = {};
+  const Vec px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
+  for (std::size_t i = 0; i < npad; i += kLanes) {
+    const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
+    const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
+    const Vec sp = vx * dx + vy * dy + vz * dz;
+    const Vec wx = vx - sp * dx, wy = vy - sp * dy, wz = vz - sp * dz;
+    const Vec u = (wx * wx + wy * wy + wz * wz) * inv;
+    const Vec t = u < one ? one - u : zero;  // far (and padding) lines: 0
+    const Vec w = t * t, g = g4 * t, w2 = w * w;
+    const Vec e[6] = {wx * wx, wx * wy, wx * wz, wy * wy, wy * wz, wz * wz};
+    const Vec P[6] = {load(L.pxx + i), load(L.pxy + i), load(L.pxz + i),
+                      load(L.pyy + i), load(L.pyz + i), load(L.pzz + i)};
+    for (std::size_t k = 0; k < 6; ++k) {
+      sa[k] += w * P[k] + g * e[k];
+      sb[k] += w2 * e[k];
+    }
+  }
+  for (std::size_t k = 0; k < 6; ++k) {
+    a[k] = hsum(sa[k]);
+    b[k] = hsum(sb[k]);
+  }
+}
+
+/// trace(A^-1 B A^-1) for symmetric A, B (6 entries each, as tukey_sandwich gives them):
+/// the summed variance of the point's three coordinates (mm^2). Infinity when A is not
+/// positive definite (the fit is not a minimum there).
+double sandwich_trace(const double a[6], const double b[6]);
+
 /// Solves the 3x3 symmetric positive (semi)definite system by LDL^T. Returns false when
 /// a pivot is not clearly positive relative to the trace (singular to working precision).
 PEPTFLOW_HOT bool solve3(const Normal& N, double p[3]) {

@@ -2,7 +2,9 @@
 // selection (the set of the closest lines, the median distance) and the conditioning test.
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include "kernel_passes.hpp"
 
@@ -157,6 +159,28 @@ double median_dev(const Lines& L, std::size_t n) {
   if (k == 0) return 0.0;
   double* const scratch[3] = {L.tmp, L.tmp2, L.tmp3};
   return select_kth(L.tmp, scratch, k, (k - 1) / 2);
+}
+
+double sandwich_trace(const double a[6], const double b[6]) {
+  // Positive definite (Sylvester: leading minors > 0), then the inverse by cofactors.
+  const double a00 = a[0], a01 = a[1], a02 = a[2], a11 = a[3], a12 = a[4], a22 = a[5];
+  const double c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22,
+               c02 = a01 * a12 - a02 * a11;
+  const double minor2 = a00 * a11 - a01 * a01, det = a00 * c00 + a01 * c01 + a02 * c02;
+  const double inf = std::numeric_limits<double>::infinity();
+  if (!(a00 > 0.0) || !(minor2 > 0.0) || !(det > 0.0)) return inf;
+  const double m[3][3] = {{c00 / det, c01 / det, c02 / det},
+                          {c01 / det, (a00 * a22 - a02 * a02) / det, (a01 * a02 - a00 * a12) / det},
+                          {c02 / det, (a01 * a02 - a00 * a12) / det, minor2 / det}};
+  const double bm[3][3] = {{b[0], b[1], b[2]}, {b[1], b[3], b[4]}, {b[2], b[4], b[5]}};
+  double tr = 0.0;  // sum_ik (M B)_ik M_ki
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t k = 0; k < 3; ++k) {
+      double mb = 0.0;
+      for (std::size_t j = 0; j < 3; ++j) mb += m[i][j] * bm[j][k];
+      tr += mb * m[k][i];
+    }
+  return std::isfinite(tr) ? tr : inf;
 }
 
 }  // namespace peptflow::reconstruct::kernel_detail

@@ -117,6 +117,11 @@ std::vector<op::Entry<O>> birmingham_entries() {
       op::real<O>(
           "tukey_c", "", "robust: Tukey biweight constant, in units of the blur scale",
           [](auto& o) -> auto& { return o.birmingham.tukey_c; }, op::positive()),
+      op::real<O>(
+          "tukey_c_efficient", "",
+          "robust: the efficient Tukey constant; per sample the one of tukey_c and this "
+          "with the smaller estimated variance is used (0: tukey_c only)",
+          [](auto& o) -> auto& { return o.birmingham.tukey_c_efficient; }, op::at_least(0)),
       op::with_flag(
           op::real<O>(
               "robust_sigma_mm", "mm", "robust: per-axis blur scale (0: estimate per sample)",
@@ -254,7 +259,8 @@ unsigned users_of(const std::string& name) {
     std::map<std::string, unsigned> u;
     for (const auto& e : sampling_entries()) u[e.name] = kAll;
     for (const auto& e : birmingham_entries()) u[e.name] = kBirmingham | kRobust;
-    for (const char* n : {"tukey_c", "robust_sigma_mm", "robust_iterations", "robust_tolerance_mm"})
+    for (const char* n : {"tukey_c", "tukey_c_efficient", "robust_sigma_mm", "robust_iterations",
+                          "robust_tolerance_mm"})
       u[n] = kRobust;
     u["min_lor_length_mm"] = kAll;
     for (const auto& e : multi_entries()) u[e.name] = kMulti;

@@ -29,6 +29,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "peptflow/reconstruct/birmingham.hpp"
@@ -177,17 +178,53 @@ struct Fit {
     }
   }
 
+  /// The estimated variance of the Tukey point with the cut D^2 < cut2 at x: the trace of
+  /// the sandwich covariance A^-1 B A^-1, with g_i = M_i (x - q_i) (half the gradient of
+  /// D_i^2), t_i = 1 - D_i^2 / cut2, A = sum t^2 M_i - (4 t / cut2) g_i g_i^T and
+  /// B = sum t^4 g_i g_i^T over the lines with D_i^2 < cut2 (kernel_passes.hpp's
+  /// tukey_sandwich for the classic fit). Infinity when A is not positive definite.
+  double sandwich_trace(double cut2) const {
+    Eigen::Matrix3d Aj = Eigen::Matrix3d::Zero(), B = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Line l = line(i);
+      const Eigen::Matrix3d Mi =
+          Eigen::Matrix3d::Identity() - (1.0 - along_weight(l)) * (l.d() * l.d().transpose());
+      const Eigen::Vector3d g = Mi * (x - l.q());
+      const double u = (x - l.q()).dot(g) / cut2;
+      if (!(u < 1.0)) continue;
+      const double t = 1.0 - u;
+      Aj += t * t * Mi - (4.0 * t / cut2) * (g * g.transpose());
+      B += t * t * t * t * (g * g.transpose());
+    }
+    const Eigen::LLT<Eigen::Matrix3d> llt(Aj);
+    if (llt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
+    const Eigen::Matrix3d inv = llt.solve(Eigen::Matrix3d::Identity());
+    const double tr = (inv * B * inv).trace();
+    return std::isfinite(tr) ? tr : std::numeric_limits<double>::infinity();
+  }
+
+  /// The squared tuning constant of the last IRLS round: tukey_c, or tukey_c_efficient
+  /// when its estimated variance at x is smaller (as the classic kernel's choose_c2).
+  double choose_c2(const BirminghamOptions& o, double sigma) const {
+    const double c2 = o.tukey_c * o.tukey_c;
+    if (!(o.tukey_c_efficient > 0.0)) return c2;
+    const double e2 = o.tukey_c_efficient * o.tukey_c_efficient, s2 = sigma * sigma;
+    return sandwich_trace(e2 * s2) < sandwich_trace(c2 * s2) ? e2 : c2;
+  }
+
   /// Tukey-biweight IRLS on D from the trimmed fit, as the classic robust method: the
   /// scale sigma is robust_sigma_mm, or the median D of the lines in use over the median
   /// radius of a 2-D Gaussian, estimated twice (from the trimmed set, then from the lines
-  /// the first IRLS kept). False if a solve broke down.
+  /// the first IRLS kept); the last round's tuning constant is chosen by choose_c2. False
+  /// if a solve broke down.
   bool robust_rounds(const BirminghamOptions& o, std::vector<double>& scratch,
                      std::size_t& iterations) {
-    const double c2 = o.tukey_c * o.tukey_c;
+    double c2 = o.tukey_c * o.tukey_c;
     double sigma = o.robust_sigma_mm;
     for (int round = 0; round < 2; ++round) {
       if (o.robust_sigma_mm <= 0.0) sigma = std::sqrt(median_dev(scratch)) / kRayleighMedian;
       if (!(sigma > 0.0)) return true;  // lines meet exactly: nothing to refine
+      if (round == 1 || o.robust_sigma_mm > 0.0) c2 = choose_c2(o, sigma);
       const double cut2 = c2 * sigma * sigma;
       for (std::size_t it = 0; it < o.robust_iterations; ++it) {
         ++iterations;

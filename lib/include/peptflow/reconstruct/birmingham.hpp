@@ -96,8 +96,17 @@ struct BirminghamOptions {
   double min_lor_length_mm = 1e-6;
 
   /// Method::robust: Tukey biweight tuning constant, in units of the per-axis scale
-  /// sigma estimated from the classic solution (4.685: 95 % Gaussian efficiency).
+  /// sigma estimated from the classic solution. 4.685 is 95 % efficient for a 1-D
+  /// Gaussian residual, but a line's residual is 2-D (its offset across the line), where
+  /// the same constant is 92.9 % efficient: the robust one of the two constants.
   double tukey_c = 4.685;
+  /// Method::robust: the efficient tuning constant (6.0: 97.4 % efficient for a 2-D
+  /// Gaussian residual). Once the scale is re-estimated, each sample's last IRLS round
+  /// uses whichever of tukey_c and tukey_c_efficient gives the smaller estimated variance
+  /// of the point (the sandwich estimate at the current point): few corrupt lines near
+  /// the tracer favour the wider window, many the narrower one. 0 = tukey_c only (the
+  /// method before 2026-12).
+  double tukey_c_efficient = 6.0;
   /// Method::robust: per-axis blur scale sigma (mm) of the perpendicular distances; 0 =
   /// estimate it per sample (median distance of the classic fit's lines / 1.1774, the
   /// median of a 2-D Gaussian radius).
