@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
+#include <utility>
 #include <vector>
 
 #include "peptflow/core/error.hpp"
@@ -417,51 +419,64 @@ struct Groups {
   std::size_t operator[](std::size_t k) const { return rows.empty() ? k : rows[k]; }
 };
 
+/// The group numbers of tracer values: by first appearance, matched as a std::map of
+/// groups matches them, with the last few values found kept beside it (rows of several
+/// tracers alternate: a value equal (==) to a cached one is that map entry's).
+class GroupNumbers {
+ public:
+  std::size_t operator()(double v) {
+    for (const auto& [value, g] : recent_)
+      if (v == value) return g;
+    const auto [it, added] = first_seen_.try_emplace(v, count_.size());
+    if (added) count_.push_back(0);
+    recent_[next_] = {v, it->second};
+    next_ = (next_ + 1) % kRecent;
+    return it->second;
+  }
+  const std::map<double, std::size_t>& first_seen() const { return first_seen_; }
+  std::vector<std::size_t>& count() { return count_; }
+
+ private:
+  std::map<double, std::size_t> first_seen_;
+  std::vector<std::size_t> count_;
+  static constexpr std::size_t kRecent = 4;
+  static constexpr double kEmpty = std::numeric_limits<double>::quiet_NaN();  // equals nothing
+  std::pair<double, std::size_t> recent_[kRecent] = {
+      {kEmpty, 0}, {kEmpty, 0}, {kEmpty, 0}, {kEmpty, 0}};
+  std::size_t next_ = 0;
+};
+
 Groups tracer_groups(const LocationBatch& in) {
   Groups out;
   detail::TimeOrder order(in);
   out.starts = {0, order.size()};
   const ExtraColumn* tracer = in.find_extra("tracer");
-  // Group of each position of `order`, numbered by first appearance; the map orders groups
-  // by value and matches values as a std::map of groups would.
-  std::map<double, std::size_t> first_seen;
-  std::vector<std::size_t> count;
-  std::vector<std::uint32_t> group;
   // One tracer (every value equal to the first): one group, nothing to number.
   bool one = true;
   if (tracer)
     for (double v : tracer->values) one = one && v == tracer->values.front();
-  if (tracer && order.size() > 0 && !one) {
-    group = detail::row_vector<std::uint32_t>(order.size(), 0);
-    double last = 0.0;
-    std::size_t last_group = 0;
-    for (std::size_t k = 0; k < order.size(); ++k) {
-      const double v = tracer->values[order[k]];
-      if (k == 0 || !(v == last)) {
-        const auto [it, added] = first_seen.try_emplace(v, count.size());
-        if (added) count.push_back(0);
-        last_group = it->second;
-        last = v;
-      }
-      group[k] = static_cast<std::uint32_t>(last_group);
-      ++count[last_group];
-    }
-  }
+  GroupNumbers number;
+  std::vector<std::size_t>& count = number.count();
+  if (tracer && order.size() > 0 && !one)
+    for (std::size_t k = 0; k < order.size(); ++k) ++count[number(tracer->values[order[k]])];
   if (count.size() <= 1) {
     out.rows = order.release();
     return out;
   }
+  // Groups in ascending value (the map's order), each row after the earlier ones of its
+  // group: numbered again on the second pass, the same values give the same groups.
   std::vector<std::size_t> next(count.size());  // where each group's next row goes
   out.starts.clear();
   std::size_t at = 0;
-  for (const auto& [value, g] : first_seen) {
+  for (const auto& [value, g] : number.first_seen()) {
     out.starts.push_back(at);
     next[g] = at;
     at += count[g];
   }
   out.starts.push_back(at);
   out.rows = detail::row_vector<std::size_t>(order.size(), 0);
-  for (std::size_t k = 0; k < order.size(); ++k) out.rows[next[group[k]]++] = order[k];
+  for (std::size_t k = 0; k < order.size(); ++k)
+    out.rows[next[number(tracer->values[order[k]])]++] = order[k];
   return out;
 }
 
