@@ -182,20 +182,31 @@ void window_sums2(const Pts& p, const double (&ti)[2], const double (&inv)[2],
                   double (&b)[2][4][3]) {
   detail::Lanes2 s[2 * D + 1] = {}, m[D + 1][3] = {};
   const detail::Lanes2 t0 = {ti[0], ti[1]}, scale = {inv[0], inv[1]};
+  // Two passes: the power sums with the x moments, then the y and z moments, the scaled
+  // times and weight powers computed again in the second (the same operations, so the same
+  // values): each sum gets the same operations in the same order as in window_sums, and
+  // neither pass needs more vector registers than SSE2 has.
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t k0 = lo[0] + k, k1 = lo[1] + k;
+    const detail::Lanes2 tau = (detail::Lanes2{p.t(k0), p.t(k1)} - t0) * scale;
+    const detail::Lanes2 x = {p.at(k0).x, p.at(k1).x};
+    detail::Lanes2 tp = {p.w(k0), p.w(k1)};
+    for (int e = 0; e <= 2 * D; ++e) {
+      s[e] += tp;
+      if (e <= D) m[e][0] += tp * x;
+      tp *= tau;
+    }
+  }
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t k0 = lo[0] + k, k1 = lo[1] + k;
     const detail::Lanes2 tau = (detail::Lanes2{p.t(k0), p.t(k1)} - t0) * scale;
     const auto q0 = p.at(k0);
     const auto q1 = p.at(k1);
-    const detail::Lanes2 x = {q0.x, q1.x}, y = {q0.y, q1.y}, z = {q0.z, q1.z};
+    const detail::Lanes2 y = {q0.y, q1.y}, z = {q0.z, q1.z};
     detail::Lanes2 tp = {p.w(k0), p.w(k1)};
-    for (int e = 0; e <= 2 * D; ++e) {
-      s[e] += tp;
-      if (e <= D) {
-        m[e][0] += tp * x;
-        m[e][1] += tp * y;
-        m[e][2] += tp * z;
-      }
+    for (int e = 0; e <= D; ++e) {
+      m[e][1] += tp * y;
+      m[e][2] += tp * z;
       tp *= tau;
     }
   }
