@@ -15,6 +15,7 @@
 #include "peptflow/sim/random.hpp"
 #include "peptflow/sim/scene.hpp"
 #include "peptflow/sim/simulator.hpp"
+#include "sim/producer.hpp"
 #include "test_util.hpp"
 
 using namespace peptflow;
@@ -411,6 +412,31 @@ TEST_CASE("Determinism: same seed same rows for any chunk size; seeds differ", "
   for (std::size_t i = 0; i < all.size(); ++i)
     same += all(i, LorBatch::x1) == different(i, LorBatch::x1);
   CHECK(same == 0);
+}
+
+TEST_CASE("a worker's slice is published into a slot value for value", "[sim]") {
+  // Streaming stores (producer.cpp): every size, odd byte counts (uint32 `tried`, 7 doubles a
+  // row), and a slot that held a larger slice before, which keeps its allocation.
+  detail::SliceRows slot;
+  for (const std::size_t rows : {40u, 1u, 3u, 0u, 17u, 1000u, 2u}) {
+    detail::SliceRows staged;
+    for (std::size_t r = 0; r < rows; ++r) {
+      for (int c = 0; c < 7; ++c) staged.core.push_back(1e3 * static_cast<double>(r) + c + 0.25);
+      staged.origin.push_back(r % 3 == 0 ? 1.0 : -1.0);
+      staged.tried.push_back(static_cast<std::uint32_t>(3 * r + 1));
+    }
+    staged.candidates = static_cast<std::uint32_t>(3 * rows + 5);
+    staged.true_lors = rows, staged.scattered_lors = 2, staged.random_lors = 3;
+    staged.slice_start = 12.5 * static_cast<double>(rows);
+    detail::publish_slice(staged, slot);
+    INFO(rows << " rows");
+    CHECK(slot.core == staged.core);
+    CHECK(slot.origin == staged.origin);
+    CHECK(slot.tried == staged.tried);
+    CHECK(slot.candidates == staged.candidates);
+    CHECK((slot.true_lors == rows && slot.scattered_lors == 2 && slot.random_lors == 3));
+    CHECK(slot.slice_start == staged.slice_start);
+  }
 }
 
 TEST_CASE("Circle: truth lies on the circle at the right angular speed", "[sim]") {

@@ -2,6 +2,11 @@
 #include "producer.hpp"
 
 #include <algorithm>
+#include <cstring>
+#include <memory>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace peptflow::sim::detail {
 
@@ -36,6 +41,53 @@ void generate_slice(Generator& g, const Model& model, std::uint64_t seed, std::u
   out.candidates = tried;
 }
 
+namespace {
+
+/// Copies `bytes` from `src` to `dst` with non-temporal (streaming) stores where the CPU has
+/// them: the destination's lines go to memory without being read first. The caller must
+/// fence (publish_slice) before another thread may read them.
+void stream_copy(void* dst, const void* src, std::size_t bytes) {
+#if defined(__SSE2__)
+  auto* d = static_cast<unsigned char*>(dst);
+  const auto* s = static_cast<const unsigned char*>(src);
+  const std::size_t head = (16 - reinterpret_cast<std::uintptr_t>(d) % 16) % 16;
+  if (head >= bytes) {
+    std::memcpy(d, s, bytes);
+    return;
+  }
+  std::memcpy(d, s, head);
+  d += head, s += head, bytes -= head;
+  for (; bytes >= 16; bytes -= 16, d += 16, s += 16)
+    _mm_stream_si128(reinterpret_cast<__m128i*>(d),
+                     _mm_loadu_si128(reinterpret_cast<const __m128i*>(s)));
+  std::memcpy(d, s, bytes);
+#else
+  std::memcpy(dst, src, bytes);
+#endif
+}
+
+template <class T>
+void stream_vector(std::vector<T>& dst, const std::vector<T>& src) {
+  dst.resize(src.size());  // no writes when it shrinks: the slot keeps its largest size
+  if (!src.empty()) stream_copy(dst.data(), src.data(), src.size() * sizeof(T));
+}
+
+}  // namespace
+
+void publish_slice(const SliceRows& staged, SliceRows& out) {
+  stream_vector(out.core, staged.core);
+  stream_vector(out.origin, staged.origin);
+  stream_vector(out.tried, staged.tried);
+  out.candidates = staged.candidates;
+  out.true_lors = staged.true_lors;
+  out.scattered_lors = staged.scattered_lors;
+  out.random_lors = staged.random_lors;
+  out.slice_start = staged.slice_start;
+#if defined(__SSE2__)
+  _mm_sfence();  // the streamed lines are visible before the slot is handed over
+#endif
+}
+
 std::unique_ptr<SliceProducer> make_slice_producer(const Model& model,
                                                    const std::vector<Motor>& motors,
                                                    std::uint64_t seed, unsigned threads,
@@ -47,8 +99,10 @@ std::unique_ptr<SliceProducer> make_slice_producer(const Model& model,
   return std::make_unique<SliceProducer>(
       workers, 4 * (workers + 1), end_slice, [&model, motors, seed]() -> SliceProducer::Generate {
         auto gen = std::make_shared<Generator>(model, motors);
-        return [gen, &model, seed](std::uint64_t s, SliceRows& out) {
-          generate_slice(*gen, model, seed, s, out);
+        auto staged = std::make_shared<SliceRows>();
+        return [gen, staged, &model, seed](std::uint64_t s, SliceRows& out) {
+          generate_slice(*gen, model, seed, s, *staged);
+          publish_slice(*staged, out);
         };
       });
 }
