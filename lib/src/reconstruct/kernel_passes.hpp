@@ -116,6 +116,18 @@ PEPTFLOW_HOT Normal accumulate(const Lines& L, std::size_t npad) {
   return reduce(s);
 }
 
+/// The offsets of the point (px, py, pz) from lines i .. i + kLanes - 1, across them:
+/// v - (v . d) d with v = p - a.
+struct Offset {
+  Vec x, y, z;
+};
+PEPTFLOW_HOT Offset offset(const Lines& L, std::size_t i, Vec px, Vec py, Vec pz) {
+  const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
+  const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
+  const Vec s = vx * dx + vy * dy + vz * dz;
+  return {vx - s * dx, vy - s * dy, vz - s * dz};
+}
+
 /// Squared distances of all npad lines to p into L.dev; returns their sum over the set
 /// (sum m_i dev_i). Padding lines sit at 1e150 mm, so their distance is huge (finite) and
 /// they are never selected.
@@ -123,10 +135,7 @@ PEPTFLOW_HOT double distances(const Lines& L, std::size_t npad, const double p[3
   Vec e = {};
   const Vec px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
   for (std::size_t i = 0; i < npad; i += kLanes) {
-    const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
-    const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
-    const Vec s = vx * dx + vy * dy + vz * dz;
-    const Vec wx = vx - s * dx, wy = vy - s * dy, wz = vz - s * dz;
+    const auto [wx, wy, wz] = offset(L, i, px, py, pz);
     const Vec d2 = wx * wx + wy * wy + wz * wz;
     store(L.dev + i, d2);
     e += load(L.m + i) * d2;
@@ -158,10 +167,7 @@ PEPTFLOW_HOT Normal tukey_pass(const Lines& L, std::size_t npad, const double p[
   const Vec inv = splat(1.0 / cut2), one = splat(1.0), zero = {};
   const Vec px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
   for (std::size_t i = 0; i < npad; i += kLanes) {
-    const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
-    const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
-    const Vec sp = vx * dx + vy * dy + vz * dz;
-    const Vec wx = vx - sp * dx, wy = vy - sp * dy, wz = vz - sp * dz;
+    const auto [wx, wy, wz] = offset(L, i, px, py, pz);
     const Vec d2 = wx * wx + wy * wy + wz * wz;
     store(L.dev + i, d2);
     const Vec u = one - d2 * inv;
@@ -184,10 +190,7 @@ PEPTFLOW_HOT void tukey_sandwich(const Lines& L, std::size_t npad, const double 
   const Vec inv = splat(1.0 / cut2), g4 = splat(-4.0 / cut2), one = splat(1.0), zero = {};
   const Vec px = splat(p[0]), py = splat(p[1]), pz = splat(p[2]);
   for (std::size_t i = 0; i < npad; i += kLanes) {
-    const Vec dx = load(L.dx + i), dy = load(L.dy + i), dz = load(L.dz + i);
-    const Vec vx = px - load(L.ax + i), vy = py - load(L.ay + i), vz = pz - load(L.az + i);
-    const Vec sp = vx * dx + vy * dy + vz * dz;
-    const Vec wx = vx - sp * dx, wy = vy - sp * dy, wz = vz - sp * dz;
+    const auto [wx, wy, wz] = offset(L, i, px, py, pz);
     const Vec u = (wx * wx + wy * wy + wz * wz) * inv;
     const Vec t = u < one ? one - u : zero;  // far (and padding) lines: 0
     const Vec w = t * t, g = g4 * t, w2 = w * w;
