@@ -131,7 +131,15 @@ void AtomicOutput::commit() {
   // fsync the data before the rename so that a crash cannot leave a renamed but empty file.
   int fd = ::open(temp_.c_str(), O_RDONLY);
   if (fd < 0) throw IoError("commit", target_.string(), std::strerror(errno));
-  ::fsync(fd);
+  // A write the kernel could not complete (a full disk under delayed allocation, EIO)
+  // surfaces here: the target is left as it was. Filesystems without fsync (EINVAL) and
+  // read-only ones (EROFS, where the rename fails anyway) are not that.
+  if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) {
+    const int error = errno;
+    ::close(fd);
+    throw IoError("write", target_.string(),
+                  fmt::format("the data could not be flushed to disk: {}", std::strerror(error)));
+  }
   ::close(fd);
   if (std::rename(temp_.c_str(), resolved_.c_str()) != 0)
     throw IoError("rename onto", target_.string(), std::strerror(errno));
