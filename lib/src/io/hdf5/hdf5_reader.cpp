@@ -5,7 +5,6 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 
 #include "io/hdf5/hdf5_schema.hpp"
@@ -125,19 +124,7 @@ class Hdf5Reader final : public BatchReader<Batch> {
   /// in file layout; `first` is the file row of its first row (for the message).
   void check(const double* block, std::size_t n, std::uint64_t first) {
     const std::size_t w = t_.width;
-    // Inf and NaN are the doubles whose exponent bits are all ones: for them, and only for
-    // them, (bits & exponent) + 2^52 carries into the sign bit. OR-ing these sums keeps the
-    // loop free of branches and 64-bit compares, so that it vectorises even with SSE2.
-    constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
-    constexpr std::uint64_t kCarry = 0x0010000000000000ULL;
-    std::uint64_t flags = 0;
-    for (std::size_t i = 0; i < n * w; ++i) {
-      std::uint64_t bits;
-      std::memcpy(&bits, block + i, sizeof bits);
-      flags |= (bits & kExponent) + kCarry;
-    }
-    const bool bad = (flags >> 63) != 0;
-    if (bad) {
+    if (!hdf5::all_finite(block, n * w)) {  // the values are searched only then
       for (std::size_t i = 0; i < n * w; ++i)
         if (!std::isfinite(block[i]))
           throw InputError::in_file(

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -100,5 +101,22 @@ struct Table {
 /// here: rank 2, numeric type, `columns` / `units` consistent with the width, required
 /// columns present, `rows` not larger than the dataset. Throws IoError / InputError.
 Table open_table(const std::filesystem::path& path, std::optional<DataKind> want);
+
+/// True if every value of [p, p + n) is finite, what a peptflow file holds (its reader and
+/// its writer check with this). Inf and NaN are the doubles whose exponent bits are all
+/// ones: for them, and only for them, (bits & exponent) + 2^52 carries into the sign bit;
+/// OR-ing these sums keeps the loop free of branches and 64-bit compares, so that it
+/// vectorises even with SSE2.
+inline bool all_finite(const double* p, std::size_t n) noexcept {
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
+  constexpr std::uint64_t kCarry = 0x0010000000000000ULL;
+  std::uint64_t flags = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, p + i, sizeof bits);
+    flags |= (bits & kExponent) + kCarry;
+  }
+  return (flags >> 63) == 0;
+}
 
 }  // namespace peptflow::io::hdf5

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 
 #include "io/hdf5/hdf5_schema.hpp"
@@ -201,28 +200,12 @@ class Hdf5Writer final : public BatchWriter<Batch> {
                                target_);
   }
 
-  /// True if every value of [p, p + n) is finite. Inf and NaN are the doubles whose
-  /// exponent bits are all ones: for them, and only for them, (bits & exponent) + 2^52
-  /// carries into the sign bit; OR-ing these sums keeps the loop free of branches and
-  /// 64-bit compares (it vectorises with SSE2), as the HDF5 reader's check does.
-  static bool all_finite(const double* p, std::size_t n) {
-    constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
-    constexpr std::uint64_t kCarry = 0x0010000000000000ULL;
-    std::uint64_t flags = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      std::uint64_t bits;
-      std::memcpy(&bits, p + i, sizeof bits);
-      flags |= (bits & kExponent) + kCarry;
-    }
-    return (flags >> 63) == 0;
-  }
-
   /// A peptflow file holds what its reader accepts: finite values, non-decreasing times.
   void validate(const Batch& batch, const std::vector<const ExtraColumn*>& source) const {
     const std::size_t n = batch.size();
     const double* core = batch.data();
-    bool finite = all_finite(core, n * N);
-    for (const ExtraColumn* c : source) finite = finite && all_finite(c->values.data(), n);
+    bool finite = hdf5::all_finite(core, n * N);
+    for (const ExtraColumn* c : source) finite = finite && hdf5::all_finite(c->values.data(), n);
     if (finite) {
       validate_times(core, n);
       return;
