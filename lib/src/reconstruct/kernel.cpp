@@ -18,6 +18,7 @@
 
 #include "kernel_passes.hpp"
 #include "peptflow/reconstruct/birmingham.hpp"
+#include "tukey.hpp"
 
 // The whole per-sample computation is one always-inlined body instantiated in up to three
 // entry points compiled for x86-64-v4 (AVX-512), x86-64-v3 (AVX2 + FMA) and the baseline;
@@ -230,19 +231,16 @@ PEPTFLOW_HOT Status classic(const Lines& L, std::size_t n, std::size_t npad, std
   }
 }
 
-/// The squared tuning constant of the last IRLS round: tukey_c, or tukey_c_efficient when
-/// the sandwich estimate of the point's variance at p is smaller with it (a data-dependent
-/// tuning constant: the efficient one where few corrupt lines lie near the tracer).
+/// The squared tuning constant of the last IRLS round (tukey.hpp), from the sandwich
+/// estimate of the point's variance at p.
 PEPTFLOW_HOT double choose_c2(const Lines& L, std::size_t npad, const BirminghamOptions& o,
                               const double p[3], double sigma) {
-  const double c2 = o.tukey_c * o.tukey_c;
-  if (!(o.tukey_c_efficient > 0.0)) return c2;
-  const double e2 = o.tukey_c_efficient * o.tukey_c_efficient, s2 = sigma * sigma;
-  double a[6], b[6];
-  tukey_sandwich(L, npad, p, c2 * s2, a, b);
-  const double v = sandwich_trace(a, b);
-  tukey_sandwich(L, npad, p, e2 * s2, a, b);
-  return sandwich_trace(a, b) < v ? e2 : c2;
+  // The lambda is inlined too, so that its passes run at the entry point's ISA level.
+  return detail::last_round_c2(o, sigma, [&](double cut2) PEPTFLOW_HOT_LAMBDA {
+    double a[6], b[6];
+    tukey_sandwich(L, npad, p, cut2, a, b);
+    return sandwich_trace(a, b);
+  });
 }
 
 /// Tukey-biweight IRLS from the classic point (robust method).
@@ -259,7 +257,7 @@ PEPTFLOW_HOT Status robust(const Lines& L, std::size_t n, std::size_t npad,
     }
     if (!(sigma > 0.0)) return Status::ok;  // lines meet exactly: nothing to refine
     // The last round (the scale is final) picks its tuning constant.
-    if (round == 1 || o.robust_sigma_mm > 0.0) c2 = choose_c2(L, npad, o, p, sigma);
+    if (detail::picks_tukey_c(o, round)) c2 = choose_c2(L, npad, o, p, sigma);
     const double cut2 = c2 * sigma * sigma;
     for (std::size_t it = 0; it < o.robust_iterations; ++it) {
       ++iterations;

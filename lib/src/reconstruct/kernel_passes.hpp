@@ -14,6 +14,7 @@
 // The vector helpers are internal and always inlined: their ABI never matters.
 #pragma GCC diagnostic ignored "-Wpsabi"
 #define PEPTFLOW_HOT inline __attribute__((always_inline))
+#define PEPTFLOW_HOT_LAMBDA __attribute__((always_inline))
 
 namespace peptflow::reconstruct::kernel_detail {
 

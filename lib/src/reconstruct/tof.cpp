@@ -33,6 +33,7 @@
 #include <numeric>
 
 #include "peptflow/reconstruct/birmingham.hpp"
+#include "tukey.hpp"
 
 namespace peptflow::reconstruct {
 
@@ -203,19 +204,11 @@ struct Fit {
     return std::isfinite(tr) ? tr : std::numeric_limits<double>::infinity();
   }
 
-  /// The squared tuning constant of the last IRLS round: tukey_c, or tukey_c_efficient
-  /// when its estimated variance at x is smaller (as the classic kernel's choose_c2).
-  double choose_c2(const BirminghamOptions& o, double sigma) const {
-    const double c2 = o.tukey_c * o.tukey_c;
-    if (!(o.tukey_c_efficient > 0.0)) return c2;
-    const double e2 = o.tukey_c_efficient * o.tukey_c_efficient, s2 = sigma * sigma;
-    return sandwich_trace(e2 * s2) < sandwich_trace(c2 * s2) ? e2 : c2;
-  }
-
   /// Tukey-biweight IRLS on D from the trimmed fit, as the classic robust method: the
   /// scale sigma is robust_sigma_mm, or the median D of the lines in use over the median
   /// radius of a 2-D Gaussian, estimated twice (from the trimmed set, then from the lines
-  /// the first IRLS kept); the last round's tuning constant is chosen by choose_c2. False
+  /// the first IRLS kept); the last round's tuning constant is chosen as the classic kernel's
+  /// (tukey.hpp), from this fit's sandwich_trace. False
   /// if a solve broke down.
   bool robust_rounds(const BirminghamOptions& o, std::vector<double>& scratch,
                      std::size_t& iterations) {
@@ -224,7 +217,8 @@ struct Fit {
     for (int round = 0; round < 2; ++round) {
       if (o.robust_sigma_mm <= 0.0) sigma = std::sqrt(median_dev(scratch)) / kRayleighMedian;
       if (!(sigma > 0.0)) return true;  // lines meet exactly: nothing to refine
-      if (round == 1 || o.robust_sigma_mm > 0.0) c2 = choose_c2(o, sigma);
+      if (detail::picks_tukey_c(o, round))
+        c2 = detail::last_round_c2(o, sigma, [this](double cut) { return sandwich_trace(cut); });
       const double cut2 = c2 * sigma * sigma;
       for (std::size_t it = 0; it < o.robust_iterations; ++it) {
         ++iterations;
