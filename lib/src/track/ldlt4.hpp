@@ -28,6 +28,69 @@
 
 namespace peptflow::track::detail {
 
+// The steps Ldlt4 and Ldlt4x2 share, for T = double (one system) or Lanes2 (two): the same
+// operations in the same order either way.
+
+/// Step k's pivoting: rows and columns k and p > k of the lower triangle of m swapped.
+template <class T>
+void swap_pivot(T (&m)[4][4], int k, int p) {
+  for (int j = 0; j < k; ++j) std::swap(m[k][j], m[p][j]);
+  for (int i = p + 1; i < 4; ++i) std::swap(m[i][k], m[i][p]);
+  std::swap(m[k][k], m[p][p]);
+  for (int i = k + 1; i < p; ++i) {
+    const T tmp = m[i][k];
+    m[i][k] = m[p][i];
+    m[p][i] = tmp;
+  }
+}
+
+/// Step k > 0's update of column k by the columns before it: with t_j = d_j l_kj,
+/// d_k -= sum_j l_kj t_j and a_ik -= sum_j l_ij t_j for i > k (sums from their first term).
+template <class T>
+void eliminate(T (&m)[4][4], int k) {
+  T t[3]{};  // (k > 0: t[0] is always set; the zeros keep -Wmaybe-uninitialized quiet)
+  for (int j = 0; j < k; ++j) t[j] = m[j][j] * m[k][j];
+  T s = m[k][0] * t[0];
+  for (int j = 1; j < k; ++j) s += m[k][j] * t[j];
+  m[k][k] -= s;
+  for (int i = k + 1; i < 4; ++i) {
+    T r = m[i][0] * t[0];
+    for (int j = 1; j < k; ++j) r += m[i][j] * t[j];
+    m[i][k] -= r;
+  }
+}
+
+/// b := P b (`inverse` false: swaps k = 0..3) or P^T b (true: k = 3..0).
+template <class T>
+void permute(const int (&tr)[4], T (&b)[4][3], bool inverse) {
+  for (int n = 0; n < 4; ++n) {
+    const int k = inverse ? 3 - n : n;
+    if (tr[k] != k)
+      for (int c = 0; c < 3; ++c) std::swap(b[k][c], b[tr[k]][c]);
+  }
+}
+
+/// Forward substitution with the unit lower triangle of m, column by column.
+template <class T>
+void forward_substitute(const T (&m)[4][4], T (&b)[4][3]) {
+  for (int k = 0; k < 4; ++k)
+    for (int c = 0; c < 3; ++c) {
+      const T x = b[k][c];
+      for (int i = k + 1; i < 4; ++i) b[i][c] -= x * m[i][k];
+    }
+}
+
+/// Backward substitution with the unit L^T, row by row (each sum from 0).
+template <class T>
+void back_substitute(const T (&m)[4][4], T (&b)[4][3]) {
+  for (int i = 3; i >= 0; --i)
+    for (int c = 0; c < 3; ++c) {
+      T s{};
+      for (int j = i + 1; j < 4; ++j) s += m[j][i] * b[j][c];
+      b[i][c] = b[i][c] - s;
+    }
+}
+
 struct Ldlt4 {
   double m[4][4];  // m[row][col]; after factor(): L strictly below the diagonal, D on it
   int tr[4];       // transposition of step k: rows k and tr[k]
@@ -47,28 +110,8 @@ struct Ldlt4 {
           p = i;
         }
       tr[k] = p;
-      if (p != k) {
-        for (int j = 0; j < k; ++j) std::swap(m[k][j], m[p][j]);
-        for (int i = p + 1; i < 4; ++i) std::swap(m[i][k], m[i][p]);
-        std::swap(m[k][k], m[p][p]);
-        for (int i = k + 1; i < p; ++i) {
-          const double tmp = m[i][k];
-          m[i][k] = m[p][i];
-          m[p][i] = tmp;
-        }
-      }
-      if (k > 0) {
-        double t[3];
-        for (int j = 0; j < k; ++j) t[j] = m[j][j] * m[k][j];
-        double s = m[k][0] * t[0];
-        for (int j = 1; j < k; ++j) s += m[k][j] * t[j];
-        m[k][k] -= s;
-        for (int i = k + 1; i < 4; ++i) {
-          double r = m[i][0] * t[0];
-          for (int j = 1; j < k; ++j) r += m[i][j] * t[j];
-          m[i][k] -= r;
-        }
-      }
+      if (p != k) swap_pivot(m, k, p);
+      if (k > 0) eliminate(m, k);
       const double d = m[k][k];
       positive = positive && d > 0.0;
       if (std::abs(d) > 0.0)
@@ -81,14 +124,8 @@ struct Ldlt4 {
 
   /// b := A^-1 b for the 4 x 3 right-hand side b[row][col] (after factor() returned true).
   void solve(double (&b)[4][3]) const {
-    for (int k = 0; k < 4; ++k)
-      if (tr[k] != k)
-        for (int c = 0; c < 3; ++c) std::swap(b[k][c], b[tr[k]][c]);
-    for (int k = 0; k < 4; ++k)
-      for (int c = 0; c < 3; ++c) {
-        const double x = b[k][c];
-        for (int i = k + 1; i < 4; ++i) b[i][c] -= x * m[i][k];
-      }
+    permute(tr, b, false);
+    forward_substitute(m, b);
     for (int i = 0; i < 4; ++i) {
       const double di = m[i][i];
       for (int c = 0; c < 3; ++c) {
@@ -98,15 +135,8 @@ struct Ldlt4 {
           b[i][c] = 0.0;
       }
     }
-    for (int i = 3; i >= 0; --i)
-      for (int c = 0; c < 3; ++c) {
-        double s = 0.0;
-        for (int j = i + 1; j < 4; ++j) s += m[j][i] * b[j][c];
-        b[i][c] = b[i][c] - s;
-      }
-    for (int k = 3; k >= 0; --k)
-      if (tr[k] != k)
-        for (int c = 0; c < 3; ++c) std::swap(b[k][c], b[tr[k]][c]);
+    back_substitute(m, b);
+    permute(tr, b, true);
   }
 };
 
@@ -135,28 +165,8 @@ struct Ldlt4x2 {
       if (p[0] != p[1]) return false;
       const int q = p[0];
       tr[k] = q;
-      if (q != k) {
-        for (int j = 0; j < k; ++j) std::swap(m[k][j], m[q][j]);
-        for (int i = q + 1; i < 4; ++i) std::swap(m[i][k], m[i][q]);
-        std::swap(m[k][k], m[q][q]);
-        for (int i = k + 1; i < q; ++i) {
-          const Lanes2 tmp = m[i][k];
-          m[i][k] = m[q][i];
-          m[q][i] = tmp;
-        }
-      }
-      if (k > 0) {
-        Lanes2 t[3];
-        for (int j = 0; j < k; ++j) t[j] = m[j][j] * m[k][j];
-        Lanes2 s = m[k][0] * t[0];
-        for (int j = 1; j < k; ++j) s += m[k][j] * t[j];
-        m[k][k] -= s;
-        for (int i = k + 1; i < 4; ++i) {
-          Lanes2 r = m[i][0] * t[0];
-          for (int j = 1; j < k; ++j) r += m[i][j] * t[j];
-          m[i][k] -= r;
-        }
-      }
+      if (q != k) swap_pivot(m, k, q);
+      if (k > 0) eliminate(m, k);
       const Lanes2 d = m[k][k];
       positive[0] = positive[0] && d[0] > 0.0;
       positive[1] = positive[1] && d[1] > 0.0;
@@ -181,14 +191,8 @@ struct Ldlt4x2 {
       divide[i] = std::abs(m[i][i][0]) > std::numeric_limits<double>::min();
       if (divide[i] != (std::abs(m[i][i][1]) > std::numeric_limits<double>::min())) return false;
     }
-    for (int k = 0; k < 4; ++k)
-      if (tr[k] != k)
-        for (int c = 0; c < 3; ++c) std::swap(x[k][c], x[tr[k]][c]);
-    for (int k = 0; k < 4; ++k)
-      for (int c = 0; c < 3; ++c) {
-        const Lanes2 v = x[k][c];
-        for (int i = k + 1; i < 4; ++i) x[i][c] -= v * m[i][k];
-      }
+    permute(tr, x, false);
+    forward_substitute(m, x);
     for (int i = 0; i < 4; ++i)
       for (int c = 0; c < 3; ++c) {
         if (divide[i])
@@ -196,15 +200,8 @@ struct Ldlt4x2 {
         else
           x[i][c] = Lanes2{0.0, 0.0};
       }
-    for (int i = 3; i >= 0; --i)
-      for (int c = 0; c < 3; ++c) {
-        Lanes2 s = {0.0, 0.0};
-        for (int j = i + 1; j < 4; ++j) s += m[j][i] * x[j][c];
-        x[i][c] = x[i][c] - s;
-      }
-    for (int k = 3; k >= 0; --k)
-      if (tr[k] != k)
-        for (int c = 0; c < 3; ++c) std::swap(x[k][c], x[tr[k]][c]);
+    back_substitute(m, x);
+    permute(tr, x, true);
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 3; ++c) {
         b[0][r][c] = x[r][c][0];
